@@ -1,0 +1,35 @@
+//! Shared helpers of the integration tests: locating `../shared/reference/`.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+/// The reference data folder, or `None` (test skipped) when it is absent outside CI.
+/// With `CI` set a missing folder is a failure, never a skip.
+pub fn reference_dir() -> Option<PathBuf> {
+    let candidates = [
+        std::env::var("EMNS_REFERENCE").ok().map(PathBuf::from),
+        Some(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/reference")),
+    ];
+    for c in candidates.into_iter().flatten() {
+        if c.join("mpem").is_dir() {
+            return Some(c);
+        }
+    }
+    if std::env::var_os("CI").is_some() {
+        panic!("reference data ../shared/reference/ is missing but CI is set: tests must not skip");
+    }
+    eprintln!("skipping: ../shared/reference/ not found (set EMNS_REFERENCE)");
+    None
+}
+
+/// Read a CSV with a header into (header, rows of f64).
+pub fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).expect("read csv");
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().expect("header").split(',').map(|s| s.trim().to_string()).collect();
+    let rows = lines
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| l.split(',').map(|v| v.trim().parse::<f64>().expect("number")).collect())
+        .collect();
+    (header, rows)
+}
