@@ -2,6 +2,13 @@
 //! native control and current-allocation runtime. Layering (DESIGN §3): `magnetics` ←
 //! `plant` ← `allocation` ← `cli`; a lower layer never imports a higher one.
 
+// Index loops mirror the matrix formulas of the paper; iterator chains would hide them.
+#![allow(clippy::needless_range_loop)]
+// Strategy blocks take the task, shapes, row offset and three output buffers by design
+// (no allocation on the tick path); bundling them would only add a struct.
+#![allow(clippy::too_many_arguments)]
+
 pub mod allocation;
+pub mod cli;
 pub mod magnetics;
 pub mod plant;

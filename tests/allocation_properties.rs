@@ -22,7 +22,11 @@ fn random_task(rng: &mut impl Rng, max_angle: f64) -> TorqueTask {
     let alpha = rng.gen_range(-max_angle..max_angle);
     let beta = rng.gen_range(-max_angle..max_angle);
     let lever = rng.gen_range(0.015..0.04);
-    let pivot = Vector3::new(rng.gen_range(-0.008..0.008), rng.gen_range(-0.008..0.008), -lever + rng.gen_range(-0.003..0.003));
+    let pivot = Vector3::new(
+        rng.gen_range(-0.008..0.008),
+        rng.gen_range(-0.008..0.008),
+        -lever + rng.gen_range(-0.003..0.003),
+    );
     let sign = if rng.gen_bool(0.8) { 1.0 } else { -1.0 };
     TorqueTask {
         magnet_m: magnet_position(&pivot, lever, alpha, beta),
@@ -34,9 +38,23 @@ fn random_task(rng: &mut impl Rng, max_angle: f64) -> TorqueTask {
     }
 }
 
-fn run(alloc: &mut Allocator, model: &FieldModel, t: &TorqueTask, policy: SaturationPolicy, lim: f64) -> Allocation {
+fn run(
+    alloc: &mut Allocator,
+    model: &FieldModel,
+    t: &TorqueTask,
+    policy: SaturationPolicy,
+    lim: f64,
+) -> Allocation {
     let mut out = Allocation::default();
-    alloc.allocate(model, &[AgentTask::Torque(*t)], &vec![lim; model.n_coils()], policy, &mut out).expect("allocates");
+    alloc
+        .allocate(
+            model,
+            &[AgentTask::Torque(*t)],
+            &vec![lim; model.n_coils()],
+            policy,
+            &mut out,
+        )
+        .expect("allocates");
     out
 }
 
@@ -52,7 +70,12 @@ fn one_step_torque_only_never_exceeds_two_step_and_the_closed_form_holds() {
         let t = random_task(&mut rng, 0.5);
         let i1 = run(&mut one, &model, &t, SaturationPolicy::Report, 1e9);
         let i2 = run(&mut two, &model, &t, SaturationPolicy::Report, 1e9);
-        assert!(i1.norm2_a <= i2.norm2_a * (1.0 + 1e-12), "one-step {} > two-step {}", i1.norm2_a, i2.norm2_a);
+        assert!(
+            i1.norm2_a <= i2.norm2_a * (1.0 + 1e-12),
+            "one-step {} > two-step {}",
+            i1.norm2_a,
+            i2.norm2_a
+        );
         // appendix D: ‖i1‖² = ‖i2‖² − ((A_b^† b)ᵀ(A_b^† m))² / ‖A_b^† m‖², b = M_b^† τ
         let p = [t.magnet_m[0], t.magnet_m[1], t.magnet_m[2]];
         let a = model.actuation_matrix(&p);
@@ -65,7 +88,8 @@ fn one_step_torque_only_never_exceeds_two_step_and_the_closed_form_holds() {
         let mut abp = Mat::default();
         ab.pinv_into(1e-12, &mut abp);
         let m = t.moment_am2 * dipole_axis(t.alpha, t.beta);
-        let tau = emns::plant::kinematics::rotation_t(t.alpha, t.beta) * Vector3::new(t.torque_body_nm[0], t.torque_body_nm[1], 0.0);
+        let tau = emns::plant::kinematics::rotation_t(t.alpha, t.beta)
+            * Vector3::new(t.torque_body_nm[0], t.torque_body_nm[1], 0.0);
         let b = tau.cross(&m) / m.norm_squared();
         let mut ib = vec![0.0; n];
         let mut im = vec![0.0; n];
@@ -79,7 +103,10 @@ fn one_step_torque_only_never_exceeds_two_step_and_the_closed_form_holds() {
         assert!(rel < 1e-9, "closed form off by {rel:e}");
         // two-step field ⟂ m
         let bf = Vector3::from_column_slice(&i2.agents[0].field_t);
-        assert!(bf.dot(&m).abs() <= 1e-9 * bf.norm() * m.norm(), "two-step field not ⟂ m");
+        assert!(
+            bf.dot(&m).abs() <= 1e-9 * bf.norm() * m.norm(),
+            "two-step field not ⟂ m"
+        );
     }
     eprintln!("closed-form relation worst relative error {worst_rel:e}");
 }
@@ -94,10 +121,18 @@ fn one_step_reproduces_the_torque_and_body_frame_tasks_are_always_feasible() {
         // appendix C: any orientation, not only near upright
         let t = random_task(&mut rng, 1.5);
         let o = run(&mut full, &model, &t, SaturationPolicy::Report, 1e9);
-        assert!(o.residual_relative < 1e-9, "one_step residual {:e}", o.residual_relative);
+        assert!(
+            o.residual_relative < 1e-9,
+            "one_step residual {:e}",
+            o.residual_relative
+        );
         assert!(!o.rank_deficient());
         let o = run(&mut torque_only, &model, &t, SaturationPolicy::Report, 1e9);
-        assert!(o.residual_relative < 1e-9, "torque_one_step residual {:e}", o.residual_relative);
+        assert!(
+            o.residual_relative < 1e-9,
+            "torque_one_step residual {:e}",
+            o.residual_relative
+        );
         // the achieved torque has no component along m (it cannot)
         let m = dipole_axis(t.alpha, t.beta);
         let tau = Vector3::from_column_slice(&o.agents[0].torque_nm);
@@ -116,7 +151,15 @@ fn one_step_two_agents_reproduces_both_torques() {
         a.magnet_m[0] -= 0.0325;
         b.magnet_m[0] += 0.0325;
         let mut out = Allocation::default();
-        alloc.allocate(&model, &[AgentTask::Torque(a), AgentTask::Torque(b)], &[1e9; 8], SaturationPolicy::Report, &mut out).expect("allocates");
+        alloc
+            .allocate(
+                &model,
+                &[AgentTask::Torque(a), AgentTask::Torque(b)],
+                &[1e9; 8],
+                SaturationPolicy::Report,
+                &mut out,
+            )
+            .expect("allocates");
         assert!(out.residual_relative < 1e-9, "{:e}", out.residual_relative);
     }
 }
@@ -126,14 +169,28 @@ fn multi_step_variants_never_beat_one_step() {
     let Some(model) = octomag() else { return };
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
     let mut one = Allocator::by_name("one_step").expect("strategy");
-    let mut others: Vec<Allocator> = ["multi_step", "multi_step_a_jm", "multi_step_ma_j"].iter().map(|n| Allocator::by_name(n).expect("strategy")).collect();
+    let mut others: Vec<Allocator> = ["multi_step", "multi_step_a_jm", "multi_step_ma_j"]
+        .iter()
+        .map(|n| Allocator::by_name(n).expect("strategy"))
+        .collect();
     for _ in 0..POSES {
         let t = random_task(&mut rng, 0.3);
         let o1 = run(&mut one, &model, &t, SaturationPolicy::Report, 1e9);
         for alloc in others.iter_mut() {
             let o = run(alloc, &model, &t, SaturationPolicy::Report, 1e9);
-            assert!(o.residual_relative < 1e-6, "{} does not achieve the torque: {:e}", alloc.strategy().name(), o.residual_relative);
-            assert!(o1.norm2_a <= o.norm2_a * (1.0 + 1e-9), "{}: {} < one-step {}", alloc.strategy().name(), o.norm2_a, o1.norm2_a);
+            assert!(
+                o.residual_relative < 1e-6,
+                "{} does not achieve the torque: {:e}",
+                alloc.strategy().name(),
+                o.residual_relative
+            );
+            assert!(
+                o1.norm2_a <= o.norm2_a * (1.0 + 1e-9),
+                "{}: {} < one-step {}",
+                alloc.strategy().name(),
+                o.norm2_a,
+                o1.norm2_a
+            );
         }
     }
 }
@@ -156,7 +213,11 @@ fn box_policy_respects_limits_equals_unconstrained_inside_and_satisfies_kkt() {
         let free = run(&mut alloc, &model, &t, SaturationPolicy::Report, lim);
         let o = run(&mut alloc, &model, &t, SaturationPolicy::Box, lim);
         for c in 0..8 {
-            assert!(o.currents_a[c].abs() <= lim * (1.0 + 1e-12), "coil {c}: {}", o.currents_a[c]);
+            assert!(
+                o.currents_a[c].abs() <= lim * (1.0 + 1e-12),
+                "coil {c}: {}",
+                o.currents_a[c]
+            );
         }
         if free.norm_inf_a <= lim {
             for c in 0..8 {
@@ -180,13 +241,23 @@ fn box_policy_respects_limits_equals_unconstrained_inside_and_satisfies_kkt() {
             let support: f64 = ktd.iter().map(|v| lim * v.abs()).sum();
             let dt: f64 = d.iter().zip(&tt).map(|(a, b)| a * b).sum();
             let dki: f64 = d.iter().zip(&ki).map(|(a, b)| a * b).sum();
-            assert!(dt > support, "fallback claimed infeasible but dᵀt {dt:e} ≤ support {support:e}");
-            assert!((support - dki).abs() <= 1e-6 * support.abs(), "fallback is not the least-squares point");
+            assert!(
+                dt > support,
+                "fallback claimed infeasible but dᵀt {dt:e} ≤ support {support:e}"
+            );
+            assert!(
+                (support - dki).abs() <= 1e-6 * support.abs(),
+                "fallback is not the least-squares point"
+            );
             continue;
         }
         n_active += 1;
         // feasible: the task is met exactly and the norm can only grow vs unconstrained
-        assert!(o.residual_relative < 1e-8, "box residual {:e}", o.residual_relative);
+        assert!(
+            o.residual_relative < 1e-8,
+            "box residual {:e}",
+            o.residual_relative
+        );
         assert!(o.norm2_a >= free.norm2_a * (1.0 - 1e-12));
         // KKT: i_F = −K_Fᵀ ν on free coils; multipliers of the bounds have the right sign
         let kmat = alloc.task_matrix().clone();
@@ -206,19 +277,32 @@ fn box_policy_respects_limits_equals_unconstrained_inside_and_satisfies_kkt() {
         // stationarity on the free coils
         for (j, &c) in free_cols.iter().enumerate() {
             let ktn: f64 = (0..kmat.rows()).map(|r| kmat.get(r, c) * nu[r]).sum();
-            assert!((i_f[j] + ktn).abs() < 1e-8 * lim, "stationarity on coil {c}");
+            assert!(
+                (i_f[j] + ktn).abs() < 1e-8 * lim,
+                "stationarity on coil {c}"
+            );
         }
         for c in 0..8 {
             if !o.saturated[c] {
                 continue;
             }
             let ktn: f64 = (0..kmat.rows()).map(|r| kmat.get(r, c) * nu[r]).sum();
-            let mu = if o.currents_a[c] > 0.0 { -(o.currents_a[c] + ktn) } else { o.currents_a[c] + ktn };
-            assert!(mu >= -1e-8 * lim, "bound multiplier of coil {c} has the wrong sign: {mu}");
+            let mu = if o.currents_a[c] > 0.0 {
+                -(o.currents_a[c] + ktn)
+            } else {
+                o.currents_a[c] + ktn
+            };
+            assert!(
+                mu >= -1e-8 * lim,
+                "bound multiplier of coil {c} has the wrong sign: {mu}"
+            );
         }
     }
     eprintln!("box: {n_active} feasible active-set cases, {n_infeasible} infeasible fallbacks");
-    assert!(n_active > 20 && n_infeasible > 5, "the test exercises both branches ({n_active}, {n_infeasible})");
+    assert!(
+        n_active > 20 && n_infeasible > 5,
+        "the test exercises both branches ({n_active}, {n_infeasible})"
+    );
 }
 
 #[test]
@@ -236,6 +320,9 @@ fn clip_and_scale_are_reported_and_bounded() {
     assert_eq!(clip.saturation_flags(), free.saturation_flags());
     let s = scale.currents_a[0] / free.currents_a[0];
     for c in 0..8 {
-        assert!((scale.currents_a[c] - s * free.currents_a[c]).abs() < 1e-12, "scale keeps the direction");
+        assert!(
+            (scale.currents_a[c] - s * free.currents_a[c]).abs() < 1e-12,
+            "scale keeps the direction"
+        );
     }
 }

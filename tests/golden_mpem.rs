@@ -8,13 +8,23 @@ mod common;
 use emns::magnetics::yaml::load_mpem_yaml;
 
 fn check(yaml: &str, csv: &str, tol: f64) -> f64 {
-    let Some(dir) = common::reference_dir() else { return 0.0 };
+    let Some(dir) = common::reference_dir() else {
+        return 0.0;
+    };
     let model = load_mpem_yaml(&dir.join("mpem").join(yaml)).expect("calibration loads");
     let (header, rows) = common::read_csv(&dir.join("mpem").join(csv));
     let n = model.n_coils();
     let has_offset = header.iter().any(|h| h == "off_bx");
-    assert_eq!(header.len(), 3 + 8 * n + if has_offset { 8 } else { 0 }, "{csv}: column count");
-    assert_eq!(has_offset, !model.offset.is_empty(), "{csv}: offset presence");
+    assert_eq!(
+        header.len(),
+        3 + 8 * n + if has_offset { 8 } else { 0 },
+        "{csv}: column count"
+    );
+    assert_eq!(
+        has_offset,
+        !model.offset.is_empty(),
+        "{csv}: offset presence"
+    );
     let mut worst: f64 = 0.0;
     for (ri, row) in rows.iter().enumerate() {
         let p = [row[0], row[1], row[2]];
@@ -52,7 +62,10 @@ fn check(yaml: &str, csv: &str, tol: f64) -> f64 {
             }
         }
     }
-    eprintln!("{csv}: {} rows, worst normalised error {worst:e}", rows.len());
+    eprintln!(
+        "{csv}: {} rows, worst normalised error {worst:e}",
+        rows.len()
+    );
     worst
 }
 
@@ -63,35 +76,66 @@ fn octomag_main() {
 
 #[test]
 fn octomag_holdout() {
-    check("OctoMag_Calibration.yaml", "octomag_mpem_golden_holdout.csv", 1e-10);
+    check(
+        "OctoMag_Calibration.yaml",
+        "octomag_mpem_golden_holdout.csv",
+        1e-10,
+    );
 }
 
 #[test]
 fn octomag_wide() {
-    check("OctoMag_Calibration.yaml", "octomag_mpem_golden_wide.csv", 1e-10);
-    check("OctoMag_Calibration.yaml", "octomag_mpem_golden_wide_holdout.csv", 1e-10);
+    check(
+        "OctoMag_Calibration.yaml",
+        "octomag_mpem_golden_wide.csv",
+        1e-10,
+    );
+    check(
+        "OctoMag_Calibration.yaml",
+        "octomag_mpem_golden_wide_holdout.csv",
+        1e-10,
+    );
 }
 
 #[test]
 fn navion() {
-    check("Navion_2-1_Calibration_25-05-2022.yaml", "navion_2-1_mpem_golden.csv", 1e-12);
-    check("Navion_2-1_Calibration_25-05-2022.yaml", "navion_2-1_mpem_golden_holdout.csv", 1e-12);
+    check(
+        "Navion_2-1_Calibration_25-05-2022.yaml",
+        "navion_2-1_mpem_golden.csv",
+        1e-12,
+    );
+    check(
+        "Navion_2-1_Calibration_25-05-2022.yaml",
+        "navion_2-1_mpem_golden_holdout.csv",
+        1e-12,
+    );
 }
 
 #[test]
 fn cmag_with_offset() {
-    check("C_Mag_Calibration_06-25-2015.yaml", "cmag_2015_offset_mpem_golden.csv", 1e-12);
+    check(
+        "C_Mag_Calibration_06-25-2015.yaml",
+        "cmag_2015_offset_mpem_golden.csv",
+        1e-12,
+    );
 }
 
 #[test]
 fn synthetic_higher_order() {
-    check("Synthetic_HigherOrder_Test.yaml", "synthetic_higher_order_mpem_golden.csv", 1e-12);
+    check(
+        "Synthetic_HigherOrder_Test.yaml",
+        "synthetic_higher_order_mpem_golden.csv",
+        1e-12,
+    );
 }
 
 #[test]
 fn initial_guess_file_is_rejected_with_a_message_saying_so() {
-    let Some(dir) = common::reference_dir() else { return };
-    let err = load_mpem_yaml(&dir.join("mpem/OctoMag_IC.yaml")).expect_err("IC file is not a calibration");
+    let Some(dir) = common::reference_dir() else {
+        return;
+    };
+    let err = load_mpem_yaml(&dir.join("mpem/OctoMag_IC.yaml"))
+        .expect_err("IC file is not a calibration");
     let msg = err.to_string();
     assert!(msg.contains("OctoMag_IC.yaml"), "{msg}");
     assert!(msg.contains("initial-guess"), "{msg}");

@@ -53,10 +53,19 @@ pub struct MarginEvaluator {
 
 impl MarginEvaluator {
     /// A new evaluator; `second_agent_m` fixes a second agent's magnet position.
-    pub fn new(model: &FieldModel, kind: MarginKind, limits_a: &[f64], second_agent_m: Option<[f64; 3]>) -> MarginEvaluator {
+    pub fn new(
+        model: &FieldModel,
+        kind: MarginKind,
+        limits_a: &[f64],
+        second_agent_m: Option<[f64; 3]>,
+    ) -> MarginEvaluator {
         let mut x = SMatrix::<f64, 3, 8>::zeros();
         let rows_per_agent = match kind {
-            MarginKind::Torque { moment_am2, lever_m, .. } => {
+            MarginKind::Torque {
+                moment_am2,
+                lever_m,
+                ..
+            } => {
                 // upright: R = I, the third row of J M is identically zero (torque ⟂ m)
                 let jm = jacobian(lever_m, 0.0, 0.0) * m_full(&(moment_am2 * Vector3::z()));
                 x.copy_from(&jm);
@@ -108,7 +117,9 @@ impl MarginEvaluator {
         let mut margin = f64::INFINITY;
         for k in 0..n {
             let need = match self.kind {
-                MarginKind::Torque { tau_max_nm, .. } => tau_max_nm * self.p.row(k).iter().map(|v| v.abs()).sum::<f64>(),
+                MarginKind::Torque { tau_max_nm, .. } => {
+                    tau_max_nm * self.p.row(k).iter().map(|v| v.abs()).sum::<f64>()
+                }
                 MarginKind::Field { field_t } => {
                     // b = |b| e_z at every agent: the z columns of P
                     let mut s = 0.0;
@@ -132,7 +143,14 @@ impl MarginEvaluator {
 
 /// Evaluate the margin at many points in parallel (rayon), calling `progress(done)` now
 /// and then (from worker threads).
-pub fn margin_map(model: &FieldModel, kind: MarginKind, limits_a: &[f64], second_agent_m: Option<[f64; 3]>, points: &[[f64; 3]], progress: &(dyn Fn(u64) + Sync)) -> Vec<f64> {
+pub fn margin_map(
+    model: &FieldModel,
+    kind: MarginKind,
+    limits_a: &[f64],
+    second_agent_m: Option<[f64; 3]>,
+    points: &[[f64; 3]],
+    progress: &(dyn Fn(u64) + Sync),
+) -> Vec<f64> {
     const CHUNK: usize = 4096;
     let proto = MarginEvaluator::new(model, kind, limits_a, second_agent_m);
     let mut out = vec![0.0; points.len()];

@@ -13,7 +13,11 @@ use crate::magnetics::MAX_COILS;
 /// Maximum rows of a task matrix (e.g. two agents × 8 field/gradient rows).
 pub const MAX_ROWS: usize = 16;
 /// Maximum columns (coils).
-pub const MAX_COLS: usize = if MAX_COILS > MAX_ROWS { MAX_COILS } else { MAX_ROWS };
+pub const MAX_COLS: usize = if MAX_COILS > MAX_ROWS {
+    MAX_COILS
+} else {
+    MAX_ROWS
+};
 
 /// A dense `rows × cols` matrix with inline storage (row-major).
 #[derive(Clone, Debug, PartialEq)]
@@ -46,7 +50,10 @@ impl Mat {
     /// A zero matrix of the given shape. Panics (a programming error) if the shape exceeds
     /// the capacity; callers check user-controlled shapes first.
     pub fn zeros(rows: usize, cols: usize) -> Mat {
-        assert!(rows <= MAX_COLS && cols <= MAX_COLS, "Mat capacity exceeded");
+        assert!(
+            rows <= MAX_COLS && cols <= MAX_COLS,
+            "Mat capacity exceeded"
+        );
         Mat {
             data: [[0.0; MAX_COLS]; MAX_COLS],
             rows,
@@ -56,7 +63,10 @@ impl Mat {
 
     /// Reshape to `rows × cols` and zero the used block (no allocation).
     pub fn reset(&mut self, rows: usize, cols: usize) {
-        assert!(rows <= MAX_COLS && cols <= MAX_COLS, "Mat capacity exceeded");
+        assert!(
+            rows <= MAX_COLS && cols <= MAX_COLS,
+            "Mat capacity exceeded"
+        );
         self.rows = rows;
         self.cols = cols;
         for r in self.data.iter_mut().take(rows) {
@@ -95,7 +105,11 @@ impl Mat {
     /// `y = self · x` (`x.len() ≥ cols`, `y.len() ≥ rows`).
     pub fn mul_vec(&self, x: &[f64], y: &mut [f64]) {
         for (r, yr) in y.iter_mut().enumerate().take(self.rows) {
-            *yr = self.data[r][..self.cols].iter().zip(x).map(|(a, b)| a * b).sum();
+            *yr = self.data[r][..self.cols]
+                .iter()
+                .zip(x)
+                .map(|(a, b)| a * b)
+                .sum();
         }
     }
 
@@ -219,7 +233,11 @@ impl Mat {
             rank,
             sigma_max: smax,
             sigma_min: smin,
-            condition_number: if smin > 0.0 { smax / smin } else { f64::INFINITY },
+            condition_number: if smin > 0.0 {
+                smax / smin
+            } else {
+                f64::INFINITY
+            },
         }
     }
 }
@@ -244,7 +262,17 @@ mod tests {
     #[test]
     fn pinv_matches_nalgebra_on_random_shapes() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-        for &(r, c) in &[(2, 8), (3, 8), (4, 8), (6, 8), (8, 8), (8, 3), (3, 3), (16, 8), (1, 5)] {
+        for &(r, c) in &[
+            (2, 8),
+            (3, 8),
+            (4, 8),
+            (6, 8),
+            (8, 8),
+            (8, 3),
+            (3, 3),
+            (16, 8),
+            (1, 5),
+        ] {
             let (m, d) = random(r, c, &mut rng);
             let mut p = Mat::default();
             let info = m.pinv_into(1e-12, &mut p);

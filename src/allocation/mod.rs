@@ -18,8 +18,8 @@ use linalg::{Mat, SvdInfo, MAX_ROWS};
 use nalgebra::Vector3;
 pub use saturation::SaturationPolicy;
 use saturation::{box_min_norm, BoxScratch};
-pub use strategy::{strategy_by_name, Paradigm, Strategy, STRATEGY_NAMES};
 use strategy::{moment_vector, torque_inertial, Scratch};
+pub use strategy::{strategy_by_name, Paradigm, Strategy, STRATEGY_NAMES};
 pub use task::{AgentTask, FieldTask, TorqueTask};
 
 /// Maximum number of agents in one allocation.
@@ -183,7 +183,14 @@ impl Allocator {
     }
 
     /// Evaluate `A(p)` at every agent's magnet and allocate.
-    pub fn allocate(&mut self, model: &FieldModel, tasks: &[AgentTask], limits_a: &[f64], policy: SaturationPolicy, out: &mut Allocation) -> Result<(), AllocationError> {
+    pub fn allocate(
+        &mut self,
+        model: &FieldModel,
+        tasks: &[AgentTask],
+        limits_a: &[f64],
+        policy: SaturationPolicy,
+        out: &mut Allocation,
+    ) -> Result<(), AllocationError> {
         if tasks.len() > MAX_AGENTS || tasks.is_empty() {
             return Err(AllocationError::TooLarge {
                 what: format!("{} agents; 1..={MAX_AGENTS} supported", tasks.len()),
@@ -199,7 +206,14 @@ impl Allocator {
     }
 
     /// Allocate with `A(p_a)` already in `self` (see [`Allocator::set_actuation`]).
-    pub fn allocate_with_matrices(&mut self, n_coils: usize, tasks: &[AgentTask], limits_a: &[f64], policy: SaturationPolicy, out: &mut Allocation) -> Result<(), AllocationError> {
+    pub fn allocate_with_matrices(
+        &mut self,
+        n_coils: usize,
+        tasks: &[AgentTask],
+        limits_a: &[f64],
+        policy: SaturationPolicy,
+        out: &mut Allocation,
+    ) -> Result<(), AllocationError> {
         let n_agents = tasks.len();
         for (a, t) in tasks.iter().enumerate() {
             if !t.is_finite() {
@@ -213,7 +227,11 @@ impl Allocator {
                 });
             }
         }
-        if limits_a.len() < n_coils || limits_a[..n_coils].iter().any(|l| !(l.is_finite() && *l > 0.0)) {
+        if limits_a.len() < n_coils
+            || limits_a[..n_coils]
+                .iter()
+                .any(|l| !(l.is_finite() && *l > 0.0))
+        {
             return Err(AllocationError::NonFinite {
                 what: "current limits (need one positive finite limit per coil)".into(),
             });
@@ -222,13 +240,24 @@ impl Allocator {
         let rows = rpa * n_agents;
         if rows > MAX_ROWS {
             return Err(AllocationError::TooLarge {
-                what: format!("{rows} task rows ({} × {n_agents} agents); at most {MAX_ROWS}", rpa),
+                what: format!(
+                    "{rows} task rows ({} × {n_agents} agents); at most {MAX_ROWS}",
+                    rpa
+                ),
             });
         }
         // per-agent blocks X_a and targets, then K = X A, t ← t − X off
         self.x.reset(rows, 8);
         for (a, t) in tasks.iter().enumerate() {
-            self.strategy.agent_block(t, n_agents, n_coils, a * rpa, &mut self.x, &mut self.target, &mut self.scratch)?;
+            self.strategy.agent_block(
+                t,
+                n_agents,
+                n_coils,
+                a * rpa,
+                &mut self.x,
+                &mut self.target,
+                &mut self.scratch,
+            )?;
         }
         self.k.reset(rows, n_coils);
         for a in 0..n_agents {
@@ -281,7 +310,14 @@ impl Allocator {
             }
             SaturationPolicy::Box => {
                 if out.saturation_flags().iter().any(|&s| s) {
-                    let o = box_min_norm(&self.k, &self.target[..rows], lim, 1e-9, &mut out.currents_a, &mut self.box_scratch);
+                    let o = box_min_norm(
+                        &self.k,
+                        &self.target[..rows],
+                        lim,
+                        1e-9,
+                        &mut out.currents_a,
+                        &mut self.box_scratch,
+                    );
                     out.infeasible = o.infeasible || o.iteration_cap_hit;
                     for c in 0..n_coils {
                         out.currents_a[c] = out.currents_a[c].clamp(-lim[c], lim[c]);
@@ -327,7 +363,9 @@ impl Allocator {
                     let m = moment_vector(tt);
                     let tau = m.cross(&b);
                     let f = g * m;
-                    let tc = tau + crate::plant::kinematics::jacobian_tilde(tt.lever_m, tt.alpha, tt.beta) * f;
+                    let tc = tau
+                        + crate::plant::kinematics::jacobian_tilde(tt.lever_m, tt.alpha, tt.beta)
+                            * f;
                     w.torque_nm = [tau[0], tau[1], tau[2]];
                     w.force_n = [f[0], f[1], f[2]];
                     w.torque_pivot_nm = [tc[0], tc[1], tc[2]];
@@ -349,6 +387,10 @@ impl Allocator {
             out.agents[a] = w;
         }
         out.residual = err2.sqrt();
-        out.residual_relative = if req2 > 0.0 { (err2 / req2).sqrt() } else { 0.0 };
+        out.residual_relative = if req2 > 0.0 {
+            (err2 / req2).sqrt()
+        } else {
+            0.0
+        };
     }
 }

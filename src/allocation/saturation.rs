@@ -77,7 +77,14 @@ const MAX_ITER: usize = 200;
 
 /// `min ‖i‖ s.t. K i = t, |i_k| ≤ lim_k`; fallback `min ‖K i − t‖ s.t. box`.
 /// `i` holds `K.cols()` currents on return.
-pub fn box_min_norm(k: &Mat, t: &[f64], lim: &[f64], feas_tol: f64, i: &mut [f64], s: &mut BoxScratch) -> BoxOutcome {
+pub fn box_min_norm(
+    k: &Mat,
+    t: &[f64],
+    lim: &[f64],
+    feas_tol: f64,
+    i: &mut [f64],
+    s: &mut BoxScratch,
+) -> BoxOutcome {
     let n = k.cols();
     let mut state = [Bound::Free; MAX_COLS];
     i[..n].fill(0.0);
@@ -86,7 +93,12 @@ pub fn box_min_norm(k: &Mat, t: &[f64], lim: &[f64], feas_tol: f64, i: &mut [f64
     let mut res = [0.0f64; MAX_COLS];
     k.mul_vec(i, &mut res);
     let tn = t[..k.rows()].iter().map(|v| v * v).sum::<f64>().sqrt();
-    let rn = res[..k.rows()].iter().zip(t).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
+    let rn = res[..k.rows()]
+        .iter()
+        .zip(t)
+        .map(|(a, b)| (a - b) * (a - b))
+        .sum::<f64>()
+        .sqrt();
     if rn > 1e-6 * tn.max(f64::MIN_POSITIVE) {
         return BoxOutcome {
             infeasible: true,
@@ -98,7 +110,12 @@ pub fn box_min_norm(k: &Mat, t: &[f64], lim: &[f64], feas_tol: f64, i: &mut [f64
     start[..n].copy_from_slice(&i[..n]);
     let cap2 = active_set(k, t, lim, i, &mut state, Phase::MinNorm, s);
     k.mul_vec(i, &mut res);
-    let rn2 = res[..k.rows()].iter().zip(t).map(|(a, b)| (a - b) * (a - b)).sum::<f64>().sqrt();
+    let rn2 = res[..k.rows()]
+        .iter()
+        .zip(t)
+        .map(|(a, b)| (a - b) * (a - b))
+        .sum::<f64>()
+        .sqrt();
     if rn2 > feas_tol * tn.max(f64::MIN_POSITIVE) {
         // phase 2 could not keep the task exact: keep the least-squares point
         i[..n].copy_from_slice(&start[..n]);
@@ -153,11 +170,21 @@ enum Phase {
 }
 
 /// Primal active-set iterations; returns true if the iteration cap was hit.
-fn active_set(k: &Mat, t: &[f64], lim: &[f64], i: &mut [f64], state: &mut [Bound; MAX_COLS], phase: Phase, s: &mut BoxScratch) -> bool {
+fn active_set(
+    k: &Mat,
+    t: &[f64],
+    lim: &[f64],
+    i: &mut [f64],
+    state: &mut [Bound; MAX_COLS],
+    phase: Phase,
+    s: &mut BoxScratch,
+) -> bool {
     let (r, n) = (k.rows(), k.cols());
     // Tikhonov weight of phase 1: makes the least-squares subproblems strictly convex (the
     // active-set method can cycle otherwise) while biasing the residual by ~1e-12 relative.
-    let kk_max = (0..n).map(|c| (0..r).map(|row| k.get(row, c).powi(2)).sum::<f64>()).fold(0.0, f64::max);
+    let kk_max = (0..n)
+        .map(|c| (0..r).map(|row| k.get(row, c).powi(2)).sum::<f64>())
+        .fold(0.0, f64::max);
     let eps = 1e-12 * kk_max;
     let mut free_idx = [0usize; MAX_COLS];
     let mut cand = [0.0f64; MAX_COLS];
@@ -252,7 +279,10 @@ fn active_set(k: &Mat, t: &[f64], lim: &[f64], i: &mut [f64], state: &mut [Bound
                 for c in 0..n {
                     g[c] += eps * i[c];
                 }
-                let scale = g[..n].iter().fold(0.0f64, |m, v| m.max(v.abs())).max(f64::MIN_POSITIVE);
+                let scale = g[..n]
+                    .iter()
+                    .fold(0.0f64, |m, v| m.max(v.abs()))
+                    .max(f64::MIN_POSITIVE);
                 for c in 0..n {
                     let viol = match state[c] {
                         Bound::Upper => g[c],

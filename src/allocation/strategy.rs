@@ -89,7 +89,7 @@ pub fn strategy_by_name(name: &str) -> Result<Box<dyn Strategy>, AllocationError
         "one_step" => Box::new(OneStep),
         "torque_one_step" => Box::new(TorqueOneStep),
         "two_step" => Box::new(TwoStep),
-        "multi_step" => Box::new(MultiStep(MultiOrder::AMJ)),
+        "multi_step" => Box::new(MultiStep(MultiOrder::Amj)),
         "multi_step_a_jm" => Box::new(MultiStep(MultiOrder::AJm)),
         "multi_step_ma_j" => Box::new(MultiStep(MultiOrder::MaJ)),
         "field_alignment" => Box::new(FieldAlignment),
@@ -164,9 +164,19 @@ impl Strategy for OneStep {
     fn rows_per_agent(&self, _: usize, _: usize) -> usize {
         2
     }
-    fn agent_block(&self, task: &AgentTask, _: usize, _: usize, row0: usize, x: &mut Mat, target: &mut [f64], _: &mut Scratch) -> Result<(), AllocationError> {
+    fn agent_block(
+        &self,
+        task: &AgentTask,
+        _: usize,
+        _: usize,
+        row0: usize,
+        x: &mut Mat,
+        target: &mut [f64],
+        _: &mut Scratch,
+    ) -> Result<(), AllocationError> {
         let t = torque_task(task, self.name())?;
-        let xm: SMatrix<f64, 2, 8> = r12(&t) * jacobian(t.lever_m, t.alpha, t.beta) * m_full(&moment_vector(&t));
+        let xm: SMatrix<f64, 2, 8> =
+            r12(&t) * jacobian(t.lever_m, t.alpha, t.beta) * m_full(&moment_vector(&t));
         put(x, row0, &xm);
         target[row0] = t.torque_body_nm[0];
         target[row0 + 1] = t.torque_body_nm[1];
@@ -187,10 +197,20 @@ impl Strategy for TorqueOneStep {
     fn rows_per_agent(&self, _: usize, _: usize) -> usize {
         2
     }
-    fn agent_block(&self, task: &AgentTask, _: usize, _: usize, row0: usize, x: &mut Mat, target: &mut [f64], _: &mut Scratch) -> Result<(), AllocationError> {
+    fn agent_block(
+        &self,
+        task: &AgentTask,
+        _: usize,
+        _: usize,
+        row0: usize,
+        x: &mut Mat,
+        target: &mut [f64],
+        _: &mut Scratch,
+    ) -> Result<(), AllocationError> {
         let t = torque_task(task, self.name())?;
         let mut mb8 = SMatrix::<f64, 3, 8>::zeros();
-        mb8.fixed_view_mut::<3, 3>(0, 0).copy_from(&m_b(&moment_vector(&t)));
+        mb8.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&m_b(&moment_vector(&t)));
         let xm: SMatrix<f64, 2, 8> = r12(&t) * mb8;
         put(x, row0, &xm);
         target[row0] = t.torque_body_nm[0];
@@ -213,7 +233,16 @@ impl Strategy for TwoStep {
     fn rows_per_agent(&self, _: usize, _: usize) -> usize {
         3
     }
-    fn agent_block(&self, task: &AgentTask, _: usize, _: usize, row0: usize, x: &mut Mat, target: &mut [f64], _: &mut Scratch) -> Result<(), AllocationError> {
+    fn agent_block(
+        &self,
+        task: &AgentTask,
+        _: usize,
+        _: usize,
+        row0: usize,
+        x: &mut Mat,
+        target: &mut [f64],
+        _: &mut Scratch,
+    ) -> Result<(), AllocationError> {
         let t = torque_task(task, self.name())?;
         let m = moment_vector(&t);
         let m2 = m.norm_squared();
@@ -237,7 +266,7 @@ impl Strategy for TwoStep {
 #[derive(Clone, Copy, Debug)]
 enum MultiOrder {
     /// `A^† M^† J^† τ_c`: torques → torques/forces → fields/gradients → currents.
-    AMJ,
+    Amj,
     /// `A^† (J M)^† τ_c`.
     AJm,
     /// `(M A)^† J^† τ_c`.
@@ -250,7 +279,7 @@ struct MultiStep(MultiOrder);
 impl Strategy for MultiStep {
     fn name(&self) -> &'static str {
         match self.0 {
-            MultiOrder::AMJ => "multi_step",
+            MultiOrder::Amj => "multi_step",
             MultiOrder::AJm => "multi_step_a_jm",
             MultiOrder::MaJ => "multi_step_ma_j",
         }
@@ -264,7 +293,16 @@ impl Strategy for MultiStep {
             _ => 8,
         }
     }
-    fn agent_block(&self, task: &AgentTask, _: usize, _: usize, row0: usize, x: &mut Mat, target: &mut [f64], s: &mut Scratch) -> Result<(), AllocationError> {
+    fn agent_block(
+        &self,
+        task: &AgentTask,
+        _: usize,
+        _: usize,
+        row0: usize,
+        x: &mut Mat,
+        target: &mut [f64],
+        s: &mut Scratch,
+    ) -> Result<(), AllocationError> {
         let t = torque_task(task, self.name())?;
         let j = jacobian(t.lever_m, t.alpha, t.beta);
         let mm = m_full(&moment_vector(&t));
@@ -272,7 +310,7 @@ impl Strategy for MultiStep {
         let tau3 = [tau[0], tau[1], tau[2]];
         let mut w = [0.0f64; 8];
         match self.0 {
-            MultiOrder::AMJ => {
+            MultiOrder::Amj => {
                 // f = J^† τ (6), w = M^† f (8)
                 to_mat(&mut s.a, &j);
                 s.a.pinv_into(RCOND_INTERNAL, &mut s.b);
@@ -328,11 +366,23 @@ impl Strategy for FieldAlignment {
             3
         }
     }
-    fn agent_block(&self, task: &AgentTask, n_agents: usize, n_coils: usize, row0: usize, x: &mut Mat, target: &mut [f64], _: &mut Scratch) -> Result<(), AllocationError> {
+    fn agent_block(
+        &self,
+        task: &AgentTask,
+        n_agents: usize,
+        n_coils: usize,
+        row0: usize,
+        x: &mut Mat,
+        target: &mut [f64],
+        _: &mut Scratch,
+    ) -> Result<(), AllocationError> {
         let f = field_task(task, self.name())?;
-        if !(f.field_t > 0.0) {
+        if f.field_t.is_nan() || f.field_t <= 0.0 {
             return Err(AllocationError::Singular {
-                what: format!("field_alignment: field magnitude {} T is not positive", f.field_t),
+                what: format!(
+                    "field_alignment: field magnitude {} T is not positive",
+                    f.field_t
+                ),
             });
         }
         let rows = self.rows_per_agent(n_agents, n_coils);

@@ -64,13 +64,22 @@ impl AgentTask {
         match self {
             AgentTask::Torque(t) => {
                 t.magnet_m.iter().all(|v| v.is_finite())
-                    && [t.alpha, t.beta, t.lever_m, t.moment_am2, t.torque_body_nm[0], t.torque_body_nm[1]]
-                        .iter()
-                        .all(|v| v.is_finite())
+                    && [
+                        t.alpha,
+                        t.beta,
+                        t.lever_m,
+                        t.moment_am2,
+                        t.torque_body_nm[0],
+                        t.torque_body_nm[1],
+                    ]
+                    .iter()
+                    .all(|v| v.is_finite())
             }
             AgentTask::Field(f) => {
                 f.magnet_m.iter().all(|v| v.is_finite())
-                    && [f.field_t, f.u_alpha, f.u_beta].iter().all(|v| v.is_finite())
+                    && [f.field_t, f.u_alpha, f.u_beta]
+                        .iter()
+                        .all(|v| v.is_finite())
             }
         }
     }

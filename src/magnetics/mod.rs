@@ -12,4 +12,4 @@ pub mod yaml;
 
 pub use error::CalibrationError;
 pub use field_model::{ActuationMatrix, Coil, FieldModel};
-pub use mpem::{FieldGradient, Family, Source, MAX_COILS};
+pub use mpem::{Family, FieldGradient, Source, MAX_COILS};

@@ -163,23 +163,48 @@ impl System {
         let coils_line = line_at(text, spec.coils.span().start);
         let positive = |v: f64| v.is_finite() && v > 0.0;
         if !positive(spec.control_rate_hz) {
-            return Err(err(1, "control_rate_hz", format!("{} is not a positive rate", spec.control_rate_hz), "give the control rate in Hz, e.g. 200.0"));
+            return Err(err(
+                1,
+                "control_rate_hz",
+                format!("{} is not a positive rate", spec.control_rate_hz),
+                "give the control rate in Hz, e.g. 200.0",
+            ));
         }
         if !positive(spec.driver_bandwidth_hz) {
-            return Err(err(1, "driver_bandwidth_hz", format!("{} is not a positive bandwidth", spec.driver_bandwidth_hz), "give the −3 dB current bandwidth in Hz, e.g. 26.4"));
+            return Err(err(
+                1,
+                "driver_bandwidth_hz",
+                format!("{} is not a positive bandwidth", spec.driver_bandwidth_hz),
+                "give the −3 dB current bandwidth in Hz, e.g. 26.4",
+            ));
         }
         if spec.gravity_m_s2.iter().any(|g| !g.is_finite()) {
-            return Err(err(1, "gravity_m_s2", "gravity has a non-finite component".into(), "give three finite numbers in m/s²"));
+            return Err(err(
+                1,
+                "gravity_m_s2",
+                "gravity has a non-finite component".into(),
+                "give three finite numbers in m/s²",
+            ));
         }
         for k in 0..3 {
             let (lo, hi) = (spec.workspace.min_m[k], spec.workspace.max_m[k]);
             if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return Err(err(1, "workspace", format!("axis {k}: min {lo} is not below max {hi}"), "give min_m < max_m on every axis, in metres"));
+                return Err(err(
+                    1,
+                    "workspace",
+                    format!("axis {k}: min {lo} is not below max {hi}"),
+                    "give min_m < max_m on every axis, in metres",
+                ));
             }
         }
         let coils = spec.coils.into_inner();
         if coils.is_empty() || coils.len() > MAX_COILS {
-            return Err(err(coils_line, "coils", format!("{} coils; need 1..={MAX_COILS}", coils.len()), "list one [[coils]] table per coil"));
+            return Err(err(
+                coils_line,
+                "coils",
+                format!("{} coils; need 1..={MAX_COILS}", coils.len()),
+                "list one [[coils]] table per coil",
+            ));
         }
         for (k, c) in coils.iter().enumerate() {
             let key = |f: &str| format!("coils[{k}].{f}");
@@ -190,11 +215,25 @@ impl System {
                 ("continuous_current_a", c.continuous_current_a),
             ] {
                 if !positive(v) {
-                    return Err(err(coils_line, &key(field), format!("{v} is not a positive finite number"), "give a positive value in the unit the key names"));
+                    return Err(err(
+                        coils_line,
+                        &key(field),
+                        format!("{v} is not a positive finite number"),
+                        "give a positive value in the unit the key names",
+                    ));
                 }
             }
             if c.hardware_limit() < c.max_current_a || !c.hardware_limit().is_finite() {
-                return Err(err(coils_line, &key("hardware_limit_a"), format!("{} is below max_current_a {}", c.hardware_limit(), c.max_current_a), "the hardware limit must be ≥ the operating limit"));
+                return Err(err(
+                    coils_line,
+                    &key("hardware_limit_a"),
+                    format!(
+                        "{} is below max_current_a {}",
+                        c.hardware_limit(),
+                        c.max_current_a
+                    ),
+                    "the hardware limit must be ≥ the operating limit",
+                ));
             }
         }
         let fm_line = line_at(text, spec.field_model.span().start);
@@ -211,13 +250,25 @@ impl System {
             }
             (None, false) => (
                 inline_model(&spec.name, &coils, &fm.sources, text, path)?,
-                FieldSource::Inline { nominal: fm.nominal },
+                FieldSource::Inline {
+                    nominal: fm.nominal,
+                },
             ),
             (Some(_), false) => {
-                return Err(err(fm_line, "field_model", "both `mpem_file` and inline `sources` are given".into(), "keep one of them"))
+                return Err(err(
+                    fm_line,
+                    "field_model",
+                    "both `mpem_file` and inline `sources` are given".into(),
+                    "keep one of them",
+                ))
             }
             (None, true) => {
-                return Err(err(fm_line, "field_model", "no field model: neither `mpem_file` nor `sources`".into(), "add `mpem_file = \"path.yaml\"` or [[field_model.sources]] tables"))
+                return Err(err(
+                    fm_line,
+                    "field_model",
+                    "no field model: neither `mpem_file` nor `sources`".into(),
+                    "add `mpem_file = \"path.yaml\"` or [[field_model.sources]] tables",
+                ))
             }
         };
         let system = System {
@@ -282,7 +333,9 @@ impl System {
     /// A one-line statement of where the field model comes from.
     pub fn field_description(&self) -> String {
         match &self.field_source {
-            FieldSource::Inline { nominal: true } => format!("inline nominal model of {}, not a calibration", self.name),
+            FieldSource::Inline { nominal: true } => {
+                format!("inline nominal model of {}, not a calibration", self.name)
+            }
             FieldSource::Inline { nominal: false } => format!("inline model of {}", self.name),
             FieldSource::File(p) => format!("calibration {}", p.display()),
         }
@@ -308,27 +361,59 @@ fn inline_model(
         let line = Some(line_at(text, s.span().start));
         let s = s.get_ref();
         let key = |f: &str| format!("field_model.sources[{k}].{f}");
-        let e = |f: &str, problem: String, fix: &str| CalibrationError::invalid(path, line, key(f), problem, fix);
+        let e = |f: &str, problem: String, fix: &str| {
+            CalibrationError::invalid(path, line, key(f), problem, fix)
+        };
         if s.position_m.len() != 3 {
-            return Err(e("position_m", format!("expected 3 numbers, found {}", s.position_m.len()), "give [x, y, z] in metres"));
+            return Err(e(
+                "position_m",
+                format!("expected 3 numbers, found {}", s.position_m.len()),
+                "give [x, y, z] in metres",
+            ));
         }
         if s.direction.len() != 3 {
-            return Err(e("direction", format!("expected 3 numbers, found {}", s.direction.len()), "give [x, y, z]"));
+            return Err(e(
+                "direction",
+                format!("expected 3 numbers, found {}", s.direction.len()),
+                "give [x, y, z]",
+            ));
         }
-        if s.position_m.iter().chain(&s.direction).any(|v| !v.is_finite()) {
-            return Err(e("position_m", "non-finite number".into(), "use finite numbers"));
+        if s.position_m
+            .iter()
+            .chain(&s.direction)
+            .any(|v| !v.is_finite())
+        {
+            return Err(e(
+                "position_m",
+                "non-finite number".into(),
+                "use finite numbers",
+            ));
         }
         let n = (s.direction.iter().map(|v| v * v).sum::<f64>()).sqrt();
         if n < 1e-12 {
-            return Err(e("direction", "zero direction vector".into(), "give a non-zero axis"));
+            return Err(e(
+                "direction",
+                "zero direction vector".into(),
+                "give a non-zero axis",
+            ));
         }
         let (family, coefficients) = match (&s.b_coeff, &s.a_coeff) {
             (Some(b), None) => (Family::Exterior, b.clone()),
             (None, Some(a)) => (Family::Interior, a.clone()),
-            _ => return Err(e("b_coeff", "need exactly one of b_coeff and a_coeff".into(), "keep one of the two lists")),
+            _ => {
+                return Err(e(
+                    "b_coeff",
+                    "need exactly one of b_coeff and a_coeff".into(),
+                    "keep one of the two lists",
+                ))
+            }
         };
         if coefficients.is_empty() || coefficients.iter().any(|v| !v.is_finite()) {
-            return Err(e("b_coeff", "empty or non-finite coefficient list".into(), "give finite coefficients of orders 1, 2, …"));
+            return Err(e(
+                "b_coeff",
+                "empty or non-finite coefficient list".into(),
+                "give finite coefficients of orders 1, 2, …",
+            ));
         }
         let src = Source {
             position_m: [s.position_m[0], s.position_m[1], s.position_m[2]],
@@ -341,11 +426,21 @@ fn inline_model(
         } else if let Some(c) = out.iter_mut().find(|c| c.name == s.coil) {
             c.sources.push(src);
         } else {
-            return Err(e("coil", format!("no coil named `{}` in [[coils]]", s.coil), "use one of the coil names of the [[coils]] tables"));
+            return Err(e(
+                "coil",
+                format!("no coil named `{}` in [[coils]]", s.coil),
+                "use one of the coil names of the [[coils]] tables",
+            ));
         }
     }
     if let Some(c) = out.iter().find(|c| c.sources.is_empty()) {
-        return Err(CalibrationError::invalid(path, None, "field_model.sources", format!("coil `{}` has no sources", c.name), "give every coil at least one source"));
+        return Err(CalibrationError::invalid(
+            path,
+            None,
+            "field_model.sources",
+            format!("coil `{}` has no sources", c.name),
+            "give every coil at least one source",
+        ));
     }
     Ok(FieldModel {
         name: name.to_string(),
@@ -423,7 +518,9 @@ pub fn system_for_calibration(file: &Path) -> Result<System, CalibrationError> {
     let field = load_mpem_yaml(file)?;
     let want = field.name.to_lowercase();
     for name in shipped_system_names() {
-        let Ok(sys) = find_system(&name) else { continue };
+        let Ok(sys) = find_system(&name) else {
+            continue;
+        };
         let hit = sys.mpem_names.iter().any(|n| n.to_lowercase() == want)
             || want.starts_with(&sys.name.to_lowercase());
         if hit && sys.coils.len() == field.n_coils() {
@@ -434,7 +531,10 @@ pub fn system_for_calibration(file: &Path) -> Result<System, CalibrationError> {
         file,
         None,
         "System_Name",
-        format!("`{}` matches no shipped system, so its coil limits are unknown", field.name),
+        format!(
+            "`{}` matches no shipped system, so its coil limits are unknown",
+            field.name
+        ),
         "add --system NAME (limits from calibrations/systems/NAME.toml) or pass --i-max",
     ))
 }

@@ -60,7 +60,9 @@ mod tests {
     fn m_full_blocks() {
         let m = Vector3::new(0.1, 0.2, 1.8);
         let mm = m_full(&m);
-        let bg = nalgebra::SVector::<f64, 8>::from_row_slice(&[1e-3, -2e-3, 5e-4, 0.02, -0.01, 0.03, -0.05, 0.015]);
+        let bg = nalgebra::SVector::<f64, 8>::from_row_slice(&[
+            1e-3, -2e-3, 5e-4, 0.02, -0.01, 0.03, -0.05, 0.015,
+        ]);
         let w = mm * bg;
         let b = Vector3::new(bg[0], bg[1], bg[2]);
         assert!((Vector3::new(w[0], w[1], w[2]) - m.cross(&b)).norm() < 1e-15);

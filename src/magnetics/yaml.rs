@@ -107,14 +107,10 @@ impl Ctx<'_> {
         path: &str,
         fix: &str,
     ) -> Result<&'n Spanned<Node>, CalibrationError> {
-        map.iter().find(|(k, _)| k == key).map(|(_, v)| v).ok_or_else(|| {
-            self.err(
-                map_line,
-                &join(path, key),
-                "missing required key",
-                fix,
-            )
-        })
+        map.iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| v)
+            .ok_or_else(|| self.err(map_line, &join(path, key), "missing required key", fix))
     }
 
     fn number(&self, n: &Spanned<Node>, key: &str) -> Result<f64, CalibrationError> {
@@ -152,7 +148,12 @@ impl Ctx<'_> {
         }
     }
 
-    fn vector(&self, n: &Spanned<Node>, key: &str, len: usize) -> Result<Vec<f64>, CalibrationError> {
+    fn vector(
+        &self,
+        n: &Spanned<Node>,
+        key: &str,
+        len: usize,
+    ) -> Result<Vec<f64>, CalibrationError> {
         let Node::Seq(items) = &n.value else {
             return Err(self.err(
                 line_of(n),
@@ -200,7 +201,10 @@ impl Ctx<'_> {
             other => Err(self.err(
                 line_of(n),
                 key,
-                &format!("expected a list of coefficients or `~`, found {}", kind(other)),
+                &format!(
+                    "expected a list of coefficients or `~`, found {}",
+                    kind(other)
+                ),
                 "write a YAML list of numbers (orders 1, 2, …) or `~`",
             )),
         }
@@ -230,7 +234,11 @@ impl Ctx<'_> {
             .collect()
     }
 
-    fn map<'n>(&self, n: &'n Spanned<Node>, key: &str) -> Result<&'n [(String, Spanned<Node>)], CalibrationError> {
+    fn map<'n>(
+        &self,
+        n: &'n Spanned<Node>,
+        key: &str,
+    ) -> Result<&'n [(String, Spanned<Node>)], CalibrationError> {
         match &n.value {
             Node::Map(m) => Ok(m),
             other => Err(self.err(
@@ -325,7 +333,10 @@ pub fn parse_mpem_yaml(text: &str, path: &Path) -> Result<FieldModel, Calibratio
         return Err(ctx.err(
             line_of(ws_node),
             "Workspace_Dimensions",
-            &format!("expected 3 [min, max] pairs, found {}", kind(&ws_node.value)),
+            &format!(
+                "expected 3 [min, max] pairs, found {}",
+                kind(&ws_node.value)
+            ),
             "write three [min, max] pairs (x, y, z) in metres",
         ));
     };
@@ -393,18 +404,26 @@ pub fn parse_mpem_yaml(text: &str, path: &Path) -> Result<FieldModel, Calibratio
         let mut sources = Vec::new();
         for (si, sname) in src_names.iter().enumerate() {
             let spath = join(cname, sname);
-            let snode = cmap.iter().find(|(k, _)| k == sname).map(|(_, v)| v).ok_or_else(|| {
-                let line = match &slist_node.value {
-                    Node::Seq(items) => items.get(si).and_then(line_of),
-                    _ => line_of(slist_node),
-                };
-                ctx.err(
-                    line,
-                    &format!("{cname}.Source_List[{si}]"),
-                    &format!("source `{sname}` is listed but has no `{sname}:` section in `{cname}`"),
-                    &format!("add `{sname}:` under `{cname}:` or remove it from the Source_List"),
-                )
-            })?;
+            let snode = cmap
+                .iter()
+                .find(|(k, _)| k == sname)
+                .map(|(_, v)| v)
+                .ok_or_else(|| {
+                    let line = match &slist_node.value {
+                        Node::Seq(items) => items.get(si).and_then(line_of),
+                        _ => line_of(slist_node),
+                    };
+                    ctx.err(
+                        line,
+                        &format!("{cname}.Source_List[{si}]"),
+                        &format!(
+                            "source `{sname}` is listed but has no `{sname}:` section in `{cname}`"
+                        ),
+                        &format!(
+                            "add `{sname}:` under `{cname}:` or remove it from the Source_List"
+                        ),
+                    )
+                })?;
             sources.push(parse_source(&ctx, snode, &spath)?);
         }
         if cname.contains("Offset") {
@@ -440,12 +459,28 @@ pub fn parse_mpem_yaml(text: &str, path: &Path) -> Result<FieldModel, Calibratio
     })
 }
 
-fn parse_source(ctx: &Ctx<'_>, node: &Spanned<Node>, path: &str) -> Result<Source, CalibrationError> {
+fn parse_source(
+    ctx: &Ctx<'_>,
+    node: &Spanned<Node>,
+    path: &str,
+) -> Result<Source, CalibrationError> {
     let m = ctx.map(node, path)?;
     let line = line_of(node);
-    let pos_node = ctx.get(m, line, "Source_Position", path, "add `Source_Position:` with 3 numbers (m)")?;
+    let pos_node = ctx.get(
+        m,
+        line,
+        "Source_Position",
+        path,
+        "add `Source_Position:` with 3 numbers (m)",
+    )?;
     let pos = ctx.vector(pos_node, &join(path, "Source_Position"), 3)?;
-    let dir_node = ctx.get(m, line, "Source_Direction", path, "add `Source_Direction:` with 3 numbers")?;
+    let dir_node = ctx.get(
+        m,
+        line,
+        "Source_Direction",
+        path,
+        "add `Source_Direction:` with 3 numbers",
+    )?;
     let dir = ctx.vector(dir_node, &join(path, "Source_Direction"), 3)?;
     let norm = (dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]).sqrt();
     if norm < 1e-12 {
@@ -468,7 +503,12 @@ fn parse_source(ctx: &Ctx<'_>, node: &Spanned<Node>, path: &str) -> Result<Sourc
                 (Some(c), None) => (Family::Interior, c),
                 (None, Some(c)) => (Family::Exterior, c),
                 (Some(_), Some(_)) => {
-                    return Err(ctx.err(line, path, "both A_Coeff and B_Coeff are defined", both_fix))
+                    return Err(ctx.err(
+                        line,
+                        path,
+                        "both A_Coeff and B_Coeff are defined",
+                        both_fix,
+                    ))
                 }
                 (None, None) => {
                     return Err(ctx.err(line, path, "both A_Coeff and B_Coeff are `~`", both_fix))
@@ -476,7 +516,11 @@ fn parse_source(ctx: &Ctx<'_>, node: &Spanned<Node>, path: &str) -> Result<Sourc
             }
         }
         (None, _) | (_, None) => {
-            let missing = if a_node.is_none() { "A_Coeff" } else { "B_Coeff" };
+            let missing = if a_node.is_none() {
+                "A_Coeff"
+            } else {
+                "B_Coeff"
+            };
             return Err(ctx.err(
                 line,
                 &join(path, missing),

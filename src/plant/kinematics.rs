@@ -21,7 +21,12 @@ pub fn dipole_axis(alpha: f64, beta: f64) -> Vector3<f64> {
 }
 
 /// Magnet centre `p = pivot + ℓ_m m̂(α, β)` (m).
-pub fn magnet_position(pivot_m: &Vector3<f64>, lever_m: f64, alpha: f64, beta: f64) -> Vector3<f64> {
+pub fn magnet_position(
+    pivot_m: &Vector3<f64>,
+    lever_m: f64,
+    alpha: f64,
+    beta: f64,
+) -> Vector3<f64> {
     pivot_m + lever_m * dipole_axis(alpha, beta)
 }
 
@@ -35,8 +40,10 @@ pub fn jacobian_tilde(lever_m: f64, alpha: f64, beta: f64) -> Matrix3<f64> {
 /// `J = [I  J̃]` (3×6): `τ_c = τ + J̃ f`.
 pub fn jacobian(lever_m: f64, alpha: f64, beta: f64) -> SMatrix<f64, 3, 6> {
     let mut j = SMatrix::<f64, 3, 6>::zeros();
-    j.fixed_view_mut::<3, 3>(0, 0).copy_from(&Matrix3::identity());
-    j.fixed_view_mut::<3, 3>(0, 3).copy_from(&jacobian_tilde(lever_m, alpha, beta));
+    j.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&Matrix3::identity());
+    j.fixed_view_mut::<3, 3>(0, 3)
+        .copy_from(&jacobian_tilde(lever_m, alpha, beta));
     j
 }
 
@@ -45,7 +52,13 @@ mod tests {
     use super::*;
     use crate::magnetics::wrench::skew;
 
-    const ANGLES: [(f64, f64); 5] = [(0.0, 0.0), (0.1, -0.2), (-0.7, 0.4), (1.2, 1.0), (-2.0, -0.5)];
+    const ANGLES: [(f64, f64); 5] = [
+        (0.0, 0.0),
+        (0.1, -0.2),
+        (-0.7, 0.4),
+        (1.2, 1.0),
+        (-2.0, -0.5),
+    ];
 
     #[test]
     fn rotation_is_orthonormal_and_maps_ez_to_axis() {

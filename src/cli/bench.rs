@@ -1,0 +1,150 @@
+//! `emns bench`: micro-benchmarks of the numerical core (A(p), one-step allocation for 1 and
+//! 2 agents, feasibility-margin grid throughput on 1 thread and on all threads).
+//! Method: warm-up, then the median of 7 timed batches of `iters` calls, `black_box`ed.
+
+use super::CliError;
+use crate::allocation::feasibility::{margin_map, MarginKind};
+use crate::allocation::{AgentTask, Allocation, Allocator, SaturationPolicy, TorqueTask};
+use crate::magnetics::system::find_system;
+use crate::magnetics::yaml::load_mpem_yaml;
+use crate::magnetics::FieldModel;
+use nalgebra::Vector3;
+use std::hint::black_box;
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(clap::Args, Debug)]
+pub struct BenchArgs {
+    /// Print a JSON list of {name, ns_per_iter}.
+    #[arg(long)]
+    json: bool,
+    /// OctoMag calibration YAML (default: ../shared/reference/mpem/OctoMag_Calibration.yaml if
+    /// present, else the nominal octomag system).
+    #[arg(long)]
+    calibration: Option<PathBuf>,
+}
+
+fn median_ns(iters: u64, mut f: impl FnMut()) -> f64 {
+    for _ in 0..iters.min(1000) {
+        f();
+    }
+    let mut v: Vec<f64> = (0..7)
+        .map(|_| {
+            let t = Instant::now();
+            for _ in 0..iters {
+                f();
+            }
+            t.elapsed().as_nanos() as f64 / iters as f64
+        })
+        .collect();
+    v.sort_by(|a, b| a.total_cmp(b));
+    v[3]
+}
+
+pub fn run(a: BenchArgs) -> Result<(), CliError> {
+    let default = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/reference/mpem/OctoMag_Calibration.yaml");
+    let (model, source): (FieldModel, String) = match &a.calibration {
+        Some(c) => (load_mpem_yaml(c)?, c.display().to_string()),
+        None if default.is_file() => (load_mpem_yaml(&default)?, default.display().to_string()),
+        None => (find_system("octomag")?.field, "nominal octomag".into()),
+    };
+    let mut results: Vec<(String, f64)> = Vec::new();
+    let p = [0.002, -0.001, 0.003];
+    results.push((
+        "actuation_matrix_octomag_per_point".into(),
+        median_ns(20_000, || {
+            black_box(model.actuation_matrix(black_box(&p)));
+        }),
+    ));
+    let task = |x: f64| {
+        AgentTask::Torque(TorqueTask {
+            magnet_m: Vector3::new(x, 0.001, 0.0),
+            alpha: 0.02,
+            beta: -0.01,
+            lever_m: 0.0325,
+            moment_am2: 1.8,
+            torque_body_nm: [1e-3, -5e-4],
+        })
+    };
+    let mut alloc = Allocator::by_name("one_step")?;
+    let mut out = Allocation::default();
+    let lim = [16.0; 8];
+    let one = [task(0.0)];
+    let two = [task(-0.0325), task(0.0325)];
+    results.push((
+        "one_step_1_agent_incl_A".into(),
+        median_ns(20_000, || {
+            let _ = alloc.allocate(
+                &model,
+                black_box(&one),
+                &lim,
+                SaturationPolicy::Report,
+                &mut out,
+            );
+            black_box(&out);
+        }),
+    ));
+    results.push((
+        "one_step_2_agents_incl_A".into(),
+        median_ns(20_000, || {
+            let _ = alloc.allocate(
+                &model,
+                black_box(&two),
+                &lim,
+                SaturationPolicy::Report,
+                &mut out,
+            );
+            black_box(&out);
+        }),
+    ));
+    let pts: Vec<[f64; 3]> = (0..200_000)
+        .map(|k| {
+            let (i, j) = ((k % 500) as f64, (k / 500) as f64);
+            [-0.05 + 1e-4 * i * 2.0, -0.05 + 2.5e-4 * j, 0.0]
+        })
+        .collect();
+    let kind = MarginKind::Torque {
+        moment_am2: 1.8,
+        lever_m: 0.033,
+        tau_max_nm: 0.01,
+    };
+    let single = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .map_err(|e| CliError {
+            message: format!("thread pool: {e}"),
+            code: 1,
+        })?;
+    let t = Instant::now();
+    single.install(|| black_box(margin_map(&model, kind, &lim, None, &pts, &|_| {})));
+    results.push((
+        "fm_grid_1_thread_per_point".into(),
+        t.elapsed().as_nanos() as f64 / pts.len() as f64,
+    ));
+    let t = Instant::now();
+    black_box(margin_map(&model, kind, &lim, None, &pts, &|_| {}));
+    let threads = rayon::current_num_threads();
+    results.push((
+        format!("fm_grid_{threads}_threads_per_point"),
+        t.elapsed().as_nanos() as f64 / pts.len() as f64,
+    ));
+    if a.json {
+        let v: Vec<serde_json::Value> = results
+            .iter()
+            .map(|(n, ns)| serde_json::json!({ "name": n, "ns_per_iter": ns }))
+            .collect();
+        println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+    } else {
+        println!("emns bench — field model: {source}");
+        for (n, ns) in &results {
+            let extra = if n.starts_with("fm_grid") {
+                format!("   ({:.2} M points/s)", 1e3 / ns)
+            } else {
+                String::new()
+            };
+            println!("{n:<40} {ns:>10.1} ns{extra}");
+        }
+    }
+    Ok(())
+}

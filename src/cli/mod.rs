@@ -1,0 +1,91 @@
+//! Command-line interface: clap arguments → validated inputs → library calls → output.
+//! The only place that formats errors for people; every error is one line naming the file
+//! or flag, the problem and the fix. Exit code 2 for usage and input errors.
+
+mod allocate;
+mod bench;
+mod field;
+mod parse;
+mod plot;
+mod workspace;
+
+use clap::{Parser, Subcommand};
+
+/// An error for the user: message and exit code.
+#[derive(Debug)]
+pub struct CliError {
+    /// One line: what, where, and the fix.
+    pub message: String,
+    /// Process exit code (2: usage or input error, 1: runtime failure).
+    pub code: i32,
+}
+
+impl CliError {
+    /// A usage or input error (exit code 2).
+    pub fn input(message: impl Into<String>) -> CliError {
+        CliError {
+            message: message.into(),
+            code: 2,
+        }
+    }
+}
+
+impl From<crate::magnetics::CalibrationError> for CliError {
+    fn from(e: crate::magnetics::CalibrationError) -> Self {
+        CliError::input(e.to_string())
+    }
+}
+
+impl From<crate::allocation::AllocationError> for CliError {
+    fn from(e: crate::allocation::AllocationError) -> Self {
+        CliError::input(e.to_string())
+    }
+}
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "emns",
+    version,
+    about = "Script and run experiments for electromagnetic navigation systems (OctoMag, Navion)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Field and gradient of a calibration: the actuation matrix A(p) at points, or b and g at given currents.
+    Field(field::FieldArgs),
+    /// Currents for torque or field tasks at given poses, per allocation strategy.
+    Allocate(allocate::AllocateArgs),
+    /// Feasibility-margin maps (paper's workspace figures) along a line or over a grid.
+    Workspace(workspace::WorkspaceArgs),
+    /// Micro-benchmarks of the numerical core.
+    Bench(bench::BenchArgs),
+}
+
+/// Run the command line; returns the exit code.
+pub fn main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return code;
+        }
+    };
+    let r = match cli.command {
+        Command::Field(a) => field::run(a),
+        Command::Allocate(a) => allocate::run(a),
+        Command::Workspace(a) => workspace::run(a),
+        Command::Bench(a) => bench::run(a),
+    };
+    match r {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("error: {}", e.message);
+            e.code
+        }
+    }
+}
