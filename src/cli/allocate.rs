@@ -219,17 +219,18 @@ pub fn run(a: AllocateArgs) -> Result<(), CliError> {
             }
         };
     let n = model.n_coils();
-    let limits =
-        match &req.max_current_a {
-            None => limits,
-            Some(Limit::One(v)) => vec![*v; n],
-            Some(Limit::PerCoil(v)) if v.len() == n => v.clone(),
-            Some(Limit::PerCoil(v)) => return Err(CliError::input(format!(
+    let limits = match &req.max_current_a {
+        None => limits,
+        Some(Limit::One(v)) => vec![*v; n],
+        Some(Limit::PerCoil(v)) if v.len() == n => v.clone(),
+        Some(Limit::PerCoil(v)) => {
+            return Err(CliError::input(format!(
                 "{}: `max_current_a`: {} values for {n} coils — give one number or one per coil",
                 file.display(),
                 v.len()
-            ))),
-        };
+            )))
+        }
+    };
     if limits.iter().any(|l| !(l.is_finite() && *l > 0.0)) {
         return Err(CliError::input(format!(
             "{}: `max_current_a`: limits must be positive finite currents (A)",

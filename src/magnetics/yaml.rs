@@ -124,6 +124,19 @@ impl Ctx<'_> {
             )),
             // yaml-cpp (the reference) reads numbers written in forms a YAML 1.2 core resolver
             // may leave as strings; accept them as long as they parse.
+            Node::Str(s)
+                if matches!(
+                    s.trim().to_lowercase().as_str(),
+                    ".nan" | "nan" | ".inf" | "+.inf" | "-.inf" | "inf" | "-inf"
+                ) =>
+            {
+                Err(self.err(
+                    line_of(n),
+                    key,
+                    &format!("value {} is not finite", s.trim()),
+                    "replace it with a finite number",
+                ))
+            }
             Node::Str(s) => match s.trim().parse::<f64>() {
                 Ok(v) if v.is_finite() => Ok(v),
                 Ok(v) => Err(self.err(

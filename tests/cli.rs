@@ -1,0 +1,273 @@
+//! Black-box tests of the calculator commands' contracts (flags, CSV columns, JSON keys).
+
+mod common;
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn emns(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_emns"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    d.join(name)
+}
+
+#[test]
+fn field_csv_reproduces_the_golden_layout_and_values() {
+    let Some(dir) = common::reference_dir() else {
+        return;
+    };
+    for (cal, golden, tol) in [
+        ("OctoMag_Calibration.yaml", "octomag_mpem_golden.csv", 1e-10),
+        (
+            "C_Mag_Calibration_06-25-2015.yaml",
+            "cmag_2015_offset_mpem_golden.csv",
+            1e-12,
+        ),
+    ] {
+        let g = dir.join("mpem").join(golden);
+        let c = dir.join("mpem").join(cal);
+        let (code, out, err) = emns(&[
+            "field",
+            "--calibration",
+            c.to_str().expect("utf8"),
+            "--positions",
+            g.to_str().expect("utf8"),
+            "--format",
+            "csv",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let gold = std::fs::read_to_string(&g).expect("golden");
+        assert_eq!(out.lines().next(), gold.lines().next(), "header layout");
+        assert_eq!(out.lines().count(), gold.lines().count());
+        for (a, b) in out.lines().skip(1).zip(gold.lines().skip(1)) {
+            let a: Vec<f64> = a.split(',').map(|v| v.parse().expect("num")).collect();
+            let b: Vec<f64> = b.split(',').map(|v| v.parse().expect("num")).collect();
+            assert_eq!(&a[..3], &b[..3], "positions echoed exactly");
+            for grp in (3..a.len()).step_by(8) {
+                for (lo, hi) in [(grp, grp + 3), (grp + 3, grp + 8)] {
+                    let scale = b[lo..hi].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                    for k in lo..hi {
+                        assert!(
+                            (a[k] - b[k]).abs() <= tol * scale,
+                            "{golden}: {} vs {}",
+                            a[k],
+                            b[k]
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn field_table_and_currents() {
+    let (code, out, err) = emns(&["field", "--system", "octomag", "--at", "0,0,0"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("coil7") && out.contains("not a calibration"),
+        "{out}"
+    );
+    let (code, out, err) = emns(&[
+        "field",
+        "--system",
+        "navion",
+        "--at",
+        "0,-0.1,0",
+        "--currents",
+        "10,0,-5",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("b (mT)") && out.contains("g (T/m)"), "{out}");
+}
+
+#[test]
+fn allocate_json_has_the_contract_keys() {
+    let req = tmp("req.json");
+    std::fs::write(&req, r#"{ "system": "octomag", "strategy": "one_step", "saturation": "box", "max_current_a": 16,
+      "agents": [ { "pivot": [0.0, 0.0, -0.0325], "alpha": 0.02, "beta": -0.01, "lever_m": 0.0325, "moment_am2": 1.8, "torque_body_nm": [0.001, 0.001] } ] }"#).expect("write");
+    let (code, out, err) = emns(&[
+        "allocate",
+        "--request",
+        req.to_str().expect("utf8"),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("json");
+    for k in [
+        "currents_a",
+        "saturated",
+        "norm2_a",
+        "norm_inf_a",
+        "condition_number",
+        "residual",
+    ] {
+        assert!(v.get(k).is_some(), "key {k} in {out}");
+    }
+    assert_eq!(v["currents_a"].as_array().expect("list").len(), 8);
+    assert_eq!(v["saturated"].as_array().expect("list").len(), 8);
+    let a0 = &v["agents"][0];
+    for k in ["torque_nm", "force_n", "field_t", "gradient_t_per_m"] {
+        assert!(a0.get(k).is_some(), "agent key {k}");
+    }
+    assert_eq!(a0["gradient_t_per_m"].as_array().expect("list").len(), 5);
+    assert!(v["residual"].as_f64().expect("num") < 1e-12);
+    // the readable table
+    let (code, out, _) = emns(&["allocate", "--request", req.to_str().expect("utf8")]);
+    assert_eq!(code, 0);
+    assert!(out.contains("‖i‖₂"), "{out}");
+}
+
+#[test]
+fn allocate_field_alignment_with_a_real_calibration() {
+    let Some(dir) = common::reference_dir() else {
+        return;
+    };
+    let req = tmp("req_field.json");
+    let cal = dir.join("mpem/OctoMag_Calibration.yaml");
+    std::fs::write(&req, format!(r#"{{ "calibration": "{}", "strategy": "field_alignment",
+      "agents": [ {{ "magnet": [-0.0325, 0, 0], "field_t": 0.065 }}, {{ "magnet": [0.0325, 0, 0], "field_t": 0.065 }} ] }}"#, cal.display())).expect("write");
+    let (code, out, err) = emns(&[
+        "allocate",
+        "--request",
+        req.to_str().expect("utf8"),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("json");
+    let sat: Vec<bool> = v["saturated"]
+        .as_array()
+        .expect("list")
+        .iter()
+        .map(|b| b.as_bool().expect("bool"))
+        .collect();
+    assert!(sat.iter().any(|&s| s), "one coil over 16 A: {out}");
+}
+
+#[test]
+fn workspace_csv_and_png() {
+    let Some(dir) = common::reference_dir() else {
+        return;
+    };
+    let cal = dir.join("mpem/Navion_2-1_Calibration_25-05-2022.yaml");
+    let (code, out, err) = emns(&[
+        "workspace",
+        "--calibration",
+        cal.to_str().expect("utf8"),
+        "--paradigm",
+        "torque",
+        "--moment",
+        "4.82",
+        "--lever",
+        "0.0205",
+        "--line",
+        "-0.011,0.022,0:-0.011,-0.25,0:30",
+        "--format",
+        "csv",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let lines: Vec<&str> = out.lines().collect();
+    assert_eq!(lines[0], "px,py,pz,fm_a");
+    assert_eq!(lines.len(), 31);
+    let fm: Vec<f64> = lines[1..]
+        .iter()
+        .map(|l| l.rsplit(',').next().expect("col").parse().expect("num"))
+        .collect();
+    assert!(fm[0] > 15.0 && fm[29] < 0.0, "{fm:?}");
+    let png = tmp("ws.png");
+    let oct = dir.join("mpem/OctoMag_Calibration.yaml");
+    let (code, _, err) = emns(&[
+        "workspace",
+        "--calibration",
+        oct.to_str().expect("utf8"),
+        "--paradigm",
+        "field",
+        "--grid",
+        "-0.05,0.05,-0.05,0.05,0,0",
+        "--step",
+        "0.005",
+        "--second-agent",
+        "0.0325,0,0",
+        "--format",
+        "png",
+        "--out",
+        png.to_str().expect("utf8"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let bytes = std::fs::read(&png).expect("png written");
+    assert_eq!(&bytes[1..4], b"PNG");
+    let line_png = tmp("ws_line.png");
+    let (code, _, err) = emns(&[
+        "workspace",
+        "--system",
+        "navion",
+        "--calibration",
+        cal.to_str().expect("utf8"),
+        "--paradigm",
+        "torque",
+        "--moment",
+        "4.82",
+        "--lever",
+        "0.0205",
+        "--line",
+        "-0.011,0.022,0:-0.011,-0.25,0:30",
+        "--format",
+        "png",
+        "--out",
+        line_png.to_str().expect("utf8"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(std::fs::metadata(&line_png).expect("written").len() > 1000);
+}
+
+#[test]
+fn shipped_systems_state_the_paper_figures() {
+    use emns::magnetics::system::{find_system, FieldSource};
+    let o = find_system("octomag").expect("octomag");
+    assert_eq!(o.coils.len(), 8);
+    assert!(o.coils.iter().all(|c| c.max_current_a == 16.0));
+    assert_eq!((o.control_rate_hz, o.driver_bandwidth_hz), (200.0, 26.4));
+    assert_eq!(o.field_source, FieldSource::Inline { nominal: true });
+    let n = find_system("navion").expect("navion");
+    assert_eq!(n.coils.len(), 3);
+    assert!(n
+        .coils
+        .iter()
+        .all(|c| c.max_current_a == 25.0 && c.hardware_limit() == 45.0));
+    assert_eq!((n.control_rate_hz, n.driver_bandwidth_hz), (125.0, 24.5));
+}
+
+#[test]
+fn bench_json_lists_names_and_timings() {
+    let (code, out, err) = emns(&["bench", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("json");
+    let names: Vec<&str> = v
+        .as_array()
+        .expect("list")
+        .iter()
+        .map(|e| e["name"].as_str().expect("name"))
+        .collect();
+    assert!(
+        names.contains(&"actuation_matrix_octomag_per_point")
+            && names.contains(&"one_step_2_agents_incl_A"),
+        "{names:?}"
+    );
+    assert!(v
+        .as_array()
+        .expect("list")
+        .iter()
+        .all(|e| e["ns_per_iter"].as_f64().expect("num") > 0.0));
+}
