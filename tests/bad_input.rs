@@ -1,10 +1,12 @@
 //! Bad input: one fixture per case in tests/fixtures/bad/, each error naming the file, the
 //! line or key, and what to do. Calculator errors exit with code 2.
 
+mod common;
+
+use common::emns;
 use emns::magnetics::system::System;
 use emns::magnetics::yaml::load_mpem_yaml;
 use std::path::PathBuf;
-use std::process::Command;
 
 fn fixture(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -108,19 +110,6 @@ fn coil_count_mismatch_between_system_and_yaml() {
         "{m}"
     );
     assert!(m.contains("key `coils`") && m.contains("Coil_List"), "{m}");
-}
-
-fn emns(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_emns"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
 }
 
 #[test]
