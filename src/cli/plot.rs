@@ -34,6 +34,7 @@ pub fn heatmap_png(
     zs: &[f64],
     fm: &[f64],
     second: Option<[f64; 3]>,
+    coils: &[[f64; 3]],
     title: &str,
 ) -> Result<(), CliError> {
     register_font();
@@ -103,6 +104,26 @@ pub fn heatmap_png(
         }
     }
     chart.draw_series(cells).map_err(err(out))?;
+    // coils: their source centroids, where they fall inside the plotted range
+    let (ulo, uhi) = (us[0] - du / 2.0, us[us.len() - 1] + du / 2.0);
+    let (vlo, vhi) = (vs[0] - dv / 2.0, vs[vs.len() - 1] + dv / 2.0);
+    let inside: Vec<(usize, (f64, f64))> = coils
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| {
+            c[u_axis] >= ulo && c[u_axis] <= uhi && c[v_axis] >= vlo && c[v_axis] <= vhi
+        })
+        .map(|(k, c)| (k, (cm(c[u_axis]), cm(c[v_axis]))))
+        .collect();
+    if !inside.is_empty() {
+        chart
+            .draw_series(inside.iter().map(|(k, p)| {
+                EmptyElement::at(*p)
+                    + TriangleMarker::new((0, 0), 8, BLACK.filled())
+                    + Text::new(format!("coil {k}"), (8, -4), ("sans-serif", 13))
+            }))
+            .map_err(err(out))?;
+    }
     if let Some(p) = second {
         chart
             .draw_series(std::iter::once(Circle::new(

@@ -189,9 +189,16 @@ pub fn run(a: WorkspaceArgs) -> Result<(), CliError> {
             );
             match shape {
                 Shape::Line => plot::line_png(out, &points, &fm, &title),
-                Shape::Grid(xs, ys, zs) => {
-                    plot::heatmap_png(out, &xs, &ys, &zs, &fm, second, &title)
-                }
+                Shape::Grid(xs, ys, zs) => plot::heatmap_png(
+                    out,
+                    &xs,
+                    &ys,
+                    &zs,
+                    &fm,
+                    second,
+                    &coil_centroids(&model),
+                    &title,
+                ),
             }
         }
         _ => {
@@ -203,6 +210,34 @@ pub fn run(a: WorkspaceArgs) -> Result<(), CliError> {
             emit(&a.out, &s)
         }
     }
+}
+
+/// Each coil's position for plotting: the |b₁|-weighted centroid of its sources within
+/// 1 m of the origin (calibrations fit far-away sources for background fields).
+fn coil_centroids(model: &crate::magnetics::FieldModel) -> Vec<[f64; 3]> {
+    model
+        .coils
+        .iter()
+        .map(|c| {
+            let mut acc = [0.0; 3];
+            let mut w = 0.0;
+            for s in &c.sources {
+                let r = (s.position_m.iter().map(|v| v * v).sum::<f64>()).sqrt();
+                let wk = s.coefficients.first().map(|v| v.abs()).unwrap_or(0.0);
+                if r < 1.0 && wk > 0.0 {
+                    for k in 0..3 {
+                        acc[k] += wk * s.position_m[k];
+                    }
+                    w += wk;
+                }
+            }
+            if w > 0.0 {
+                [acc[0] / w, acc[1] / w, acc[2] / w]
+            } else {
+                [f64::NAN; 3]
+            }
+        })
+        .collect()
 }
 
 enum Shape {
