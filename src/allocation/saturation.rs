@@ -90,15 +90,8 @@ pub fn box_min_norm(
     i[..n].fill(0.0);
     // Phase 1: least squares under the box from i = 0 (feasible for the box).
     let cap1 = active_set(k, t, lim, i, &mut state, Phase::LeastSquares, s);
-    let mut res = [0.0f64; MAX_COLS];
-    k.mul_vec(i, &mut res);
     let tn = t[..k.rows()].iter().map(|v| v * v).sum::<f64>().sqrt();
-    let rn = res[..k.rows()]
-        .iter()
-        .zip(t)
-        .map(|(a, b)| (a - b) * (a - b))
-        .sum::<f64>()
-        .sqrt();
+    let rn = task_residual(k, t, i);
     if rn > 1e-6 * tn.max(f64::MIN_POSITIVE) {
         return BoxOutcome {
             infeasible: true,
@@ -109,13 +102,7 @@ pub fn box_min_norm(
     let mut start = [0.0f64; MAX_COLS];
     start[..n].copy_from_slice(&i[..n]);
     let cap2 = active_set(k, t, lim, i, &mut state, Phase::MinNorm, s);
-    k.mul_vec(i, &mut res);
-    let rn2 = res[..k.rows()]
-        .iter()
-        .zip(t)
-        .map(|(a, b)| (a - b) * (a - b))
-        .sum::<f64>()
-        .sqrt();
+    let rn2 = task_residual(k, t, i);
     if rn2 > feas_tol * tn.max(f64::MIN_POSITIVE) {
         // phase 2 could not keep the task exact: keep the least-squares point
         i[..n].copy_from_slice(&start[..n]);
@@ -128,6 +115,18 @@ pub fn box_min_norm(
         infeasible: false,
         iteration_cap_hit: cap1 || cap2,
     }
+}
+
+/// `‖K i − t‖₂`.
+fn task_residual(k: &Mat, t: &[f64], i: &[f64]) -> f64 {
+    let mut res = [0.0f64; MAX_COLS];
+    k.mul_vec(i, &mut res);
+    res[..k.rows()]
+        .iter()
+        .zip(t)
+        .map(|(a, b)| (a - b) * (a - b))
+        .sum::<f64>()
+        .sqrt()
 }
 
 /// Solve `H x = g` in place for the leading `n × n` SPD block (Cholesky; `g` becomes `x`).

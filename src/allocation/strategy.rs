@@ -144,6 +144,21 @@ fn to_mat<const R: usize, const C: usize>(dst: &mut Mat, m: &SMatrix<f64, R, C>)
     put(dst, 0, m);
 }
 
+/// Body-frame torque rows: `X_a = R₁₂ W` for a torque map `W` (3×8, `[b; g]` → τ_c) and
+/// `t_a = (τx, τy)`.
+fn put_body_rows(
+    t: &TorqueTask,
+    wrench_map: &SMatrix<f64, 3, 8>,
+    row0: usize,
+    x: &mut Mat,
+    target: &mut [f64],
+) {
+    let xm: SMatrix<f64, 2, 8> = r12(t) * wrench_map;
+    put(x, row0, &xm);
+    target[row0] = t.torque_body_nm[0];
+    target[row0 + 1] = t.torque_body_nm[1];
+}
+
 /// First two rows of `R = (Rᵀ)ᵀ`.
 fn r12(t: &TorqueTask) -> SMatrix<f64, 2, 3> {
     let rt = rotation_t(t.alpha, t.beta);
@@ -175,11 +190,8 @@ impl Strategy for OneStep {
         _: &mut Scratch,
     ) -> Result<(), AllocationError> {
         let t = torque_task(task, self.name())?;
-        let xm: SMatrix<f64, 2, 8> =
-            r12(&t) * jacobian(t.lever_m, t.alpha, t.beta) * m_full(&moment_vector(&t));
-        put(x, row0, &xm);
-        target[row0] = t.torque_body_nm[0];
-        target[row0 + 1] = t.torque_body_nm[1];
+        let wrench_map = jacobian(t.lever_m, t.alpha, t.beta) * m_full(&moment_vector(&t));
+        put_body_rows(&t, &wrench_map, row0, x, target);
         Ok(())
     }
 }
@@ -211,10 +223,7 @@ impl Strategy for TorqueOneStep {
         let mut mb8 = SMatrix::<f64, 3, 8>::zeros();
         mb8.fixed_view_mut::<3, 3>(0, 0)
             .copy_from(&m_b(&moment_vector(&t)));
-        let xm: SMatrix<f64, 2, 8> = r12(&t) * mb8;
-        put(x, row0, &xm);
-        target[row0] = t.torque_body_nm[0];
-        target[row0 + 1] = t.torque_body_nm[1];
+        put_body_rows(&t, &mb8, row0, x, target);
         Ok(())
     }
 }
