@@ -10,5 +10,7 @@
 
 pub mod allocation;
 pub mod cli;
+pub mod control;
 pub mod magnetics;
 pub mod plant;
+pub mod sim;

@@ -1,4 +1,5 @@
-//! Plant: agent (pendulum) geometry and kinematics. This issue provides the kinematics the
-//! allocation needs; the pendulum parameters and linear models come with the closed loop.
+//! Plant: agent (pendulum) parameters, kinematics, and the linearised decoupled models.
 
+pub mod agent;
 pub mod kinematics;
+pub mod linear;

@@ -1,0 +1,137 @@
+//! A minimal forward-mode dual number (value + one derivative) and the scalar trait the
+//! simulator's Lagrangian is written against, so the same code gives `M(q)`, `U(q)` and
+//! their exact partial derivatives (automatic differentiation, no finite differences).
+
+use std::ops::{Add, Div, Mul, Neg, Sub};
+
+/// Scalar operations the dynamics need.
+pub trait Scalar:
+    Copy
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    /// A constant.
+    fn c(v: f64) -> Self;
+    /// Sine.
+    fn sin(self) -> Self;
+    /// Cosine.
+    fn cos(self) -> Self;
+}
+
+impl Scalar for f64 {
+    #[inline]
+    fn c(v: f64) -> f64 {
+        v
+    }
+    #[inline]
+    fn sin(self) -> f64 {
+        f64::sin(self)
+    }
+    #[inline]
+    fn cos(self) -> f64 {
+        f64::cos(self)
+    }
+}
+
+/// `v + d ε` with `ε² = 0`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Dual {
+    /// Value.
+    pub v: f64,
+    /// Derivative.
+    pub d: f64,
+}
+
+impl Dual {
+    /// A variable with derivative seed `d`.
+    pub fn new(v: f64, d: f64) -> Dual {
+        Dual { v, d }
+    }
+}
+
+impl Add for Dual {
+    type Output = Dual;
+    #[inline]
+    fn add(self, o: Dual) -> Dual {
+        Dual {
+            v: self.v + o.v,
+            d: self.d + o.d,
+        }
+    }
+}
+impl Sub for Dual {
+    type Output = Dual;
+    #[inline]
+    fn sub(self, o: Dual) -> Dual {
+        Dual {
+            v: self.v - o.v,
+            d: self.d - o.d,
+        }
+    }
+}
+impl Mul for Dual {
+    type Output = Dual;
+    #[inline]
+    fn mul(self, o: Dual) -> Dual {
+        Dual {
+            v: self.v * o.v,
+            d: self.d * o.v + self.v * o.d,
+        }
+    }
+}
+impl Div for Dual {
+    type Output = Dual;
+    #[inline]
+    fn div(self, o: Dual) -> Dual {
+        Dual {
+            v: self.v / o.v,
+            d: (self.d * o.v - self.v * o.d) / (o.v * o.v),
+        }
+    }
+}
+impl Neg for Dual {
+    type Output = Dual;
+    #[inline]
+    fn neg(self) -> Dual {
+        Dual {
+            v: -self.v,
+            d: -self.d,
+        }
+    }
+}
+impl Scalar for Dual {
+    #[inline]
+    fn c(v: f64) -> Dual {
+        Dual { v, d: 0.0 }
+    }
+    #[inline]
+    fn sin(self) -> Dual {
+        Dual {
+            v: self.v.sin(),
+            d: self.d * self.v.cos(),
+        }
+    }
+    #[inline]
+    fn cos(self) -> Dual {
+        Dual {
+            v: self.v.cos(),
+            d: -self.d * self.v.sin(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn derivative_of_a_product_of_trig() {
+        let x = Dual::new(0.7, 1.0);
+        let y = x.sin() * x.cos() / (Dual::c(2.0) + x);
+        let f = |x: f64| x.sin() * x.cos() / (2.0 + x);
+        let h = 1e-6;
+        assert!((y.d - (f(0.7 + h) - f(0.7 - h)) / (2.0 * h)).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,7 @@
+//! The simulated rig (DESIGN §5): nonlinear 3D multi-agent dynamics, magnetic wrench from
+//! the true calibration at the actual coil currents, coil drivers, motion capture,
+//! disturbances, moving bases and hand-held release. Shares no code with the controller's
+//! linear model.
+
+pub mod dual;
+pub mod dynamics;
