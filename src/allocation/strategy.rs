@@ -386,7 +386,7 @@ impl Strategy for FieldAlignment {
         _: &mut Scratch,
     ) -> Result<(), AllocationError> {
         let f = field_task(task, self.name())?;
-        if f.field_t.is_nan() || f.field_t <= 0.0 {
+        if f.field_t.is_nan() || f.field_t == 0.0 {
             return Err(AllocationError::Singular {
                 what: format!(
                     "field_alignment: field magnitude {} T is not positive",

@@ -24,7 +24,7 @@ pub struct TorqueTask {
 pub struct FieldTask {
     /// Magnet centre in W (m).
     pub magnet_m: Vector3<f64>,
-    /// Field magnitude |b| (T, > 0).
+    /// Field magnitude |b| (T); negative reverses the field (a south-pole-up magnet).
     pub field_t: f64,
     /// Field angle u_α (rad).
     pub u_alpha: f64,

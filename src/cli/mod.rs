@@ -7,6 +7,7 @@ mod bench;
 mod field;
 mod parse;
 mod plot;
+mod simulate;
 mod workspace;
 
 use clap::{Parser, Subcommand};
@@ -61,6 +62,8 @@ enum Command {
     Allocate(allocate::AllocateArgs),
     /// Feasibility-margin maps (paper's workspace figures) along a line or over a grid.
     Workspace(workspace::WorkspaceArgs),
+    /// Closed loop on the simulated rig (no script): CSV of every tick and a summary.
+    Simulate(simulate::SimulateArgs),
     /// Micro-benchmarks of the numerical core.
     Bench(bench::BenchArgs),
 }
@@ -79,6 +82,7 @@ pub fn main() -> i32 {
         Command::Field(a) => field::run(a),
         Command::Allocate(a) => allocate::run(a),
         Command::Workspace(a) => workspace::run(a),
+        Command::Simulate(a) => simulate::run(a),
         Command::Bench(a) => bench::run(a),
     };
     match r {

@@ -105,7 +105,7 @@ fn refine(
         let pn = DMatrix::from_column_slice(n, n, sol.as_slice());
         let pn = (&pn + pn.transpose()) * 0.5;
         let rn = residual(&pn);
-        if !(rn < res) {
+        if rn.is_nan() || rn >= res {
             break;
         }
         p = pn;

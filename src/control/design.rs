@@ -120,7 +120,7 @@ pub fn design_plane(
     let acl = &a - &b * &kd;
     let eig: Vec<Complex<f64>> = acl.complex_eigenvalues().iter().cloned().collect();
     let rho = eig.iter().map(|c| c.norm()).fold(0.0, f64::max);
-    if !(rho < 1.0) {
+    if rho.is_nan() || rho >= 1.0 {
         return Err(DesignError::Unstable(rho));
     }
     // DC gain from an input offset v (u = −Kx + v) to α: e₁ᵀ (I − Acl)⁻¹ Bd
@@ -145,7 +145,7 @@ pub fn design_plane(
     aug[(4, 0)] = -dt;
     aug[(4, 4)] = 1.0;
     let rho_i = super::dare::spectral_radius(&aug);
-    if !(rho_i < 1.0) {
+    if rho_i.is_nan() || rho_i >= 1.0 {
         return Err(DesignError::Unstable(rho_i));
     }
     Ok(PlaneDesign {

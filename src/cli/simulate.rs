@@ -1,0 +1,368 @@
+//! `emns simulate`: the closed loop on the simulated rig without scripting; CSV of every
+//! tick (contract columns) and a summary.
+
+use super::parse::floats;
+use super::CliError;
+use crate::allocation::saturation::POLICY_NAMES;
+use crate::allocation::SaturationPolicy;
+use crate::magnetics::yaml::load_mpem_yaml;
+use crate::sim::closed_loop::{ClosedLoop, LoopConfig, RunParadigm, TickRecord};
+use crate::sim::rig::{PivotMove, Push, SimOptions};
+use crate::sim::setup::{find_setup, Setup};
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct SimulateArgs {
+    /// Setup name (calibrations/setups/NAME.toml) or path.
+    #[arg(long)]
+    setup: String,
+    /// Controller's calibration (MSRL YAML); default: the system's field model.
+    #[arg(long)]
+    calibration: Option<PathBuf>,
+    /// The rig's true calibration; default: the controller's.
+    #[arg(long)]
+    true_calibration: Option<PathBuf>,
+    /// torque or field.
+    #[arg(long, value_parser = ["torque", "field"])]
+    paradigm: String,
+    /// Field magnitude for field alignment (T).
+    #[arg(long, default_value_t = 0.025)]
+    field_t: f64,
+    /// Allocation strategy (default: one_step for torque, field_alignment for field).
+    #[arg(long)]
+    allocation: Option<String>,
+    /// Saturation policy.
+    #[arg(long, default_value = "report")]
+    saturation: String,
+    /// Simulated duration (s).
+    #[arg(long)]
+    duration: f64,
+    /// Seed of all randomness.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Release time of every agent (s), or a comma list per agent.
+    #[arg(long, default_value = "0.5")]
+    release_at: String,
+    /// Integrator on from release until this time (s), then held.
+    #[arg(long)]
+    integrator_until: Option<f64>,
+    /// Motion-capture frame tilt a,b (degrees, about y and x).
+    #[arg(long, allow_hyphen_values = true)]
+    tilt_deg: Option<String>,
+    /// Gravity-offset correction a,b (degrees) applied to every agent.
+    #[arg(long, allow_hyphen_values = true)]
+    offset_deg: Option<String>,
+    /// Angle noise σ (rad).
+    #[arg(long, default_value_t = 1e-4)]
+    noise_rad: f64,
+    /// Motion-capture latency (s).
+    #[arg(long, default_value_t = 0.005)]
+    latency_s: f64,
+    /// Torque push agent:t:τx,τy:dur (N·m, body frame); repeatable.
+    #[arg(long, allow_hyphen_values = true)]
+    push: Vec<String>,
+    /// Move a pivot agent:x,y,z:speed (m, m/s), starting at release + 2 s; repeatable.
+    #[arg(long, allow_hyphen_values = true)]
+    move_pivot: Vec<String>,
+    /// Judge the summary from this time on (s); default release + 4.5 s.
+    #[arg(long)]
+    judge_from: Option<f64>,
+    /// Leave out the dipole–dipole interaction between the agents' magnets.
+    #[arg(long)]
+    no_interaction: bool,
+    /// Write every tick as CSV.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+}
+
+fn agent_index(setup: &Setup, name: &str) -> Result<usize, CliError> {
+    setup
+        .agents
+        .iter()
+        .position(|a| a.name == name)
+        .ok_or_else(|| {
+            CliError::input(format!(
+                "unknown agent `{name}` — setup {} has: {}",
+                setup.name,
+                setup
+                    .agents
+                    .iter()
+                    .map(|a| a.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))
+        })
+}
+
+/// Run the simulation; returns the records (used by tests through the CLI only).
+pub fn run(a: SimulateArgs) -> Result<(), CliError> {
+    let setup = find_setup(&a.setup)?;
+    let ctrl_model = match &a.calibration {
+        Some(c) => {
+            let m = load_mpem_yaml(c)?;
+            if m.n_coils() != setup.system.coils.len() {
+                return Err(CliError::input(format!("{}: {} coils, but setup {} uses system {} with {} coils — pass that system's calibration", c.display(), m.n_coils(), setup.name, setup.system.name, setup.system.coils.len())));
+            }
+            m
+        }
+        None => setup.system.field.clone(),
+    };
+    let true_model = match &a.true_calibration {
+        Some(c) => {
+            let m = load_mpem_yaml(c)?;
+            if m.n_coils() != ctrl_model.n_coils() {
+                return Err(CliError::input(format!(
+                    "{}: {} coils, the controller's model has {}",
+                    c.display(),
+                    m.n_coils(),
+                    ctrl_model.n_coils()
+                )));
+            }
+            m
+        }
+        None => ctrl_model.clone(),
+    };
+    if !(a.duration.is_finite() && a.duration > 0.0 && a.duration <= 3600.0) {
+        return Err(CliError::input(format!(
+            "--duration {}: give 0 < S ≤ 3600 seconds",
+            a.duration
+        )));
+    }
+    let paradigm = match a.paradigm.as_str() {
+        "torque" => RunParadigm::Torque,
+        _ => {
+            if !(a.field_t.is_finite() && a.field_t > 0.0) {
+                return Err(CliError::input(
+                    "--field-t: a positive field magnitude in T",
+                ));
+            }
+            RunParadigm::Field(a.field_t)
+        }
+    };
+    let allocation = a.allocation.clone().unwrap_or_else(|| {
+        if paradigm == RunParadigm::Torque {
+            "one_step".into()
+        } else {
+            "field_alignment".into()
+        }
+    });
+    let saturation = SaturationPolicy::from_name(&a.saturation).ok_or_else(|| {
+        CliError::input(format!(
+            "--saturation {}: use one of {}",
+            a.saturation,
+            POLICY_NAMES.join(", ")
+        ))
+    })?;
+    let n_agents = setup.agents.len();
+    let rel = super::parse::float_list(&a.release_at, "--release-at")?;
+    let release: Vec<f64> = match rel.len() {
+        1 => vec![rel[0]; n_agents],
+        n if n == n_agents => rel,
+        n => {
+            return Err(CliError::input(format!(
+                "--release-at: {n} values for {n_agents} agents"
+            )))
+        }
+    };
+    let deg2 = |s: &Option<String>, flag: &str| -> Result<[f64; 2], CliError> {
+        Ok(match s {
+            Some(t) => {
+                let v = floats(t, 2, flag)?;
+                [v[0].to_radians(), v[1].to_radians()]
+            }
+            None => [0.0, 0.0],
+        })
+    };
+    let tilt = deg2(&a.tilt_deg, "--tilt-deg")?;
+    let offset = deg2(&a.offset_deg, "--offset-deg")?;
+    let mut pushes = Vec::new();
+    for p in &a.push {
+        let parts: Vec<&str> = p.split(':').collect();
+        if parts.len() != 4 {
+            return Err(CliError::input(format!(
+                "--push {p:?}: expected agent:t:τx,τy:dur"
+            )));
+        }
+        let t = floats(parts[1], 1, "--push t")?[0];
+        let tau = floats(parts[2], 2, "--push τx,τy")?;
+        let dur = floats(parts[3], 1, "--push dur")?[0];
+        pushes.push(Push {
+            agent: agent_index(&setup, parts[0])?,
+            t_s: t,
+            torque_body_nm: [tau[0], tau[1]],
+            duration_s: dur,
+        });
+    }
+    let mut moves = Vec::new();
+    for m in &a.move_pivot {
+        let parts: Vec<&str> = m.split(':').collect();
+        if parts.len() != 3 {
+            return Err(CliError::input(format!(
+                "--move-pivot {m:?}: expected agent:x,y,z:speed"
+            )));
+        }
+        let k = agent_index(&setup, parts[0])?;
+        let target = floats(parts[1], 3, "--move-pivot x,y,z")?;
+        let speed = floats(parts[2], 1, "--move-pivot speed")?[0];
+        if speed <= 0.0 {
+            return Err(CliError::input(
+                "--move-pivot: speed must be positive (m/s)",
+            ));
+        }
+        moves.push(PivotMove {
+            agent: k,
+            target_m: [target[0], target[1], target[2]],
+            speed_m_s: speed,
+            start_s: release[k] + 2.0,
+        });
+    }
+    let opts = SimOptions {
+        seed: a.seed,
+        mocap_latency_s: a.latency_s,
+        noise_rad: a.noise_rad,
+        tilt_rad: tilt,
+        release_at_s: release.clone(),
+        pushes,
+        moves,
+        dipole_interaction: !a.no_interaction,
+        ..SimOptions::default()
+    };
+    let cfg = LoopConfig {
+        paradigm,
+        allocation,
+        saturation,
+        integrator_until_s: a.integrator_until,
+        gravity_offset_rad: vec![offset; n_agents],
+        weights: None,
+        velocity_cutoff_hz: None,
+    };
+    let mut lp = ClosedLoop::new(&setup, ctrl_model, true_model, &cfg, opts)
+        .map_err(|e| CliError::input(e.to_string()))?;
+    let steps = (a.duration / lp.rig.dt_s()).round() as usize;
+    let mut rows: Vec<TickRecord> = Vec::with_capacity(steps);
+    let mut failure = None;
+    for _ in 0..steps {
+        if let Err(e) = lp.tick() {
+            failure = Some(e.to_string());
+            break;
+        }
+        rows.push(lp.record().clone());
+    }
+    if let Some(path) = &a.csv {
+        std::fs::write(path, csv_text(&setup, paradigm, &rows)).map_err(|e| {
+            CliError::input(format!(
+                "{}: cannot write: {e} — check --csv",
+                path.display()
+            ))
+        })?;
+    }
+    let judge = a
+        .judge_from
+        .unwrap_or(release.iter().cloned().fold(0.0, f64::max) + 4.5);
+    print!("{}", summary(&setup, &rows, judge));
+    if let Some(f) = failure {
+        return Err(CliError {
+            message: format!(
+                "the run stopped at t = {:.3} s: {f} (coils commanded to zero)",
+                lp.rig.time_s()
+            ),
+            code: 1,
+        });
+    }
+    Ok(())
+}
+
+/// CSV of the run (contract columns).
+pub fn csv_text(setup: &Setup, paradigm: RunParadigm, rows: &[TickRecord]) -> String {
+    let mut s = String::from("t");
+    let outs = if paradigm == RunParadigm::Torque {
+        ["tau_x", "tau_y"]
+    } else {
+        ["u_alpha", "u_beta"]
+    };
+    for a in &setup.agents {
+        for c in ["alpha", "beta", "phi", "theta"] {
+            let _ = write!(s, ",{}.{c}", a.name);
+        }
+        for c in ["alpha", "beta", "phi", "theta"] {
+            let _ = write!(s, ",{}.meas_{c}", a.name);
+        }
+        for c in outs {
+            let _ = write!(s, ",{}.{c}", a.name);
+        }
+    }
+    let n = setup.system.coils.len();
+    for k in 0..n {
+        let _ = write!(s, ",coil{k}.i_cmd,coil{k}.i,coil{k}.sat");
+    }
+    s.push('\n');
+    for r in rows {
+        let _ = write!(s, "{}", r.t_s);
+        for k in 0..setup.agents.len() {
+            for v in r.true_rad[k].iter().chain(&r.meas_rad[k]) {
+                let _ = write!(s, ",{v}");
+            }
+            // torque: (τx, τy) = (u_β, u_α); field: (u_α, u_β)
+            let o = r.output[k];
+            let (x, y) = if paradigm == RunParadigm::Torque {
+                (o[1], o[0])
+            } else {
+                (o[0], o[1])
+            };
+            let _ = write!(s, ",{x},{y}");
+        }
+        for c in 0..n {
+            let _ = write!(s, ",{},{},{}", r.i_cmd_a[c], r.i_a[c], u8::from(r.sat[c]));
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// Summary statistics of a run from `judge_from_s` on.
+pub fn summary(setup: &Setup, rows: &[TickRecord], judge_from_s: f64) -> String {
+    let mut s = String::new();
+    let win: Vec<&TickRecord> = rows.iter().filter(|r| r.t_s >= judge_from_s).collect();
+    let _ = writeln!(
+        s,
+        "setup {} · {} ticks · judged from t = {judge_from_s:.2} s ({} ticks)",
+        setup.name,
+        rows.len(),
+        win.len()
+    );
+    let mut all_up = !win.is_empty();
+    for (k, a) in setup.agents.iter().enumerate() {
+        let rms = |i: usize| {
+            (win.iter().map(|r| r.true_rad[k][i].powi(2)).sum::<f64>() / win.len().max(1) as f64)
+                .sqrt()
+                .to_degrees()
+        };
+        let max = |i: usize| {
+            win.iter()
+                .map(|r| r.true_rad[k][i].abs())
+                .fold(0.0, f64::max)
+                .to_degrees()
+        };
+        let fell = rows
+            .iter()
+            .any(|r| r.true_rad[k].iter().any(|v| v.abs() > 1.0));
+        let up = !fell && max(2) < 2.0 && max(3) < 2.0 && max(0) < 10.0 && max(1) < 10.0;
+        all_up &= up;
+        let _ = writeln!(s, "agent {}: upright {} · RMS α {:.3}° β {:.3}° φ {:.3}° θ {:.3}° · max |φ| {:.3}° |θ| {:.3}°", a.name, if up { "yes" } else { "NO" }, rms(0), rms(1), rms(2), rms(3), max(2), max(3));
+    }
+    let mut peak: Vec<f64> = win
+        .iter()
+        .map(|r| r.i_a.iter().fold(0.0, |m: f64, v| m.max(v.abs())))
+        .collect();
+    peak.sort_by(|a, b| a.total_cmp(b));
+    let p98 = peak
+        .get(((peak.len() as f64 * 0.98) as usize).min(peak.len().saturating_sub(1)))
+        .copied()
+        .unwrap_or(0.0);
+    let pmax = peak.last().copied().unwrap_or(0.0);
+    let sat_ticks = win.iter().filter(|r| r.sat.iter().any(|&x| x)).count();
+    let _ = writeln!(s, "largest coil current: p98 {p98:.4} A · max {pmax:.4} A · ticks with saturation: {sat_ticks}");
+    let _ = writeln!(s, "upright: {}", if all_up { "yes" } else { "NO" });
+    s
+}

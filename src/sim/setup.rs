@@ -1,0 +1,194 @@
+//! Setup files (`calibrations/setups/*.toml`): a rig = a system + agents with their pivot
+//! positions, polarities and initial angles, optionally planar (2×2D platform).
+
+use crate::magnetics::system::{calibration_dirs, find_system, System};
+use crate::magnetics::CalibrationError;
+use crate::plant::agent::{find_agent, Agent};
+use nalgebra::Vector3;
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct AgentEntry {
+    name: String,
+    agent: String,
+    pivot_m: [f64; 3],
+    #[serde(default = "one")]
+    polarity: f64,
+    #[serde(default)]
+    initial_deg: [f64; 4],
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SetupSpec {
+    name: String,
+    #[serde(default)]
+    description: String,
+    system: String,
+    #[serde(default)]
+    planar: bool,
+    agents: Vec<AgentEntry>,
+}
+
+/// One agent placed in a rig.
+#[derive(Clone, Debug)]
+pub struct PlacedAgent {
+    /// Name in the setup (used in CSV columns and scripts).
+    pub name: String,
+    /// The pendulum parameters.
+    pub agent: Agent,
+    /// Pivot position in W (m).
+    pub pivot_m: Vector3<f64>,
+    /// +1 north pole up (m along the actuator axis), −1 south pole up.
+    pub polarity: f64,
+    /// Initial `[α, β, φ, θ]` (rad).
+    pub initial_rad: [f64; 4],
+}
+
+impl PlacedAgent {
+    /// Signed moment (A·m²).
+    pub fn signed_moment(&self) -> f64 {
+        self.polarity * self.agent.moment_am2
+    }
+}
+
+/// A loaded setup.
+#[derive(Clone, Debug)]
+pub struct Setup {
+    /// Name.
+    pub name: String,
+    /// Description.
+    pub description: String,
+    /// The eMNS.
+    pub system: System,
+    /// Planar (β, θ locked).
+    pub planar: bool,
+    /// Agents.
+    pub agents: Vec<PlacedAgent>,
+    /// The file.
+    pub path: PathBuf,
+}
+
+impl Setup {
+    /// Load a setup file.
+    pub fn load(path: &Path) -> Result<Setup, CalibrationError> {
+        let text = std::fs::read_to_string(path).map_err(|e| CalibrationError::Io {
+            file: path.to_path_buf(),
+            source: e,
+        })?;
+        let spec: SetupSpec = toml::from_str(&text).map_err(|e| CalibrationError::Syntax {
+            at: crate::magnetics::error::FileLocation {
+                file: path.to_path_buf(),
+                line: e
+                    .span()
+                    .map(|s| text[..s.start.min(text.len())].matches('\n').count() as u64 + 1),
+            },
+            message: e.message().trim().to_string(),
+        })?;
+        let system = find_system(&spec.system)?;
+        if spec.agents.is_empty() {
+            return Err(CalibrationError::invalid(
+                path,
+                None,
+                "agents",
+                "no agents",
+                "add [[agents]] tables",
+            ));
+        }
+        let mut agents = Vec::new();
+        for (k, a) in spec.agents.iter().enumerate() {
+            let agent = find_agent(&a.agent).map_err(|e| {
+                CalibrationError::invalid(
+                    path,
+                    None,
+                    format!("agents[{k}].agent"),
+                    e.to_string(),
+                    "name a file in calibrations/agents/",
+                )
+            })?;
+            if a.polarity != 1.0 && a.polarity != -1.0 {
+                return Err(CalibrationError::invalid(
+                    path,
+                    None,
+                    format!("agents[{k}].polarity"),
+                    format!("{} is not ±1", a.polarity),
+                    "write 1 (north pole up) or -1 (south pole up)",
+                ));
+            }
+            if a.pivot_m
+                .iter()
+                .chain(&a.initial_deg)
+                .any(|v| !v.is_finite())
+            {
+                return Err(CalibrationError::invalid(
+                    path,
+                    None,
+                    format!("agents[{k}]"),
+                    "non-finite pivot or initial angle",
+                    "use finite numbers",
+                ));
+            }
+            if agents.iter().any(|p: &PlacedAgent| p.name == a.name) {
+                return Err(CalibrationError::invalid(
+                    path,
+                    None,
+                    format!("agents[{k}].name"),
+                    format!("duplicate agent name `{}`", a.name),
+                    "give every agent its own name",
+                ));
+            }
+            agents.push(PlacedAgent {
+                name: a.name.clone(),
+                agent,
+                pivot_m: Vector3::from(a.pivot_m),
+                polarity: a.polarity,
+                initial_rad: a.initial_deg.map(f64::to_radians),
+            });
+        }
+        Ok(Setup {
+            name: spec.name,
+            description: spec.description,
+            system,
+            planar: spec.planar,
+            agents,
+            path: path.to_path_buf(),
+        })
+    }
+}
+
+/// Resolve a setup name (`calibrations/setups/NAME.toml`) or a path.
+pub fn find_setup(name_or_path: &str) -> Result<Setup, CalibrationError> {
+    let p = Path::new(name_or_path);
+    if p.extension().is_some_and(|e| e == "toml") || p.is_file() {
+        return Setup::load(p);
+    }
+    let mut known = Vec::new();
+    for d in calibration_dirs() {
+        let f = d.join("setups").join(format!("{name_or_path}.toml"));
+        if f.is_file() {
+            return Setup::load(&f);
+        }
+        if let Ok(rd) = std::fs::read_dir(d.join("setups")) {
+            for e in rd.flatten() {
+                if let Some(s) = e.path().file_stem() {
+                    known.push(s.to_string_lossy().into_owned());
+                }
+            }
+        }
+    }
+    known.sort();
+    known.dedup();
+    Err(CalibrationError::invalid(
+        p,
+        None,
+        "--setup",
+        format!("no setup named `{name_or_path}` in calibrations/setups/"),
+        format!("use one of: {}", known.join(", ")),
+    ))
+}
