@@ -5,6 +5,7 @@
 mod allocate;
 mod bench;
 mod field;
+mod lqr;
 mod parse;
 mod plot;
 mod simulate;
@@ -62,6 +63,8 @@ enum Command {
     Allocate(allocate::AllocateArgs),
     /// Feasibility-margin maps (paper's workspace figures) along a line or over a grid.
     Workspace(workspace::WorkspaceArgs),
+    /// Linear plane models and LQR(I) gains of an agent.
+    Lqr(lqr::LqrArgs),
     /// Closed loop on the simulated rig (no script): CSV of every tick and a summary.
     Simulate(simulate::SimulateArgs),
     /// Micro-benchmarks of the numerical core.
@@ -82,6 +85,7 @@ pub fn main() -> i32 {
         Command::Field(a) => field::run(a),
         Command::Allocate(a) => allocate::run(a),
         Command::Workspace(a) => workspace::run(a),
+        Command::Lqr(a) => lqr::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Bench(a) => bench::run(a),
     };

@@ -96,6 +96,10 @@ pub struct ClosedLoop {
     cmd: Vec<f64>,
     /// Setpoints per agent `[α_SP, β_SP, α̇_SP, β̇_SP]`.
     pub setpoints: Vec<[f64; 4]>,
+    /// Pivot positions the controller uses (m), per agent.
+    pub pivots: Vec<nalgebra::Vector3<f64>>,
+    meas: Vec<[f64; 4]>,
+    released: Vec<bool>,
     record: TickRecord,
 }
 
@@ -187,6 +191,9 @@ impl ClosedLoop {
             out: Allocation::default(),
             cmd: vec![0.0; n],
             setpoints: vec![[0.0; 4]; na],
+            pivots: setup.agents.iter().map(|a| a.pivot_m).collect(),
+            meas: vec![[0.0; 4]; na],
+            released: vec![false; na],
             record: TickRecord {
                 true_rad: vec![[0.0; 4]; na],
                 meas_rad: vec![[0.0; 4]; na],
@@ -209,34 +216,37 @@ impl ClosedLoop {
         &self.out
     }
 
-    /// One control period.
-    pub fn tick(&mut self) -> Result<(), LoopError> {
-        let t = self.rig.time_s();
-        self.record.t_s = t;
+    /// The controller's half of a tick (the same code will run on hardware): measured
+    /// angles per agent → LQRI → allocation with the controller's calibration → currents.
+    /// Does not allocate. On an allocation error the command is zero.
+    pub fn control_step(
+        &mut self,
+        t_s: f64,
+        meas: &[[f64; 4]],
+        released: &[bool],
+    ) -> Result<&[f64], LoopError> {
         for k in 0..self.controllers.len() {
-            let meas = self.rig.measure(k);
-            let released = self.rig.released(k);
-            // integrator schedule: on from release until `integrator_until_s`, then held
             let c = &mut self.controllers[k];
+            // integrator schedule: on from release until `integrator_until_s`, then held
             if let Some(until) = self.integrator_until_s {
-                let mode = if !released {
+                let mode = if !released[k] {
                     IntegratorMode::Disabled
-                } else if t < until {
+                } else if t_s < until {
                     IntegratorMode::Enabled
                 } else {
                     IntegratorMode::Held
                 };
                 c.set_integrator_mode(mode);
             }
-            let u = c.step(&meas, &self.setpoints[k]);
+            let m = meas[k];
+            let u = c.step(&m, &self.setpoints[k]);
             let a = &self.setup.agents[k];
-            let pivot = self.rig.pivot(k);
-            let magnet = magnet_position(&pivot, a.agent.magnet_lever_m, meas[0], meas[1]);
+            let magnet = magnet_position(&self.pivots[k], a.agent.magnet_lever_m, m[0], m[1]);
             self.tasks[k] = match self.paradigm {
                 RunParadigm::Torque => AgentTask::Torque(TorqueTask {
                     magnet_m: magnet,
-                    alpha: meas[0],
-                    beta: meas[1],
+                    alpha: m[0],
+                    beta: m[1],
                     lever_m: a.agent.magnet_lever_m,
                     moment_am2: a.signed_moment(),
                     torque_body_nm: [u[1], u[0]],
@@ -248,8 +258,6 @@ impl ClosedLoop {
                     u_beta: u[1],
                 }),
             };
-            self.record.true_rad[k] = self.rig.true_angles(k);
-            self.record.meas_rad[k] = meas;
             self.record.output[k] = u;
         }
         match self.allocator.allocate(
@@ -261,18 +269,38 @@ impl ClosedLoop {
         ) {
             Ok(()) => {
                 self.cmd.copy_from_slice(self.out.currents());
+                Ok(&self.cmd)
             }
             Err(e) => {
                 // a failed allocation (NaN, singular pose) must not leave currents on
                 self.cmd.fill(0.0);
-                self.rig.advance(&self.cmd);
-                return Err(e.into());
+                Err(e.into())
             }
+        }
+    }
+
+    /// One control period: measure, control, drive the rig.
+    pub fn tick(&mut self) -> Result<(), LoopError> {
+        let t = self.rig.time_s();
+        self.record.t_s = t;
+        for k in 0..self.controllers.len() {
+            self.meas[k] = self.rig.measure(k);
+            self.released[k] = self.rig.released(k);
+            self.pivots[k] = self.rig.pivot(k);
+            self.record.true_rad[k] = self.rig.true_angles(k);
+        }
+        let meas = std::mem::take(&mut self.meas);
+        let released = std::mem::take(&mut self.released);
+        let r = self.control_step(t, &meas, &released).map(|_| ());
+        self.meas = meas;
+        self.released = released;
+        for k in 0..self.controllers.len() {
+            self.record.meas_rad[k] = self.meas[k];
         }
         self.record.i_cmd_a.copy_from_slice(&self.cmd);
         self.record.i_a.copy_from_slice(self.rig.currents_a());
         self.record.sat.copy_from_slice(self.out.saturation_flags());
         self.rig.advance(&self.cmd);
-        Ok(())
+        r
     }
 }
