@@ -103,7 +103,7 @@ fn a_and_b_octomag_single_agent_torque_versus_field_alignment() {
         4000,
     );
     assert!(
-        t.complete && t.max_pend_deg[0] < 2.0,
+        t.complete && t.max_pend_deg[0] < 2.0 && t.max_act_deg[0] < 10.0,
         "torque: upright ({:?})",
         t.max_pend_deg
     );
@@ -191,7 +191,10 @@ fn d_octomag_2x3d_torque_sequential_release_and_opposite_polarities() {
         j.max_pend_deg, j.p98_a, j.max_a
     );
     assert!(
-        j.complete && j.max_pend_deg.iter().all(|&d| d < 2.0) && j.max_a <= 1.5,
+        j.complete
+            && j.max_pend_deg.iter().all(|&d| d < 2.0)
+            && j.max_act_deg.iter().all(|&d| d < 10.0)
+            && j.max_a <= 1.5,
         "2×3D: {:?}, {} A",
         j.max_pend_deg,
         j.max_a
