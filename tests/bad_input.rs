@@ -180,3 +180,124 @@ fn calculator_flag_errors_exit_2() {
     assert_eq!(code, 2);
     assert!(err.contains("missing_key.yaml:23"), "{err}");
 }
+
+#[test]
+fn unknown_setup_and_agent() {
+    let (code, _, err) = emns(&[
+        "simulate",
+        "--setup",
+        "nosuch",
+        "--paradigm",
+        "torque",
+        "--duration",
+        "1",
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("nosuch") && err.contains("octomag-1x3d"),
+        "{err}"
+    );
+    let f = fixture("bad/unknown_agent_setup.toml");
+    let (code, _, err) = emns(&[
+        "simulate",
+        "--setup",
+        f.to_str().expect("utf8"),
+        "--paradigm",
+        "torque",
+        "--duration",
+        "1",
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("unknown_agent_setup.toml")
+            && err.contains("agents[0].agent")
+            && err.contains("nosuch_pendulum"),
+        "{err}"
+    );
+}
+
+#[test]
+fn negative_mass_agent() {
+    let f = fixture("bad/negative_mass_agent.toml");
+    let (code, _, err) = emns(&[
+        "lqr",
+        "--agent",
+        f.to_str().expect("utf8"),
+        "--paradigm",
+        "torque",
+        "--rate-hz",
+        "200",
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("negative_mass_agent.toml")
+            && err.contains("joint_mass_kg")
+            && err.contains("not physical"),
+        "{err}"
+    );
+}
+
+#[test]
+fn paradigm_and_strategy_mismatch() {
+    let (code, _, err) = emns(&[
+        "simulate",
+        "--setup",
+        "octomag-1x3d",
+        "--paradigm",
+        "torque",
+        "--allocation",
+        "field_alignment",
+        "--duration",
+        "1",
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("field_alignment")
+            && err.contains("torque paradigm")
+            && err.contains("one_step"),
+        "{err}"
+    );
+    let (code, _, err) = emns(&[
+        "simulate",
+        "--setup",
+        "octomag-1x3d",
+        "--paradigm",
+        "field",
+        "--allocation",
+        "one_step",
+        "--duration",
+        "1",
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("field paradigm"), "{err}");
+}
+
+#[test]
+fn unstable_design_is_refused() {
+    let (code, _, err) = emns(&[
+        "lqr",
+        "--agent",
+        "octomag_pendulum",
+        "--paradigm",
+        "torque",
+        "--rate-hz",
+        "200",
+        "--r",
+        "1e-30",
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("unstable") && err.contains("R = 1e4"), "{err}");
+    let (code, _, err) = emns(&[
+        "lqr",
+        "--agent",
+        "octomag_pendulum",
+        "--paradigm",
+        "torque",
+        "--rate-hz",
+        "200",
+        "--r",
+        "-1",
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("R > 0"), "{err}");
+}

@@ -5,14 +5,21 @@ use emns::allocation::{AgentTask, Allocation, Allocator, FieldTask, SaturationPo
 use emns::magnetics::system::find_system;
 use nalgebra::Vector3;
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 struct Counting;
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+thread_local! {
+    // per thread, so that tests running in parallel do not count each other
+    static ALLOCS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+fn allocs() -> usize {
+    ALLOCS.with(|c| c.get())
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
         unsafe { System.alloc(l) }
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
@@ -60,7 +67,7 @@ fn allocation_every_strategy_and_policy_is_heap_free() {
         &lim,
         Some([0.0325, 0.0, 0.0]),
     );
-    let before = ALLOCS.load(Ordering::SeqCst);
+    let before = allocs();
     for k in 0..50 {
         let tau = 1e-3 * (1.0 + k as f64); // up to saturation
         for alloc in allocators.iter_mut() {
@@ -85,6 +92,53 @@ fn allocation_every_strategy_and_policy_is_heap_free() {
         }
         std::hint::black_box(ev.margin(&model, &[-0.02 + 1e-3 * k as f64, 0.0, 0.0]));
     }
-    let after = ALLOCS.load(Ordering::SeqCst);
+    let after = allocs();
     assert_eq!(after - before, 0, "heap allocations on the allocation path");
+}
+
+#[test]
+fn the_closed_loop_tick_is_heap_free() {
+    use emns::sim::closed_loop::{ClosedLoop, LoopConfig, RunParadigm};
+    use emns::sim::rig::SimOptions;
+    use emns::sim::setup::find_setup;
+    let setup = find_setup("octomag-2x3d").expect("ships");
+    let cfg = LoopConfig {
+        paradigm: RunParadigm::Torque,
+        allocation: "one_step".into(),
+        saturation: SaturationPolicy::Box,
+        integrator_until_s: Some(2.0),
+        gravity_offset_rad: vec![],
+        weights: None,
+        velocity_cutoff_hz: Some(30.0),
+    };
+    let opts = SimOptions {
+        pushes: vec![emns::sim::rig::Push {
+            agent: 0,
+            t_s: 1.0,
+            torque_body_nm: [1e-3, 0.0],
+            duration_s: 0.1,
+        }],
+        ..SimOptions::default()
+    };
+    let mut lp = ClosedLoop::new(
+        &setup,
+        setup.system.field.clone(),
+        setup.system.field.clone(),
+        &cfg,
+        opts,
+    )
+    .expect("builds");
+    for _ in 0..20 {
+        lp.tick().expect("tick");
+    }
+    let before = allocs();
+    for _ in 0..600 {
+        lp.tick().expect("tick");
+    }
+    let after = allocs();
+    assert_eq!(
+        after - before,
+        0,
+        "heap allocations in the control tick + rig"
+    );
 }

@@ -129,6 +129,71 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
         format!("fm_grid_{threads}_threads_per_point"),
         t.elapsed().as_nanos() as f64 / pts.len() as f64,
     ));
+    // the full control tick for 2 agents on the OctoMag (estimate, 2× LQRI, A(p) at both
+    // magnets, stacked one-step, limits), without the simulated rig
+    {
+        use crate::sim::closed_loop::{ClosedLoop, LoopConfig, RunParadigm};
+        use crate::sim::rig::SimOptions;
+        use crate::sim::setup::find_setup;
+        let setup = find_setup("octomag-2x3d")?;
+        let cfg = LoopConfig {
+            paradigm: RunParadigm::Torque,
+            allocation: "one_step".into(),
+            saturation: SaturationPolicy::Report,
+            integrator_until_s: Some(1e9),
+            gravity_offset_rad: vec![],
+            weights: None,
+            velocity_cutoff_hz: None,
+        };
+        let mk = || {
+            ClosedLoop::new(
+                &setup,
+                model.clone(),
+                model.clone(),
+                &cfg,
+                SimOptions::default(),
+            )
+            .map_err(|e| CliError {
+                message: e.to_string(),
+                code: 1,
+            })
+        };
+        let mut lp = mk()?;
+        let released = [true, true];
+        let mut k = 0u64;
+        results.push((
+            "tick_2x3d_octomag".into(),
+            median_ns(20_000, || {
+                k += 1;
+                let w = 1e-4 * ((k % 17) as f64 - 8.0);
+                let meas = [[w, -w, 0.5 * w, 0.2 * w], [-w, w, 0.3 * w, -0.1 * w]];
+                let _ = black_box(lp.control_step(k as f64 * 5e-3, black_box(&meas), &released));
+            }),
+        ));
+        for (name, setup_name) in [
+            ("sim_octomag_1x3d_wall_ns_per_simulated_s", "octomag-1x3d"),
+            ("sim_octomag_2x3d_wall_ns_per_simulated_s", "octomag-2x3d"),
+        ] {
+            let setup = find_setup(setup_name)?;
+            let mut lp = ClosedLoop::new(
+                &setup,
+                model.clone(),
+                model.clone(),
+                &cfg,
+                SimOptions::default(),
+            )
+            .map_err(|e| CliError {
+                message: e.to_string(),
+                code: 1,
+            })?;
+            let ticks = (10.0 / lp.rig.dt_s()) as usize;
+            let t = Instant::now();
+            for _ in 0..ticks {
+                let _ = lp.tick();
+            }
+            results.push((name.into(), t.elapsed().as_nanos() as f64 / 10.0));
+        }
+    }
     if a.json {
         let v: Vec<serde_json::Value> = results
             .iter()
@@ -140,10 +205,12 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
         for (n, ns) in &results {
             let extra = if n.starts_with("fm_grid") {
                 format!("   ({:.2} M points/s)", 1e3 / ns)
+            } else if n.starts_with("sim_") {
+                format!("   ({:.0}× real time)", 1e9 / ns)
             } else {
                 String::new()
             };
-            println!("{n:<40} {ns:>10.1} ns{extra}");
+            println!("{n:<42} {ns:>12.1} ns{extra}");
         }
     }
     Ok(())

@@ -24,7 +24,7 @@ pub struct LqrArgs {
     #[arg(long)]
     q: Option<String>,
     /// Input weight (default per paradigm).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     r: Option<f64>,
     /// Print JSON.
     #[arg(long)]

@@ -12,7 +12,7 @@
 //! derivatives exact by dual numbers. Degrees of freedom can be locked (planar 2×2D mode:
 //! β = θ = 0; an agent without pendulum: φ, θ locked).
 
-use super::dual::{Dual, Scalar};
+use super::dual::{Dual4, Scalar};
 use crate::plant::agent::Agent;
 use nalgebra::{Matrix4, Vector3, Vector4};
 
@@ -141,21 +141,18 @@ pub fn accelerations(
     g: &[f64; 3],
     mask: DofMask,
 ) -> [f64; 4] {
-    let (m0, _) = mass_and_potential::<f64>(p, q, g);
-    // ∂M/∂q_k and ∂U/∂q_k by dual numbers
+    // M, ∂M/∂q_k and ∂U/∂q_k in one pass of four-lane dual numbers
+    let qd4: [Dual4; 4] = std::array::from_fn(|i| Dual4::var(q[i], i));
+    let (m4, u4) = mass_and_potential::<Dual4>(p, &qd4, g);
     let mut dm = [[[0.0; 4]; 4]; 4];
-    let mut du = [0.0; 4];
-    for k in 0..4 {
-        let qd_k: [Dual; 4] =
-            std::array::from_fn(|i| Dual::new(q[i], if i == k { 1.0 } else { 0.0 }));
-        let (mk, uk) = mass_and_potential::<Dual>(p, &qd_k, g);
-        for i in 0..4 {
-            for j in 0..4 {
-                dm[k][i][j] = mk[i][j].d;
+    for i in 0..4 {
+        for j in 0..4 {
+            for k in 0..4 {
+                dm[k][i][j] = m4[i][j].d[k];
             }
         }
-        du[k] = uk.d;
     }
+    let du = u4.d;
     let mut rhs = Vector4::zeros();
     for i in 0..4 {
         let mut c = 0.0;
@@ -175,7 +172,7 @@ pub fn accelerations(
         rhs[3] -= d * (qd[3] - qd[1]);
     }
     // locked coordinates: replace their rows by q̈ = 0
-    let mut m = Matrix4::from_fn(|i, j| m0[i][j]);
+    let mut m = Matrix4::from_fn(|i, j| m4[i][j].v);
     for i in 0..4 {
         if !mask.0[i] {
             for j in 0..4 {
