@@ -140,7 +140,6 @@ fn a_and_b_octomag_single_agent_torque_versus_field_alignment() {
 }
 
 #[test]
-#[ignore = "fails in this simulator: the stacked field-only allocation leaves ~1–2 T/m gradients at both magnets (≈30 mN·m about the pivot at ℓ_m = 33 mm) and the loop diverges ~50 ms after release — see the issue-3 note"]
 fn c_octomag_2x2d_field_alignment_at_65_mt() {
     let Some(model) = calibration("OctoMag_Calibration.yaml") else {
         return;
