@@ -68,6 +68,9 @@ pub struct SimulateArgs {
     /// Judge the summary from this time on (s); default release + 4.5 s.
     #[arg(long)]
     judge_from: Option<f64>,
+    /// Extra command delay of the drivers, in control periods.
+    #[arg(long, default_value_t = 0)]
+    driver_delay_periods: usize,
     /// Leave out the dipole–dipole interaction between the agents' magnets.
     #[arg(long)]
     no_interaction: bool,
@@ -225,7 +228,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         release_at_s: release.clone(),
         pushes,
         moves,
-        dipole_interaction: !a.no_interaction,
+        dipole_interaction: !a.no_interaction, driver_delay_periods: a.driver_delay_periods,
         ..SimOptions::default()
     };
     let cfg = LoopConfig {
