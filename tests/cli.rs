@@ -265,33 +265,93 @@ fn lqr_json_contract_and_stable_designs_for_both_agents_paradigms_and_rates() {
     for agent in ["octomag_pendulum", "navion_pendulum", "octomag_pendulum_2d"] {
         for paradigm in ["torque", "field"] {
             for rate in ["200", "125"] {
-                let (code, out, err) = emns(&["lqr", "--agent", agent, "--paradigm", paradigm, "--field-t", "0.025", "--rate-hz", rate, "--json"]);
+                let (code, out, err) = emns(&[
+                    "lqr",
+                    "--agent",
+                    agent,
+                    "--paradigm",
+                    paradigm,
+                    "--field-t",
+                    "0.025",
+                    "--rate-hz",
+                    rate,
+                    "--json",
+                ]);
                 assert_eq!(code, 0, "{agent} {paradigm} {rate}: {err}");
                 let v: serde_json::Value = serde_json::from_str(&out).expect("json");
                 assert!(v["parameters"]["moment_am2"].as_f64().expect("moment") > 1.0);
                 for plane in ["alpha", "beta"] {
                     let p = &v["planes"][plane];
-                    for k in ["A", "B", "Ad", "Bd", "Q", "R", "K", "closed_loop_eigenvalues"] {
+                    for k in [
+                        "A",
+                        "B",
+                        "Ad",
+                        "Bd",
+                        "Q",
+                        "R",
+                        "K",
+                        "closed_loop_eigenvalues",
+                    ] {
                         assert!(p.get(k).is_some(), "{plane}.{k}");
                     }
                     assert_eq!(p["A"].as_array().expect("A").len(), 4);
                     assert_eq!(p["K"][0].as_array().expect("K").len(), 4);
-                    let rho = p["closed_loop_eigenvalues"].as_array().expect("eig").iter().map(|e| (e[0].as_f64().expect("re").powi(2) + e[1].as_f64().expect("im").powi(2)).sqrt()).fold(0.0, f64::max);
-                    assert!(rho < 1.0, "{agent} {paradigm} {rate} Hz: spectral radius {rho}");
-                    assert!(p["spectral_radius_with_integrator"].as_f64().expect("rho_i") < 1.0);
+                    let rho = p["closed_loop_eigenvalues"]
+                        .as_array()
+                        .expect("eig")
+                        .iter()
+                        .map(|e| {
+                            (e[0].as_f64().expect("re").powi(2)
+                                + e[1].as_f64().expect("im").powi(2))
+                            .sqrt()
+                        })
+                        .fold(0.0, f64::max);
+                    assert!(
+                        rho < 1.0,
+                        "{agent} {paradigm} {rate} Hz: spectral radius {rho}"
+                    );
+                    assert!(
+                        p["spectral_radius_with_integrator"]
+                            .as_f64()
+                            .expect("rho_i")
+                            < 1.0
+                    );
                 }
             }
         }
     }
-    let (code, out, _) = emns(&["lqr", "--agent", "octomag_pendulum", "--paradigm", "torque", "--rate-hz", "200"]);
+    let (code, out, _) = emns(&[
+        "lqr",
+        "--agent",
+        "octomag_pendulum",
+        "--paradigm",
+        "torque",
+        "--rate-hz",
+        "200",
+    ]);
     assert_eq!(code, 0);
-    assert!(out.contains("K = [") && out.contains("closed-loop eigenvalues"), "{out}");
+    assert!(
+        out.contains("K = [") && out.contains("closed-loop eigenvalues"),
+        "{out}"
+    );
 }
 
 #[test]
 fn simulate_csv_has_the_contract_columns_and_a_summary() {
     let csv = tmp("sim_2x2d.csv");
-    let (code, out, err) = emns(&["simulate", "--setup", "octomag-2x2d", "--paradigm", "field", "--field-t", "0.02", "--duration", "1", "--csv", csv.to_str().expect("utf8")]);
+    let (code, out, err) = emns(&[
+        "simulate",
+        "--setup",
+        "octomag-2x2d",
+        "--paradigm",
+        "field",
+        "--field-t",
+        "0.02",
+        "--duration",
+        "1",
+        "--csv",
+        csv.to_str().expect("utf8"),
+    ]);
     assert!(code == 0 || code == 1, "{err}");
     assert!(out.contains("upright") && out.contains("p98"), "{out}");
     let text = std::fs::read_to_string(&csv).expect("csv");
@@ -314,9 +374,29 @@ fn simulate_csv_has_the_contract_columns_and_a_summary() {
     }
     assert_eq!(header, want.join(","));
     let csv = tmp("sim_1x3d.csv");
-    let (code, _, err) = emns(&["simulate", "--setup", "octomag-1x3d", "--paradigm", "torque", "--duration", "1", "--push", "a:0.7:0.001,0:0.05", "--tilt-deg", "0.5,-0.2", "--driver-delay-periods", "1", "--csv", csv.to_str().expect("utf8")]);
+    let (code, _, err) = emns(&[
+        "simulate",
+        "--setup",
+        "octomag-1x3d",
+        "--paradigm",
+        "torque",
+        "--duration",
+        "1",
+        "--push",
+        "a:0.7:0.001,0:0.05",
+        "--tilt-deg",
+        "0.5,-0.2",
+        "--driver-delay-periods",
+        "1",
+        "--csv",
+        csv.to_str().expect("utf8"),
+    ]);
     assert_eq!(code, 0, "{err}");
     let text = std::fs::read_to_string(&csv).expect("csv");
-    assert!(text.lines().next().expect("header").contains("a.tau_x,a.tau_y"));
+    assert!(text
+        .lines()
+        .next()
+        .expect("header")
+        .contains("a.tau_x,a.tau_y"));
     assert_eq!(text.lines().count(), 201, "one row per tick at 200 Hz");
 }

@@ -228,7 +228,8 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         release_at_s: release.clone(),
         pushes,
         moves,
-        dipole_interaction: !a.no_interaction, driver_delay_periods: a.driver_delay_periods,
+        dipole_interaction: !a.no_interaction,
+        driver_delay_periods: a.driver_delay_periods,
         ..SimOptions::default()
     };
     let cfg = LoopConfig {
@@ -334,7 +335,16 @@ pub fn summary(setup: &Setup, rows: &[TickRecord], judge_from_s: f64) -> String 
         rows.len(),
         win.len()
     );
-    let mut all_up = !win.is_empty();
+    if win.is_empty() {
+        let _ = writeln!(
+            s,
+            "the run ended at t = {:.3} s, before the judging window",
+            rows.last().map(|r| r.t_s).unwrap_or(0.0)
+        );
+        let _ = writeln!(s, "upright: NO");
+        return s;
+    }
+    let mut all_up = true;
     for (k, a) in setup.agents.iter().enumerate() {
         let rms = |i: usize| {
             (win.iter().map(|r| r.true_rad[k][i].powi(2)).sum::<f64>() / win.len().max(1) as f64)
