@@ -349,6 +349,8 @@ fn simulate_csv_has_the_contract_columns_and_a_summary() {
         "0.02",
         "--duration",
         "1",
+        "--judge-from",
+        "0.5",
         "--csv",
         csv.to_str().expect("utf8"),
     ]);
