@@ -65,3 +65,34 @@ impl CalibrationError {
         }
     }
 }
+
+/// 1-based line of byte offset `byte` in `text`.
+pub fn line_at(text: &str, byte: usize) -> u64 {
+    text.as_bytes()[..byte.min(text.len())]
+        .iter()
+        .filter(|&&c| c == b'\n')
+        .count() as u64
+        + 1
+}
+
+/// Read a file as text, naming it on failure.
+pub fn read_text(path: &std::path::Path) -> Result<String, CalibrationError> {
+    std::fs::read_to_string(path).map_err(|e| CalibrationError::Io {
+        file: path.to_path_buf(),
+        source: e,
+    })
+}
+
+/// Deserialize TOML text; syntax and schema errors carry the file and line.
+pub fn parse_toml<T: serde::de::DeserializeOwned>(
+    text: &str,
+    path: &std::path::Path,
+) -> Result<T, CalibrationError> {
+    toml::from_str(text).map_err(|e| CalibrationError::Syntax {
+        at: FileLocation {
+            file: path.to_path_buf(),
+            line: e.span().map(|s| line_at(text, s.start)),
+        },
+        message: e.message().trim().to_string(),
+    })
+}

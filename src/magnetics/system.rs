@@ -5,7 +5,7 @@
 //! Invariants after loading: coil count equals the field model's column count; every limit,
 //! rate and time constant is finite and positive; gravity is finite.
 
-use super::error::{CalibrationError, FileLocation};
+use super::error::{line_at, parse_toml, CalibrationError};
 use super::field_model::{Coil, FieldModel};
 use super::mpem::{Family, Source, MAX_COILS};
 use super::yaml::load_mpem_yaml;
@@ -130,14 +130,6 @@ pub struct System {
     pub path: PathBuf,
 }
 
-fn line_at(text: &str, byte: usize) -> u64 {
-    text.as_bytes()[..byte.min(text.len())]
-        .iter()
-        .filter(|&&c| c == b'\n')
-        .count() as u64
-        + 1
-}
-
 impl System {
     /// Load a system file; a relative `mpem_file` is resolved against the file's folder.
     pub fn load(path: &Path) -> Result<System, CalibrationError> {
@@ -150,13 +142,7 @@ impl System {
 
     /// Parse system-file text; `path` names the file in messages and anchors relative paths.
     pub fn parse(text: &str, path: &Path) -> Result<System, CalibrationError> {
-        let spec: SystemSpec = toml::from_str(text).map_err(|e| CalibrationError::Syntax {
-            at: FileLocation {
-                file: path.to_path_buf(),
-                line: e.span().map(|s| line_at(text, s.start)),
-            },
-            message: e.message().trim().to_string(),
-        })?;
+        let spec: SystemSpec = parse_toml(text, path)?;
         let err = |line: u64, key: &str, problem: String, fix: &str| {
             CalibrationError::invalid(path, Some(line), key, problem, fix)
         };

@@ -9,6 +9,7 @@
 //! (lever ≥ 0), the magnet stack fits on the actuator.
 
 use crate::magnetics::dipole::MU0;
+use crate::magnetics::error::{parse_toml, read_text};
 use crate::magnetics::CalibrationError;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -101,19 +102,8 @@ impl Agent {
 
     /// Load an agent file.
     pub fn load(path: &Path) -> Result<Agent, CalibrationError> {
-        let text = std::fs::read_to_string(path).map_err(|e| CalibrationError::Io {
-            file: path.to_path_buf(),
-            source: e,
-        })?;
-        let spec: AgentSpec = toml::from_str(&text).map_err(|e| CalibrationError::Syntax {
-            at: crate::magnetics::error::FileLocation {
-                file: path.to_path_buf(),
-                line: e
-                    .span()
-                    .map(|s| text[..s.start.min(text.len())].matches('\n').count() as u64 + 1),
-            },
-            message: e.message().trim().to_string(),
-        })?;
+        let text = read_text(path)?;
+        let spec: AgentSpec = parse_toml(&text, path)?;
         let bad = |key: &str, v: f64, what: &str| {
             CalibrationError::invalid(
                 path,

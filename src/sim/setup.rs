@@ -1,6 +1,7 @@
 //! Setup files (`calibrations/setups/*.toml`): a rig = a system + agents with their pivot
 //! positions, polarities and initial angles, optionally planar (2×2D platform).
 
+use crate::magnetics::error::{parse_toml, read_text};
 use crate::magnetics::system::{calibration_dirs, find_system, System};
 use crate::magnetics::CalibrationError;
 use crate::plant::agent::{find_agent, Agent};
@@ -78,19 +79,8 @@ pub struct Setup {
 impl Setup {
     /// Load a setup file.
     pub fn load(path: &Path) -> Result<Setup, CalibrationError> {
-        let text = std::fs::read_to_string(path).map_err(|e| CalibrationError::Io {
-            file: path.to_path_buf(),
-            source: e,
-        })?;
-        let spec: SetupSpec = toml::from_str(&text).map_err(|e| CalibrationError::Syntax {
-            at: crate::magnetics::error::FileLocation {
-                file: path.to_path_buf(),
-                line: e
-                    .span()
-                    .map(|s| text[..s.start.min(text.len())].matches('\n').count() as u64 + 1),
-            },
-            message: e.message().trim().to_string(),
-        })?;
+        let text = read_text(path)?;
+        let spec: SetupSpec = parse_toml(&text, path)?;
         let system = find_system(&spec.system)?;
         if spec.agents.is_empty() {
             return Err(CalibrationError::invalid(
