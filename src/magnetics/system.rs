@@ -133,10 +133,7 @@ pub struct System {
 impl System {
     /// Load a system file; a relative `mpem_file` is resolved against the file's folder.
     pub fn load(path: &Path) -> Result<System, CalibrationError> {
-        let text = std::fs::read_to_string(path).map_err(|e| CalibrationError::Io {
-            file: path.to_path_buf(),
-            source: e,
-        })?;
+        let text = super::error::read_text(path)?;
         Self::parse(&text, path)
     }
 
