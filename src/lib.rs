@@ -13,4 +13,5 @@ pub mod cli;
 pub mod control;
 pub mod magnetics;
 pub mod plant;
+pub mod runtime;
 pub mod sim;

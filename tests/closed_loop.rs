@@ -8,7 +8,9 @@ use emns::allocation::feasibility::{MarginEvaluator, MarginKind};
 use emns::allocation::SaturationPolicy;
 use emns::magnetics::yaml::load_mpem_yaml;
 use emns::magnetics::FieldModel;
-use emns::sim::closed_loop::{ClosedLoop, LoopConfig, RunParadigm, TickRecord};
+use emns::runtime::controller::{LoopConfig, RunParadigm, TickRecord};
+use emns::runtime::engine::{Runtime, TickStatus};
+use emns::runtime::safety::SafetyConfig;
 use emns::sim::rig::{PivotMove, SimOptions};
 use emns::sim::setup::{find_setup, Setup};
 
@@ -40,14 +42,23 @@ fn run(
     opts: SimOptions,
     duration_s: f64,
 ) -> Vec<TickRecord> {
-    let mut lp = ClosedLoop::new(setup, model.clone(), model.clone(), cfg, opts).expect("builds");
-    let n = (duration_s / lp.rig.dt_s()).round() as usize;
+    let mut rt = Runtime::new_sim(
+        setup,
+        model.clone(),
+        model.clone(),
+        cfg,
+        opts,
+        SafetyConfig::default(),
+    )
+    .expect("builds");
+    let n = (duration_s / rt.period_s()).round() as usize;
     let mut rows = Vec::with_capacity(n);
     for _ in 0..n {
-        if lp.tick().is_err() {
+        let st = rt.tick();
+        rows.push(rt.record().clone());
+        if st != TickStatus::Running {
             break;
         }
-        rows.push(lp.record().clone());
     }
     rows
 }
@@ -285,20 +296,31 @@ fn e_navion_far_field_run_agrees_with_the_feasibility_margin() {
     };
     let mut c = cfg(RunParadigm::Torque, None);
     c.saturation = SaturationPolicy::Clip;
-    let mut lp = ClosedLoop::new(&setup, model.clone(), model.clone(), &c, opts).expect("builds");
+    let mut lp = Runtime::new_sim(
+        &setup,
+        model.clone(),
+        model.clone(),
+        &c,
+        opts,
+        SafetyConfig::default(),
+    )
+    .expect("builds");
     let lever = setup.agents[0].agent.magnet_lever_m;
     let mut first_25: Option<(f64, bool)> = None;
     let mut fall: Option<f64> = None;
     let mut torques: Vec<f64> = Vec::new();
     for _ in 0..(60.0 * 125.0) as usize {
-        if lp.tick().is_err() {
+        let status = lp.tick();
+        let y = lp.sim_rig().expect("sim").pivot(0)[1];
+        if status != TickStatus::Running {
+            // the safety monitor tripped the agent (|angle| > 25°): balance is lost
+            fall = fall.or(Some(y));
             break;
         }
         let r = lp.record();
-        let y = lp.rig.pivot(0)[1];
         let up = r.true_rad[0][2].abs() < 2f64.to_radians()
             && r.true_rad[0][3].abs() < 2f64.to_radians();
-        let unconstrained = lp.allocation().unconstrained_a[..3]
+        let unconstrained = lp.controller.allocation().unconstrained_a[..3]
             .iter()
             .fold(0.0f64, |m, v| m.max(v.abs()));
         if first_25.is_none() && unconstrained >= 25.0 {

@@ -98,7 +98,9 @@ fn allocation_every_strategy_and_policy_is_heap_free() {
 
 #[test]
 fn the_closed_loop_tick_is_heap_free() {
-    use emns::sim::closed_loop::{ClosedLoop, LoopConfig, RunParadigm};
+    use emns::runtime::controller::{LoopConfig, RunParadigm};
+    use emns::runtime::engine::Runtime;
+    use emns::runtime::safety::SafetyConfig;
     use emns::sim::rig::SimOptions;
     use emns::sim::setup::find_setup;
     let setup = find_setup("octomag-2x3d").expect("ships");
@@ -120,20 +122,21 @@ fn the_closed_loop_tick_is_heap_free() {
         }],
         ..SimOptions::default()
     };
-    let mut lp = ClosedLoop::new(
+    let mut lp = Runtime::new_sim(
         &setup,
         setup.system.field.clone(),
         setup.system.field.clone(),
         &cfg,
         opts,
+        SafetyConfig::default(),
     )
     .expect("builds");
     for _ in 0..20 {
-        lp.tick().expect("tick");
+        assert_eq!(lp.tick(), emns::runtime::engine::TickStatus::Running);
     }
     let before = allocs();
     for _ in 0..600 {
-        lp.tick().expect("tick");
+        assert_eq!(lp.tick(), emns::runtime::engine::TickStatus::Running);
     }
     let after = allocs();
     assert_eq!(

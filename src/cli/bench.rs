@@ -132,7 +132,10 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
     // the full control tick for 2 agents on the OctoMag (estimate, 2× LQRI, A(p) at both
     // magnets, stacked one-step, limits), without the simulated rig
     {
-        use crate::sim::closed_loop::{ClosedLoop, LoopConfig, RunParadigm};
+        use crate::runtime::backend::Measurement;
+        use crate::runtime::controller::{Controller, LoopConfig, RunParadigm};
+        use crate::runtime::engine::Runtime;
+        use crate::runtime::safety::SafetyConfig;
         use crate::sim::rig::SimOptions;
         use crate::sim::setup::find_setup;
         let setup = find_setup("octomag-2x3d")?;
@@ -145,29 +148,32 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
             weights: None,
             velocity_cutoff_hz: None,
         };
-        let mk = || {
-            ClosedLoop::new(
-                &setup,
-                model.clone(),
-                model.clone(),
-                &cfg,
-                SimOptions::default(),
-            )
-            .map_err(|e| CliError {
-                message: e.to_string(),
-                code: 1,
-            })
+        let err = |e: crate::runtime::controller::LoopError| CliError {
+            message: e.to_string(),
+            code: 1,
         };
-        let mut lp = mk()?;
-        let released = [true, true];
+        let mut ctrl = Controller::new(&setup, model.clone(), &cfg).map_err(err)?;
+        let mut safety =
+            crate::runtime::safety::SafetyMonitor::new(&setup.system, 2, SafetyConfig::default());
+        let mut meas = Measurement::new(2);
+        meas.released = vec![true, true];
+        meas.pivots_m = setup.agents.iter().map(|a| a.pivot_m).collect();
+        let mut active = [true, true];
+        let mut out = [0.0f64; 8];
         let mut k = 0u64;
         results.push((
             "tick_2x3d_octomag".into(),
             median_ns(20_000, || {
                 k += 1;
+                let t = k as f64 * 5e-3;
                 let w = 1e-4 * ((k % 17) as f64 - 8.0);
-                let meas = [[w, -w, 0.5 * w, 0.2 * w], [-w, w, 0.3 * w, -0.1 * w]];
-                let _ = black_box(lp.control_step(k as f64 * 5e-3, black_box(&meas), &released));
+                meas.stamp_s = t;
+                meas.angles_rad[0] = [w, -w, 0.5 * w, 0.2 * w];
+                meas.angles_rad[1] = [-w, w, 0.3 * w, -0.1 * w];
+                safety.check_measurement(t, meas.stamp_s, &meas.angles_rad, &mut active);
+                let cmd = ctrl.control_step(t, black_box(&meas), &active).ok();
+                safety.filter(t, cmd, &mut out);
+                black_box(&out);
             }),
         ));
         for (name, setup_name) in [
@@ -175,21 +181,19 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
             ("sim_octomag_2x3d_wall_ns_per_simulated_s", "octomag-2x3d"),
         ] {
             let setup = find_setup(setup_name)?;
-            let mut lp = ClosedLoop::new(
+            let mut rt = Runtime::new_sim(
                 &setup,
                 model.clone(),
                 model.clone(),
                 &cfg,
                 SimOptions::default(),
+                SafetyConfig::default(),
             )
-            .map_err(|e| CliError {
-                message: e.to_string(),
-                code: 1,
-            })?;
-            let ticks = (10.0 / lp.rig.dt_s()) as usize;
+            .map_err(err)?;
+            let ticks = (10.0 / rt.period_s()) as usize;
             let t = Instant::now();
             for _ in 0..ticks {
-                let _ = lp.tick();
+                let _ = rt.tick();
             }
             results.push((name.into(), t.elapsed().as_nanos() as f64 / 10.0));
         }

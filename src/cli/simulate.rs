@@ -6,7 +6,9 @@ use super::CliError;
 use crate::allocation::saturation::POLICY_NAMES;
 use crate::allocation::SaturationPolicy;
 use crate::magnetics::yaml::load_mpem_yaml;
-use crate::sim::closed_loop::{ClosedLoop, LoopConfig, RunParadigm, TickRecord};
+use crate::runtime::controller::{LoopConfig, RunParadigm, TickRecord};
+use crate::runtime::engine::{Runtime, TickStatus};
+use crate::runtime::safety::{SafetyConfig, SafetyEvent, StopReason};
 use crate::sim::rig::{PivotMove, Push, SimOptions};
 use crate::sim::setup::{find_setup, Setup};
 use std::fmt::Write as _;
@@ -241,18 +243,26 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         weights: None,
         velocity_cutoff_hz: None,
     };
-    let mut lp = ClosedLoop::new(&setup, ctrl_model, true_model, &cfg, opts)
-        .map_err(|e| CliError::input(e.to_string()))?;
-    let steps = (a.duration / lp.rig.dt_s()).round() as usize;
+    let mut rt = Runtime::new_sim(
+        &setup,
+        ctrl_model,
+        true_model,
+        &cfg,
+        opts,
+        SafetyConfig::default(),
+    )
+    .map_err(|e| CliError::input(e.to_string()))?;
+    let steps = (a.duration / rt.period_s()).round() as usize;
     let mut rows: Vec<TickRecord> = Vec::with_capacity(steps);
-    let mut failure = None;
     for _ in 0..steps {
-        if let Err(e) = lp.tick() {
-            failure = Some(e.to_string());
+        let status = rt.tick();
+        rows.push(rt.record().clone());
+        if status == TickStatus::Off {
             break;
         }
-        rows.push(lp.record().clone());
     }
+    // every path out of a run ends with the coils at zero
+    rt.shutdown(StopReason::Completed);
     if let Some(path) = &a.csv {
         std::fs::write(path, csv_text(&setup, paradigm, &rows)).map_err(|e| {
             CliError::input(format!(
@@ -265,16 +275,42 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         .judge_from
         .unwrap_or(release.iter().cloned().fold(0.0, f64::max) + 4.5);
     print!("{}", summary(&setup, &rows, judge));
-    if let Some(f) = failure {
-        return Err(CliError {
+    for e in &rt.safety.events {
+        println!("safety: {}", describe(e, &setup));
+    }
+    match rt.safety.stop_reason() {
+        Some(StopReason::Completed) | None => Ok(()),
+        Some(r) => Err(CliError {
             message: format!(
-                "the run stopped at t = {:.3} s: {f} (coils commanded to zero)",
-                lp.rig.time_s()
+                "the run stopped early: {r}{} (coils ramped to zero)",
+                rt.last_error
+                    .as_ref()
+                    .map(|m| format!(" — {m}"))
+                    .unwrap_or_default()
             ),
             code: 1,
-        });
+        }),
     }
-    Ok(())
+}
+
+/// One line per safety event.
+pub fn describe(e: &SafetyEvent, setup: &Setup) -> String {
+    let agent = |k: usize| {
+        setup
+            .agents
+            .get(k)
+            .map(|a| a.name.clone())
+            .unwrap_or_else(|| k.to_string())
+    };
+    match e {
+        SafetyEvent::Clamped { t_s, coil, requested_a, limit_a } => format!("t = {t_s:.3} s: coil {coil} clamped: {requested_a:.3} A requested, limit {limit_a:.3} A"),
+        SafetyEvent::Stale { t_s, age_s } => format!("t = {t_s:.3} s: measurement {:.1} ms old — holding the last command one period", 1e3 * age_s),
+        SafetyEvent::AngleTrip { t_s, agent: k, angle_rad } => format!("t = {t_s:.3} s: agent {} tripped at {:.1}° — its currents are off", agent(*k), angle_rad.to_degrees()),
+        SafetyEvent::ThermalWarning { t_s, coil, level } => format!("t = {t_s:.3} s: coil {coil} at {:.0} % of its thermal budget", 100.0 * level),
+        SafetyEvent::Stop { t_s, reason } => format!("t = {t_s:.3} s: stopping ({reason}) — ramping the coils down"),
+        SafetyEvent::ImmediateZero { t_s } => format!("t = {t_s:.3} s: second stop request — coils set to zero"),
+        SafetyEvent::Off { t_s } => format!("t = {t_s:.3} s: coils at zero"),
+    }
 }
 
 /// CSV of the run (contract columns).

@@ -3,7 +3,6 @@
 //! disturbances, moving bases and hand-held release. Shares no code with the controller's
 //! linear model.
 
-pub mod closed_loop;
 pub mod dual;
 pub mod dynamics;
 pub mod rig;

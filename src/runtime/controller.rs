@@ -1,9 +1,9 @@
-//! The closed loop on the simulated rig without scripting (`emns simulate`): per control
-//! period, measure → LQRI per agent → allocation with the controller's calibration →
-//! limits → drivers. The runtime issue moves this tick into `runtime`.
+//! The controller half of the tick (DESIGN §3), the same code on every backend: measured
+//! angles → LQRI per agent (gravity-offset correction, finite-difference velocities) →
+//! allocation with the controller's calibration for the active agents → currents.
+//! `control_step` does not allocate.
 
-use super::rig::{Rig, SimOptions};
-use super::setup::Setup;
+use super::backend::Measurement;
 use crate::allocation::{
     AgentTask, Allocation, AllocationError, Allocator, FieldTask, SaturationPolicy, TorqueTask,
 };
@@ -12,6 +12,7 @@ use crate::control::lqri::{AgentController, IntegratorMode, PlaneController};
 use crate::magnetics::FieldModel;
 use crate::plant::kinematics::magnet_position;
 use crate::plant::linear::ModelInput;
+use crate::sim::setup::Setup;
 
 /// Control paradigm of a run.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -78,10 +79,8 @@ pub enum LoopError {
     Mismatch(String),
 }
 
-/// The closed loop.
-pub struct ClosedLoop {
-    /// The rig.
-    pub rig: Rig,
+/// The controller of all agents.
+pub struct Controller {
     /// Controllers, one per agent.
     pub controllers: Vec<AgentController>,
     setup: Setup,
@@ -96,22 +95,18 @@ pub struct ClosedLoop {
     cmd: Vec<f64>,
     /// Setpoints per agent `[α_SP, β_SP, α̇_SP, β̇_SP]`.
     pub setpoints: Vec<[f64; 4]>,
-    /// Pivot positions the controller uses (m), per agent.
-    pub pivots: Vec<nalgebra::Vector3<f64>>,
-    meas: Vec<[f64; 4]>,
-    released: Vec<bool>,
-    record: TickRecord,
+    active_tasks: Vec<AgentTask>,
+    /// Per agent controller output `(u_α, u_β)` of the last step.
+    pub outputs: Vec<[f64; 2]>,
 }
 
-impl ClosedLoop {
-    /// Build controllers, allocator and rig.
+impl Controller {
+    /// Design the controllers and build the allocator.
     pub fn new(
         setup: &Setup,
         controller_model: FieldModel,
-        true_model: FieldModel,
         cfg: &LoopConfig,
-        opts: SimOptions,
-    ) -> Result<ClosedLoop, LoopError> {
+    ) -> Result<Controller, LoopError> {
         let allocator = Allocator::by_name(&cfg.allocation)?;
         let want = match cfg.paradigm {
             RunParadigm::Torque => crate::allocation::Paradigm::Torque,
@@ -177,8 +172,7 @@ impl ClosedLoop {
             moment_am2: 1.0,
             torque_body_nm: [0.0; 2],
         });
-        Ok(ClosedLoop {
-            rig: Rig::new(setup, true_model, opts),
+        Ok(Controller {
             controllers,
             setup: setup.clone(),
             model: controller_model,
@@ -191,24 +185,9 @@ impl ClosedLoop {
             out: Allocation::default(),
             cmd: vec![0.0; n],
             setpoints: vec![[0.0; 4]; na],
-            pivots: setup.agents.iter().map(|a| a.pivot_m).collect(),
-            meas: vec![[0.0; 4]; na],
-            released: vec![false; na],
-            record: TickRecord {
-                true_rad: vec![[0.0; 4]; na],
-                meas_rad: vec![[0.0; 4]; na],
-                output: vec![[0.0; 2]; na],
-                i_cmd_a: vec![0.0; n],
-                i_a: vec![0.0; n],
-                sat: vec![false; n],
-                t_s: 0.0,
-            },
+            active_tasks: Vec::with_capacity(na),
+            outputs: vec![[0.0; 2]; na],
         })
-    }
-
-    /// The last tick's record.
-    pub fn record(&self) -> &TickRecord {
-        &self.record
     }
 
     /// The last allocation.
@@ -216,20 +195,30 @@ impl ClosedLoop {
         &self.out
     }
 
-    /// The controller's half of a tick (the same code will run on hardware): measured
-    /// angles per agent → LQRI → allocation with the controller's calibration → currents.
-    /// Does not allocate. On an allocation error the command is zero.
+    /// The paradigm.
+    pub fn paradigm(&self) -> RunParadigm {
+        self.paradigm
+    }
+
+    /// Current limits the allocation uses (A).
+    pub fn set_limits(&mut self, limits_a: &[f64]) {
+        self.limits.copy_from_slice(limits_a);
+    }
+
+    /// One control step from a measurement; only agents with `active[k]` are allocated
+    /// (tripped agents get no current). On an allocation error the command is zero.
     pub fn control_step(
         &mut self,
         t_s: f64,
-        meas: &[[f64; 4]],
-        released: &[bool],
+        meas: &Measurement,
+        active: &[bool],
     ) -> Result<&[f64], LoopError> {
+        self.active_tasks.clear();
         for k in 0..self.controllers.len() {
             let c = &mut self.controllers[k];
             // integrator schedule: on from release until `integrator_until_s`, then held
             if let Some(until) = self.integrator_until_s {
-                let mode = if !released[k] {
+                let mode = if !meas.released[k] {
                     IntegratorMode::Disabled
                 } else if t_s < until {
                     IntegratorMode::Enabled
@@ -238,10 +227,10 @@ impl ClosedLoop {
                 };
                 c.set_integrator_mode(mode);
             }
-            let m = meas[k];
+            let m = meas.angles_rad[k];
             let u = c.step(&m, &self.setpoints[k]);
             let a = &self.setup.agents[k];
-            let magnet = magnet_position(&self.pivots[k], a.agent.magnet_lever_m, m[0], m[1]);
+            let magnet = magnet_position(&meas.pivots_m[k], a.agent.magnet_lever_m, m[0], m[1]);
             self.tasks[k] = match self.paradigm {
                 RunParadigm::Torque => AgentTask::Torque(TorqueTask {
                     magnet_m: magnet,
@@ -258,11 +247,18 @@ impl ClosedLoop {
                     u_beta: u[1],
                 }),
             };
-            self.record.output[k] = u;
+            self.outputs[k] = u;
+            if active[k] {
+                self.active_tasks.push(self.tasks[k]);
+            }
+        }
+        if self.active_tasks.is_empty() {
+            self.cmd.fill(0.0);
+            return Ok(&self.cmd);
         }
         match self.allocator.allocate(
             &self.model,
-            &self.tasks,
+            &self.active_tasks,
             &self.limits,
             self.policy,
             &mut self.out,
@@ -277,30 +273,5 @@ impl ClosedLoop {
                 Err(e.into())
             }
         }
-    }
-
-    /// One control period: measure, control, drive the rig.
-    pub fn tick(&mut self) -> Result<(), LoopError> {
-        let t = self.rig.time_s();
-        self.record.t_s = t;
-        for k in 0..self.controllers.len() {
-            self.meas[k] = self.rig.measure(k);
-            self.released[k] = self.rig.released(k);
-            self.pivots[k] = self.rig.pivot(k);
-            self.record.true_rad[k] = self.rig.true_angles(k);
-        }
-        let meas = std::mem::take(&mut self.meas);
-        let released = std::mem::take(&mut self.released);
-        let r = self.control_step(t, &meas, &released).map(|_| ());
-        self.meas = meas;
-        self.released = released;
-        for k in 0..self.controllers.len() {
-            self.record.meas_rad[k] = self.meas[k];
-        }
-        self.record.i_cmd_a.copy_from_slice(&self.cmd);
-        self.record.i_a.copy_from_slice(self.rig.currents_a());
-        self.record.sat.copy_from_slice(self.out.saturation_flags());
-        self.rig.advance(&self.cmd);
-        r
     }
 }

@@ -1,0 +1,180 @@
+//! The `Backend` trait: where measurements come from and coil commands go. The simulated
+//! rig is the first implementation; a UDP driver + motion-capture bridge and a log replay
+//! implement the same trait (measurements with timestamps and sequence numbers; commands
+//! for the next period; simulation-only controls are `None` there).
+
+use crate::sim::rig::Rig;
+use nalgebra::Vector3;
+
+/// Which kind of backend.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BackendKind {
+    /// The simulated rig (lockstep or real time).
+    Sim,
+    /// Hardware over UDP.
+    Udp,
+    /// A recorded log.
+    Replay,
+}
+
+/// One motion-capture sample for all agents (fixed capacity: no allocation per tick).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Measurement {
+    /// Time the sample was taken (s, backend clock).
+    pub stamp_s: f64,
+    /// Sequence number, increasing by one per new sample.
+    pub seq: u64,
+    /// Per agent `[α, β, φ, θ]` in the motion-capture frame (rad).
+    pub angles_rad: Vec<[f64; 4]>,
+    /// Per agent pivot position (m).
+    pub pivots_m: Vec<Vector3<f64>>,
+    /// Per agent: the hand has released it (hardware: the operator confirmed).
+    pub released: Vec<bool>,
+}
+
+impl Measurement {
+    /// A measurement buffer for `n` agents.
+    pub fn new(n: usize) -> Measurement {
+        Measurement {
+            stamp_s: 0.0,
+            seq: 0,
+            angles_rad: vec![[0.0; 4]; n],
+            pivots_m: vec![Vector3::zeros(); n],
+            released: vec![false; n],
+        }
+    }
+
+    /// Every number is finite.
+    pub fn is_finite(&self) -> bool {
+        self.stamp_s.is_finite()
+            && self.angles_rad.iter().flatten().all(|v| v.is_finite())
+            && self
+                .pivots_m
+                .iter()
+                .all(|p| p.iter().all(|v| v.is_finite()))
+    }
+}
+
+/// Backend failures.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum BackendError {
+    /// The link is down.
+    #[error("backend link lost: {0}")]
+    Link(String),
+}
+
+/// A source of measurements and a sink for coil commands, one control period at a time.
+pub trait Backend: Send {
+    /// Which kind.
+    fn kind(&self) -> BackendKind;
+    /// Control period (s).
+    fn period_s(&self) -> f64;
+    /// Backend time now (s).
+    fn time_s(&self) -> f64;
+    /// Fill `out` with the latest measurement.
+    fn read(&mut self, out: &mut Measurement) -> Result<(), BackendError>;
+    /// Send the coil currents (A) for the next period. In lockstep simulation this also
+    /// advances the rig by one period.
+    fn write(&mut self, currents_a: &[f64]) -> Result<(), BackendError>;
+    /// The last command actually sent (A).
+    fn last_command(&self) -> &[f64];
+    /// Coil currents as measured by the drivers (A).
+    fn measured_currents_a(&self) -> &[f64];
+    /// Release agent `k` (simulation: the hand lets go; hardware: after the operator confirms).
+    fn release(&mut self, k: usize);
+    /// Simulation-only controls; `None` on hardware and replay.
+    fn sim(&mut self) -> Option<&mut SimBackend>;
+}
+
+/// The simulated rig as a backend, with fault injection for the safety tests.
+pub struct SimBackend {
+    /// The rig.
+    pub rig: Rig,
+    last_cmd: Vec<f64>,
+    seq: u64,
+    stale_from_s: f64,
+    stale_until_s: f64,
+    nan_at_s: f64,
+    frozen: Option<Measurement>,
+}
+
+impl SimBackend {
+    /// Wrap a rig.
+    pub fn new(rig: Rig, n_coils: usize) -> SimBackend {
+        SimBackend {
+            rig,
+            last_cmd: vec![0.0; n_coils],
+            seq: 0,
+            stale_from_s: f64::INFINITY,
+            stale_until_s: f64::NEG_INFINITY,
+            nan_at_s: f64::INFINITY,
+            frozen: None,
+        }
+    }
+
+    /// Inject stale measurements: from `from_s` for `duration_s` the motion capture repeats
+    /// its last sample (same stamp and sequence number).
+    pub fn inject_stale(&mut self, from_s: f64, duration_s: f64) {
+        self.stale_from_s = from_s;
+        self.stale_until_s = from_s + duration_s;
+    }
+
+    /// Inject a NaN angle in the measurement at `at_s`.
+    pub fn inject_nan(&mut self, at_s: f64) {
+        self.nan_at_s = at_s;
+    }
+}
+
+impl Backend for SimBackend {
+    fn kind(&self) -> BackendKind {
+        BackendKind::Sim
+    }
+    fn period_s(&self) -> f64 {
+        self.rig.dt_s()
+    }
+    fn time_s(&self) -> f64 {
+        self.rig.time_s()
+    }
+    fn read(&mut self, out: &mut Measurement) -> Result<(), BackendError> {
+        let t = self.rig.time_s();
+        if t >= self.stale_from_s && t < self.stale_until_s {
+            if let Some(f) = &self.frozen {
+                out.clone_from(f);
+                return Ok(());
+            }
+        }
+        self.seq += 1;
+        out.stamp_s = t;
+        out.seq = self.seq;
+        for k in 0..self.rig.n_agents() {
+            out.angles_rad[k] = self.rig.measure(k);
+            out.pivots_m[k] = self.rig.pivot(k);
+            out.released[k] = self.rig.released(k);
+        }
+        if t >= self.nan_at_s {
+            out.angles_rad[0][0] = f64::NAN;
+            self.nan_at_s = f64::INFINITY;
+        }
+        if t + self.rig.dt_s() >= self.stale_from_s && self.frozen.is_none() {
+            self.frozen = Some(out.clone());
+        }
+        Ok(())
+    }
+    fn write(&mut self, currents_a: &[f64]) -> Result<(), BackendError> {
+        self.last_cmd.copy_from_slice(currents_a);
+        self.rig.advance(currents_a);
+        Ok(())
+    }
+    fn last_command(&self) -> &[f64] {
+        &self.last_cmd
+    }
+    fn measured_currents_a(&self) -> &[f64] {
+        self.rig.currents_a()
+    }
+    fn release(&mut self, k: usize) {
+        self.rig.release(k);
+    }
+    fn sim(&mut self) -> Option<&mut SimBackend> {
+        Some(self)
+    }
+}

@@ -1,0 +1,212 @@
+//! The runtime: the one tick of DESIGN §3, on any backend.
+//!
+//! `Measurement ← Backend` → safety check (NaN, staleness, angle trips) → controller
+//! (LQRI + allocation for the active agents) → safety filter (limits, hold, ramp-down,
+//! thermal) → `Backend.write`. Every path out of a run ends with the coils at zero:
+//! [`Runtime::shutdown`] requests a stop and ticks the ramp-down to the end. `tick` does
+//! not allocate.
+
+use super::backend::{Backend, Measurement, SimBackend};
+use super::controller::{Controller, LoopConfig, LoopError, TickRecord};
+use super::safety::{SafetyConfig, SafetyMonitor, SafetyState, StopReason};
+use crate::magnetics::FieldModel;
+use crate::sim::rig::{Rig, SimOptions};
+use crate::sim::setup::Setup;
+
+/// What the last tick left the run in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TickStatus {
+    /// Controlling.
+    Running,
+    /// Holding or ramping down.
+    Stopping,
+    /// Coils at zero; the run is over.
+    Off,
+}
+
+/// The runtime of one run.
+pub struct Runtime {
+    backend: Box<dyn Backend>,
+    /// The controller.
+    pub controller: Controller,
+    /// The safety monitor.
+    pub safety: SafetyMonitor,
+    meas: Measurement,
+    active: Vec<bool>,
+    out: Vec<f64>,
+    record: TickRecord,
+    /// The last error of the controller or backend (message), if any.
+    pub last_error: Option<String>,
+}
+
+impl Runtime {
+    /// A runtime over a backend.
+    pub fn new(
+        setup: &Setup,
+        backend: Box<dyn Backend>,
+        controller: Controller,
+        safety: SafetyConfig,
+    ) -> Runtime {
+        let na = setup.agents.len();
+        let n = setup.system.coils.len();
+        Runtime {
+            backend,
+            controller,
+            safety: SafetyMonitor::new(&setup.system, na, safety),
+            meas: Measurement::new(na),
+            active: vec![true; na],
+            out: vec![0.0; n],
+            record: TickRecord {
+                t_s: 0.0,
+                true_rad: vec![[0.0; 4]; na],
+                meas_rad: vec![[0.0; 4]; na],
+                output: vec![[0.0; 2]; na],
+                i_cmd_a: vec![0.0; n],
+                i_a: vec![0.0; n],
+                sat: vec![false; n],
+            },
+            last_error: None,
+        }
+    }
+
+    /// A runtime on the simulated rig (lockstep).
+    pub fn new_sim(
+        setup: &Setup,
+        controller_model: FieldModel,
+        true_model: FieldModel,
+        cfg: &LoopConfig,
+        opts: SimOptions,
+        safety: SafetyConfig,
+    ) -> Result<Runtime, LoopError> {
+        let controller = Controller::new(setup, controller_model, cfg)?;
+        let rig = Rig::new(setup, true_model, opts);
+        let backend = SimBackend::new(rig, setup.system.coils.len());
+        Ok(Runtime::new(setup, Box::new(backend), controller, safety))
+    }
+
+    /// Control period (s).
+    pub fn period_s(&self) -> f64 {
+        self.backend.period_s()
+    }
+
+    /// Backend time (s).
+    pub fn time_s(&self) -> f64 {
+        self.backend.time_s()
+    }
+
+    /// The backend.
+    pub fn backend(&mut self) -> &mut dyn Backend {
+        self.backend.as_mut()
+    }
+
+    /// The simulated rig, when the backend is the simulator.
+    pub fn sim_rig(&mut self) -> Option<&mut Rig> {
+        self.backend.sim().map(|s| &mut s.rig)
+    }
+
+    /// The last tick's record.
+    pub fn record(&self) -> &TickRecord {
+        &self.record
+    }
+
+    /// The last command sent to the coils (A).
+    pub fn last_command(&self) -> &[f64] {
+        self.backend.last_command()
+    }
+
+    /// Tighten the current limits (A per coil) for the safety monitor and the allocation's
+    /// saturation policy; looser than the system's is an error.
+    pub fn tighten_limits(&mut self, limits_a: &[f64]) -> Result<(), String> {
+        self.safety.tighten_limits(limits_a)?;
+        self.controller.set_limits(self.safety.limits_a());
+        Ok(())
+    }
+
+    /// Request a stop (ramp-down; a second request zeroes at once).
+    pub fn request_stop(&mut self, reason: StopReason) {
+        let t = self.backend.time_s();
+        self.safety.request_stop(t, reason);
+    }
+
+    /// One control period.
+    pub fn tick(&mut self) -> TickStatus {
+        let t = self.backend.time_s();
+        if let Err(e) = self.backend.read(&mut self.meas) {
+            self.last_error = Some(e.to_string());
+            self.safety
+                .request_stop(t, StopReason::NonFinite(format!("the backend ({e})")));
+        }
+        let fresh = self.safety.check_measurement(
+            t,
+            self.meas.stamp_s,
+            &self.meas.angles_rad,
+            &mut self.active,
+        );
+        let controlling = fresh && self.safety.state() == SafetyState::Normal;
+        let cmd = if controlling {
+            match self.controller.control_step(t, &self.meas, &self.active) {
+                Ok(c) => Some(c),
+                Err(e) => {
+                    self.last_error = Some(e.to_string());
+                    self.safety
+                        .request_stop(t, StopReason::NonFinite(format!("the allocation ({e})")));
+                    None
+                }
+            }
+        } else {
+            None
+        };
+        self.safety.filter(t, cmd, &mut self.out);
+        // record before the backend advances
+        self.record.t_s = t;
+        for k in 0..self.meas.angles_rad.len() {
+            self.record.meas_rad[k] = self.meas.angles_rad[k];
+            self.record.output[k] = self.controller.outputs[k];
+        }
+        if let Some(sim) = self.backend.sim() {
+            for k in 0..self.record.true_rad.len() {
+                self.record.true_rad[k] = sim.rig.true_angles(k);
+            }
+        } else {
+            self.record.true_rad.copy_from_slice(&self.meas.angles_rad);
+        }
+        self.record.i_cmd_a.copy_from_slice(&self.out);
+        self.record
+            .i_a
+            .copy_from_slice(self.backend.measured_currents_a());
+        let flags = self.controller.allocation().saturation_flags();
+        for (s, f) in self
+            .record
+            .sat
+            .iter_mut()
+            .zip(flags.iter().chain(std::iter::repeat(&false)))
+        {
+            *s = *f && controlling;
+        }
+        if let Err(e) = self.backend.write(&self.out) {
+            self.last_error = Some(e.to_string());
+            self.safety
+                .request_stop(t, StopReason::NonFinite(format!("the backend ({e})")));
+        }
+        match self.safety.state() {
+            SafetyState::Normal => TickStatus::Running,
+            SafetyState::Off => TickStatus::Off,
+            _ => TickStatus::Stopping,
+        }
+    }
+
+    /// End the run: request a stop for `reason` (unless one is in progress) and tick until
+    /// the coils are at zero. Returns the number of ticks it took.
+    pub fn shutdown(&mut self, reason: StopReason) -> usize {
+        if self.safety.state() == SafetyState::Normal
+            || matches!(self.safety.state(), SafetyState::Holding { .. })
+        {
+            self.request_stop(reason);
+        }
+        let mut n = 0;
+        while self.tick() != TickStatus::Off && n < 100_000 {
+            n += 1;
+        }
+        n
+    }
+}

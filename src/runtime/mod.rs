@@ -1,0 +1,8 @@
+//! Runtime: the tick loop (one code path on every backend), the `Backend` trait with the
+//! simulated rig as its first implementation, the controller half of the tick and the
+//! safety monitor. Never calls Rhai, never allocates or blocks in the tick.
+
+pub mod backend;
+pub mod controller;
+pub mod engine;
+pub mod safety;

@@ -1,0 +1,360 @@
+//! The safety monitor (DESIGN §6), the last stage of every tick before the coils:
+//! (2) clamp to the system's limits and the script's tighter limits; (3) staleness: a
+//! measurement older than its budget (default 2 periods) → hold the last command one
+//! period, then a controlled ramp-down; (4) per-agent angle trip (default 25°) → that
+//! agent is dropped from the allocation, the others continue; (5) coil I²t thermal model
+//! (warn at 80 %, stop at 100 %); (6) NaN/inf → safe state; (7) stop requests (script
+//! error, panic, Ctrl-C, watchdog) → ramp-down, a second request → immediate zero.
+//! Every event is recorded with its time. After construction `filter` does not allocate
+//! (the event log has reserved capacity; events are rare).
+
+use crate::magnetics::system::System;
+
+/// Why a run is stopping.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StopReason {
+    /// The experiment finished.
+    Completed,
+    /// A script error (message).
+    ScriptError(String),
+    /// A panic in the script thread.
+    Panic(String),
+    /// Ctrl-C.
+    Interrupt,
+    /// The real-time watchdog.
+    Watchdog,
+    /// Measurements too old.
+    Stale,
+    /// A non-finite number.
+    NonFinite(String),
+    /// A coil reached 100 % of its thermal budget.
+    Thermal(usize),
+    /// Every agent tripped.
+    AllTripped,
+}
+
+impl std::fmt::Display for StopReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StopReason::Completed => write!(f, "completed"),
+            StopReason::ScriptError(m) => write!(f, "script error: {m}"),
+            StopReason::Panic(m) => write!(f, "panic: {m}"),
+            StopReason::Interrupt => write!(f, "interrupted (Ctrl-C)"),
+            StopReason::Watchdog => {
+                write!(f, "watchdog: the real-time loop missed its deadline budget")
+            }
+            StopReason::Stale => {
+                write!(f, "stale measurements: the motion capture stopped updating")
+            }
+            StopReason::NonFinite(w) => write!(f, "non-finite value in {w}"),
+            StopReason::Thermal(c) => write!(f, "coil {c} reached 100 % of its I²t thermal budget"),
+            StopReason::AllTripped => write!(f, "every agent tripped its angle limit"),
+        }
+    }
+}
+
+/// A safety event.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SafetyEvent {
+    /// A command was clamped to the limits (first occurrence per coil and run).
+    Clamped {
+        t_s: f64,
+        coil: usize,
+        requested_a: f64,
+        limit_a: f64,
+    },
+    /// The measurement is older than the budget.
+    Stale { t_s: f64, age_s: f64 },
+    /// An agent exceeded its angle limit and was dropped.
+    AngleTrip {
+        t_s: f64,
+        agent: usize,
+        angle_rad: f64,
+    },
+    /// A coil passed 80 % of its thermal budget.
+    ThermalWarning { t_s: f64, coil: usize, level: f64 },
+    /// A stop began (ramp-down).
+    Stop { t_s: f64, reason: StopReason },
+    /// Second stop request: currents set to zero at once.
+    ImmediateZero { t_s: f64 },
+    /// The ramp-down reached zero; the coils are off.
+    Off { t_s: f64 },
+}
+
+/// Safety settings.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SafetyConfig {
+    /// Staleness budget in control periods.
+    pub stale_budget_periods: f64,
+    /// Angle trip (rad, on |α|, |β|, |φ|, |θ| as measured).
+    pub angle_trip_rad: f64,
+    /// Ramp-down duration (s).
+    pub ramp_time_s: f64,
+    /// Thermal warning level (fraction of the budget).
+    pub thermal_warn: f64,
+}
+
+impl Default for SafetyConfig {
+    fn default() -> Self {
+        SafetyConfig {
+            stale_budget_periods: 2.0,
+            angle_trip_rad: 25f64.to_radians(),
+            ramp_time_s: 0.25,
+            thermal_warn: 0.8,
+        }
+    }
+}
+
+/// The monitor's state machine.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SafetyState {
+    /// Commands pass (clamped).
+    Normal,
+    /// Stale: the last command is held until this time.
+    Holding { until_s: f64 },
+    /// Ramping from the command at `t0_s` to zero over the ramp time.
+    RampDown { t0_s: f64 },
+    /// Coils at zero; the run is over.
+    Off,
+}
+
+/// The safety monitor.
+pub struct SafetyMonitor {
+    cfg: SafetyConfig,
+    period_s: f64,
+    system_limits_a: Vec<f64>,
+    limits_a: Vec<f64>,
+    tau_s: Vec<f64>,
+    i2_budget: Vec<f64>,
+    thermal: Vec<f64>,
+    warned: Vec<bool>,
+    clamped_once: Vec<bool>,
+    state: SafetyState,
+    ramp_from: Vec<f64>,
+    last_out: Vec<f64>,
+    tripped: Vec<bool>,
+    stop_reason: Option<StopReason>,
+    /// Events in order.
+    pub events: Vec<SafetyEvent>,
+}
+
+impl SafetyMonitor {
+    /// A monitor for a system and a number of agents.
+    pub fn new(system: &System, n_agents: usize, cfg: SafetyConfig) -> SafetyMonitor {
+        let n = system.coils.len();
+        let lim = system.max_currents_a();
+        SafetyMonitor {
+            period_s: 1.0 / system.control_rate_hz,
+            system_limits_a: lim.clone(),
+            limits_a: lim,
+            tau_s: system
+                .coils
+                .iter()
+                .map(|c| c.thermal_time_constant_s)
+                .collect(),
+            i2_budget: system
+                .coils
+                .iter()
+                .map(|c| c.continuous_current_a.powi(2))
+                .collect(),
+            thermal: vec![0.0; n],
+            warned: vec![false; n],
+            clamped_once: vec![false; n],
+            state: SafetyState::Normal,
+            ramp_from: vec![0.0; n],
+            last_out: vec![0.0; n],
+            tripped: vec![false; n_agents],
+            stop_reason: None,
+            events: Vec::with_capacity(1024),
+            cfg,
+        }
+    }
+
+    /// Tighten the current limits (A, per coil); a looser value than the system's is an
+    /// error naming the coil.
+    pub fn tighten_limits(&mut self, limits_a: &[f64]) -> Result<(), String> {
+        for (k, (&want, &sys)) in limits_a.iter().zip(&self.system_limits_a).enumerate() {
+            if !(want.is_finite() && want >= 0.0) {
+                return Err(format!(
+                    "coil {k}: limit {want} A is not a non-negative current"
+                ));
+            }
+            if want > sys {
+                return Err(format!("coil {k}: limit {want} A is looser than the system's {sys} A — scripts may only tighten limits"));
+            }
+        }
+        for (l, &w) in self.limits_a.iter_mut().zip(limits_a) {
+            *l = l.min(w);
+        }
+        Ok(())
+    }
+
+    /// Current limits in force (A).
+    pub fn limits_a(&self) -> &[f64] {
+        &self.limits_a
+    }
+
+    /// Thermal levels (fraction of budget) per coil.
+    pub fn thermal_levels(&self) -> &[f64] {
+        &self.thermal
+    }
+
+    /// The state.
+    pub fn state(&self) -> SafetyState {
+        self.state
+    }
+
+    /// Why the run is stopping, if it is.
+    pub fn stop_reason(&self) -> Option<&StopReason> {
+        self.stop_reason.as_ref()
+    }
+
+    /// Agents that tripped.
+    pub fn tripped(&self) -> &[bool] {
+        &self.tripped
+    }
+
+    /// Request a stop: ramp-down; a second request while ramping → immediate zero.
+    pub fn request_stop(&mut self, t_s: f64, reason: StopReason) {
+        match self.state {
+            SafetyState::RampDown { .. } => {
+                self.state = SafetyState::Off;
+                self.last_out.fill(0.0);
+                self.events.push(SafetyEvent::ImmediateZero { t_s });
+                self.events.push(SafetyEvent::Off { t_s });
+            }
+            SafetyState::Off => {}
+            _ => {
+                self.ramp_from.copy_from_slice(&self.last_out);
+                self.state = SafetyState::RampDown { t0_s: t_s };
+                self.events.push(SafetyEvent::Stop {
+                    t_s,
+                    reason: reason.clone(),
+                });
+                if self.stop_reason.is_none() {
+                    self.stop_reason = Some(reason);
+                }
+            }
+        }
+    }
+
+    /// Check a measurement: returns which agents may be allocated (`active`), and whether
+    /// the measurement is fresh. Trips, staleness and NaN are handled here.
+    pub fn check_measurement(
+        &mut self,
+        t_s: f64,
+        stamp_s: f64,
+        angles: &[[f64; 4]],
+        active: &mut [bool],
+    ) -> bool {
+        if self.state == SafetyState::Off {
+            active.fill(false);
+            return false;
+        }
+        if angles.iter().flatten().any(|v| !v.is_finite()) || !stamp_s.is_finite() {
+            self.request_stop(t_s, StopReason::NonFinite("the measurement".into()));
+            active.fill(false);
+            return false;
+        }
+        for (k, a) in angles.iter().enumerate() {
+            if !self.tripped[k] {
+                if let Some(worst) = a
+                    .iter()
+                    .map(|v| v.abs())
+                    .reduce(f64::max)
+                    .filter(|&w| w > self.cfg.angle_trip_rad)
+                {
+                    self.tripped[k] = true;
+                    self.events.push(SafetyEvent::AngleTrip {
+                        t_s,
+                        agent: k,
+                        angle_rad: worst,
+                    });
+                }
+            }
+            active[k] = !self.tripped[k];
+        }
+        if !self.tripped.is_empty()
+            && self.tripped.iter().all(|&t| t)
+            && !matches!(self.state, SafetyState::RampDown { .. })
+        {
+            self.request_stop(t_s, StopReason::AllTripped);
+        }
+        let age = t_s - stamp_s;
+        let fresh = age <= self.cfg.stale_budget_periods * self.period_s + 1e-9;
+        if !fresh && self.state == SafetyState::Normal {
+            self.events.push(SafetyEvent::Stale { t_s, age_s: age });
+            self.state = SafetyState::Holding {
+                until_s: t_s + self.period_s,
+            };
+        }
+        fresh
+    }
+
+    /// Turn the controller's command into what goes to the coils (`out`). `cmd` may be
+    /// `None` when the controller produced nothing usable this tick.
+    pub fn filter(&mut self, t_s: f64, cmd: Option<&[f64]>, out: &mut [f64]) {
+        if let Some(c) = cmd {
+            if c.iter().any(|v| !v.is_finite()) {
+                self.request_stop(t_s, StopReason::NonFinite("the coil command".into()));
+            }
+        }
+        match self.state {
+            SafetyState::Normal => match cmd {
+                Some(c) => {
+                    for k in 0..out.len() {
+                        let lim = self.limits_a[k];
+                        let v = c[k].clamp(-lim, lim);
+                        if v != c[k] && !self.clamped_once[k] {
+                            self.clamped_once[k] = true;
+                            self.events.push(SafetyEvent::Clamped {
+                                t_s,
+                                coil: k,
+                                requested_a: c[k],
+                                limit_a: lim,
+                            });
+                        }
+                        out[k] = v;
+                    }
+                }
+                None => out.copy_from_slice(&self.last_out),
+            },
+            SafetyState::Holding { until_s } => {
+                out.copy_from_slice(&self.last_out);
+                if t_s + 1e-12 >= until_s {
+                    self.request_stop(t_s, StopReason::Stale);
+                }
+            }
+            SafetyState::RampDown { t0_s } => {
+                let s = (1.0 - (t_s - t0_s) / self.cfg.ramp_time_s).clamp(0.0, 1.0);
+                for k in 0..out.len() {
+                    out[k] = self.ramp_from[k] * s;
+                }
+                if s == 0.0 {
+                    self.state = SafetyState::Off;
+                    self.events.push(SafetyEvent::Off { t_s });
+                }
+            }
+            SafetyState::Off => out.fill(0.0),
+        }
+        // thermal I²t: θ' = (i² − θ)/τ, level = θ / i_cont²
+        for k in 0..out.len() {
+            let a = (-self.period_s / self.tau_s[k]).exp();
+            let i2 = out[k] * out[k];
+            let th = i2 + (self.thermal[k] * self.i2_budget[k] - i2) * a;
+            self.thermal[k] = th / self.i2_budget[k];
+            if self.thermal[k] >= self.cfg.thermal_warn && !self.warned[k] {
+                self.warned[k] = true;
+                self.events.push(SafetyEvent::ThermalWarning {
+                    t_s,
+                    coil: k,
+                    level: self.thermal[k],
+                });
+            }
+            if self.thermal[k] >= 1.0 && self.state == SafetyState::Normal {
+                self.request_stop(t_s, StopReason::Thermal(k));
+            }
+        }
+        self.last_out.copy_from_slice(out);
+    }
+}
