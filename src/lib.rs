@@ -14,4 +14,5 @@ pub mod control;
 pub mod magnetics;
 pub mod plant;
 pub mod runtime;
+pub mod script;
 pub mod sim;

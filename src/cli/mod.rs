@@ -8,6 +8,7 @@ mod field;
 mod lqr;
 mod parse;
 mod plot;
+mod script;
 mod simulate;
 mod workspace;
 
@@ -63,6 +64,12 @@ enum Command {
     Allocate(allocate::AllocateArgs),
     /// Feasibility-margin maps (paper's workspace figures) along a line or over a grid.
     Workspace(workspace::WorkspaceArgs),
+    /// Run an experiment script on the simulated rig (lockstep).
+    Script(script::ScriptArgs),
+    /// Run the scripted tests (every `fn test_*()` in tests/scripts/*.rhai).
+    Test(script::TestArgs),
+    /// Compile and validate a script without running it.
+    Check(script::CheckArgs),
     /// Linear plane models and LQR(I) gains of an agent.
     Lqr(lqr::LqrArgs),
     /// Closed loop on the simulated rig (no script): CSV of every tick and a summary.
@@ -85,6 +92,9 @@ pub fn main() -> i32 {
         Command::Field(a) => field::run(a),
         Command::Allocate(a) => allocate::run(a),
         Command::Workspace(a) => workspace::run(a),
+        Command::Script(a) => script::run(a),
+        Command::Test(a) => script::run_tests(a),
+        Command::Check(a) => script::run_check(a),
         Command::Lqr(a) => lqr::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Bench(a) => bench::run(a),
@@ -92,7 +102,8 @@ pub fn main() -> i32 {
     match r {
         Ok(()) => 0,
         Err(e) => {
-            eprintln!("error: {}", e.message);
+            let m = e.message.strip_prefix("error: ").unwrap_or(&e.message);
+            eprintln!("error: {m}");
             e.code
         }
     }

@@ -122,6 +122,18 @@ impl Runtime {
         Ok(())
     }
 
+    /// Replace the controller (a new paradigm, allocation or weights between phases).
+    pub fn replace_controller(&mut self, c: Controller) {
+        let lim = self.safety.limits_a().to_vec();
+        self.controller = c;
+        self.controller.set_limits(&lim);
+    }
+
+    /// The latest measurement.
+    pub fn measurement(&self) -> &Measurement {
+        &self.meas
+    }
+
     /// Request a stop (ramp-down; a second request zeroes at once).
     pub fn request_stop(&mut self, reason: StopReason) {
         let t = self.backend.time_s();

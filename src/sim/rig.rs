@@ -248,9 +248,41 @@ impl Rig {
         &self.currents_a
     }
 
+    /// Add a torque push (simulation control; called between ticks, may allocate).
+    pub fn add_push(&mut self, push: Push) {
+        self.opts.pushes.push(push);
+    }
+
+    /// Move a pivot from its current position (simulation control).
+    pub fn add_pivot_move(&mut self, mut mv: PivotMove) {
+        let k = mv.agent;
+        self.agents[k].pivot0 = self.agents[k].pivot;
+        mv.start_s = mv.start_s.max(self.t_s);
+        self.opts.moves.retain(|m| m.agent != k);
+        self.opts.moves.push(mv);
+    }
+
+    /// Set the motion-capture frame tilt `(about y, about x)` (rad).
+    pub fn set_mocap_tilt(&mut self, tilt_rad: [f64; 2]) {
+        self.opts.tilt_rad = tilt_rad;
+    }
+
+    /// Set the motion-capture angle noise σ (rad).
+    pub fn set_noise(&mut self, sigma_rad: f64) {
+        self.opts.noise_rad = sigma_rad;
+    }
+
+    /// Put agent `k` back into the hand (held at its initial angles).
+    pub fn hold(&mut self, k: usize) {
+        let a = &mut self.agents[k];
+        a.released = false;
+        a.release_at_s = f64::INFINITY;
+    }
+
     /// Release agent `k` now.
     pub fn release(&mut self, k: usize) {
         self.agents[k].released = true;
+        self.agents[k].release_at_s = self.t_s;
     }
 
     /// Motion-capture measurement of agent `k`: absolute angles as seen in the (tilted) mocap

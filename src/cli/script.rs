@@ -1,0 +1,189 @@
+//! `emns script FILE`, `emns test [PATH…]`, `emns check FILE`.
+
+use super::CliError;
+use crate::script::runner::{check_script, run_script, run_test_file, RunOptions};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct ScriptArgs {
+    /// The experiment script (.rhai).
+    file: PathBuf,
+    /// Setup (default: the script's `// setup: NAME` line, else octomag-1x3d).
+    #[arg(long)]
+    setup: Option<String>,
+    /// Controller calibration (MSRL YAML).
+    #[arg(long)]
+    calibration: Option<PathBuf>,
+    /// True calibration of the simulated rig.
+    #[arg(long)]
+    true_calibration: Option<PathBuf>,
+    /// Seed of the simulated rig.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Parameter override name=value (repeatable).
+    #[arg(long = "set")]
+    sets: Vec<String>,
+    /// Write every tick as CSV (the `emns simulate` columns).
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Real-time clock (not yet available: lockstep only).
+    #[arg(long)]
+    realtime: bool,
+    /// Do not echo the run log.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn parse_sets(sets: &[String]) -> Result<BTreeMap<String, String>, CliError> {
+    let mut m = BTreeMap::new();
+    for s in sets {
+        let (k, v) = s
+            .split_once('=')
+            .ok_or_else(|| CliError::input(format!("--set {s:?}: write name=value")))?;
+        m.insert(k.trim().to_string(), v.trim().to_string());
+    }
+    Ok(m)
+}
+
+pub fn run(a: ScriptArgs) -> Result<(), CliError> {
+    if a.realtime {
+        return Err(CliError::input("--realtime: the real-time clock is not implemented yet; scripts run in lockstep (drop the flag)"));
+    }
+    let opts = RunOptions {
+        setup: a.setup.clone(),
+        calibration: a.calibration.clone(),
+        true_calibration: a.true_calibration.clone(),
+        seed: a.seed,
+        sets: parse_sets(&a.sets)?,
+        keep_rows: a.csv.is_some(),
+        echo: !a.quiet,
+    };
+    let out = run_script(&a.file, &opts).map_err(CliError::input)?;
+    let g = out.session.lock().unwrap_or_else(|e| e.into_inner());
+    if let (Some(path), Some(rows)) = (&a.csv, &g.rows) {
+        let text = super::simulate::csv_text(&g.setup, g.loop_cfg.paradigm, rows);
+        std::fs::write(path, text)
+            .map_err(|e| CliError::input(format!("{}: cannot write: {e}", path.display())))?;
+    }
+    let passed = g.expects.iter().filter(|e| e.passed).count();
+    let failed = g.expects.len() - passed;
+    println!(
+        "--- {} · t = {:.2} s · expectations: {passed} passed, {failed} failed",
+        a.file.display(),
+        g.rt.time_s()
+    );
+    for e in g.expects.iter().filter(|e| !e.passed) {
+        println!("FAILED {}: {}", e.at, e.message);
+    }
+    for e in &g.rt.safety.events {
+        println!("safety: {}", super::simulate::describe(e, &g.setup));
+    }
+    if !g.params.is_empty() {
+        println!(
+            "parameters: {}",
+            g.params
+                .iter()
+                .map(|(k, v)| format!("{k}={v}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    let last_zero = g.rt.last_command().iter().all(|&i| i == 0.0);
+    println!("coils at zero: {}", if last_zero { "yes" } else { "NO" });
+    drop(g);
+    match (out.exit_code, out.error) {
+        (0, _) => Ok(()),
+        (code, Some(msg)) => Err(CliError { message: msg, code }),
+        (code, None) => Err(CliError {
+            message: format!("{failed} expectation(s) failed", failed = failed),
+            code,
+        }),
+    }
+}
+
+#[derive(clap::Args, Debug)]
+pub struct TestArgs {
+    /// Test files or folders (default: tests/scripts/).
+    paths: Vec<PathBuf>,
+}
+
+/// Collect `*.rhai` files.
+pub fn test_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>, CliError> {
+    let roots = if paths.is_empty() {
+        vec![PathBuf::from("tests/scripts")]
+    } else {
+        paths.to_vec()
+    };
+    let mut files = Vec::new();
+    for r in roots {
+        if r.is_dir() {
+            let mut v: Vec<PathBuf> = std::fs::read_dir(&r)
+                .map_err(|e| CliError::input(format!("{}: {e}", r.display())))?
+                .flatten()
+                .map(|e| e.path())
+                .filter(|p| p.extension().is_some_and(|x| x == "rhai"))
+                .collect();
+            v.sort();
+            files.extend(v);
+        } else if r.is_file() {
+            files.push(r);
+        } else {
+            return Err(CliError::input(format!(
+                "{}: no such test file or folder",
+                r.display()
+            )));
+        }
+    }
+    Ok(files)
+}
+
+pub fn run_tests(a: TestArgs) -> Result<(), CliError> {
+    let files = test_files(&a.paths)?;
+    let (mut pass, mut fail) = (0, 0);
+    for f in files {
+        match run_test_file(
+            &f,
+            &RunOptions {
+                seed: 1,
+                ..RunOptions::default()
+            },
+        ) {
+            Ok(results) => {
+                for r in results {
+                    if r.passed {
+                        pass += 1;
+                        println!("ok     {} ({:.2} s)", r.name, r.wall_s);
+                    } else {
+                        fail += 1;
+                        println!("FAILED {} ({:.2} s)\n{}", r.name, r.wall_s, r.detail);
+                    }
+                }
+            }
+            Err(e) => {
+                fail += 1;
+                println!("FAILED {}\n{e}", f.display());
+            }
+        }
+    }
+    println!("{pass} passed, {fail} failed");
+    if fail > 0 {
+        return Err(CliError {
+            message: format!("{fail} scripted test(s) failed"),
+            code: 1,
+        });
+    }
+    Ok(())
+}
+
+#[derive(clap::Args, Debug)]
+pub struct CheckArgs {
+    /// The script.
+    file: PathBuf,
+}
+
+pub fn run_check(a: CheckArgs) -> Result<(), CliError> {
+    check_script(&a.file).map_err(CliError::input)?;
+    println!("{}: ok", a.file.display());
+    Ok(())
+}

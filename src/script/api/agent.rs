@@ -1,0 +1,213 @@
+//! Agent handles and their integrators:
+//!
+//! ```rhai
+//! let a = rig().agent("a");
+//! a.release();                         // the hand lets go (hardware: asks the operator)
+//! a.integrator.enable();
+//! wait(5.0);
+//! a.integrator.hold();                 // freeze the learned value
+//! let v = a.integrator.value();        // #{ alpha: …, beta: … } (N·m or rad)
+//! a.setpoint(deg(1.0), 0.0);
+//! a.track(traj_circle(#{ amplitude: deg(2.0), freq_hz: 0.25 }));
+//! let s = a.stats(5.0);                // s.phi_rms, s.alpha_max, s.current_p98_a, …
+//! ```
+
+use super::{lock, num, Shared};
+use crate::control::lqri::IntegratorMode;
+use crate::script::trajectory::Trajectory;
+use rhai::{Dynamic, Engine, EvalAltResult, Map};
+
+/// An agent of the rig.
+#[derive(Clone)]
+pub struct AgentHandle {
+    pub(crate) s: Shared,
+    pub(crate) k: usize,
+}
+
+/// An agent's integrators (both planes).
+#[derive(Clone)]
+pub struct IntegratorHandle {
+    s: Shared,
+    k: usize,
+}
+
+fn set_mode(h: &mut IntegratorHandle, mode: IntegratorMode) -> Result<(), Box<EvalAltResult>> {
+    let mut g = lock(&h.s)?;
+    g.rt.controller.controllers[h.k].set_integrator_mode(mode);
+    Ok(())
+}
+
+pub fn register(engine: &mut Engine) {
+    engine.register_type_with_name::<AgentHandle>("Agent");
+    engine.register_type_with_name::<IntegratorHandle>("Integrator");
+    engine.register_get(
+        "name",
+        |a: &mut AgentHandle| -> Result<String, Box<EvalAltResult>> {
+            Ok(lock(&a.s)?.setup.agents[a.k].name.clone())
+        },
+    );
+    engine.register_fn("to_string", |a: &mut AgentHandle| -> String {
+        format!("agent #{}", a.k)
+    });
+    engine.register_fn(
+        "release",
+        |a: &mut AgentHandle| -> Result<(), Box<EvalAltResult>> {
+            let mut g = lock(&a.s)?;
+            g.rt.backend().release(a.k);
+            g.rt.controller.controllers[a.k].alpha.reset_estimator();
+            g.rt.controller.controllers[a.k].beta.reset_estimator();
+            Ok(())
+        },
+    );
+    engine.register_fn("hold", |a: &mut AgentHandle| -> Result<(), Box<EvalAltResult>> {
+        let mut g = lock(&a.s)?;
+        match g.rt.sim_rig() {
+            Some(r) => {
+                r.hold(a.k);
+                Ok(())
+            }
+            None => Err("agent.hold(): only the simulated hand can take a pendulum back; on hardware ask the operator".into()),
+        }
+    });
+    engine.register_fn("setpoint", |a: &mut AgentHandle, alpha: Dynamic, beta: Dynamic| -> Result<(), Box<EvalAltResult>> {
+        let (x, y) = (num(&alpha, "setpoint(alpha, …) in rad")?, num(&beta, "setpoint(…, beta) in rad")?);
+        if x.abs() > 0.35 || y.abs() > 0.35 {
+            return Err(format!("setpoint({x:.3}, {y:.3}): more than 20° from upright — setpoints are in radians, use deg(…)").into());
+        }
+        lock(&a.s)?.setpoint(a.k, x, y);
+        Ok(())
+    });
+    engine.register_fn("track", |a: &mut AgentHandle, t: Dynamic| -> Result<(), Box<EvalAltResult>> {
+        let tn = t.type_name().to_string();
+        let tr = t.try_cast::<Trajectory>().ok_or_else(|| -> Box<EvalAltResult> { format!("agent.track(…): expected a trajectory (from traj.circle(…), traj.step(…), …), found {tn}").into() })?;
+        lock(&a.s)?.track(a.k, tr);
+        Ok(())
+    });
+    engine.register_fn(
+        "stats",
+        |a: &mut AgentHandle, window: Dynamic| -> Result<Map, Box<EvalAltResult>> {
+            let w = num(&window, "stats(window_s)")?;
+            let g = lock(&a.s)?;
+            let n = (w / g.rt.period_s()).round().max(1.0) as usize;
+            let (rms, mx, imax, ip98) = g.history.stats(a.k, n);
+            let mut m = Map::new();
+            for (i, name) in ["alpha", "beta", "phi", "theta", "u_alpha", "u_beta"]
+                .iter()
+                .enumerate()
+            {
+                m.insert(format!("{name}_rms").into(), Dynamic::from_float(rms[i]));
+                m.insert(format!("{name}_max").into(), Dynamic::from_float(mx[i]));
+            }
+            m.insert("current_max_a".into(), Dynamic::from_float(imax));
+            m.insert("current_p98_a".into(), Dynamic::from_float(ip98));
+            Ok(m)
+        },
+    );
+    engine.register_fn(
+        "angles",
+        |a: &mut AgentHandle| -> Result<Map, Box<EvalAltResult>> {
+            let g = lock(&a.s)?;
+            let m = g.rt.measurement().angles_rad[a.k];
+            let mut out = Map::new();
+            for (i, name) in ["alpha", "beta", "phi", "theta"].iter().enumerate() {
+                out.insert((*name).into(), Dynamic::from_float(m[i]));
+            }
+            Ok(out)
+        },
+    );
+    engine.register_fn(
+        "set_gravity_offset",
+        |a: &mut AgentHandle, alpha: Dynamic, beta: Dynamic| -> Result<(), Box<EvalAltResult>> {
+            let (x, y) = (
+                num(&alpha, "set_gravity_offset(alpha, …)")?,
+                num(&beta, "set_gravity_offset(…, beta)")?,
+            );
+            let mut g = lock(&a.s)?;
+            let c = &mut g.rt.controller.controllers[a.k];
+            c.alpha.offset_rad = x;
+            c.beta.offset_rad = y;
+            c.alpha.reset_estimator();
+            c.beta.reset_estimator();
+            Ok(())
+        },
+    );
+    engine.register_fn(
+        "gravity_offset",
+        |a: &mut AgentHandle| -> Result<Map, Box<EvalAltResult>> {
+            let g = lock(&a.s)?;
+            let c = &g.rt.controller.controllers[a.k];
+            let mut m = Map::new();
+            m.insert("alpha".into(), Dynamic::from_float(c.alpha.offset_rad));
+            m.insert("beta".into(), Dynamic::from_float(c.beta.offset_rad));
+            Ok(m)
+        },
+    );
+    engine.register_get("integrator", |a: &mut AgentHandle| IntegratorHandle {
+        s: a.s.clone(),
+        k: a.k,
+    });
+    engine.register_fn("enable", |h: &mut IntegratorHandle| {
+        set_mode(h, IntegratorMode::Enabled)
+    });
+    engine.register_fn("disable", |h: &mut IntegratorHandle| {
+        set_mode(h, IntegratorMode::Disabled)
+    });
+    engine.register_fn("hold", |h: &mut IntegratorHandle| {
+        set_mode(h, IntegratorMode::Held)
+    });
+    engine.register_fn(
+        "reset",
+        |h: &mut IntegratorHandle| -> Result<(), Box<EvalAltResult>> {
+            let mut g = lock(&h.s)?;
+            let c = &mut g.rt.controller.controllers[h.k];
+            c.alpha.reset_integrator();
+            c.beta.reset_integrator();
+            Ok(())
+        },
+    );
+    engine.register_fn(
+        "value",
+        |h: &mut IntegratorHandle| -> Result<Map, Box<EvalAltResult>> {
+            let g = lock(&h.s)?;
+            let c = &g.rt.controller.controllers[h.k];
+            let mut m = Map::new();
+            m.insert(
+                "alpha".into(),
+                Dynamic::from_float(c.alpha.integrator_value()),
+            );
+            m.insert(
+                "beta".into(),
+                Dynamic::from_float(c.beta.integrator_value()),
+            );
+            Ok(m)
+        },
+    );
+    engine.register_fn(
+        "set_value",
+        |h: &mut IntegratorHandle, m: Map| -> Result<(), Box<EvalAltResult>> {
+            let a = num(
+                m.get("alpha").ok_or_else(|| -> Box<EvalAltResult> {
+                    "integrator.set_value: missing `alpha`".into()
+                })?,
+                "integrator.set_value: alpha",
+            )?;
+            let b = num(
+                m.get("beta").ok_or_else(|| -> Box<EvalAltResult> {
+                    "integrator.set_value: missing `beta`".into()
+                })?,
+                "integrator.set_value: beta",
+            )?;
+            let mut g = lock(&h.s)?;
+            let c = &mut g.rt.controller.controllers[h.k];
+            c.alpha.set_integrator_value(a);
+            c.beta.set_integrator_value(b);
+            Ok(())
+        },
+    );
+    engine.register_fn(
+        "is_enabled",
+        |h: &mut IntegratorHandle| -> Result<bool, Box<EvalAltResult>> {
+            Ok(lock(&h.s)?.rt.controller.controllers[h.k].alpha.mode == IntegratorMode::Enabled)
+        },
+    );
+}

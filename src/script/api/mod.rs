@@ -1,0 +1,58 @@
+//! The Rhai host API (DESIGN §4), one file per script namespace. Natives take every number
+//! as integer or float; errors name what was wrong and the fix; the runtime is reached
+//! only through the shared [`Session`](super::session::Session).
+
+pub mod agent;
+pub mod rig;
+pub mod sim;
+pub mod store;
+pub mod traj;
+pub mod util;
+
+use super::session::Session;
+use rhai::{Dynamic, Engine, EvalAltResult, NativeCallContext, Position};
+use std::sync::{Arc, Mutex, MutexGuard};
+
+/// The session shared by all handles.
+pub type Shared = Arc<Mutex<Session>>;
+
+/// Lock the session (a poisoned lock means an earlier panic: report it as an error).
+pub fn lock(s: &Shared) -> Result<MutexGuard<'_, Session>, Box<EvalAltResult>> {
+    s.lock()
+        .map_err(|_| "internal: the session lock is poisoned by an earlier panic".into())
+}
+
+/// A number from an integer or a float.
+pub fn num(d: &Dynamic, what: &str) -> Result<f64, Box<EvalAltResult>> {
+    if let Ok(f) = d.as_float() {
+        return Ok(f);
+    }
+    if let Ok(i) = d.as_int() {
+        return Ok(i as f64);
+    }
+    Err(format!(
+        "{what} must be a number, found {} — write e.g. 1.0 or deg(3.0)",
+        d.type_name()
+    )
+    .into())
+}
+
+/// `file:line` of the calling script position.
+pub fn at(ctx: &NativeCallContext) -> String {
+    let pos: Position = ctx.call_position();
+    let src = ctx.call_source().unwrap_or("script");
+    match pos.line() {
+        Some(l) => format!("{src}:{l}"),
+        None => src.to_string(),
+    }
+}
+
+/// Register every namespace.
+pub fn register(engine: &mut Engine, session: &Shared) {
+    util::register(engine, session);
+    traj::register(engine);
+    rig::register(engine, session);
+    agent::register(engine);
+    sim::register(engine);
+    store::register(engine, session);
+}

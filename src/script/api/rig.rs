@@ -1,0 +1,135 @@
+//! `rig()` and the rig handle:
+//!
+//! ```rhai
+//! let rig = rig();                       // the rig of the command line (simulated by default)
+//! let left = rig.agent("left");          // agents come from the setup file
+//! rig.control(#{ paradigm: "field", field_t: 0.065, allocation: "field_alignment" });
+//! rig.limits(#{ max_current_a: 4.0 });   // tighten only
+//! print(rig.time());
+//! rig.sim().push(left, 0.001, 0.0, 0.1); // simulation only
+//! ```
+
+use super::agent::AgentHandle;
+use super::sim::SimHandle;
+use super::{lock, num, Shared};
+use crate::allocation::saturation::POLICY_NAMES;
+use crate::allocation::{SaturationPolicy, STRATEGY_NAMES};
+use crate::runtime::backend::BackendKind;
+use crate::runtime::controller::RunParadigm;
+use rhai::{Array, Dynamic, Engine, EvalAltResult, Map};
+
+/// The rig handle.
+#[derive(Clone)]
+pub struct RigHandle {
+    pub(crate) s: Shared,
+}
+
+pub fn register(engine: &mut Engine, session: &Shared) {
+    engine.register_type_with_name::<RigHandle>("Rig");
+    let s = session.clone();
+    engine.register_fn("rig", move || RigHandle { s: s.clone() });
+    engine.register_fn(
+        "agent",
+        |r: &mut RigHandle, name: &str| -> Result<AgentHandle, Box<EvalAltResult>> {
+            let k = lock(&r.s)?.agent_index(name)?;
+            Ok(AgentHandle { s: r.s.clone(), k })
+        },
+    );
+    engine.register_fn(
+        "agents",
+        |r: &mut RigHandle| -> Result<Array, Box<EvalAltResult>> {
+            let g = lock(&r.s)?;
+            Ok((0..g.setup.agents.len())
+                .map(|k| Dynamic::from(AgentHandle { s: r.s.clone(), k }))
+                .collect())
+        },
+    );
+    engine.register_fn(
+        "time",
+        |r: &mut RigHandle| -> Result<f64, Box<EvalAltResult>> { Ok(lock(&r.s)?.rt.time_s()) },
+    );
+    engine.register_fn(
+        "period",
+        |r: &mut RigHandle| -> Result<f64, Box<EvalAltResult>> { Ok(lock(&r.s)?.rt.period_s()) },
+    );
+    engine.register_fn(
+        "setup_name",
+        |r: &mut RigHandle| -> Result<String, Box<EvalAltResult>> {
+            Ok(lock(&r.s)?.setup.name.clone())
+        },
+    );
+    engine.register_fn(
+        "calibration_hash",
+        |r: &mut RigHandle| -> Result<String, Box<EvalAltResult>> {
+            let g = lock(&r.s)?;
+            Ok(crate::script::stores::model_hash(&g.setup.system.field))
+        },
+    );
+    engine.register_fn("control", |r: &mut RigHandle, m: Map| -> Result<(), Box<EvalAltResult>> {
+        let mut g = lock(&r.s)?;
+        let mut cfg = g.loop_cfg.clone();
+        for k in m.keys() {
+            if !["paradigm", "allocation", "saturation", "field_t"].contains(&k.as_str()) {
+                return Err(format!("rig.control: unknown key `{k}` — keys: paradigm, allocation, saturation, field_t").into());
+            }
+        }
+        let field_t = match m.get("field_t") {
+            Some(v) => Some(num(v, "rig.control: field_t")?),
+            None => None,
+        };
+        if let Some(p) = m.get("paradigm") {
+            let p = p.to_string();
+            cfg.paradigm = match p.as_str() {
+                "torque" => RunParadigm::Torque,
+                "field" => RunParadigm::Field(field_t.unwrap_or(0.025)),
+                other => return Err(format!("rig.control: unknown paradigm `{other}` — use \"torque\" or \"field\"").into()),
+            };
+            cfg.allocation = if p == "torque" { "one_step".into() } else { "field_alignment".into() };
+        } else if let (Some(b), RunParadigm::Field(_)) = (field_t, cfg.paradigm) {
+            cfg.paradigm = RunParadigm::Field(b);
+        }
+        if let Some(a) = m.get("allocation") {
+            let a = a.to_string();
+            if !STRATEGY_NAMES.contains(&a.as_str()) {
+                return Err(format!("rig.control: unknown allocation `{a}` — use one of: {}", STRATEGY_NAMES.join(", ")).into());
+            }
+            cfg.allocation = a;
+        }
+        if let Some(p) = m.get("saturation") {
+            let p = p.to_string();
+            cfg.saturation = SaturationPolicy::from_name(&p).ok_or_else(|| -> Box<EvalAltResult> { format!("rig.control: unknown saturation `{p}` — use one of: {}", POLICY_NAMES.join(", ")).into() })?;
+        }
+        if let RunParadigm::Field(b) = cfg.paradigm {
+            if !(b.is_finite() && b > 0.0) {
+                return Err(format!("rig.control: field_t {b} must be a positive field in T (e.g. 0.025)").into());
+            }
+        }
+        g.reconfigure(cfg).map_err(|e| format!("rig.control: {e}").into())
+    });
+    engine.register_fn("limits", |r: &mut RigHandle, m: Map| -> Result<(), Box<EvalAltResult>> {
+        let mut g = lock(&r.s)?;
+        let n = g.setup.system.coils.len();
+        for k in m.keys() {
+            if k.as_str() != "max_current_a" {
+                return Err(format!("rig.limits: unknown key `{k}` — use max_current_a (a number or one per coil)").into());
+            }
+        }
+        let v = m.get("max_current_a").ok_or_else(|| -> Box<EvalAltResult> { "rig.limits: give max_current_a".into() })?;
+        let lim: Vec<f64> = if let Some(arr) = v.clone().try_cast::<Array>() {
+            if arr.len() != n {
+                return Err(format!("rig.limits: {} values for {n} coils", arr.len()).into());
+            }
+            arr.iter().map(|x| num(x, "rig.limits: max_current_a")).collect::<Result<_, _>>()?
+        } else {
+            vec![num(v, "rig.limits: max_current_a")?; n]
+        };
+        g.rt.tighten_limits(&lim).map_err(|e| format!("rig.limits: {e}").into())
+    });
+    engine.register_fn("sim", |r: &mut RigHandle| -> Result<SimHandle, Box<EvalAltResult>> {
+        let mut g = lock(&r.s)?;
+        if g.rt.backend().kind() != BackendKind::Sim {
+            return Err("rig.sim(): simulation-only controls are not available on this backend (hardware or replay) — remove the call or guard it".into());
+        }
+        Ok(SimHandle { s: r.s.clone() })
+    });
+}

@@ -1,0 +1,74 @@
+//! Store natives behind `stdlib/emns/warmstart.rhai` and `stdlib/emns/gravity.rhai`:
+//!
+//! ```rhai
+//! store_save("warmstart", "octomag-2x3d", #{ left: [0.001, -0.0005], right: [0.0, 0.0] });
+//! let v = store_load("warmstart", "octomag-2x3d", false);   // refuses another setup/calibration
+//! ```
+
+use super::{lock, num, Shared};
+use crate::script::stores::{load, model_hash, save, Record};
+use rhai::{Array, Dynamic, Engine, EvalAltResult, Map};
+
+pub fn register(engine: &mut Engine, session: &Shared) {
+    let s = session.clone();
+    engine.register_fn(
+        "store_save",
+        move |kind: &str, name: &str, values: Map| -> Result<String, Box<EvalAltResult>> {
+            if kind != "warmstart" && kind != "gravity" {
+                return Err(format!(
+                    "store_save: kind `{kind}` — use \"warmstart\" or \"gravity\""
+                )
+                .into());
+            }
+            let g = lock(&s)?;
+            let mut vals = std::collections::BTreeMap::new();
+            for (agent, v) in values {
+                g.agent_index(&agent)?;
+                let arr = v.try_cast::<Array>().filter(|a| a.len() == 2).ok_or_else(
+                    || -> Box<EvalAltResult> {
+                        format!("store_save: `{agent}` needs [alpha, beta]").into()
+                    },
+                )?;
+                vals.insert(
+                    agent.to_string(),
+                    [num(&arr[0], "alpha")?, num(&arr[1], "beta")?],
+                );
+            }
+            let rec = Record {
+                kind: kind.into(),
+                written_unix_s: std::time::SystemTime::now()
+                    .duration_since(std::time::UNIX_EPOCH)
+                    .map(|d| d.as_secs())
+                    .unwrap_or(0),
+                setup: g.setup.name.clone(),
+                calibration_hash: model_hash(&g.setup.system.field),
+                values: vals,
+            };
+            save(kind, name, &rec)
+                .map(|p| p.display().to_string())
+                .map_err(|e| e.into())
+        },
+    );
+    let s = session.clone();
+    engine.register_fn(
+        "store_load",
+        move |kind: &str, name: &str, force: bool| -> Result<Map, Box<EvalAltResult>> {
+            let g = lock(&s)?;
+            let rec = load(
+                kind,
+                name,
+                &g.setup.name,
+                &model_hash(&g.setup.system.field),
+                force,
+            )?;
+            let mut m = Map::new();
+            for (agent, v) in rec.values {
+                m.insert(
+                    agent.into(),
+                    Dynamic::from_array(vec![Dynamic::from_float(v[0]), Dynamic::from_float(v[1])]),
+                );
+            }
+            Ok(m)
+        },
+    );
+}

@@ -1,0 +1,194 @@
+//! Free functions: `wait`, `wait_until`, `mark`, `param`, `expect`, `expect_lt`, `deg`,
+//! `rad`, `ms`, `log`.
+//!
+//! ```rhai
+//! let amp = param("amplitude_deg", 3.0);   // --set amplitude_deg=5 overrides it
+//! wait(2.0);                               // 2 s of simulated ticks
+//! mark("phase II");
+//! expect(rig().time() > 1.9, "time advanced");
+//! expect_lt(rig().agent("a").stats(1.0).phi_max, deg(2.0), "pendulum upright");
+//! log("info", `amplitude ${amp}°`);
+//! ```
+
+use super::{at, lock, num, Shared};
+use rhai::{Dynamic, Engine, EvalAltResult, FnPtr, NativeCallContext};
+
+pub fn register(engine: &mut Engine, session: &Shared) {
+    let s = session.clone();
+    engine.register_fn(
+        "wait",
+        move |d: Dynamic| -> Result<(), Box<EvalAltResult>> {
+            let secs = num(&d, "wait(seconds)")?;
+            if !(secs.is_finite() && secs >= 0.0) {
+                return Err(format!(
+                    "wait({secs}): the duration must be a non-negative number of seconds"
+                )
+                .into());
+            }
+            lock(&s)?.run_for(secs).map_err(|e| e.into())
+        },
+    );
+    let s = session.clone();
+    engine.register_fn(
+        "wait_until",
+        move |ctx: NativeCallContext,
+              f: FnPtr,
+              timeout: Dynamic|
+              -> Result<bool, Box<EvalAltResult>> {
+            let t = num(&timeout, "wait_until(condition, timeout_s)")?;
+            let (t0, dt) = {
+                let g = lock(&s)?;
+                (g.rt.time_s(), g.rt.period_s())
+            };
+            loop {
+                let ok: bool =
+                    f.call_within_context(&ctx, ())
+                        .map_err(|e| -> Box<EvalAltResult> {
+                            format!("wait_until: the condition failed: {e}").into()
+                        })?;
+                if ok {
+                    return Ok(true);
+                }
+                let mut g = lock(&s)?;
+                if g.rt.time_s() - t0 >= t - 0.5 * dt {
+                    return Ok(false);
+                }
+                g.step().map_err(|e| -> Box<EvalAltResult> { e.into() })?;
+            }
+        },
+    );
+    let s = session.clone();
+    engine.register_fn(
+        "mark",
+        move |label: &str| -> Result<(), Box<EvalAltResult>> {
+            let mut g = lock(&s)?;
+            let t = g.rt.time_s();
+            g.marks.push((t, label.to_string()));
+            Ok(())
+        },
+    );
+    let s = session.clone();
+    engine.register_fn(
+        "param",
+        move |name: &str, default: Dynamic| -> Result<Dynamic, Box<EvalAltResult>> {
+            let mut g = lock(&s)?;
+            let def = default.to_string();
+            let v = g.param(name, &def);
+            if default.is_float() || default.is_int() {
+                v.trim()
+                    .parse::<f64>()
+                    .map(Dynamic::from_float)
+                    .map_err(|_| {
+                        format!("--set {name}={v}: `{name}` is a number parameter (default {def})")
+                            .into()
+                    })
+            } else if default.is_bool() {
+                v.trim()
+                    .parse::<bool>()
+                    .map(Dynamic::from_bool)
+                    .map_err(|_| format!("--set {name}={v}: `{name}` is true or false").into())
+            } else {
+                Ok(Dynamic::from(v))
+            }
+        },
+    );
+    let s = session.clone();
+    engine.register_fn(
+        "expect",
+        move |ctx: NativeCallContext, cond: bool, msg: &str| -> Result<bool, Box<EvalAltResult>> {
+            let mut g = lock(&s)?;
+            let where_ = at(&ctx);
+            g.log_line(if cond { "pass" } else { "FAIL" }, &where_, msg);
+            g.expects.push(super::super::session::Expectation {
+                passed: cond,
+                message: msg.to_string(),
+                at: where_,
+            });
+            Ok(cond)
+        },
+    );
+    let s = session.clone();
+    engine.register_fn(
+        "expect_lt",
+        move |ctx: NativeCallContext,
+              value: Dynamic,
+              bound: Dynamic,
+              label: &str|
+              -> Result<bool, Box<EvalAltResult>> {
+            let v = num(&value, "expect_lt(value, …)")?;
+            let b = num(&bound, "expect_lt(…, bound, …)")?;
+            let ok = v < b;
+            let msg = format!("{label}: {v:.6} < {b:.6}");
+            let mut g = lock(&s)?;
+            let where_ = at(&ctx);
+            g.log_line(if ok { "pass" } else { "FAIL" }, &where_, &msg);
+            g.expects.push(super::super::session::Expectation {
+                passed: ok,
+                message: msg,
+                at: where_,
+            });
+            Ok(ok)
+        },
+    );
+    let s = session.clone();
+    engine.register_fn(
+        "expect_error",
+        move |ctx: NativeCallContext, f: FnPtr, needle: &str| -> Result<bool, Box<EvalAltResult>> {
+            let r: Result<Dynamic, _> = f.call_within_context(&ctx, ());
+            let (ok, msg) = match r {
+                Ok(_) => (
+                    false,
+                    format!("expected an error containing {needle:?}, but the call succeeded"),
+                ),
+                Err(e) => {
+                    let text = e.to_string();
+                    (
+                        text.contains(needle),
+                        format!(
+                            "error contains {needle:?}: {}",
+                            text.lines().next().unwrap_or("")
+                        ),
+                    )
+                }
+            };
+            let mut g = lock(&s)?;
+            let where_ = at(&ctx);
+            g.log_line(if ok { "pass" } else { "FAIL" }, &where_, &msg);
+            g.expects.push(super::super::session::Expectation {
+                passed: ok,
+                message: msg,
+                at: where_,
+            });
+            Ok(ok)
+        },
+    );
+    engine.register_fn("deg", |d: Dynamic| -> Result<f64, Box<EvalAltResult>> {
+        Ok(num(&d, "deg(x)")?.to_radians())
+    });
+    engine.register_fn("rad", |d: Dynamic| -> Result<f64, Box<EvalAltResult>> {
+        num(&d, "rad(x)")
+    });
+    engine.register_fn("to_deg", |d: Dynamic| -> Result<f64, Box<EvalAltResult>> {
+        Ok(num(&d, "to_deg(x)")?.to_degrees())
+    });
+    engine.register_fn("ms", |d: Dynamic| -> Result<f64, Box<EvalAltResult>> {
+        Ok(num(&d, "ms(x)")? * 1e-3)
+    });
+    let s = session.clone();
+    engine.register_fn(
+        "log",
+        move |ctx: NativeCallContext,
+              level: &str,
+              msg: Dynamic|
+              -> Result<(), Box<EvalAltResult>> {
+            if !["debug", "info", "warn", "error"].contains(&level) {
+                return Err(format!(
+                    "log(\"{level}\", …): the level is one of debug, info, warn, error"
+                )
+                .into());
+            }
+            lock(&s)?.log_line(level, &at(&ctx), &msg.to_string());
+            Ok(())
+        },
+    );
+}

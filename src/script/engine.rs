@@ -1,0 +1,220 @@
+//! The Rhai engine of emns: explicit limits, strict variables, a module resolver confined to
+//! `stdlib/` (imported as `emns/<name>`) and the script's own folder, `print`/`debug` into
+//! the run log with file:line, abort through `on_progress`, and error rendering with a
+//! source excerpt and the call chain (innermost location first).
+
+use super::api::{self, Shared};
+use rhai::module_resolvers::FileModuleResolver;
+use rhai::{
+    Dynamic, Engine, EvalAltResult, Module, ModuleResolver, Position, Shared as RhaiShared,
+};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::Ordering;
+
+/// Script limits (set explicitly; rhai's debug default call depth is only 8).
+pub const MAX_OPERATIONS: u64 = 50_000_000;
+/// Call depth.
+pub const MAX_CALL_LEVELS: usize = 64;
+/// String length.
+pub const MAX_STRING: usize = 1 << 20;
+/// Array and map sizes.
+pub const MAX_COLLECTION: usize = 100_000;
+/// Modules per script.
+pub const MAX_MODULES: usize = 32;
+
+/// The stdlib folder: `$EMNS_STDLIB`, the nearest `stdlib/` above the working directory,
+/// or the one the binary was built from.
+pub fn stdlib_dir() -> PathBuf {
+    if let Ok(d) = std::env::var("EMNS_STDLIB") {
+        return PathBuf::from(d);
+    }
+    if let Ok(cwd) = std::env::current_dir() {
+        for a in cwd.ancestors() {
+            if a.join("stdlib").join("release.rhai").is_file() {
+                return a.join("stdlib");
+            }
+        }
+    }
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("stdlib")
+}
+
+struct SandboxResolver {
+    stdlib: FileModuleResolver,
+    local: FileModuleResolver,
+}
+
+impl ModuleResolver for SandboxResolver {
+    fn resolve(
+        &self,
+        engine: &Engine,
+        _source: Option<&str>,
+        path: &str,
+        pos: Position,
+    ) -> Result<RhaiShared<Module>, Box<EvalAltResult>> {
+        if path.starts_with('/')
+            || path.starts_with('\\')
+            || path.contains("..")
+            || path.contains(':')
+        {
+            return Err(EvalAltResult::ErrorModuleNotFound(format!("`{path}`: imports of absolute paths or `..` are refused — import \"emns/<name>\" from stdlib/ or a module beside the script"), pos).into());
+        }
+        match path.strip_prefix("emns/") {
+            Some(rest) => self.stdlib.resolve(engine, None, rest, pos),
+            None => self.local.resolve(engine, None, path, pos),
+        }
+    }
+}
+
+/// Build the engine for a session; `script_dir` is the folder local imports come from.
+pub fn build(session: &Shared, script_dir: &Path) -> Engine {
+    let mut e = Engine::new();
+    e.set_max_operations(MAX_OPERATIONS);
+    e.set_max_call_levels(MAX_CALL_LEVELS);
+    e.set_max_string_size(MAX_STRING);
+    e.set_max_array_size(MAX_COLLECTION);
+    e.set_max_map_size(MAX_COLLECTION);
+    e.set_max_modules(MAX_MODULES);
+    e.set_max_expr_depths(128, 64);
+    e.set_strict_variables(true);
+    e.set_module_resolver(SandboxResolver {
+        stdlib: FileModuleResolver::new_with_path(stdlib_dir()),
+        local: FileModuleResolver::new_with_path(script_dir),
+    });
+    let s = session.clone();
+    e.on_print(move |msg| {
+        if let Ok(mut g) = s.lock() {
+            g.log_line("print", "script", msg);
+        }
+    });
+    let s = session.clone();
+    e.on_debug(move |msg, src, pos| {
+        if let Ok(mut g) = s.lock() {
+            let at = match pos.line() {
+                Some(l) => format!("{}:{l}", src.unwrap_or("script")),
+                None => src.unwrap_or("script").to_string(),
+            };
+            g.log_line("debug", &at, msg);
+        }
+    });
+    let abort = session.lock().map(|g| g.abort.clone()).ok();
+    e.on_progress(move |_ops| match &abort {
+        Some(a) if a.load(Ordering::Relaxed) => Some(Dynamic::from("aborted (Ctrl-C)")),
+        _ => None,
+    });
+    api::register(&mut e, session);
+    e
+}
+
+/// A source file known to the renderer.
+pub struct Sources {
+    /// The main script (display name, text).
+    pub main: (String, String),
+    /// The script's folder (local modules).
+    pub dir: PathBuf,
+}
+
+impl Sources {
+    fn text_of(&self, name: &str) -> Option<String> {
+        if name == self.main.0 || name.is_empty() || name == "script" {
+            return Some(self.main.1.clone());
+        }
+        let cands = [
+            PathBuf::from(name),
+            stdlib_dir().join(format!("{name}.rhai")),
+            stdlib_dir()
+                .join(name.strip_prefix("emns/").unwrap_or(name))
+                .with_extension("rhai"),
+            self.dir.join(format!("{name}.rhai")),
+        ];
+        cands.iter().find_map(|p| std::fs::read_to_string(p).ok())
+    }
+}
+
+/// A module name as a file path for messages (`util` → `stdlib/util.rhai`).
+fn display(name: &str) -> String {
+    let n = name.strip_prefix("emns/").unwrap_or(name);
+    if !n.ends_with(".rhai") && stdlib_dir().join(format!("{n}.rhai")).is_file() {
+        return format!("stdlib/{n}.rhai");
+    }
+    name.to_string()
+}
+
+fn excerpt(src: &str, name: &str, pos: Position) -> String {
+    match (pos.line(), pos.position()) {
+        (Some(l), col) => {
+            let text = src.lines().nth(l - 1).unwrap_or("");
+            let c = col.unwrap_or(1).max(1);
+            format!(
+                "  --> {name}:{l}:{c}\n   |\n{l:>3}| {text}\n   | {}^",
+                " ".repeat(c - 1)
+            )
+        }
+        _ => format!("  --> {name}"),
+    }
+}
+
+/// Render a runtime error: message at the innermost location with an excerpt, then the
+/// call chain outwards.
+pub fn render_eval(err: &EvalAltResult, sources: &Sources) -> String {
+    let mut chain = Vec::new();
+    let mut cur = err;
+    let mut src_name = sources.main.0.clone();
+    loop {
+        match cur {
+            EvalAltResult::ErrorInFunctionCall(f, src, inner, pos) => {
+                chain.push(format!(
+                    "in call to `{f}` at {}:{}",
+                    display(&src_name),
+                    pos.line().unwrap_or(0)
+                ));
+                if !src.is_empty() {
+                    src_name = src.clone();
+                }
+                cur = inner;
+            }
+            EvalAltResult::ErrorInModule(m, inner, pos) => {
+                chain.push(format!(
+                    "in module `{m}` imported at {}:{}",
+                    display(&src_name),
+                    pos.line().unwrap_or(0)
+                ));
+                src_name = m.clone();
+                cur = inner;
+            }
+            _ => break,
+        }
+    }
+    let msg = match cur {
+        EvalAltResult::ErrorRuntime(d, _) => d.to_string(),
+        EvalAltResult::ErrorTooManyOperations(_) => format!("the script exceeded {MAX_OPERATIONS} operations (an endless loop?) — it was stopped; break out of long loops or wait() inside them"),
+        EvalAltResult::ErrorTerminated(d, _) => format!("terminated: {d}"),
+        EvalAltResult::ErrorFunctionNotFound(sig, _) => format!("unknown function or wrong argument types: {sig} — check the name and the argument types (see the host API in src/script/api/)"),
+        EvalAltResult::ErrorVariableNotFound(v, _) => format!("undefined variable `{v}` — declare it with `let {v} = …;` before use"),
+        other => {
+            let s = other.to_string();
+            s.lines().next().unwrap_or(&s).to_string()
+        }
+    };
+    let pos = cur.position();
+    let text = sources.text_of(&src_name).unwrap_or_default();
+    let mut out = format!("{msg}\n{}", excerpt(&text, &display(&src_name), pos));
+    for c in chain.iter().rev() {
+        out.push_str(&format!("\n   = {c}"));
+    }
+    out
+}
+
+/// Render a parse error with an excerpt.
+pub fn render_parse(err: &rhai::ParseError, sources: &Sources) -> String {
+    let msg = err.err_type().to_string();
+    let hint = match err.err_type() {
+        rhai::ParseErrorType::VariableUndefined(v) => {
+            format!(" — declare it with `let {v} = …;` (strict variables are on)")
+        }
+        _ => String::new(),
+    };
+    format!(
+        "{msg}{hint}\n{}",
+        excerpt(&sources.main.1, &sources.main.0, err.position())
+    )
+}

@@ -1,0 +1,9 @@
+//! The experiment language: the Rhai engine (sandbox and limits), the host API, scripted
+//! sessions on the lockstep simulated rig, the test runner and the warm-start/gravity stores.
+
+pub mod api;
+pub mod engine;
+pub mod runner;
+pub mod session;
+pub mod stores;
+pub mod trajectory;

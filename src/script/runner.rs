@@ -1,0 +1,269 @@
+//! Running scripts (`emns script`), scripted tests (`emns test`) and checks (`emns check`).
+//! Every path out of a run — success, expectation failure, script error, safety stop,
+//! panic — ends with `Runtime::shutdown`, so the coils are at zero.
+
+use super::api::Shared;
+use super::engine::{build, render_eval, render_parse, Sources};
+use super::session::Session;
+use crate::magnetics::yaml::load_mpem_yaml;
+use crate::runtime::safety::StopReason;
+use crate::sim::setup::find_setup;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+/// Options of a scripted run.
+#[derive(Clone, Debug, Default)]
+pub struct RunOptions {
+    /// Setup override (default: the script's `// setup: NAME` line, else octomag-1x3d).
+    pub setup: Option<String>,
+    /// Controller calibration.
+    pub calibration: Option<PathBuf>,
+    /// True calibration of the simulated rig.
+    pub true_calibration: Option<PathBuf>,
+    /// Seed.
+    pub seed: u64,
+    /// `--set name=value`.
+    pub sets: BTreeMap<String, String>,
+    /// Keep every tick (for `--csv`).
+    pub keep_rows: bool,
+    /// Echo the log.
+    pub echo: bool,
+}
+
+/// Outcome of a run.
+pub struct RunOutcome {
+    /// 0 success, 1 experiment failure or safety stop, 2 script error.
+    pub exit_code: i32,
+    /// Rendered error, if any.
+    pub error: Option<String>,
+    /// The session after shutdown.
+    pub session: Shared,
+}
+
+/// The setup a script names in a `// setup: NAME` line.
+pub fn setup_directive(src: &str) -> Option<String> {
+    src.lines().take(30).find_map(|l| {
+        let t = l.trim_start_matches(['/', '!', ' ']);
+        t.strip_prefix("setup:").map(|s| s.trim().to_string())
+    })
+}
+
+/// Build a fresh session for a script source.
+pub fn new_session(src: &str, opts: &RunOptions) -> Result<Shared, String> {
+    let name = opts
+        .setup
+        .clone()
+        .or_else(|| setup_directive(src))
+        .unwrap_or_else(|| "octomag-1x3d".into());
+    let setup = find_setup(&name).map_err(|e| e.to_string())?;
+    let ctrl = match &opts.calibration {
+        Some(c) => load_mpem_yaml(c).map_err(|e| e.to_string())?,
+        None => setup.system.field.clone(),
+    };
+    let truth = match &opts.true_calibration {
+        Some(c) => load_mpem_yaml(c).map_err(|e| e.to_string())?,
+        None => ctrl.clone(),
+    };
+    if ctrl.n_coils() != setup.system.coils.len() || truth.n_coils() != ctrl.n_coils() {
+        return Err(format!(
+            "the calibration has {} coils but setup {} uses {} — pass that system's calibration",
+            ctrl.n_coils(),
+            setup.name,
+            setup.system.coils.len()
+        ));
+    }
+    let mut s = Session::new_sim(&setup, ctrl, truth, opts.seed, opts.sets.clone())?;
+    s.echo = opts.echo;
+    if opts.keep_rows {
+        s.rows = Some(Vec::new());
+    }
+    Ok(Arc::new(Mutex::new(s)))
+}
+
+fn shutdown(session: &Shared, reason: StopReason) {
+    if let Ok(mut g) = session.lock() {
+        g.rt.shutdown(reason);
+    }
+}
+
+fn is_safety_stop(msg: &str) -> bool {
+    msg.contains("the run stopped at t =")
+}
+
+/// Run a script file.
+pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> {
+    let src = std::fs::read_to_string(path)
+        .map_err(|e| format!("{}: cannot read the script: {e}", path.display()))?;
+    let session = new_session(&src, opts)?;
+    let dir = path
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."));
+    let engine = build(&session, &dir);
+    let name = path.display().to_string();
+    let sources = Sources {
+        main: (name.clone(), src.clone()),
+        dir,
+    };
+    let mut ast = match engine.compile(&src) {
+        Ok(a) => a,
+        Err(e) => {
+            shutdown(&session, StopReason::ScriptError("parse error".into()));
+            return Ok(RunOutcome {
+                exit_code: 2,
+                error: Some(render_parse(&e, &sources)),
+                session,
+            });
+        }
+    };
+    ast.set_source(name);
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| engine.run_ast(&ast)));
+    let (code, error) = match result {
+        Ok(Ok(())) => {
+            shutdown(&session, StopReason::Completed);
+            let failed = session
+                .lock()
+                .map(|g| g.expects.iter().any(|e| !e.passed))
+                .unwrap_or(true);
+            (if failed { 1 } else { 0 }, None)
+        }
+        Ok(Err(e)) => {
+            let text = render_eval(&e, &sources);
+            let safety = is_safety_stop(&text);
+            shutdown(
+                &session,
+                if safety {
+                    StopReason::Completed
+                } else {
+                    StopReason::ScriptError(text.lines().next().unwrap_or("").to_string())
+                },
+            );
+            (if safety { 1 } else { 2 }, Some(text))
+        }
+        Err(p) => {
+            let msg = p
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "panic".into());
+            // the lock may be poisoned: recover it to bring the coils to zero
+            let mut g = session.lock().unwrap_or_else(|e| e.into_inner());
+            g.rt.shutdown(StopReason::Panic(msg.clone()));
+            drop(g);
+            (2, Some(format!("error: internal panic: {msg}")))
+        }
+    };
+    Ok(RunOutcome {
+        exit_code: code,
+        error,
+        session,
+    })
+}
+
+/// One scripted test's result.
+pub struct TestResult {
+    /// `file::fn`.
+    pub name: String,
+    /// Passed.
+    pub passed: bool,
+    /// Wall time (s).
+    pub wall_s: f64,
+    /// Failure details.
+    pub detail: String,
+}
+
+/// Run every `fn test_*()` of a file, each in a fresh lockstep rig.
+pub fn run_test_file(path: &Path, opts: &RunOptions) -> Result<Vec<TestResult>, String> {
+    let src = std::fs::read_to_string(path)
+        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let dir = path
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."));
+    let name = path.display().to_string();
+    let sources = Sources {
+        main: (name.clone(), src.clone()),
+        dir: dir.clone(),
+    };
+    // discover the tests with a throw-away session
+    let probe = new_session(&src, opts)?;
+    let ast = build(&probe, &dir)
+        .compile(&src)
+        .map_err(|e| render_parse(&e, &sources))?;
+    shutdown(&probe, StopReason::Completed);
+    let tests: Vec<String> = ast
+        .iter_functions()
+        .filter(|f| f.name.starts_with("test_") && f.params.is_empty())
+        .map(|f| f.name.to_string())
+        .collect();
+    let mut out = Vec::new();
+    for t in tests {
+        let start = std::time::Instant::now();
+        let session = new_session(&src, opts)?;
+        let engine = build(&session, &dir);
+        let mut ast = engine
+            .compile(&src)
+            .map_err(|e| render_parse(&e, &sources))?;
+        ast.set_source(name.clone());
+        let mut scope = rhai::Scope::new();
+        let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            engine.call_fn::<rhai::Dynamic>(&mut scope, &ast, &t, ())
+        }));
+        let (passed, detail) = match r {
+            Ok(Ok(_)) => {
+                let g = session.lock().unwrap_or_else(|e| e.into_inner());
+                let fails: Vec<String> = g
+                    .expects
+                    .iter()
+                    .filter(|e| !e.passed)
+                    .map(|e| format!("{}: {}", e.at, e.message))
+                    .collect();
+                (fails.is_empty(), fails.join("; "))
+            }
+            Ok(Err(e)) => (false, render_eval(&e, &sources)),
+            Err(_) => (false, "panic".into()),
+        };
+        shutdown(&session, StopReason::Completed);
+        let zero = session
+            .lock()
+            .map(|g| g.rt.last_command().iter().all(|&i| i == 0.0))
+            .unwrap_or(false);
+        out.push(TestResult {
+            name: format!(
+                "{}::{t}",
+                path.file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default()
+            ),
+            passed: passed && zero,
+            wall_s: start.elapsed().as_secs_f64(),
+            detail: if zero {
+                detail
+            } else {
+                format!("{detail}; coils not at zero after the test")
+            },
+        });
+    }
+    Ok(out)
+}
+
+/// Compile a script and check it without running: syntax, strict variables, imports.
+pub fn check_script(path: &Path) -> Result<(), String> {
+    let src = std::fs::read_to_string(path)
+        .map_err(|e| format!("{}: cannot read the script: {e}", path.display()))?;
+    let opts = RunOptions::default();
+    let session = new_session(&src, &opts)?;
+    let dir = path
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."));
+    let engine = build(&session, &dir);
+    let sources = Sources {
+        main: (path.display().to_string(), src.clone()),
+        dir,
+    };
+    let r = engine.compile(&src).map_err(|e| render_parse(&e, &sources));
+    shutdown(&session, StopReason::Completed);
+    r.map(|_| ())
+}

@@ -1,0 +1,285 @@
+//! A scripted run: the runtime, the lockstep clock the script drives (`wait` runs simulated
+//! ticks as fast as the machine allows), setpoint schedules, rolling statistics, the run
+//! log, marks, parameters and expectations. Scripts reach it only through the host API.
+
+use super::trajectory::Trajectory;
+use crate::magnetics::FieldModel;
+use crate::runtime::controller::{Controller, LoopConfig, RunParadigm, TickRecord};
+use crate::runtime::engine::{Runtime, TickStatus};
+use crate::runtime::safety::SafetyConfig;
+use crate::sim::rig::SimOptions;
+use crate::sim::setup::Setup;
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+/// Rolling history for `stats(window)`: per tick, per agent measured angles and outputs,
+/// and the largest coil current; fixed capacity (preallocated ring).
+pub struct History {
+    cap: usize,
+    head: usize,
+    len: usize,
+    n_agents: usize,
+    /// per tick: n_agents × [α, β, φ, θ, u_α, u_β]
+    agents: Vec<[f64; 6]>,
+    imax: Vec<f64>,
+}
+
+impl History {
+    fn new(cap: usize, n_agents: usize) -> History {
+        History {
+            cap,
+            head: 0,
+            len: 0,
+            n_agents,
+            agents: vec![[0.0; 6]; cap * n_agents],
+            imax: vec![0.0; cap],
+        }
+    }
+
+    fn push(&mut self, r: &TickRecord) {
+        let h = self.head;
+        for k in 0..self.n_agents {
+            let m = r.meas_rad[k];
+            let o = r.output[k];
+            self.agents[h * self.n_agents + k] = [m[0], m[1], m[2], m[3], o[0], o[1]];
+        }
+        self.imax[h] = r.i_a.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+        self.head = (h + 1) % self.cap;
+        self.len = (self.len + 1).min(self.cap);
+    }
+
+    /// Statistics of agent `k` over the last `n` ticks: (rms[6], max|·|[6], max current, p98 current).
+    pub fn stats(&self, k: usize, n: usize) -> ([f64; 6], [f64; 6], f64, f64) {
+        let n = n.min(self.len).max(1);
+        let mut sum = [0.0; 6];
+        let mut mx = [0.0f64; 6];
+        let mut cur = Vec::with_capacity(n);
+        for j in 0..n {
+            let idx = (self.head + self.cap - 1 - j) % self.cap;
+            let v = self.agents[idx * self.n_agents + k];
+            for i in 0..6 {
+                sum[i] += v[i] * v[i];
+                mx[i] = mx[i].max(v[i].abs());
+            }
+            cur.push(self.imax[idx]);
+        }
+        cur.sort_by(|a, b| a.total_cmp(b));
+        let rms = sum.map(|s| (s / n as f64).sqrt());
+        (
+            rms,
+            mx,
+            *cur.last().unwrap_or(&0.0),
+            cur[((n as f64 * 0.98) as usize).min(n - 1)],
+        )
+    }
+}
+
+/// One expectation's outcome.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Expectation {
+    /// Held.
+    pub passed: bool,
+    /// What was expected (with the values).
+    pub message: String,
+    /// Where (file:line).
+    pub at: String,
+}
+
+/// A scripted run.
+pub struct Session {
+    /// The runtime.
+    pub rt: Runtime,
+    /// The setup.
+    pub setup: Setup,
+    ctrl_model: FieldModel,
+    /// The loop configuration in force.
+    pub loop_cfg: LoopConfig,
+    schedules: Vec<Option<(Trajectory, f64)>>,
+    /// Rolling history.
+    pub history: History,
+    /// Run log lines (`[t] level file:line: message`).
+    pub log: Vec<String>,
+    /// Marks (time, label).
+    pub marks: Vec<(f64, String)>,
+    /// Expectations in order.
+    pub expects: Vec<Expectation>,
+    /// Declared parameters and their values.
+    pub params: BTreeMap<String, String>,
+    overrides: BTreeMap<String, String>,
+    /// Set to abort a busy script (Ctrl-C).
+    pub abort: Arc<AtomicBool>,
+    /// Every tick, when a CSV is wanted.
+    pub rows: Option<Vec<TickRecord>>,
+    /// Echo the log to stdout.
+    pub echo: bool,
+}
+
+impl Session {
+    /// A lockstep session on the simulated rig. Every agent starts in the hand (released by
+    /// the script), torque paradigm with one-step allocation, integrators disabled.
+    pub fn new_sim(
+        setup: &Setup,
+        ctrl_model: FieldModel,
+        true_model: FieldModel,
+        seed: u64,
+        overrides: BTreeMap<String, String>,
+    ) -> Result<Session, String> {
+        let loop_cfg = LoopConfig {
+            paradigm: RunParadigm::Torque,
+            allocation: "one_step".into(),
+            saturation: crate::allocation::SaturationPolicy::Report,
+            integrator_until_s: None,
+            gravity_offset_rad: vec![[0.0; 2]; setup.agents.len()],
+            weights: None,
+            velocity_cutoff_hz: None,
+        };
+        let opts = SimOptions {
+            seed,
+            release_at_s: vec![f64::INFINITY; setup.agents.len()],
+            ..SimOptions::default()
+        };
+        let rt = Runtime::new_sim(
+            setup,
+            ctrl_model.clone(),
+            true_model,
+            &loop_cfg,
+            opts,
+            SafetyConfig::default(),
+        )
+        .map_err(|e| e.to_string())?;
+        let cap = (60.0 / rt.period_s()) as usize;
+        Ok(Session {
+            rt,
+            setup: setup.clone(),
+            ctrl_model,
+            loop_cfg,
+            schedules: vec![None; setup.agents.len()],
+            history: History::new(cap, setup.agents.len()),
+            log: Vec::new(),
+            marks: Vec::new(),
+            expects: Vec::new(),
+            params: BTreeMap::new(),
+            overrides,
+            abort: Arc::new(AtomicBool::new(false)),
+            rows: None,
+            echo: false,
+        })
+    }
+
+    /// Index of an agent by name, or an error listing the names.
+    pub fn agent_index(&self, name: &str) -> Result<usize, String> {
+        self.setup
+            .agents
+            .iter()
+            .position(|a| a.name == name)
+            .ok_or_else(|| {
+                format!(
+                    "unknown agent `{name}` — setup {} has: {}",
+                    self.setup.name,
+                    self.setup
+                        .agents
+                        .iter()
+                        .map(|a| format!("`{}`", a.name))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            })
+    }
+
+    /// Switch paradigm, allocation, saturation or field magnitude (redesigns the controllers;
+    /// integrator values and gravity offsets carry over).
+    pub fn reconfigure(&mut self, cfg: LoopConfig) -> Result<(), String> {
+        let mut c = Controller::new(&self.setup, self.ctrl_model.clone(), &cfg)
+            .map_err(|e| e.to_string())?;
+        for (new, old) in c
+            .controllers
+            .iter_mut()
+            .zip(&self.rt.controller.controllers)
+        {
+            if cfg.paradigm == self.loop_cfg.paradigm {
+                new.alpha.set_integrator_value(old.alpha.integrator_value());
+                new.beta.set_integrator_value(old.beta.integrator_value());
+                new.set_integrator_mode(old.alpha.mode);
+            }
+            new.alpha.offset_rad = old.alpha.offset_rad;
+            new.beta.offset_rad = old.beta.offset_rad;
+        }
+        c.setpoints.clone_from(&self.rt.controller.setpoints);
+        self.rt.replace_controller(c);
+        self.loop_cfg = cfg;
+        Ok(())
+    }
+
+    /// Let agent `k` follow a schedule from now on.
+    pub fn track(&mut self, k: usize, t: Trajectory) {
+        let now = self.rt.time_s();
+        self.schedules[k] = Some((t, now));
+    }
+
+    /// Fixed setpoint (cancels a schedule).
+    pub fn setpoint(&mut self, k: usize, alpha: f64, beta: f64) {
+        self.schedules[k] = None;
+        self.rt.controller.setpoints[k] = [alpha, beta, 0.0, 0.0];
+    }
+
+    /// A declared parameter: the `--set` override or the default.
+    pub fn param(&mut self, name: &str, default: &str) -> String {
+        let v = self
+            .overrides
+            .get(name)
+            .cloned()
+            .unwrap_or_else(|| default.to_string());
+        self.params.insert(name.to_string(), v.clone());
+        v
+    }
+
+    /// Append to the run log.
+    pub fn log_line(&mut self, level: &str, at: &str, msg: &str) {
+        let line = format!("[{:8.3} s] {level:<5} {at}: {msg}", self.rt.time_s());
+        if self.echo {
+            println!("{line}");
+        }
+        self.log.push(line);
+    }
+
+    /// Run `duration_s` of ticks (lockstep). Errors when the run stops (safety) or is aborted.
+    pub fn run_for(&mut self, duration_s: f64) -> Result<(), String> {
+        let n = (duration_s / self.rt.period_s()).round() as usize;
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// One tick with the schedules applied.
+    pub fn step(&mut self) -> Result<(), String> {
+        if self.abort.load(Ordering::Relaxed) {
+            return Err("aborted (Ctrl-C)".into());
+        }
+        let now = self.rt.time_s();
+        for (k, s) in self.schedules.iter().enumerate() {
+            if let Some((t, t0)) = s {
+                self.rt.controller.setpoints[k] = t.eval(now - t0);
+            }
+        }
+        let status = self.rt.tick();
+        self.history.push(self.rt.record());
+        if let Some(rows) = &mut self.rows {
+            rows.push(self.rt.record().clone());
+        }
+        if status != TickStatus::Running {
+            let why = self
+                .rt
+                .safety
+                .stop_reason()
+                .map(|r| r.to_string())
+                .unwrap_or_else(|| "safety stop".into());
+            return Err(format!(
+                "the run stopped at t = {:.3} s: {why}",
+                self.rt.time_s()
+            ));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,110 @@
+//! The only files a script can write or read: warm-start integrator values and gravity
+//! offsets in `calibrations/state/<name>.toml` (or `$EMNS_STATE_DIR`), with provenance
+//! (date, setup, calibration hash). A warm start recorded on another setup or calibration
+//! is refused unless forced.
+
+use crate::magnetics::FieldModel;
+use std::path::PathBuf;
+
+/// FNV-1a hash of a field model's parameters (hex), for provenance checks.
+pub fn model_hash(m: &FieldModel) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |v: f64| {
+        for b in v.to_bits().to_le_bytes() {
+            h ^= b as u64;
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    for c in m
+        .coils
+        .iter()
+        .flat_map(|c| c.sources.iter())
+        .chain(m.offset.iter())
+    {
+        c.position_m
+            .iter()
+            .chain(&c.direction)
+            .chain(&c.coefficients)
+            .for_each(|v| eat(*v));
+    }
+    format!("{h:016x}")
+}
+
+/// Folder of the stores.
+pub fn state_dir() -> PathBuf {
+    if let Ok(d) = std::env::var("EMNS_STATE_DIR") {
+        return PathBuf::from(d);
+    }
+    crate::magnetics::system::calibration_dirs()
+        .into_iter()
+        .next()
+        .unwrap_or_else(|| PathBuf::from("calibrations"))
+        .join("state")
+}
+
+fn path_for(kind: &str, name: &str) -> Result<PathBuf, String> {
+    if name.is_empty()
+        || !name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+    {
+        return Err(format!("store name `{name}`: use letters, digits, `-` and `_` only (it names a file in calibrations/state/)"));
+    }
+    Ok(state_dir().join(format!("{kind}-{name}.toml")))
+}
+
+/// A stored record: per agent name two values (α plane, β plane).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Record {
+    /// What it holds (`warmstart` or `gravity`).
+    pub kind: String,
+    /// When it was written (seconds since the Unix epoch).
+    pub written_unix_s: u64,
+    /// The setup it was recorded on.
+    pub setup: String,
+    /// Hash of the calibration it was recorded with.
+    pub calibration_hash: String,
+    /// Values per agent: `[α plane, β plane]`.
+    pub values: std::collections::BTreeMap<String, [f64; 2]>,
+}
+
+/// Write a record.
+pub fn save(kind: &str, name: &str, rec: &Record) -> Result<PathBuf, String> {
+    let p = path_for(kind, name)?;
+    if let Some(d) = p.parent() {
+        std::fs::create_dir_all(d).map_err(|e| format!("{}: cannot create: {e}", d.display()))?;
+    }
+    let text = toml::to_string(rec).map_err(|e| format!("cannot encode the {kind} record: {e}"))?;
+    std::fs::write(&p, text).map_err(|e| format!("{}: cannot write: {e}", p.display()))?;
+    Ok(p)
+}
+
+/// Read a record and check its provenance (unless `force`).
+pub fn load(
+    kind: &str,
+    name: &str,
+    setup: &str,
+    calibration_hash: &str,
+    force: bool,
+) -> Result<Record, String> {
+    let p = path_for(kind, name)?;
+    let text = std::fs::read_to_string(&p).map_err(|e| {
+        format!(
+            "{}: no stored {kind} `{name}` ({e}) — record one first",
+            p.display()
+        )
+    })?;
+    let rec: Record = toml::from_str(&text)
+        .map_err(|e| format!("{}: not a {kind} record: {}", p.display(), e.message()))?;
+    if !force && rec.setup != setup {
+        return Err(format!(
+            "{}: recorded on setup `{}`, this run is `{setup}` — record a new one, or force it",
+            p.display(),
+            rec.setup
+        ));
+    }
+    if !force && rec.calibration_hash != calibration_hash {
+        return Err(format!("{}: recorded with another calibration (hash {} ≠ {calibration_hash}) — record a new one, or force it", p.display(), rec.calibration_hash));
+    }
+    Ok(rec)
+}
