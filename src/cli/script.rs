@@ -140,6 +140,14 @@ pub fn test_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>, CliError> {
 
 pub fn run_tests(a: TestArgs) -> Result<(), CliError> {
     let files = test_files(&a.paths)?;
+    // scripted tests write their warm starts and gravity offsets to a scratch folder, never
+    // into the repository's calibrations/state/
+    if std::env::var_os("EMNS_STATE_DIR").is_none() {
+        std::env::set_var(
+            "EMNS_STATE_DIR",
+            std::env::temp_dir().join(format!("emns-test-state-{}", std::process::id())),
+        );
+    }
     let (mut pass, mut fail) = (0, 0);
     for f in files {
         match run_test_file(

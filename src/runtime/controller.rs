@@ -59,6 +59,10 @@ pub struct TickRecord {
     pub i_a: Vec<f64>,
     /// Saturation flags.
     pub sat: Vec<bool>,
+    /// ‖i‖₂ of the allocation (A).
+    pub norm2_a: f64,
+    /// ‖i‖₂ a shadow strategy would have needed for the same tasks (A; NaN without shadow).
+    pub shadow_norm2_a: f64,
 }
 
 /// Errors building or running the loop.
@@ -98,6 +102,7 @@ pub struct Controller {
     active_tasks: Vec<AgentTask>,
     /// Per agent controller output `(u_α, u_β)` of the last step.
     pub outputs: Vec<[f64; 2]>,
+    shadow: Option<(Allocator, Allocation)>,
 }
 
 impl Controller {
@@ -187,12 +192,40 @@ impl Controller {
             setpoints: vec![[0.0; 4]; na],
             active_tasks: Vec::with_capacity(na),
             outputs: vec![[0.0; 2]; na],
+            shadow: None,
         })
     }
 
     /// The last allocation.
     pub fn allocation(&self) -> &Allocation {
         &self.out
+    }
+
+    /// Compute a second strategy on the same tasks every tick, without applying it (the
+    /// paper's allocation comparison on one run); `None` turns it off.
+    pub fn set_shadow(&mut self, strategy: Option<&str>) -> Result<(), LoopError> {
+        self.shadow = match strategy {
+            None => None,
+            Some(name) => {
+                let a = Allocator::by_name(name)?;
+                if a.strategy().paradigm() != self.allocator.strategy().paradigm() {
+                    return Err(LoopError::Mismatch(format!(
+                        "shadow allocation `{name}` serves another paradigm than `{}`",
+                        self.allocator.strategy().name()
+                    )));
+                }
+                Some((a, Allocation::default()))
+            }
+        };
+        Ok(())
+    }
+
+    /// ‖i‖₂ of the shadow strategy at the last step (NaN when there is none).
+    pub fn shadow_norm2_a(&self) -> f64 {
+        self.shadow
+            .as_ref()
+            .map(|(_, o)| o.norm2_a)
+            .unwrap_or(f64::NAN)
     }
 
     /// The paradigm.
@@ -255,6 +288,19 @@ impl Controller {
         if self.active_tasks.is_empty() {
             self.cmd.fill(0.0);
             return Ok(&self.cmd);
+        }
+        if let Some((a, o)) = &mut self.shadow {
+            if a.allocate(
+                &self.model,
+                &self.active_tasks,
+                &self.limits,
+                SaturationPolicy::Report,
+                o,
+            )
+            .is_err()
+            {
+                o.norm2_a = f64::NAN;
+            }
         }
         match self.allocator.allocate(
             &self.model,

@@ -64,6 +64,8 @@ impl Runtime {
                 i_cmd_a: vec![0.0; n],
                 i_a: vec![0.0; n],
                 sat: vec![false; n],
+                norm2_a: 0.0,
+                shadow_norm2_a: f64::NAN,
             },
             last_error: None,
         }
@@ -183,6 +185,12 @@ impl Runtime {
             self.record.true_rad.copy_from_slice(&self.meas.angles_rad);
         }
         self.record.i_cmd_a.copy_from_slice(&self.out);
+        self.record.norm2_a = self.out.iter().map(|v| v * v).sum::<f64>().sqrt();
+        self.record.shadow_norm2_a = if controlling {
+            self.controller.shadow_norm2_a()
+        } else {
+            f64::NAN
+        };
         self.record
             .i_a
             .copy_from_slice(self.backend.measured_currents_a());

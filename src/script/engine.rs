@@ -56,7 +56,7 @@ impl ModuleResolver for SandboxResolver {
             || path.contains("..")
             || path.contains(':')
         {
-            return Err(EvalAltResult::ErrorModuleNotFound(format!("`{path}`: imports of absolute paths or `..` are refused — import \"emns/<name>\" from stdlib/ or a module beside the script"), pos).into());
+            return Err(EvalAltResult::ErrorRuntime(format!("import `{path}` refused: imports of absolute paths or `..` are refused — import \"emns/<name>\" from stdlib/ or a module beside the script").into(), pos).into());
         }
         match path.strip_prefix("emns/") {
             Some(rest) => self.stdlib.resolve(engine, None, rest, pos),

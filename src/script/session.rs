@@ -23,6 +23,8 @@ pub struct History {
     /// per tick: n_agents × [α, β, φ, θ, u_α, u_β]
     agents: Vec<[f64; 6]>,
     imax: Vec<f64>,
+    /// per tick (‖i‖₂, shadow ‖i‖₂)
+    norms: Vec<[f64; 2]>,
 }
 
 impl History {
@@ -34,6 +36,7 @@ impl History {
             n_agents,
             agents: vec![[0.0; 6]; cap * n_agents],
             imax: vec![0.0; cap],
+            norms: vec![[0.0; 2]; cap],
         }
     }
 
@@ -45,8 +48,38 @@ impl History {
             self.agents[h * self.n_agents + k] = [m[0], m[1], m[2], m[3], o[0], o[1]];
         }
         self.imax[h] = r.i_a.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+        self.norms[h] = [r.norm2_a, r.shadow_norm2_a];
         self.head = (h + 1) % self.cap;
         self.len = (self.len + 1).min(self.cap);
+    }
+
+    /// Over the last `n` ticks: (RMS ‖i‖₂, RMS shadow ‖i‖₂, fraction of ticks with shadow ≥ main).
+    pub fn norm_stats(&self, n: usize) -> (f64, f64, f64) {
+        let n = n.min(self.len).max(1);
+        let (mut a, mut b, mut ge, mut m) = (0.0, 0.0, 0usize, 0usize);
+        for j in 0..n {
+            let idx = (self.head + self.cap - 1 - j) % self.cap;
+            let [x, y] = self.norms[idx];
+            a += x * x;
+            if y.is_finite() {
+                b += y * y;
+                m += 1;
+                if y >= x * (1.0 - 1e-9) {
+                    ge += 1;
+                }
+            }
+        }
+        let shadow = if m > 0 {
+            (b / m as f64).sqrt()
+        } else {
+            f64::NAN
+        };
+        let frac = if m > 0 {
+            ge as f64 / m as f64
+        } else {
+            f64::NAN
+        };
+        ((a / n as f64).sqrt(), shadow, frac)
     }
 
     /// Statistics of agent `k` over the last `n` ticks: (rms[6], max|·|[6], max current, p98 current).

@@ -98,6 +98,10 @@ pub fn register(engine: &mut Engine) {
                 m.insert(format!("{name}_rms").into(), Dynamic::from_float(rms[i]));
                 m.insert(format!("{name}_max").into(), Dynamic::from_float(mx[i]));
             }
+            let (n2, sh, frac) = g.history.norm_stats(n);
+            m.insert("norm2_rms_a".into(), Dynamic::from_float(n2));
+            m.insert("shadow_norm2_rms_a".into(), Dynamic::from_float(sh));
+            m.insert("shadow_ge_fraction".into(), Dynamic::from_float(frac));
             m.insert("current_max_a".into(), Dynamic::from_float(imax));
             m.insert("current_p98_a".into(), Dynamic::from_float(ip98));
             Ok(m)

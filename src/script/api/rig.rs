@@ -125,6 +125,20 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         };
         g.rt.tighten_limits(&lim).map_err(|e| format!("rig.limits: {e}").into())
     });
+    engine.register_fn(
+        "shadow_allocation",
+        |r: &mut RigHandle, name: &str| -> Result<(), Box<EvalAltResult>> {
+            let mut g = lock(&r.s)?;
+            let name = if name.is_empty() || name == "none" {
+                None
+            } else {
+                Some(name)
+            };
+            g.rt.controller
+                .set_shadow(name)
+                .map_err(|e| format!("rig.shadow_allocation: {e}").into())
+        },
+    );
     engine.register_fn("sim", |r: &mut RigHandle| -> Result<SimHandle, Box<EvalAltResult>> {
         let mut g = lock(&r.s)?;
         if g.rt.backend().kind() != BackendKind::Sim {

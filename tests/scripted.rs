@@ -1,0 +1,143 @@
+//! `cargo test` runs the scripted tests (`emns test`) and every experiment in experiments/
+//! with the real MSRL calibrations (release-profile binary not required: the test profile
+//! is optimised). Each experiment must complete with all its expectations holding.
+
+mod common;
+
+use common::emns;
+
+#[test]
+fn emns_test_runs_all_scripted_tests() {
+    let state = std::env::temp_dir().join(format!("emns-scripted-{}", std::process::id()));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_emns"))
+        .arg("test")
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("EMNS_STATE_DIR", &state)
+        .output()
+        .expect("runs");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let last = stdout.lines().last().unwrap_or("");
+    assert!(
+        out.status.success(),
+        "emns test failed:\n{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let passed: usize = last
+        .split_whitespace()
+        .next()
+        .and_then(|n| n.parse().ok())
+        .expect("N passed");
+    assert!(last.ends_with("0 failed"), "{last}");
+    assert!(passed >= 20, "at least 20 scripted tests, found {passed}");
+}
+
+#[test]
+fn every_experiment_runs_and_its_expectations_hold() {
+    let Some(dir) = common::reference_dir() else {
+        return;
+    };
+    let octo = dir.join("mpem/OctoMag_Calibration.yaml");
+    let navion = dir.join("mpem/Navion_2-1_Calibration_25-05-2022.yaml");
+    let mut n = 0;
+    let mut entries: Vec<_> =
+        std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/experiments"))
+            .expect("experiments/")
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| p.extension().is_some_and(|x| x == "rhai"))
+            .collect();
+    entries.sort();
+    for p in entries {
+        let cal = if p.to_string_lossy().contains("navion") {
+            &navion
+        } else {
+            &octo
+        };
+        let t = std::time::Instant::now();
+        let (code, out, err) = emns(&[
+            "script",
+            p.to_str().expect("utf8"),
+            "--quiet",
+            "--calibration",
+            cal.to_str().expect("utf8"),
+        ]);
+        assert_eq!(code, 0, "{}: exit {code}\n{out}\n{err}", p.display());
+        assert!(
+            out.contains("0 failed") && out.contains("coils at zero: yes"),
+            "{}: {out}",
+            p.display()
+        );
+        eprintln!("{}: ok in {:.2} s", p.display(), t.elapsed().as_secs_f64());
+        n += 1;
+    }
+    assert!(n >= 9, "one script per paper experiment ({n})");
+}
+
+#[test]
+fn script_errors_name_the_line_and_end_with_the_coils_at_zero() {
+    let d = std::env::temp_dir().join(format!("emns-script-err-{}", std::process::id()));
+    std::fs::create_dir_all(&d).expect("tmp");
+    let cases = [
+        ("runtime.rhai", "let a = rig().agent(\"a\");\na.release();\nwait(1.0);\nlet x = 1 / 0;\n", 2, "bad.rhai:4", "Division by zero"),
+        ("loop.rhai", "let a = rig().agent(\"a\");\na.release();\nwait(0.5);\nlet n = 0;\nloop { n += 1; }\n", 2, "operations", "endless loop"),
+        ("misspelled.rhai", "let a = rig().agent(\"a\");\na.relase();\n", 2, ":2", "unknown function"),
+        ("undefined.rhai", "wait(1.0);\nprint(speed);\n", 2, ":2", "declare it with `let speed"),
+        ("import.rhai", "import \"../secrets\" as s;\n", 2, "refused", "absolute paths or `..`"),
+        ("abs_import.rhai", "import \"/etc/passwd\" as s;\n", 2, "refused", "absolute"),
+        ("agent.rhai", "let a = rig().agent(\"b\");\n", 2, ":1", "unknown agent `b`"),
+        ("paradigm.rhai", "rig().control(#{ paradigm: \"magnetic\" });\n", 2, ":1", "use \"torque\" or \"field\""),
+        ("type.rhai", "wait(\"two\");\n", 2, ":1", "must be a number"),
+        ("track.rhai", "rig().agent(\"a\").track(1.5);\n", 2, ":1", "expected a trajectory"),
+        ("limits.rhai", "rig().limits(#{ max_current_a: 100 });\n", 2, ":1", "looser than the system's"),
+        ("arity.rhai", "wait(1.0, 2.0);\n", 2, ":1", "unknown function"),
+        ("expect.rhai", "expect(false, \"this fails\");\n", 1, "this fails", "expectation"),
+        ("trip.rhai", "let a = rig().agent(\"a\");\na.release();\nwait(0.5);\nrig().sim().push(a, 0.2, 0.0, 0.5);\nwait(5.0);\n", 1, "tripped", "stopped"),
+    ];
+    for (name, src, want_code, needle1, needle2) in cases {
+        let f = d.join(name);
+        std::fs::write(&f, src).expect("write");
+        let (code, out, err) = emns(&["script", f.to_str().expect("utf8"), "--quiet"]);
+        let all = format!("{out}\n{err}");
+        assert_eq!(code, want_code, "{name}: {all}");
+        let needle1 = needle1.replace("bad.rhai", name);
+        assert!(
+            all.contains(&needle1) && all.contains(needle2),
+            "{name}: expected {needle1:?} and {needle2:?} in\n{all}"
+        );
+        assert!(out.contains("coils at zero: yes"), "{name}: {out}");
+    }
+}
+
+#[test]
+fn emns_check_validates_without_running() {
+    let (code, out, err) = emns(&["check", "experiments/octomag_2x3d_circles.rhai"]);
+    assert_eq!(code, 0, "{out}{err}");
+    let d = std::env::temp_dir().join(format!("emns-check-{}", std::process::id()));
+    std::fs::create_dir_all(&d).expect("tmp");
+    let f = d.join("syntax.rhai");
+    std::fs::write(&f, "let x = ;\n").expect("write");
+    let (code, _, err) = emns(&["check", f.to_str().expect("utf8")]);
+    assert_eq!(code, 2);
+    assert!(err.contains("syntax.rhai:1"), "{err}");
+}
+
+#[test]
+fn same_script_same_seed_same_bytes() {
+    let d = std::env::temp_dir();
+    let run = |seed: &str, tag: &str| {
+        let csv = d.join(format!("emns-det-{}-{tag}.csv", std::process::id()));
+        let (code, out, err) = emns(&[
+            "script",
+            "experiments/octomag_2x3d_opposite_polarities.rhai",
+            "--quiet",
+            "--seed",
+            seed,
+            "--csv",
+            csv.to_str().expect("utf8"),
+        ]);
+        assert_eq!(code, 0, "{out}{err}");
+        std::fs::read(&csv).expect("csv")
+    };
+    assert_eq!(run("3", "a"), run("3", "b"));
+    assert_ne!(run("3", "a"), run("4", "c"));
+}
