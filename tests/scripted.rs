@@ -141,3 +141,67 @@ fn same_script_same_seed_same_bytes() {
     assert_eq!(run("3", "a"), run("3", "b"));
     assert_ne!(run("3", "a"), run("4", "c"));
 }
+
+fn script_file(name: &str, src: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("emns-rt-{}", std::process::id()));
+    std::fs::create_dir_all(&d).expect("tmp");
+    let f = d.join(name);
+    std::fs::write(&f, src).expect("write");
+    f
+}
+
+#[test]
+fn realtime_runs_report_period_jitter_and_overruns() {
+    let f = script_file("rt.rhai", "let a = rig().agent(\"a\");\na.release();\nwait(1.0);\nexpect_lt(a.stats(0.5).phi_max, deg(2.0), \"upright\");\n");
+    let t = std::time::Instant::now();
+    let (code, out, err) = emns(&["script", f.to_str().expect("utf8"), "--realtime", "--quiet"]);
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(
+        t.elapsed().as_secs_f64() >= 1.0,
+        "real time takes real time"
+    );
+    assert!(
+        out.contains("real time:") && out.contains("jitter p99") && out.contains("overruns"),
+        "{out}"
+    );
+    assert!(out.contains("coils at zero: yes"));
+}
+
+fn interrupt(signals: usize) -> String {
+    let f = script_file(
+        &format!("long{signals}.rhai"),
+        "let a = rig().agent(\"a\");\na.release();\nwait(30.0);\n",
+    );
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_emns"))
+        .args(["script", f.to_str().expect("utf8"), "--realtime", "--quiet"])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    for _ in 0..signals {
+        let _ = std::process::Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status();
+        std::thread::sleep(std::time::Duration::from_millis(40));
+    }
+    let out = child.wait_with_output().expect("wait");
+    assert_eq!(out.status.code(), Some(1), "Ctrl-C is a stop, exit 1");
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[test]
+fn ctrl_c_ramps_down_and_a_second_ctrl_c_zeroes_at_once() {
+    let one = interrupt(1);
+    assert!(
+        one.contains("interrupted (Ctrl-C)")
+            && one.contains("coils at zero: yes")
+            && !one.contains("second stop request"),
+        "{one}"
+    );
+    let two = interrupt(2);
+    assert!(
+        two.contains("second stop request") && two.contains("coils at zero: yes"),
+        "{two}"
+    );
+}

@@ -198,6 +198,31 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
             results.push((name.into(), t.elapsed().as_nanos() as f64 / 10.0));
         }
     }
+    // real-time loop jitter: 2 s of the 2×3D rig on the real-time clock with a script attached
+    {
+        use crate::script::runner::{run_script, RunOptions};
+        let f = std::env::temp_dir().join(format!("emns-bench-rt-{}.rhai", std::process::id()));
+        std::fs::write(&f, "// setup: octomag-2x3d\nlet l = rig().agent(\"left\");\nlet r = rig().agent(\"right\");\nl.release(); r.release();\nwait(2.0);\n").map_err(|e| CliError { message: format!("bench: {e}"), code: 1 })?;
+        let out = run_script(
+            &f,
+            &RunOptions {
+                realtime: true,
+                ..RunOptions::default()
+            },
+        )
+        .map_err(|e| CliError {
+            message: e,
+            code: 1,
+        })?;
+        let g = out.session.lock().unwrap_or_else(|e| e.into_inner());
+        let (_, p99, _) = g.timing.summary();
+        results.push(("realtime_jitter_p99_2x3d".into(), p99 * 1e9));
+        results.push((
+            "realtime_overruns_2x3d_per_2s".into(),
+            g.timing.overruns as f64,
+        ));
+        let _ = std::fs::remove_file(&f);
+    }
     if a.json {
         let v: Vec<serde_json::Value> = results
             .iter()
@@ -209,6 +234,8 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
         for (n, ns) in &results {
             let extra = if n.starts_with("fm_grid") {
                 format!("   ({:.2} M points/s)", 1e3 / ns)
+            } else if n == "realtime_jitter_p99_2x3d" {
+                format!("   ({:.1} % of the 5 ms period)", 100.0 * ns / 5e6)
             } else if n.starts_with("sim_") {
                 format!("   ({:.0}× real time)", 1e9 / ns)
             } else {

@@ -4,6 +4,8 @@ use super::CliError;
 use crate::script::runner::{check_script, run_script, run_test_file, RunOptions};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 #[derive(clap::Args, Debug)]
 pub struct ScriptArgs {
@@ -27,7 +29,7 @@ pub struct ScriptArgs {
     /// Write every tick as CSV (the `emns simulate` columns).
     #[arg(long)]
     csv: Option<PathBuf>,
-    /// Real-time clock (not yet available: lockstep only).
+    /// Real-time clock: the runtime ticks on its own thread at the control rate.
     #[arg(long)]
     realtime: bool,
     /// Do not echo the run log.
@@ -46,10 +48,21 @@ fn parse_sets(sets: &[String]) -> Result<BTreeMap<String, String>, CliError> {
     Ok(m)
 }
 
+/// Ctrl-C: the first sets the abort flag (the script stops, the coils ramp down), the
+/// second sets the hard flag (the coils go to zero at once).
+fn install_ctrl_c() -> (Arc<AtomicBool>, Arc<AtomicBool>) {
+    let abort = Arc::new(AtomicBool::new(false));
+    let hard = Arc::new(AtomicBool::new(false));
+    let (a, h) = (abort.clone(), hard.clone());
+    let _ = ctrlc::set_handler(move || {
+        if a.swap(true, Ordering::SeqCst) {
+            h.store(true, Ordering::SeqCst);
+        }
+    });
+    (abort, hard)
+}
+
 pub fn run(a: ScriptArgs) -> Result<(), CliError> {
-    if a.realtime {
-        return Err(CliError::input("--realtime: the real-time clock is not implemented yet; scripts run in lockstep (drop the flag)"));
-    }
     let opts = RunOptions {
         setup: a.setup.clone(),
         calibration: a.calibration.clone(),
@@ -58,6 +71,8 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
         sets: parse_sets(&a.sets)?,
         keep_rows: a.csv.is_some(),
         echo: !a.quiet,
+        realtime: a.realtime,
+        interrupt: Some(install_ctrl_c()),
     };
     let out = run_script(&a.file, &opts).map_err(CliError::input)?;
     let g = out.session.lock().unwrap_or_else(|e| e.into_inner());
@@ -88,6 +103,11 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
                 .collect::<Vec<_>>()
                 .join(", ")
         );
+    }
+    if a.realtime {
+        let (mean, p99, max) = g.timing.summary();
+        let period = g.rt.period_s();
+        println!("real time: {} ticks, period mean {:.3} ms (nominal {:.3} ms), jitter p99 {:.1} µs ({:.1} % of the period), max {:.1} µs, overruns {}", g.timing.ticks, 1e3 * mean, 1e3 * period, 1e6 * p99, 100.0 * p99 / period, 1e6 * max, g.timing.overruns);
     }
     let last_zero = g.rt.last_command().iter().all(|&i| i == 0.0);
     println!("coils at zero: {}", if last_zero { "yes" } else { "NO" });

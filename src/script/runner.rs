@@ -29,6 +29,68 @@ pub struct RunOptions {
     pub keep_rows: bool,
     /// Echo the log.
     pub echo: bool,
+    /// Real-time clock: the runtime ticks on its own thread at absolute deadlines.
+    pub realtime: bool,
+    /// Interrupt flags (first Ctrl-C: abort the script and ramp down; second: zero at once).
+    pub interrupt: Option<(
+        Arc<std::sync::atomic::AtomicBool>,
+        Arc<std::sync::atomic::AtomicBool>,
+    )>,
+}
+
+/// The real-time loop: absolute deadlines `start + k·T`, one tick per deadline; wake-up
+/// lateness and overruns are measured. Ends when the run is off (after a stop ramp) or
+/// `quit` is set.
+fn realtime_loop(s: Shared, quit: Arc<std::sync::atomic::AtomicBool>) {
+    use std::sync::atomic::Ordering;
+    use std::time::{Duration, Instant};
+    let period = match s.lock() {
+        Ok(g) => Duration::from_secs_f64(g.rt.period_s()),
+        Err(_) => return,
+    };
+    let start = Instant::now();
+    let mut last_wake: Option<Instant> = None;
+    let mut k: u32 = 1;
+    loop {
+        let deadline = start + period * k;
+        let now = Instant::now();
+        if deadline > now {
+            std::thread::sleep(deadline - now);
+        }
+        let wake = Instant::now();
+        let Ok(mut g) = s.lock() else { return };
+        let lateness = wake.saturating_duration_since(deadline).as_secs_f64();
+        if g.timing.jitter_s.len() < g.timing.jitter_s.capacity() {
+            g.timing.jitter_s.push(lateness);
+        }
+        if let Some(l) = last_wake {
+            g.timing.period_sum_s += wake.duration_since(l).as_secs_f64();
+        }
+        last_wake = Some(wake);
+        g.timing.ticks += 1;
+        if g.stopped.is_none() {
+            if let Err(e) = g.step() {
+                g.stopped = Some(e);
+            }
+        } else {
+            if g.hard_abort.load(Ordering::Relaxed) {
+                // second Ctrl-C during the ramp: zero at once
+                g.rt.request_stop(StopReason::Interrupt);
+            }
+            if g.rt.tick() == crate::runtime::engine::TickStatus::Off {
+                return;
+            }
+        }
+        if Instant::now() > deadline + period {
+            g.timing.overruns += 1;
+        }
+        let off = g.rt.safety.state() == crate::runtime::safety::SafetyState::Off;
+        drop(g);
+        if off || quit.load(Ordering::Relaxed) {
+            return;
+        }
+        k += 1;
+    }
 }
 
 /// Outcome of a run.
@@ -75,6 +137,10 @@ pub fn new_session(src: &str, opts: &RunOptions) -> Result<Shared, String> {
     }
     let mut s = Session::new_sim(&setup, ctrl, truth, opts.seed, opts.sets.clone())?;
     s.echo = opts.echo;
+    if let Some((a, h)) = &opts.interrupt {
+        s.abort = a.clone();
+        s.hard_abort = h.clone();
+    }
     if opts.keep_rows {
         s.rows = Some(Vec::new());
     }
@@ -118,28 +184,42 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
         }
     };
     ast.set_source(name);
+    let quit = Arc::new(std::sync::atomic::AtomicBool::new(false));
+    let ticker = if opts.realtime {
+        if let Ok(mut g) = session.lock() {
+            g.realtime = true;
+            g.timing.jitter_s = Vec::with_capacity(1 << 20);
+        }
+        let (s2, q2) = (session.clone(), quit.clone());
+        Some(std::thread::spawn(move || realtime_loop(s2, q2)))
+    } else {
+        None
+    };
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| engine.run_ast(&ast)));
-    let (code, error) = match result {
+    let (code, error, reason) = match result {
         Ok(Ok(())) => {
-            shutdown(&session, StopReason::Completed);
             let failed = session
                 .lock()
                 .map(|g| g.expects.iter().any(|e| !e.passed))
                 .unwrap_or(true);
-            (if failed { 1 } else { 0 }, None)
+            (if failed { 1 } else { 0 }, None, StopReason::Completed)
         }
         Ok(Err(e)) => {
             let text = render_eval(&e, &sources);
             let safety = is_safety_stop(&text);
-            shutdown(
-                &session,
-                if safety {
-                    StopReason::Completed
-                } else {
-                    StopReason::ScriptError(text.lines().next().unwrap_or("").to_string())
-                },
-            );
-            (if safety { 1 } else { 2 }, Some(text))
+            let reason = if text.contains("aborted (Ctrl-C)") {
+                StopReason::Interrupt
+            } else if safety {
+                StopReason::Completed
+            } else {
+                StopReason::ScriptError(text.lines().next().unwrap_or("").to_string())
+            };
+            let code = if safety || reason == StopReason::Interrupt {
+                1
+            } else {
+                2
+            };
+            (code, Some(text), reason)
         }
         Err(p) => {
             let msg = p
@@ -147,13 +227,31 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
                 .cloned()
                 .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
                 .unwrap_or_else(|| "panic".into());
-            // the lock may be poisoned: recover it to bring the coils to zero
-            let mut g = session.lock().unwrap_or_else(|e| e.into_inner());
-            g.rt.shutdown(StopReason::Panic(msg.clone()));
-            drop(g);
-            (2, Some(format!("error: internal panic: {msg}")))
+            (
+                2,
+                Some(format!("error: internal panic: {msg}")),
+                StopReason::Panic(msg),
+            )
         }
     };
+    // every path ends with the coils at zero: in real time the runtime thread ramps down at
+    // the control rate and then ends; in lockstep the ramp is ticked here
+    if let Some(t) = ticker {
+        {
+            let mut g = session.lock().unwrap_or_else(|e| e.into_inner());
+            if g.rt.safety.state() == crate::runtime::safety::SafetyState::Normal {
+                g.rt.request_stop(reason.clone());
+            }
+        }
+        let _ = t.join();
+        quit.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+    {
+        // a panic may have poisoned the lock: recover it to bring the coils to zero
+        let mut g = session.lock().unwrap_or_else(|e| e.into_inner());
+        g.realtime = false;
+        g.rt.shutdown(reason);
+    }
     Ok(RunOutcome {
         exit_code: code,
         error,

@@ -108,6 +108,38 @@ impl History {
     }
 }
 
+/// Timing of the real-time loop.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LoopTiming {
+    /// Ticks run.
+    pub ticks: u64,
+    /// Sum of the measured periods (s).
+    pub period_sum_s: f64,
+    /// Wake-up lateness per tick (s), preallocated.
+    pub jitter_s: Vec<f64>,
+    /// Ticks that finished after the next deadline.
+    pub overruns: u64,
+}
+
+impl LoopTiming {
+    /// (mean period, p99 jitter, max jitter) in s.
+    pub fn summary(&self) -> (f64, f64, f64) {
+        let mut j = self.jitter_s.clone();
+        j.sort_by(|a, b| a.total_cmp(b));
+        let p99 = j
+            .get(((j.len() as f64) * 0.99) as usize)
+            .or(j.last())
+            .copied()
+            .unwrap_or(0.0);
+        let mean = if self.ticks > 1 {
+            self.period_sum_s / (self.ticks - 1) as f64
+        } else {
+            0.0
+        };
+        (mean, p99, j.last().copied().unwrap_or(0.0))
+    }
+}
+
 /// One expectation's outcome.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Expectation {
@@ -140,8 +172,16 @@ pub struct Session {
     /// Declared parameters and their values.
     pub params: BTreeMap<String, String>,
     overrides: BTreeMap<String, String>,
-    /// Set to abort a busy script (Ctrl-C).
+    /// Set to abort a busy script (first Ctrl-C).
     pub abort: Arc<AtomicBool>,
+    /// Set by a second Ctrl-C: currents to zero at once.
+    pub hard_abort: Arc<AtomicBool>,
+    /// Real time: a separate thread ticks the runtime; `wait` sleeps instead of ticking.
+    pub realtime: bool,
+    /// The real-time loop's timing.
+    pub timing: LoopTiming,
+    /// Set when the real-time loop has ended (the run stopped).
+    pub stopped: Option<String>,
     /// Every tick, when a CSV is wanted.
     pub rows: Option<Vec<TickRecord>>,
     /// Echo the log to stdout.
@@ -195,6 +235,10 @@ impl Session {
             params: BTreeMap::new(),
             overrides,
             abort: Arc::new(AtomicBool::new(false)),
+            hard_abort: Arc::new(AtomicBool::new(false)),
+            realtime: false,
+            timing: LoopTiming::default(),
+            stopped: None,
             rows: None,
             echo: false,
         })
@@ -287,8 +331,18 @@ impl Session {
 
     /// One tick with the schedules applied.
     pub fn step(&mut self) -> Result<(), String> {
+        if self.hard_abort.load(Ordering::Relaxed) {
+            // second Ctrl-C: request twice → immediate zero
+            self.rt
+                .request_stop(crate::runtime::safety::StopReason::Interrupt);
+            self.rt
+                .request_stop(crate::runtime::safety::StopReason::Interrupt);
+        }
         if self.abort.load(Ordering::Relaxed) {
             return Err("aborted (Ctrl-C)".into());
+        }
+        if let Some(why) = &self.stopped {
+            return Err(why.clone());
         }
         let now = self.rt.time_s();
         for (k, s) in self.schedules.iter().enumerate() {
@@ -314,5 +368,34 @@ impl Session {
             ));
         }
         Ok(())
+    }
+}
+
+/// Let `secs` of run time pass: in lockstep by ticking, in real time by sleeping on the
+/// runtime thread's clock without holding the session.
+pub fn wait_for(s: &std::sync::Mutex<Session>, secs: f64) -> Result<(), String> {
+    let poisoned = |_| "internal: the session lock is poisoned".to_string();
+    {
+        let mut g = s.lock().map_err(poisoned)?;
+        if !g.realtime {
+            return g.run_for(secs);
+        }
+    }
+    let end = std::time::Instant::now() + std::time::Duration::from_secs_f64(secs);
+    loop {
+        {
+            let g = s.lock().map_err(poisoned)?;
+            if let Some(why) = &g.stopped {
+                return Err(why.clone());
+            }
+            if g.abort.load(Ordering::Relaxed) {
+                return Err("aborted (Ctrl-C)".into());
+            }
+        }
+        let now = std::time::Instant::now();
+        if now >= end {
+            return Ok(());
+        }
+        std::thread::sleep((end - now).min(std::time::Duration::from_millis(2)));
     }
 }

@@ -25,7 +25,7 @@ pub fn register(engine: &mut Engine, session: &Shared) {
                 )
                 .into());
             }
-            lock(&s)?.run_for(secs).map_err(|e| e.into())
+            crate::script::session::wait_for(&s, secs).map_err(|e| e.into())
         },
     );
     let s = session.clone();
@@ -49,11 +49,11 @@ pub fn register(engine: &mut Engine, session: &Shared) {
                 if ok {
                     return Ok(true);
                 }
-                let mut g = lock(&s)?;
-                if g.rt.time_s() - t0 >= t - 0.5 * dt {
+                if lock(&s)?.rt.time_s() - t0 >= t - 0.5 * dt {
                     return Ok(false);
                 }
-                g.step().map_err(|e| -> Box<EvalAltResult> { e.into() })?;
+                crate::script::session::wait_for(&s, dt)
+                    .map_err(|e| -> Box<EvalAltResult> { e.into() })?;
             }
         },
     );
