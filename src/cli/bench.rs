@@ -198,6 +198,7 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
             results.push((name.into(), t.elapsed().as_nanos() as f64 / 10.0));
         }
     }
+    let overruns;
     // real-time loop jitter: 2 s of the 2×3D rig on the real-time clock with a script attached
     {
         use crate::script::runner::{run_script, RunOptions};
@@ -243,6 +244,7 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
             };
             println!("{n:<42} {ns:>12.1} ns{extra}");
         }
+        println!("real-time overruns in 2 s (400 ticks): {overruns}");
     }
     Ok(())
 }
