@@ -198,7 +198,7 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
             results.push((name.into(), t.elapsed().as_nanos() as f64 / 10.0));
         }
     }
-    let overruns: u64;
+    let mut overruns: u64 = 0;
     // real-time loop jitter: 2 s of the 2×3D rig on the real-time clock with a script attached
     {
         use crate::script::runner::{run_script, RunOptions};
