@@ -198,7 +198,7 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
             results.push((name.into(), t.elapsed().as_nanos() as f64 / 10.0));
         }
     }
-    let mut overruns: u64 = 0;
+    let overruns: u64;
     // real-time loop jitter: 2 s of the 2×3D rig on the real-time clock with a script attached
     {
         use crate::script::runner::{run_script, RunOptions};
@@ -218,10 +218,7 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
         let g = out.session.lock().unwrap_or_else(|e| e.into_inner());
         let (_, p99, _) = g.timing.summary();
         results.push(("realtime_jitter_p99_2x3d".into(), p99 * 1e9));
-        results.push((
-            "realtime_overruns_2x3d_per_2s".into(),
-            g.timing.overruns as f64,
-        ));
+        overruns = g.timing.overruns;
         let _ = std::fs::remove_file(&f);
     }
     if a.json {
