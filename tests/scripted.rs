@@ -119,6 +119,38 @@ fn emns_check_validates_without_running() {
     let (code, _, err) = emns(&["check", f.to_str().expect("utf8")]);
     assert_eq!(code, 2);
     assert!(err.contains("syntax.rhai:1"), "{err}");
+    let f = d.join("api.rhai");
+    std::fs::write(&f, "// setup: octomag-2x3d\nlet l = rig().agent(\"lefty\");\nrig().control(#{ paradigm: \"torqe\" });\nl.relase();\nwiat(1.0);\nrig().control(#{ allocation: \"onestep\" });\nprint(undefined_thing);\n").expect("write");
+    let (code, _, err) = emns(&["check", f.to_str().expect("utf8")]);
+    assert_eq!(code, 2);
+    // strict variables first (compile error), so fix it and check the API-level findings
+    assert!(
+        err.contains("api.rhai:7") && err.contains("undefined_thing"),
+        "{err}"
+    );
+    std::fs::write(&f, "// setup: octomag-2x3d\nlet l = rig().agent(\"lefty\");\nrig().control(#{ paradigm: \"torqe\" });\nl.relase();\nwiat(1.0);\nrig().control(#{ allocation: \"onestep\" });\n").expect("write");
+    let (code, _, err) = emns(&["check", f.to_str().expect("utf8")]);
+    assert_eq!(code, 2);
+    for want in [
+        "api.rhai:2: unknown agent \"lefty\" — did you mean \"left\"",
+        "api.rhai:3: unknown paradigm \"torqe\" — did you mean \"torque\"",
+        "api.rhai:4: unknown function `relase` — did you mean `release`",
+        "api.rhai:5: unknown function `wiat` — did you mean `wait`",
+        "api.rhai:6: unknown allocation \"onestep\" — did you mean \"one_step\"",
+    ] {
+        assert!(err.contains(want), "missing {want:?} in\n{err}");
+    }
+    // every shipped experiment passes the check
+    for e in std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/experiments"))
+        .expect("dir")
+        .flatten()
+    {
+        let p = e.path();
+        if p.extension().is_some_and(|x| x == "rhai") {
+            let (code, out, err) = emns(&["check", p.to_str().expect("utf8")]);
+            assert_eq!(code, 0, "{}: {out}{err}", p.display());
+        }
+    }
 }
 
 #[test]

@@ -2,6 +2,7 @@
 //! sessions on the lockstep simulated rig, the test runner and the warm-start/gravity stores.
 
 pub mod api;
+pub mod check;
 pub mod engine;
 pub mod runner;
 pub mod session;

@@ -346,7 +346,8 @@ pub fn run_test_file(path: &Path, opts: &RunOptions) -> Result<Vec<TestResult>, 
     Ok(out)
 }
 
-/// Compile a script and check it without running: syntax, strict variables, imports.
+/// Check a script without running it: syntax and strict variables (compiler), then calls,
+/// agent names, paradigms and allocation names (see `script::check`).
 pub fn check_script(path: &Path) -> Result<(), String> {
     let src = std::fs::read_to_string(path)
         .map_err(|e| format!("{}: cannot read the script: {e}", path.display()))?;
@@ -359,9 +360,36 @@ pub fn check_script(path: &Path) -> Result<(), String> {
     let engine = build(&session, &dir);
     let sources = Sources {
         main: (path.display().to_string(), src.clone()),
-        dir,
+        dir: dir.clone(),
     };
     let r = engine.compile(&src).map_err(|e| render_parse(&e, &sources));
+    let setup = session
+        .lock()
+        .map(|g| g.setup.clone())
+        .map_err(|_| "internal: session lock".to_string());
     shutdown(&session, StopReason::Completed);
-    r.map(|_| ())
+    r?;
+    let setup = setup?;
+    let mut known = super::check::names_from_signatures(&engine.gen_fn_signatures(true));
+    known.extend(super::check::defined_functions(&src));
+    // functions of the stdlib modules and of modules beside the script
+    for d in [super::engine::stdlib_dir(), dir] {
+        if let Ok(rd) = std::fs::read_dir(&d) {
+            for f in rd
+                .flatten()
+                .map(|e| e.path())
+                .filter(|p| p.extension().is_some_and(|x| x == "rhai"))
+            {
+                if let Ok(t) = std::fs::read_to_string(&f) {
+                    known.extend(super::check::defined_functions(&t));
+                }
+            }
+        }
+    }
+    let findings = super::check::check_source(&src, &path.display().to_string(), &known, &setup);
+    if findings.is_empty() {
+        Ok(())
+    } else {
+        Err(findings.join("\n"))
+    }
 }
