@@ -221,8 +221,21 @@ impl Session {
             SafetyConfig::default(),
         )
         .map_err(|e| e.to_string())?;
+        Ok(Session::with_runtime(
+            setup, ctrl_model, loop_cfg, rt, overrides,
+        ))
+    }
+
+    /// A session over any runtime (hardware or replay backends, tests).
+    pub fn with_runtime(
+        setup: &Setup,
+        ctrl_model: FieldModel,
+        loop_cfg: LoopConfig,
+        rt: Runtime,
+        overrides: BTreeMap<String, String>,
+    ) -> Session {
         let cap = (60.0 / rt.period_s()) as usize;
-        Ok(Session {
+        Session {
             rt,
             setup: setup.clone(),
             ctrl_model,
@@ -241,7 +254,7 @@ impl Session {
             stopped: None,
             rows: None,
             echo: false,
-        })
+        }
     }
 
     /// Index of an agent by name, or an error listing the names.
