@@ -324,6 +324,16 @@ impl Session {
         v
     }
 
+    /// Record an expectation (and log it as pass/FAIL).
+    pub fn record_expectation(&mut self, passed: bool, at: String, message: String) {
+        self.log_line(if passed { "pass" } else { "FAIL" }, &at, &message);
+        self.expects.push(Expectation {
+            passed,
+            message,
+            at,
+        });
+    }
+
     /// Append to the run log.
     pub fn log_line(&mut self, level: &str, at: &str, msg: &str) {
         let line = format!("[{:8.3} s] {level:<5} {at}: {msg}", self.rt.time_s());

@@ -96,14 +96,7 @@ pub fn register(engine: &mut Engine, session: &Shared) {
     engine.register_fn(
         "expect",
         move |ctx: NativeCallContext, cond: bool, msg: &str| -> Result<bool, Box<EvalAltResult>> {
-            let mut g = lock(&s)?;
-            let where_ = at(&ctx);
-            g.log_line(if cond { "pass" } else { "FAIL" }, &where_, msg);
-            g.expects.push(super::super::session::Expectation {
-                passed: cond,
-                message: msg.to_string(),
-                at: where_,
-            });
+            lock(&s)?.record_expectation(cond, at(&ctx), msg.to_string());
             Ok(cond)
         },
     );
@@ -119,14 +112,7 @@ pub fn register(engine: &mut Engine, session: &Shared) {
             let b = num(&bound, "expect_lt(…, bound, …)")?;
             let ok = v < b;
             let msg = format!("{label}: {v:.6} < {b:.6}");
-            let mut g = lock(&s)?;
-            let where_ = at(&ctx);
-            g.log_line(if ok { "pass" } else { "FAIL" }, &where_, &msg);
-            g.expects.push(super::super::session::Expectation {
-                passed: ok,
-                message: msg,
-                at: where_,
-            });
+            lock(&s)?.record_expectation(ok, at(&ctx), msg.to_string());
             Ok(ok)
         },
     );
@@ -151,14 +137,7 @@ pub fn register(engine: &mut Engine, session: &Shared) {
                     )
                 }
             };
-            let mut g = lock(&s)?;
-            let where_ = at(&ctx);
-            g.log_line(if ok { "pass" } else { "FAIL" }, &where_, &msg);
-            g.expects.push(super::super::session::Expectation {
-                passed: ok,
-                message: msg,
-                at: where_,
-            });
+            lock(&s)?.record_expectation(ok, at(&ctx), msg.to_string());
             Ok(ok)
         },
     );
