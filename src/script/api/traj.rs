@@ -17,6 +17,20 @@ fn get(m: &Map, key: &str, default: Option<f64>, f: &str) -> Result<f64, Box<Eva
     }
 }
 
+/// `(from, to)` angle pairs of a step or ramp (missing keys are 0).
+fn endpoints(m: &Map, f: &str) -> Result<([f64; 2], [f64; 2]), Box<EvalAltResult>> {
+    Ok((
+        [
+            get(m, "from_alpha", Some(0.0), f)?,
+            get(m, "from_beta", Some(0.0), f)?,
+        ],
+        [
+            get(m, "to_alpha", Some(0.0), f)?,
+            get(m, "to_beta", Some(0.0), f)?,
+        ],
+    ))
+}
+
 fn check_keys(m: &Map, allowed: &[&str], f: &str) -> Result<(), Box<EvalAltResult>> {
     for k in m.keys() {
         if !allowed.contains(&k.as_str()) {
@@ -46,15 +60,10 @@ pub fn register(engine: &mut Engine) {
                 &["from_alpha", "from_beta", "to_alpha", "to_beta", "at_s"],
                 f,
             )?;
+            let (from, to) = endpoints(&m, f)?;
             Ok(Trajectory::Step {
-                from: [
-                    get(&m, "from_alpha", Some(0.0), f)?,
-                    get(&m, "from_beta", Some(0.0), f)?,
-                ],
-                to: [
-                    get(&m, "to_alpha", Some(0.0), f)?,
-                    get(&m, "to_beta", Some(0.0), f)?,
-                ],
+                from,
+                to,
                 at_s: get(&m, "at_s", Some(0.0), f)?,
             })
         },
@@ -74,15 +83,10 @@ pub fn register(engine: &mut Engine) {
                 ],
                 f,
             )?;
+            let (from, to) = endpoints(&m, f)?;
             Ok(Trajectory::Ramp {
-                from: [
-                    get(&m, "from_alpha", Some(0.0), f)?,
-                    get(&m, "from_beta", Some(0.0), f)?,
-                ],
-                to: [
-                    get(&m, "to_alpha", Some(0.0), f)?,
-                    get(&m, "to_beta", Some(0.0), f)?,
-                ],
+                from,
+                to,
                 duration_s: get(&m, "duration_s", None, f)?,
             })
         },
