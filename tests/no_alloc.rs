@@ -151,25 +151,27 @@ fn a_scripted_session_ticks_without_heap_allocation() {
     use emns::script::runner::{new_session, RunOptions};
     use emns::script::trajectory::Trajectory;
     let s = new_session("// setup: octomag-2x3d\n", &RunOptions::default()).expect("session");
-    let mut g = s.lock().expect("lock");
-    g.rt.backend().release(0);
-    g.rt.backend().release(1);
-    g.track(
-        0,
-        Trajectory::Circle {
-            amplitude: 0.01,
-            freq_hz: 0.3,
-            phase: 0.0,
-            direction: 1.0,
-            center: [0.0, 0.0],
-        },
-    );
-    g.run_for(0.5).expect("runs");
-    let before = allocs();
-    g.run_for(2.0).expect("runs");
-    assert_eq!(
-        allocs() - before,
-        0,
-        "heap allocations while the script's session ticks"
-    );
+    s.local(|g| {
+        g.rt.backend().release(0);
+        g.rt.backend().release(1);
+        g.track(
+            0,
+            Trajectory::Circle {
+                amplitude: 0.01,
+                freq_hz: 0.3,
+                phase: 0.0,
+                direction: 1.0,
+                center: [0.0, 0.0],
+            },
+        );
+        g.run_for(0.5).expect("runs");
+        let before = allocs();
+        g.run_for(2.0).expect("runs");
+        assert_eq!(
+            allocs() - before,
+            0,
+            "heap allocations while the script's session ticks"
+        );
+    })
+    .expect("local session");
 }

@@ -237,3 +237,57 @@ fn ctrl_c_ramps_down_and_a_second_ctrl_c_zeroes_at_once() {
         "{two}"
     );
 }
+
+#[test]
+fn the_host_api_works_over_the_realtime_command_channel() {
+    // every kind of host call (setters, getters, a controller redesign, a schedule, a
+    // closure condition) runs as a job between ticks on the runtime thread; a fault the
+    // runtime detects reaches the script as an error with the reason
+    let f = script_file(
+        "rt_api.rhai",
+        "import \"emns/trajectories\" as traj;\n\
+         let a = rig().agent(\"a\");\n\
+         a.release();\n\
+         a.integrator.enable();\n\
+         expect(wait_until(|| rig().time() > 0.4, 2.0), \"wait_until sees runtime time\");\n\
+         rig().control(#{ paradigm: \"torque\", allocation: \"two_step\" });\n\
+         a.track(traj::circle(#{ amplitude: deg(0.5), freq_hz: 1.0 }));\n\
+         mark(\"tracking\");\n\
+         wait(0.6);\n\
+         print(`t = ${rig().time()}`);\n\
+         expect(a.integrator.is_enabled(), \"integrator on\");\n\
+         expect_lt(a.stats(0.5).phi_max, deg(2.0), \"upright while tracking\");\n\
+         rig().sim().push(a, 0.2, 0.0, 0.2);\n\
+         wait(3.0);\n",
+    );
+    let (code, out, err) = emns(&["script", f.to_str().expect("utf8"), "--realtime"]);
+    assert_eq!(code, 1, "the angle trip is a safety stop: {out}{err}");
+    assert!(
+        out.contains("rt_api.rhai:10: t = 1."),
+        "print with file:line: {out}"
+    );
+    assert!(out.contains("expectations: 3 passed, 0 failed"), "{out}");
+    assert!(
+        err.contains("rt_api.rhai:14") && err.contains("angle"),
+        "{err}"
+    );
+    assert!(out.contains("coils at zero: yes"), "{out}");
+}
+
+#[test]
+fn print_and_debug_log_the_callers_file_and_line() {
+    let f = script_file(
+        "printing.rhai",
+        "let a = rig().agent(\"a\");\nprint(\"text\");\nprint(42);\nprint(a);\ndebug(1.5);\n",
+    );
+    let (code, out, err) = emns(&["script", f.to_str().expect("utf8")]);
+    assert_eq!(code, 0, "{out}{err}");
+    for needle in [
+        "printing.rhai:2: text",
+        "printing.rhai:3: 42",
+        "printing.rhai:4: agent `a`",
+        "printing.rhai:5: 1.5",
+    ] {
+        assert!(out.contains(needle), "missing {needle:?} in {out}");
+    }
+}

@@ -215,10 +215,15 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
             message: e,
             code: 1,
         })?;
-        let g = out.session.lock().unwrap_or_else(|e| e.into_inner());
-        let (_, p99, _) = g.timing.summary();
+        let (p99, n_over) = out
+            .session
+            .local(|g| (g.timing.summary().1, g.timing.overruns))
+            .map_err(|e| CliError {
+                message: e,
+                code: 1,
+            })?;
         results.push(("realtime_jitter_p99_2x3d".into(), p99 * 1e9));
-        overruns = g.timing.overruns;
+        overruns = n_over;
         let _ = std::fs::remove_file(&f);
     }
     if a.json {

@@ -75,43 +75,58 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
         interrupt: Some(install_ctrl_c()),
     };
     let out = run_script(&a.file, &opts).map_err(CliError::input)?;
-    let g = out.session.lock().unwrap_or_else(|e| e.into_inner());
-    if let (Some(path), Some(rows)) = (&a.csv, &g.rows) {
-        let text = super::simulate::csv_text(&g.setup, g.loop_cfg.paradigm, rows);
-        std::fs::write(path, text)
-            .map_err(|e| CliError::input(format!("{}: cannot write: {e}", path.display())))?;
-    }
-    let passed = g.expects.iter().filter(|e| e.passed).count();
-    let failed = g.expects.len() - passed;
-    println!(
-        "--- {} · t = {:.2} s · expectations: {passed} passed, {failed} failed",
-        a.file.display(),
-        g.rt.time_s()
-    );
-    for e in g.expects.iter().filter(|e| !e.passed) {
-        println!("FAILED {}: {}", e.at, e.message);
-    }
-    for e in &g.rt.safety.events {
-        println!("safety: {}", super::simulate::describe(e, &g.setup));
-    }
-    if !g.params.is_empty() {
-        println!(
-            "parameters: {}",
-            g.params
-                .iter()
-                .map(|(k, v)| format!("{k}={v}"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        );
-    }
-    if a.realtime {
-        let (mean, p99, max) = g.timing.summary();
-        let period = g.rt.period_s();
-        println!("real time: {} ticks, period mean {:.3} ms (nominal {:.3} ms), jitter p99 {:.1} µs ({:.1} % of the period), max {:.1} µs, overruns {}", g.timing.ticks, 1e3 * mean, 1e3 * period, 1e6 * p99, 100.0 * p99 / period, 1e6 * max, g.timing.overruns);
-    }
-    let last_zero = g.rt.last_command().iter().all(|&i| i == 0.0);
-    println!("coils at zero: {}", if last_zero { "yes" } else { "NO" });
-    drop(g);
+    let failed = out
+        .session
+        .local(|g| -> Result<usize, CliError> {
+            if let (Some(path), Some(rows)) = (&a.csv, &g.rows) {
+                let text = super::simulate::csv_text(&g.setup, g.loop_cfg.paradigm, rows);
+                std::fs::write(path, text).map_err(|e| {
+                    CliError::input(format!("{}: cannot write: {e}", path.display()))
+                })?;
+            }
+            let passed = g.expects.iter().filter(|e| e.passed).count();
+            let failed = g.expects.len() - passed;
+            println!(
+                "--- {} · t = {:.2} s · expectations: {passed} passed, {failed} failed",
+                a.file.display(),
+                g.rt.time_s()
+            );
+            for e in g.expects.iter().filter(|e| !e.passed) {
+                println!("FAILED {}: {}", e.at, e.message);
+            }
+            for e in &g.rt.safety.events {
+                println!("safety: {}", super::simulate::describe(e, &g.setup));
+            }
+            if !g.params.is_empty() {
+                println!(
+                    "parameters: {}",
+                    g.params
+                        .iter()
+                        .map(|(k, v)| format!("{k}={v}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+            }
+            if a.realtime {
+                let (mean, p99, max) = g.timing.summary();
+                let period = g.rt.period_s();
+                println!(
+                    "real time: {} ticks, period mean {:.3} ms (nominal {:.3} ms), \
+                     jitter p99 {:.1} µs ({:.1} % of the period), max {:.1} µs, overruns {}",
+                    g.timing.ticks,
+                    1e3 * mean,
+                    1e3 * period,
+                    1e6 * p99,
+                    100.0 * p99 / period,
+                    1e6 * max,
+                    g.timing.overruns
+                );
+            }
+            let last_zero = g.rt.last_command().iter().all(|&i| i == 0.0);
+            println!("coils at zero: {}", if last_zero { "yes" } else { "NO" });
+            Ok(failed)
+        })
+        .map_err(CliError::input)??;
     match (out.exit_code, out.error) {
         (0, _) => Ok(()),
         (code, Some(msg)) => Err(CliError { message: msg, code }),

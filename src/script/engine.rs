@@ -9,7 +9,6 @@ use rhai::{
     Dynamic, Engine, EvalAltResult, Module, ModuleResolver, Position, Shared as RhaiShared,
 };
 use std::path::{Path, PathBuf};
-use std::sync::atomic::Ordering;
 
 /// Script limits (set explicitly; rhai's debug default call depth is only 8).
 pub const MAX_OPERATIONS: u64 = 50_000_000;
@@ -80,26 +79,27 @@ pub fn build(session: &Shared, script_dir: &Path) -> Engine {
         stdlib: FileModuleResolver::new_with_path(stdlib_dir()),
         local: FileModuleResolver::new_with_path(script_dir),
     });
-    let s = session.clone();
-    e.on_print(move |msg| {
-        if let Ok(mut g) = s.lock() {
-            g.log_line("print", "script", msg);
-        }
-    });
+    // `print(x)` is resolved as a function call whose result goes to `on_print`; the host
+    // `print` natives below take precedence over the standard package (they are in the
+    // global namespace), log with file:line, and leave nothing for `on_print`.
+    e.on_print(|_| {});
+    api::util::register_print(&mut e, session);
     let s = session.clone();
     e.on_debug(move |msg, src, pos| {
-        if let Ok(mut g) = s.lock() {
-            let at = match pos.line() {
-                Some(l) => format!("{}:{l}", src.unwrap_or("script")),
-                None => src.unwrap_or("script").to_string(),
-            };
-            g.log_line("debug", &at, msg);
-        }
+        let at = match pos.line() {
+            Some(l) => format!("{}:{l}", src.unwrap_or("script")),
+            None => src.unwrap_or("script").to_string(),
+        };
+        let msg = msg.to_string();
+        let _ = s.with(move |g| g.log_line("debug", &at, &msg));
     });
-    let abort = session.lock().map(|g| g.abort.clone()).ok();
-    e.on_progress(move |_ops| match &abort {
-        Some(a) if a.load(Ordering::Relaxed) => Some(Dynamic::from("aborted (Ctrl-C)")),
-        _ => None,
+    let abort = session.clone();
+    e.on_progress(move |_ops| {
+        if abort.aborted() {
+            Some(Dynamic::from("aborted (Ctrl-C)"))
+        } else {
+            None
+        }
     });
     api::register(&mut e, session);
     e

@@ -4,13 +4,15 @@
 
 use super::api::Shared;
 use super::engine::{build, render_eval, render_parse, Sources};
+use super::handle::{drain_jobs, Handle, Job, Snapshot};
 use super::session::Session;
 use crate::magnetics::yaml::load_mpem_yaml;
 use crate::runtime::safety::StopReason;
 use crate::sim::setup::find_setup;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
+use std::sync::mpsc::Receiver;
+use std::sync::Arc;
 
 /// Options of a scripted run.
 #[derive(Clone, Debug, Default)]
@@ -38,16 +40,15 @@ pub struct RunOptions {
     )>,
 }
 
-/// The real-time loop: absolute deadlines `start + k·T`, one tick per deadline; wake-up
-/// lateness and overruns are measured. Ends when the run is off (after a stop ramp) or
-/// `quit` is set.
-fn realtime_loop(s: Shared, quit: Arc<std::sync::atomic::AtomicBool>) {
+/// The real-time loop (runs on the runtime thread, which owns the session): absolute
+/// deadlines `start + k·T`, one tick per deadline, then the queued host calls; wake-up
+/// lateness, periods and overruns (tick + calls past the next deadline) are measured. Ends
+/// when the run is off (after the stop ramp) and returns the session.
+fn realtime_loop(mut s: Session, rx: &Receiver<Job>, snap: &Snapshot) -> Session {
     use std::sync::atomic::Ordering;
     use std::time::{Duration, Instant};
-    let period = match s.lock() {
-        Ok(g) => Duration::from_secs_f64(g.rt.period_s()),
-        Err(_) => return,
-    };
+    let period = Duration::from_secs_f64(s.rt.period_s());
+    snap.publish_start(s.rt.time_s(), s.rt.period_s());
     let start = Instant::now();
     let mut last_wake: Option<Instant> = None;
     let mut k: u32 = 1;
@@ -58,36 +59,48 @@ fn realtime_loop(s: Shared, quit: Arc<std::sync::atomic::AtomicBool>) {
             std::thread::sleep(deadline - now);
         }
         let wake = Instant::now();
-        let Ok(mut g) = s.lock() else { return };
         let lateness = wake.saturating_duration_since(deadline).as_secs_f64();
-        if g.timing.jitter_s.len() < g.timing.jitter_s.capacity() {
-            g.timing.jitter_s.push(lateness);
+        if s.timing.jitter_s.len() < s.timing.jitter_s.capacity() {
+            s.timing.jitter_s.push(lateness);
         }
         if let Some(l) = last_wake {
-            g.timing.period_sum_s += wake.duration_since(l).as_secs_f64();
+            s.timing.period_sum_s += wake.duration_since(l).as_secs_f64();
         }
         last_wake = Some(wake);
-        g.timing.ticks += 1;
-        if g.stopped.is_none() {
-            if let Err(e) = g.step() {
-                g.stopped = Some(e);
+        s.timing.ticks += 1;
+        let ticked = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            if s.stopped.is_none() {
+                if let Err(e) = s.step() {
+                    s.stopped = Some(e);
+                }
+            } else {
+                if s.hard_abort.load(Ordering::Relaxed) {
+                    // second Ctrl-C during the ramp: zero at once
+                    s.rt.request_stop(StopReason::Interrupt);
+                }
+                s.rt.tick();
             }
-        } else {
-            if g.hard_abort.load(Ordering::Relaxed) {
-                // second Ctrl-C during the ramp: zero at once
-                g.rt.request_stop(StopReason::Interrupt);
-            }
-            if g.rt.tick() == crate::runtime::engine::TickStatus::Off {
-                return;
-            }
+        }));
+        if ticked.is_err() {
+            s.stopped = Some("internal panic in the control tick".into());
+            snap.publish_stop("internal panic in the control tick");
+            let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                s.rt.shutdown(StopReason::Panic("control tick".into()))
+            }));
+            return s;
         }
+        snap.publish(s.rt.time_s());
+        if let Some(why) = &s.stopped {
+            snap.publish_stop(why);
+        }
+        drain_jobs(rx, &mut s);
         if Instant::now() > deadline + period {
-            g.timing.overruns += 1;
+            s.timing.overruns += 1;
         }
-        let off = g.rt.safety.state() == crate::runtime::safety::SafetyState::Off;
-        drop(g);
-        if off || quit.load(Ordering::Relaxed) {
-            return;
+        if s.rt.safety.state() == crate::runtime::safety::SafetyState::Off {
+            let why = s.stopped.clone().unwrap_or_else(|| "the run is off".into());
+            snap.publish_stop(&why);
+            return s;
         }
         k += 1;
     }
@@ -144,13 +157,11 @@ pub fn new_session(src: &str, opts: &RunOptions) -> Result<Shared, String> {
     if opts.keep_rows {
         s.rows = Some(Vec::new());
     }
-    Ok(Arc::new(Mutex::new(s)))
+    Ok(Handle::new(s))
 }
 
 fn shutdown(session: &Shared, reason: StopReason) {
-    if let Ok(mut g) = session.lock() {
-        g.rt.shutdown(reason);
-    }
+    let _ = session.with(move |g| g.rt.shutdown(reason));
 }
 
 fn is_safety_stop(msg: &str) -> bool {
@@ -184,14 +195,9 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
         }
     };
     ast.set_source(name);
-    let quit = Arc::new(std::sync::atomic::AtomicBool::new(false));
     let ticker = if opts.realtime {
-        if let Ok(mut g) = session.lock() {
-            g.realtime = true;
-            g.timing.jitter_s = Vec::with_capacity(1 << 20);
-        }
-        let (s2, q2) = (session.clone(), quit.clone());
-        Some(std::thread::spawn(move || realtime_loop(s2, q2)))
+        session.with(|g| g.timing.jitter_s = Vec::with_capacity(1 << 20))?;
+        Some(session.spawn_runtime(realtime_loop)?)
     } else {
         None
     };
@@ -199,8 +205,7 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
     let (code, error, reason) = match result {
         Ok(Ok(())) => {
             let failed = session
-                .lock()
-                .map(|g| g.expects.iter().any(|e| !e.passed))
+                .with(|g| g.expects.iter().any(|e| !e.passed))
                 .unwrap_or(true);
             (if failed { 1 } else { 0 }, None, StopReason::Completed)
         }
@@ -237,21 +242,16 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
     // every path ends with the coils at zero: in real time the runtime thread ramps down at
     // the control rate and then ends; in lockstep the ramp is ticked here
     if let Some(t) = ticker {
-        {
-            let mut g = session.lock().unwrap_or_else(|e| e.into_inner());
+        let r = reason.clone();
+        let _ = session.with(move |g| {
             if g.rt.safety.state() == crate::runtime::safety::SafetyState::Normal {
-                g.rt.request_stop(reason.clone());
+                g.rt.request_stop(r);
             }
-        }
+        });
         let _ = t.join();
-        quit.store(true, std::sync::atomic::Ordering::Relaxed);
     }
-    {
-        // a panic may have poisoned the lock: recover it to bring the coils to zero
-        let mut g = session.lock().unwrap_or_else(|e| e.into_inner());
-        g.realtime = false;
-        g.rt.shutdown(reason);
-    }
+    // the session is local again (the runtime thread returned it, even after a panic)
+    shutdown(&session, reason);
     Ok(RunOutcome {
         exit_code: code,
         error,
@@ -310,13 +310,15 @@ pub fn run_test_file(path: &Path, opts: &RunOptions) -> Result<Vec<TestResult>, 
         }));
         let (passed, detail) = match r {
             Ok(Ok(_)) => {
-                let g = session.lock().unwrap_or_else(|e| e.into_inner());
-                let fails: Vec<String> = g
-                    .expects
-                    .iter()
-                    .filter(|e| !e.passed)
-                    .map(|e| format!("{}: {}", e.at, e.message))
-                    .collect();
+                let fails: Vec<String> = session
+                    .local(|g| {
+                        g.expects
+                            .iter()
+                            .filter(|e| !e.passed)
+                            .map(|e| format!("{}: {}", e.at, e.message))
+                            .collect()
+                    })
+                    .unwrap_or_else(|e| vec![e]);
                 (fails.is_empty(), fails.join("; "))
             }
             Ok(Err(e)) => (false, render_eval(&e, &sources)),
@@ -324,8 +326,7 @@ pub fn run_test_file(path: &Path, opts: &RunOptions) -> Result<Vec<TestResult>, 
         };
         shutdown(&session, StopReason::Completed);
         let zero = session
-            .lock()
-            .map(|g| g.rt.last_command().iter().all(|&i| i == 0.0))
+            .local(|g| g.rt.last_command().iter().all(|&i| i == 0.0))
             .unwrap_or(false);
         out.push(TestResult {
             name: format!(
@@ -363,10 +364,7 @@ pub fn check_script(path: &Path) -> Result<(), String> {
         dir: dir.clone(),
     };
     let r = engine.compile(&src).map_err(|e| render_parse(&e, &sources));
-    let setup = session
-        .lock()
-        .map(|g| g.setup.clone())
-        .map_err(|_| "internal: session lock".to_string());
+    let setup = session.local(|g| g.setup.clone());
     shutdown(&session, StopReason::Completed);
     r?;
     let setup = setup?;

@@ -176,8 +176,6 @@ pub struct Session {
     pub abort: Arc<AtomicBool>,
     /// Set by a second Ctrl-C: currents to zero at once.
     pub hard_abort: Arc<AtomicBool>,
-    /// Real time: a separate thread ticks the runtime; `wait` sleeps instead of ticking.
-    pub realtime: bool,
     /// The real-time loop's timing.
     pub timing: LoopTiming,
     /// Set when the real-time loop has ended (the run stopped).
@@ -249,7 +247,6 @@ impl Session {
             overrides,
             abort: Arc::new(AtomicBool::new(false)),
             hard_abort: Arc::new(AtomicBool::new(false)),
-            realtime: false,
             timing: LoopTiming::default(),
             stopped: None,
             rows: None,
@@ -280,8 +277,25 @@ impl Session {
     /// Switch paradigm, allocation, saturation or field magnitude (redesigns the controllers;
     /// integrator values and gravity offsets carry over).
     pub fn reconfigure(&mut self, cfg: LoopConfig) -> Result<(), String> {
-        let mut c = Controller::new(&self.setup, self.ctrl_model.clone(), &cfg)
+        let c = Controller::new(&self.setup, self.ctrl_model.clone(), &cfg)
             .map_err(|e| e.to_string())?;
+        self.install_controller(c, cfg);
+        Ok(())
+    }
+
+    /// What a controller design needs (so a real-time script can design off the runtime
+    /// thread and send only the finished controller).
+    pub fn design_inputs(&self) -> (Setup, FieldModel, LoopConfig) {
+        (
+            self.setup.clone(),
+            self.ctrl_model.clone(),
+            self.loop_cfg.clone(),
+        )
+    }
+
+    /// Swap in a controller designed for `cfg` (integrator values carry over when the
+    /// paradigm is unchanged; gravity offsets and setpoints always do).
+    pub fn install_controller(&mut self, mut c: Controller, cfg: LoopConfig) {
         for (new, old) in c
             .controllers
             .iter_mut()
@@ -298,7 +312,14 @@ impl Session {
         c.setpoints.clone_from(&self.rt.controller.setpoints);
         self.rt.replace_controller(c);
         self.loop_cfg = cfg;
-        Ok(())
+    }
+
+    /// Release agent `k` (the simulated hand lets go; on hardware the operator already has)
+    /// and restart its velocity estimators.
+    pub fn release(&mut self, k: usize) {
+        self.rt.backend().release(k);
+        self.rt.controller.controllers[k].alpha.reset_estimator();
+        self.rt.controller.controllers[k].beta.reset_estimator();
     }
 
     /// Let agent `k` follow a schedule from now on.
@@ -395,30 +416,23 @@ impl Session {
 }
 
 /// Let `secs` of run time pass: in lockstep by ticking, in real time by sleeping on the
-/// runtime thread's clock without holding the session.
-pub fn wait_for(s: &std::sync::Mutex<Session>, secs: f64) -> Result<(), String> {
-    let poisoned = |_| "internal: the session lock is poisoned".to_string();
-    {
-        let mut g = s.lock().map_err(poisoned)?;
-        if !g.realtime {
-            return g.run_for(secs);
-        }
+/// runtime thread's published clock (no round trip, the session is not touched).
+pub fn wait_for(h: &super::handle::Handle, secs: f64) -> Result<(), String> {
+    if !h.is_realtime() {
+        return h.with(move |s| s.run_for(secs))?;
     }
-    let end = std::time::Instant::now() + std::time::Duration::from_secs_f64(secs);
+    let snap = h.snapshot();
+    let end_s = snap.time_s() + secs - 0.5 * snap.period_s();
     loop {
-        {
-            let g = s.lock().map_err(poisoned)?;
-            if let Some(why) = &g.stopped {
-                return Err(why.clone());
-            }
-            if g.abort.load(Ordering::Relaxed) {
-                return Err("aborted (Ctrl-C)".into());
-            }
+        if let Some(why) = snap.stopped() {
+            return Err(why);
         }
-        let now = std::time::Instant::now();
-        if now >= end {
+        if h.aborted() {
+            return Err("aborted (Ctrl-C)".into());
+        }
+        if snap.time_s() >= end_s || !h.is_realtime() {
             return Ok(());
         }
-        std::thread::sleep((end - now).min(std::time::Duration::from_millis(2)));
+        std::thread::sleep(std::time::Duration::from_millis(1));
     }
 }

@@ -12,8 +12,9 @@
 //! let s = a.stats(5.0);                // s.phi_rms, s.alpha_max, s.current_p98_a, …
 //! ```
 
-use super::{lock, num, Shared};
+use super::{num, Shared};
 use crate::control::lqri::IntegratorMode;
+use crate::runtime::backend::BackendKind;
 use crate::script::trajectory::Trajectory;
 use rhai::{Dynamic, Engine, EvalAltResult, Map};
 
@@ -32,8 +33,8 @@ pub struct IntegratorHandle {
 }
 
 fn set_mode(h: &mut IntegratorHandle, mode: IntegratorMode) -> Result<(), Box<EvalAltResult>> {
-    let mut g = lock(&h.s)?;
-    g.rt.controller.controllers[h.k].set_integrator_mode(mode);
+    let k = h.k;
+    h.s.with(move |g| g.rt.controller.controllers[k].set_integrator_mode(mode))?;
     Ok(())
 }
 
@@ -43,53 +44,68 @@ pub fn register(engine: &mut Engine) {
     engine.register_get(
         "name",
         |a: &mut AgentHandle| -> Result<String, Box<EvalAltResult>> {
-            Ok(lock(&a.s)?.setup.agents[a.k].name.clone())
+            let k = a.k;
+            Ok(a.s.with(move |g| g.setup.agents[k].name.clone())?)
         },
     );
-    engine.register_fn("to_string", |a: &mut AgentHandle| -> String {
-        format!("agent #{}", a.k)
-    });
+    engine.register_fn(
+        "to_string",
+        |a: &mut AgentHandle| -> Result<String, Box<EvalAltResult>> {
+            let k = a.k;
+            Ok(a.s.with(move |g| format!("agent `{}`", g.setup.agents[k].name))?)
+        },
+    );
     engine.register_fn(
         "release",
         |a: &mut AgentHandle| -> Result<(), Box<EvalAltResult>> {
-            let mut g = lock(&a.s)?;
-            g.rt.backend().release(a.k);
-            g.rt.controller.controllers[a.k].alpha.reset_estimator();
-            g.rt.controller.controllers[a.k].beta.reset_estimator();
+            let k = a.k;
+            let (kind, name) =
+                a.s.with(move |g| (g.rt.backend().kind(), g.setup.agents[k].name.clone()))?;
+            if kind != BackendKind::Sim {
+                // a person holds the pendulum: ask and wait (the runtime keeps ticking)
+                a.s.confirm_release(&name)?;
+            }
+            a.s.with(move |g| g.release(k))?;
             Ok(())
         },
     );
     engine.register_fn("hold", |a: &mut AgentHandle| -> Result<(), Box<EvalAltResult>> {
-        let mut g = lock(&a.s)?;
-        match g.rt.sim_rig() {
-            Some(r) => {
-                r.hold(a.k);
-                Ok(())
+        let k = a.k;
+        a.s.with(move |g| -> Result<(), Box<EvalAltResult>> {
+            match g.rt.sim_rig() {
+                Some(r) => {
+                    r.hold(k);
+                    Ok(())
+                }
+                None => Err("agent.hold(): only the simulated hand can take a pendulum back; on hardware ask the operator".into()),
             }
-            None => Err("agent.hold(): only the simulated hand can take a pendulum back; on hardware ask the operator".into()),
-        }
+        })?
     });
     engine.register_fn("setpoint", |a: &mut AgentHandle, alpha: Dynamic, beta: Dynamic| -> Result<(), Box<EvalAltResult>> {
         let (x, y) = (num(&alpha, "setpoint(alpha, …) in rad")?, num(&beta, "setpoint(…, beta) in rad")?);
         if x.abs() > 0.35 || y.abs() > 0.35 {
             return Err(format!("setpoint({x:.3}, {y:.3}): more than 20° from upright — setpoints are in radians, use deg(…)").into());
         }
-        lock(&a.s)?.setpoint(a.k, x, y);
+        let k = a.k;
+        a.s.with(move |g| g.setpoint(k, x, y))?;
         Ok(())
     });
     engine.register_fn("track", |a: &mut AgentHandle, t: Dynamic| -> Result<(), Box<EvalAltResult>> {
         let tn = t.type_name().to_string();
         let tr = t.try_cast::<Trajectory>().ok_or_else(|| -> Box<EvalAltResult> { format!("agent.track(…): expected a trajectory (from traj.circle(…), traj.step(…), …), found {tn}").into() })?;
-        lock(&a.s)?.track(a.k, tr);
+        let k = a.k;
+        a.s.with(move |g| g.track(k, tr))?;
         Ok(())
     });
     engine.register_fn(
         "stats",
         |a: &mut AgentHandle, window: Dynamic| -> Result<Map, Box<EvalAltResult>> {
             let w = num(&window, "stats(window_s)")?;
-            let g = lock(&a.s)?;
-            let n = (w / g.rt.period_s()).round().max(1.0) as usize;
-            let (rms, mx, imax, ip98) = g.history.stats(a.k, n);
+            let k = a.k;
+            let ((rms, mx, imax, ip98), (n2, sh, frac)) = a.s.with(move |g| {
+                let n = (w / g.rt.period_s()).round().max(1.0) as usize;
+                (g.history.stats(k, n), g.history.norm_stats(n))
+            })?;
             let mut m = Map::new();
             for (i, name) in ["alpha", "beta", "phi", "theta", "u_alpha", "u_beta"]
                 .iter()
@@ -98,7 +114,6 @@ pub fn register(engine: &mut Engine) {
                 m.insert(format!("{name}_rms").into(), Dynamic::from_float(rms[i]));
                 m.insert(format!("{name}_max").into(), Dynamic::from_float(mx[i]));
             }
-            let (n2, sh, frac) = g.history.norm_stats(n);
             m.insert("norm2_rms_a".into(), Dynamic::from_float(n2));
             m.insert("shadow_norm2_rms_a".into(), Dynamic::from_float(sh));
             m.insert("shadow_ge_fraction".into(), Dynamic::from_float(frac));
@@ -110,8 +125,8 @@ pub fn register(engine: &mut Engine) {
     engine.register_fn(
         "angles",
         |a: &mut AgentHandle| -> Result<Map, Box<EvalAltResult>> {
-            let g = lock(&a.s)?;
-            let m = g.rt.measurement().angles_rad[a.k];
+            let k = a.k;
+            let m = a.s.with(move |g| g.rt.measurement().angles_rad[k])?;
             let mut out = Map::new();
             for (i, name) in ["alpha", "beta", "phi", "theta"].iter().enumerate() {
                 out.insert((*name).into(), Dynamic::from_float(m[i]));
@@ -126,23 +141,28 @@ pub fn register(engine: &mut Engine) {
                 num(&alpha, "set_gravity_offset(alpha, …)")?,
                 num(&beta, "set_gravity_offset(…, beta)")?,
             );
-            let mut g = lock(&a.s)?;
-            let c = &mut g.rt.controller.controllers[a.k];
-            c.alpha.offset_rad = x;
-            c.beta.offset_rad = y;
-            c.alpha.reset_estimator();
-            c.beta.reset_estimator();
+            let k = a.k;
+            a.s.with(move |g| {
+                let c = &mut g.rt.controller.controllers[k];
+                c.alpha.offset_rad = x;
+                c.beta.offset_rad = y;
+                c.alpha.reset_estimator();
+                c.beta.reset_estimator();
+            })?;
             Ok(())
         },
     );
     engine.register_fn(
         "gravity_offset",
         |a: &mut AgentHandle| -> Result<Map, Box<EvalAltResult>> {
-            let g = lock(&a.s)?;
-            let c = &g.rt.controller.controllers[a.k];
+            let k = a.k;
+            let (x, y) = a.s.with(move |g| {
+                let c = &g.rt.controller.controllers[k];
+                (c.alpha.offset_rad, c.beta.offset_rad)
+            })?;
             let mut m = Map::new();
-            m.insert("alpha".into(), Dynamic::from_float(c.alpha.offset_rad));
-            m.insert("beta".into(), Dynamic::from_float(c.beta.offset_rad));
+            m.insert("alpha".into(), Dynamic::from_float(x));
+            m.insert("beta".into(), Dynamic::from_float(y));
             Ok(m)
         },
     );
@@ -162,27 +182,26 @@ pub fn register(engine: &mut Engine) {
     engine.register_fn(
         "reset",
         |h: &mut IntegratorHandle| -> Result<(), Box<EvalAltResult>> {
-            let mut g = lock(&h.s)?;
-            let c = &mut g.rt.controller.controllers[h.k];
-            c.alpha.reset_integrator();
-            c.beta.reset_integrator();
+            let k = h.k;
+            h.s.with(move |g| {
+                let c = &mut g.rt.controller.controllers[k];
+                c.alpha.reset_integrator();
+                c.beta.reset_integrator();
+            })?;
             Ok(())
         },
     );
     engine.register_fn(
         "value",
         |h: &mut IntegratorHandle| -> Result<Map, Box<EvalAltResult>> {
-            let g = lock(&h.s)?;
-            let c = &g.rt.controller.controllers[h.k];
+            let k = h.k;
+            let (x, y) = h.s.with(move |g| {
+                let c = &g.rt.controller.controllers[k];
+                (c.alpha.integrator_value(), c.beta.integrator_value())
+            })?;
             let mut m = Map::new();
-            m.insert(
-                "alpha".into(),
-                Dynamic::from_float(c.alpha.integrator_value()),
-            );
-            m.insert(
-                "beta".into(),
-                Dynamic::from_float(c.beta.integrator_value()),
-            );
+            m.insert("alpha".into(), Dynamic::from_float(x));
+            m.insert("beta".into(), Dynamic::from_float(y));
             Ok(m)
         },
     );
@@ -201,17 +220,22 @@ pub fn register(engine: &mut Engine) {
                 })?,
                 "integrator.set_value: beta",
             )?;
-            let mut g = lock(&h.s)?;
-            let c = &mut g.rt.controller.controllers[h.k];
-            c.alpha.set_integrator_value(a);
-            c.beta.set_integrator_value(b);
+            let k = h.k;
+            h.s.with(move |g| {
+                let c = &mut g.rt.controller.controllers[k];
+                c.alpha.set_integrator_value(a);
+                c.beta.set_integrator_value(b);
+            })?;
             Ok(())
         },
     );
     engine.register_fn(
         "is_enabled",
         |h: &mut IntegratorHandle| -> Result<bool, Box<EvalAltResult>> {
-            Ok(lock(&h.s)?.rt.controller.controllers[h.k].alpha.mode == IntegratorMode::Enabled)
+            let k = h.k;
+            Ok(h.s.with(move |g| {
+                g.rt.controller.controllers[k].alpha.mode == IntegratorMode::Enabled
+            })?)
         },
     );
 }

@@ -1,6 +1,7 @@
 //! The Rhai host API (DESIGN §4), one file per script namespace. Natives take every number
 //! as integer or float; errors name what was wrong and the fix; the runtime is reached
-//! only through the shared [`Session`](super::session::Session).
+//! only through the script's [`Handle`] (direct calls in lockstep, jobs over the bounded
+//! command channel in real time), so every call moves owned values into a `'static` job.
 
 pub mod agent;
 pub mod rig;
@@ -9,18 +10,8 @@ pub mod store;
 pub mod traj;
 pub mod util;
 
-use super::session::Session;
+pub use super::handle::Handle as Shared;
 use rhai::{Dynamic, Engine, EvalAltResult, NativeCallContext, Position};
-use std::sync::{Arc, Mutex, MutexGuard};
-
-/// The session shared by all handles.
-pub type Shared = Arc<Mutex<Session>>;
-
-/// Lock the session (a poisoned lock means an earlier panic: report it as an error).
-pub fn lock(s: &Shared) -> Result<MutexGuard<'_, Session>, Box<EvalAltResult>> {
-    s.lock()
-        .map_err(|_| "internal: the session lock is poisoned by an earlier panic".into())
-}
 
 /// A number from an integer or a float.
 pub fn num(d: &Dynamic, what: &str) -> Result<f64, Box<EvalAltResult>> {

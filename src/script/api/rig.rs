@@ -11,10 +11,11 @@
 
 use super::agent::AgentHandle;
 use super::sim::SimHandle;
-use super::{lock, num, Shared};
+use super::{num, Shared};
 use crate::allocation::saturation::POLICY_NAMES;
 use crate::allocation::{SaturationPolicy, STRATEGY_NAMES};
 use crate::runtime::backend::BackendKind;
+use crate::runtime::controller::Controller;
 use crate::runtime::controller::RunParadigm;
 use rhai::{Array, Dynamic, Engine, EvalAltResult, Map};
 
@@ -31,43 +32,44 @@ pub fn register(engine: &mut Engine, session: &Shared) {
     engine.register_fn(
         "agent",
         |r: &mut RigHandle, name: &str| -> Result<AgentHandle, Box<EvalAltResult>> {
-            let k = lock(&r.s)?.agent_index(name)?;
+            let name = name.to_string();
+            let k = r.s.with(move |g| g.agent_index(&name))??;
             Ok(AgentHandle { s: r.s.clone(), k })
         },
     );
     engine.register_fn(
         "agents",
         |r: &mut RigHandle| -> Result<Array, Box<EvalAltResult>> {
-            let g = lock(&r.s)?;
-            Ok((0..g.setup.agents.len())
+            let n = r.s.with(|g| g.setup.agents.len())?;
+            Ok((0..n)
                 .map(|k| Dynamic::from(AgentHandle { s: r.s.clone(), k }))
                 .collect())
         },
     );
     engine.register_fn(
         "time",
-        |r: &mut RigHandle| -> Result<f64, Box<EvalAltResult>> { Ok(lock(&r.s)?.rt.time_s()) },
+        |r: &mut RigHandle| -> Result<f64, Box<EvalAltResult>> { Ok(r.s.with(|g| g.rt.time_s())?) },
     );
     engine.register_fn(
         "period",
-        |r: &mut RigHandle| -> Result<f64, Box<EvalAltResult>> { Ok(lock(&r.s)?.rt.period_s()) },
+        |r: &mut RigHandle| -> Result<f64, Box<EvalAltResult>> {
+            Ok(r.s.with(|g| g.rt.period_s())?)
+        },
     );
     engine.register_fn(
         "setup_name",
         |r: &mut RigHandle| -> Result<String, Box<EvalAltResult>> {
-            Ok(lock(&r.s)?.setup.name.clone())
+            Ok(r.s.with(|g| g.setup.name.clone())?)
         },
     );
     engine.register_fn(
         "calibration_hash",
         |r: &mut RigHandle| -> Result<String, Box<EvalAltResult>> {
-            let g = lock(&r.s)?;
-            Ok(crate::script::stores::model_hash(&g.setup.system.field))
+            Ok(r.s.with(|g| crate::script::stores::model_hash(&g.setup.system.field))?)
         },
     );
     engine.register_fn("control", |r: &mut RigHandle, m: Map| -> Result<(), Box<EvalAltResult>> {
-        let mut g = lock(&r.s)?;
-        let mut cfg = g.loop_cfg.clone();
+        let (setup, model, mut cfg) = r.s.with(|g| g.design_inputs())?;
         for k in m.keys() {
             if !["paradigm", "allocation", "saturation", "field_t"].contains(&k.as_str()) {
                 return Err(format!("rig.control: unknown key `{k}` — keys: paradigm, allocation, saturation, field_t").into());
@@ -104,11 +106,13 @@ pub fn register(engine: &mut Engine, session: &Shared) {
                 return Err(format!("rig.control: field_t {b} must be a positive field in T (e.g. 0.025)").into());
             }
         }
-        g.reconfigure(cfg).map_err(|e| format!("rig.control: {e}").into())
+        // design here (DARE, gains), off the runtime thread; only the swap is a job
+        let c = Controller::new(&setup, model, &cfg).map_err(|e| format!("rig.control: {e}"))?;
+        r.s.with(move |g| g.install_controller(c, cfg))?;
+        Ok(())
     });
     engine.register_fn("limits", |r: &mut RigHandle, m: Map| -> Result<(), Box<EvalAltResult>> {
-        let mut g = lock(&r.s)?;
-        let n = g.setup.system.coils.len();
+        let n = r.s.with(|g| g.setup.system.coils.len())?;
         for k in m.keys() {
             if k.as_str() != "max_current_a" {
                 return Err(format!("rig.limits: unknown key `{k}` — use max_current_a (a number or one per coil)").into());
@@ -123,25 +127,23 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         } else {
             vec![num(v, "rig.limits: max_current_a")?; n]
         };
-        g.rt.tighten_limits(&lim).map_err(|e| format!("rig.limits: {e}").into())
+        r.s.with(move |g| g.rt.tighten_limits(&lim))?
+            .map_err(|e| format!("rig.limits: {e}").into())
     });
     engine.register_fn(
         "shadow_allocation",
         |r: &mut RigHandle, name: &str| -> Result<(), Box<EvalAltResult>> {
-            let mut g = lock(&r.s)?;
             let name = if name.is_empty() || name == "none" {
                 None
             } else {
-                Some(name)
+                Some(name.to_string())
             };
-            g.rt.controller
-                .set_shadow(name)
+            r.s.with(move |g| g.rt.controller.set_shadow(name.as_deref()))?
                 .map_err(|e| format!("rig.shadow_allocation: {e}").into())
         },
     );
     engine.register_fn("sim", |r: &mut RigHandle| -> Result<SimHandle, Box<EvalAltResult>> {
-        let mut g = lock(&r.s)?;
-        if g.rt.backend().kind() != BackendKind::Sim {
+        if r.s.with(|g| g.rt.backend().kind())? != BackendKind::Sim {
             return Err("rig.sim(): simulation-only controls are not available on this backend (hardware or replay) — remove the call or guard it".into());
         }
         Ok(SimHandle { s: r.s.clone() })

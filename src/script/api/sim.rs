@@ -11,7 +11,7 @@
 //! ```
 
 use super::agent::AgentHandle;
-use super::{lock, num, Shared};
+use super::{num, Shared};
 use crate::sim::rig::{PivotMove, Push};
 use rhai::{Array, Dynamic, Engine, EvalAltResult, Map};
 
@@ -21,15 +21,12 @@ pub struct SimHandle {
     pub(crate) s: Shared,
 }
 
-fn with_rig<T>(
+fn with_rig<T: Send + 'static>(
     h: &SimHandle,
-    f: impl FnOnce(&mut crate::sim::rig::Rig) -> T,
+    f: impl FnOnce(&mut crate::sim::rig::Rig) -> T + Send + 'static,
 ) -> Result<T, Box<EvalAltResult>> {
-    let mut g = lock(&h.s)?;
-    let r =
-        g.rt.sim_rig()
-            .ok_or_else(|| -> Box<EvalAltResult> { "rig.sim(): not a simulated rig".into() })?;
-    Ok(f(r))
+    h.s.with(move |g| g.rt.sim_rig().map(f))?
+        .ok_or_else(|| "rig.sim(): not a simulated rig".into())
 }
 
 pub fn register(engine: &mut Engine) {
@@ -47,7 +44,7 @@ pub fn register(engine: &mut Engine) {
                 num(&ty, "sim.push(…, tau_y, …) N·m")?,
                 num(&dur, "sim.push(…, duration_s)")?,
             );
-            with_rig(h, |r| {
+            with_rig(h, move |r| {
                 let t = r.time_s();
                 r.add_push(Push {
                     agent: a.k,
@@ -77,7 +74,7 @@ pub fn register(engine: &mut Engine) {
             if v <= 0.0 {
                 return Err("sim.move_pivot: speed must be positive (m/s)".into());
             }
-            with_rig(h, |r| {
+            with_rig(h, move |r| {
                 let t = r.time_s();
                 r.add_pivot_move(PivotMove {
                     agent: a.k,
@@ -95,20 +92,20 @@ pub fn register(engine: &mut Engine) {
                 num(&a, "sim.tilt_mocap(about_y, …) rad")?,
                 num(&b, "sim.tilt_mocap(…, about_x) rad")?,
             );
-            with_rig(h, |r| r.set_mocap_tilt([x, y]))
+            with_rig(h, move |r| r.set_mocap_tilt([x, y]))
         },
     );
     engine.register_fn(
         "noise",
         |h: &mut SimHandle, s: Dynamic| -> Result<(), Box<EvalAltResult>> {
             let s = num(&s, "sim.noise(sigma_rad)")?;
-            with_rig(h, |r| r.set_noise(s))
+            with_rig(h, move |r| r.set_noise(s))
         },
     );
     engine.register_fn(
         "true_angles",
         |h: &mut SimHandle, a: AgentHandle| -> Result<Map, Box<EvalAltResult>> {
-            let q = with_rig(h, |r| r.true_angles(a.k))?;
+            let q = with_rig(h, move |r| r.true_angles(a.k))?;
             let mut m = Map::new();
             for (i, n) in ["alpha", "beta", "phi", "theta"].iter().enumerate() {
                 m.insert((*n).into(), Dynamic::from_float(q[i]));
@@ -119,7 +116,7 @@ pub fn register(engine: &mut Engine) {
     engine.register_fn(
         "pivot",
         |h: &mut SimHandle, a: AgentHandle| -> Result<Array, Box<EvalAltResult>> {
-            let p = with_rig(h, |r| r.pivot(a.k))?;
+            let p = with_rig(h, move |r| r.pivot(a.k))?;
             Ok(vec![
                 Dynamic::from_float(p[0]),
                 Dynamic::from_float(p[1]),

@@ -5,7 +5,7 @@
 //! let v = store_load("warmstart", "octomag-2x3d", false);   // refuses another setup/calibration
 //! ```
 
-use super::{lock, num, Shared};
+use super::{num, Shared};
 use crate::script::stores::{load, model_hash, save, Record};
 use rhai::{Array, Dynamic, Engine, EvalAltResult, Map};
 
@@ -20,10 +20,30 @@ pub fn register(engine: &mut Engine, session: &Shared) {
                 )
                 .into());
             }
-            let g = lock(&s)?;
+            let (setup_name, agents, field_hash) = s.with(|g| {
+                (
+                    g.setup.name.clone(),
+                    g.setup
+                        .agents
+                        .iter()
+                        .map(|a| a.name.clone())
+                        .collect::<Vec<_>>(),
+                    model_hash(&g.setup.system.field),
+                )
+            })?;
             let mut vals = std::collections::BTreeMap::new();
             for (agent, v) in values {
-                g.agent_index(&agent)?;
+                if !agents.iter().any(|a| a == agent.as_str()) {
+                    return Err(format!(
+                        "store_save: unknown agent `{agent}` — setup {setup_name} has: {}",
+                        agents
+                            .iter()
+                            .map(|a| format!("`{a}`"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    )
+                    .into());
+                }
                 let arr = v.try_cast::<Array>().filter(|a| a.len() == 2).ok_or_else(
                     || -> Box<EvalAltResult> {
                         format!("store_save: `{agent}` needs [alpha, beta]").into()
@@ -40,8 +60,8 @@ pub fn register(engine: &mut Engine, session: &Shared) {
                     .duration_since(std::time::UNIX_EPOCH)
                     .map(|d| d.as_secs())
                     .unwrap_or(0),
-                setup: g.setup.name.clone(),
-                calibration_hash: model_hash(&g.setup.system.field),
+                setup: setup_name,
+                calibration_hash: field_hash,
                 values: vals,
             };
             save(kind, name, &rec)
@@ -53,14 +73,9 @@ pub fn register(engine: &mut Engine, session: &Shared) {
     engine.register_fn(
         "store_load",
         move |kind: &str, name: &str, force: bool| -> Result<Map, Box<EvalAltResult>> {
-            let g = lock(&s)?;
-            let rec = load(
-                kind,
-                name,
-                &g.setup.name,
-                &model_hash(&g.setup.system.field),
-                force,
-            )?;
+            let (setup_name, field_hash) =
+                s.with(|g| (g.setup.name.clone(), model_hash(&g.setup.system.field)))?;
+            let rec = load(kind, name, &setup_name, &field_hash, force)?;
             let mut m = Map::new();
             for (agent, v) in rec.values {
                 m.insert(

@@ -42,6 +42,7 @@ fn check_keys(m: &Map, allowed: &[&str], f: &str) -> Result<(), Box<EvalAltResul
 
 pub fn register(engine: &mut Engine) {
     engine.register_type_with_name::<Trajectory>("Trajectory");
+    engine.register_fn("to_string", |t: &mut Trajectory| format!("{t:?}"));
     engine.register_fn(
         "traj_hold",
         |a: Dynamic, b: Dynamic| -> Result<Trajectory, Box<EvalAltResult>> {

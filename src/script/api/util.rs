@@ -10,7 +10,7 @@
 //! log("info", `amplitude ${amp}°`);
 //! ```
 
-use super::{at, lock, num, Shared};
+use super::{at, num, Shared};
 use rhai::{Dynamic, Engine, EvalAltResult, FnPtr, NativeCallContext};
 
 pub fn register(engine: &mut Engine, session: &Shared) {
@@ -36,10 +36,7 @@ pub fn register(engine: &mut Engine, session: &Shared) {
               timeout: Dynamic|
               -> Result<bool, Box<EvalAltResult>> {
             let t = num(&timeout, "wait_until(condition, timeout_s)")?;
-            let (t0, dt) = {
-                let g = lock(&s)?;
-                (g.rt.time_s(), g.rt.period_s())
-            };
+            let (t0, dt) = s.with(|g| (g.rt.time_s(), g.rt.period_s()))?;
             loop {
                 let ok: bool =
                     f.call_within_context(&ctx, ())
@@ -49,7 +46,7 @@ pub fn register(engine: &mut Engine, session: &Shared) {
                 if ok {
                     return Ok(true);
                 }
-                if lock(&s)?.rt.time_s() - t0 >= t - 0.5 * dt {
+                if s.with(|g| g.rt.time_s())? - t0 >= t - 0.5 * dt {
                     return Ok(false);
                 }
                 crate::script::session::wait_for(&s, dt)
@@ -61,9 +58,11 @@ pub fn register(engine: &mut Engine, session: &Shared) {
     engine.register_fn(
         "mark",
         move |label: &str| -> Result<(), Box<EvalAltResult>> {
-            let mut g = lock(&s)?;
-            let t = g.rt.time_s();
-            g.marks.push((t, label.to_string()));
+            let label = label.to_string();
+            s.with(move |g| {
+                let t = g.rt.time_s();
+                g.marks.push((t, label));
+            })?;
             Ok(())
         },
     );
@@ -71,9 +70,9 @@ pub fn register(engine: &mut Engine, session: &Shared) {
     engine.register_fn(
         "param",
         move |name: &str, default: Dynamic| -> Result<Dynamic, Box<EvalAltResult>> {
-            let mut g = lock(&s)?;
             let def = default.to_string();
-            let v = g.param(name, &def);
+            let (n, d) = (name.to_string(), def.clone());
+            let v = s.with(move |g| g.param(&n, &d))?;
             if default.is_float() || default.is_int() {
                 v.trim()
                     .parse::<f64>()
@@ -96,7 +95,8 @@ pub fn register(engine: &mut Engine, session: &Shared) {
     engine.register_fn(
         "expect",
         move |ctx: NativeCallContext, cond: bool, msg: &str| -> Result<bool, Box<EvalAltResult>> {
-            lock(&s)?.record_expectation(cond, at(&ctx), msg.to_string());
+            let (at, msg) = (at(&ctx), msg.to_string());
+            s.with(move |g| g.record_expectation(cond, at, msg))?;
             Ok(cond)
         },
     );
@@ -112,7 +112,8 @@ pub fn register(engine: &mut Engine, session: &Shared) {
             let b = num(&bound, "expect_lt(…, bound, …)")?;
             let ok = v < b;
             let msg = format!("{label}: {v:.6} < {b:.6}");
-            lock(&s)?.record_expectation(ok, at(&ctx), msg.to_string());
+            let at = at(&ctx);
+            s.with(move |g| g.record_expectation(ok, at, msg))?;
             Ok(ok)
         },
     );
@@ -137,7 +138,8 @@ pub fn register(engine: &mut Engine, session: &Shared) {
                     )
                 }
             };
-            lock(&s)?.record_expectation(ok, at(&ctx), msg.to_string());
+            let at = at(&ctx);
+            s.with(move |g| g.record_expectation(ok, at, msg))?;
             Ok(ok)
         },
     );
@@ -166,8 +168,56 @@ pub fn register(engine: &mut Engine, session: &Shared) {
                 )
                 .into());
             }
-            lock(&s)?.log_line(level, &at(&ctx), &msg.to_string());
+            let (level, at, msg) = (level.to_string(), at(&ctx), msg.to_string());
+            s.with(move |g| g.log_line(&level, &at, &msg))?;
             Ok(())
         },
     );
+}
+
+/// `print(x)` for every printable type: a run-log line with the caller's file:line.
+pub fn register_print(engine: &mut Engine, session: &Shared) {
+    // the engine hands the returned text to `on_print` (a no-op): return the empty string
+    fn log(
+        s: &Shared,
+        ctx: &NativeCallContext,
+        text: String,
+    ) -> Result<rhai::ImmutableString, Box<EvalAltResult>> {
+        let at = at(ctx);
+        s.with(move |g| g.log_line("print", &at, &text))?;
+        Ok(rhai::ImmutableString::new())
+    }
+    let s = session.clone();
+    engine.register_fn(
+        "print",
+        move |ctx: NativeCallContext, x: rhai::ImmutableString| log(&s, &ctx, x.to_string()),
+    );
+    let s = session.clone();
+    engine.register_fn("print", move |ctx: NativeCallContext, x: rhai::INT| {
+        log(&s, &ctx, x.to_string())
+    });
+    let s = session.clone();
+    engine.register_fn("print", move |ctx: NativeCallContext, x: rhai::FLOAT| {
+        log(&s, &ctx, x.to_string())
+    });
+    let s = session.clone();
+    engine.register_fn("print", move |ctx: NativeCallContext, x: bool| {
+        log(&s, &ctx, x.to_string())
+    });
+    let s = session.clone();
+    engine.register_fn("print", move |ctx: NativeCallContext, x: rhai::Array| {
+        log(&s, &ctx, Dynamic::from_array(x).to_string())
+    });
+    let s = session.clone();
+    engine.register_fn("print", move |ctx: NativeCallContext, x: rhai::Map| {
+        log(&s, &ctx, Dynamic::from_map(x).to_string())
+    });
+    let s = session.clone();
+    engine.register_fn("print", move |ctx: NativeCallContext, x: Dynamic| {
+        // host types (agents, trajectories) print through their `to_string`
+        let text = ctx
+            .call_native_fn::<String>("to_string", (x.clone(),))
+            .unwrap_or_else(|_| x.to_string());
+        log(&s, &ctx, text)
+    });
 }

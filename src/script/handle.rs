@@ -1,0 +1,289 @@
+//! The script's handle to its session (DESIGN §3, clocks and threads).
+//!
+//! In **lockstep** the session lives in the handle and the script thread runs every call on
+//! it directly (`wait` ticks the rig). In **real time** the session — runtime, schedules,
+//! history — is owned by the runtime thread; the handle then holds only
+//! - a bounded command channel: each host call is a job sent to the runtime thread, which
+//!   runs the jobs between ticks (never inside one) and replies on a one-shot channel; the
+//!   runtime thread only ever `try_recv`s, so a slow script can never delay a tick;
+//! - a latest-state [`Snapshot`] (run time, tick count, stop reason) the runtime thread
+//!   publishes after every tick with atomics, so `wait` sleeps on runtime time without a
+//!   round trip.
+//!
+//! Invariant: when the runtime thread ends it first runs every job already queued, then
+//! returns the session to the handle under the link lock, so no call is ever lost: a call
+//! either reaches the thread or finds the session back in the handle.
+
+use super::session::Session;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TrySendError};
+use std::sync::{Arc, Mutex, MutexGuard};
+
+/// A host call to run on the session.
+pub type Job = Box<dyn FnOnce(&mut Session) + Send>;
+
+/// Commands the runtime thread accepts per period at most (the rest wait for the next gap).
+pub const MAX_JOBS_PER_TICK: usize = 64;
+/// Capacity of the command channel.
+pub const COMMAND_QUEUE: usize = 256;
+
+/// Latest runtime state, published by the runtime thread after every tick.
+#[derive(Debug, Default)]
+pub struct Snapshot {
+    time_bits: AtomicU64,
+    period_bits: AtomicU64,
+    ticks: AtomicU64,
+    stopped: Mutex<Option<String>>,
+}
+
+impl Snapshot {
+    /// Run time of the last tick (s).
+    pub fn time_s(&self) -> f64 {
+        f64::from_bits(self.time_bits.load(Ordering::Acquire))
+    }
+
+    /// Control period (s), published when the runtime thread starts.
+    pub fn period_s(&self) -> f64 {
+        f64::from_bits(self.period_bits.load(Ordering::Acquire))
+    }
+
+    /// Publish the start of a real-time run.
+    pub fn publish_start(&self, time_s: f64, period_s: f64) {
+        self.period_bits
+            .store(period_s.to_bits(), Ordering::Release);
+        self.time_bits.store(time_s.to_bits(), Ordering::Release);
+        *lock_ok(&self.stopped) = None;
+    }
+
+    /// Ticks run by the runtime thread.
+    pub fn ticks(&self) -> u64 {
+        self.ticks.load(Ordering::Acquire)
+    }
+
+    /// Why the run stopped, once it has.
+    pub fn stopped(&self) -> Option<String> {
+        lock_ok(&self.stopped).clone()
+    }
+
+    /// Publish one tick (runtime thread; lock-free).
+    pub fn publish(&self, time_s: f64) {
+        self.time_bits.store(time_s.to_bits(), Ordering::Release);
+        self.ticks.fetch_add(1, Ordering::AcqRel);
+    }
+
+    /// Publish the stop (once per run, outside the tick).
+    pub fn publish_stop(&self, why: &str) {
+        let mut g = lock_ok(&self.stopped);
+        if g.is_none() {
+            *g = Some(why.to_string());
+        }
+    }
+}
+
+/// Asks the operator to let go of a pendulum (hardware backends: the pendulum is held by a
+/// person, not by a simulated hand).
+pub trait Operator: Send {
+    /// Block until the operator has released `agent`, or fail (no operator, aborted).
+    fn confirm_release(&mut self, agent: &str, abort: &AtomicBool) -> Result<(), String>;
+}
+
+/// The terminal operator: a prompt on stderr, confirmed with Enter on stdin. Ctrl-C aborts
+/// the wait; a closed stdin is an error (nobody there to release the pendulum).
+pub struct TerminalOperator;
+
+impl Operator for TerminalOperator {
+    fn confirm_release(&mut self, agent: &str, abort: &AtomicBool) -> Result<(), String> {
+        eprintln!("operator: release the pendulum of agent `{agent}` now, then press Enter");
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let mut line = String::new();
+            let r = std::io::stdin().read_line(&mut line);
+            let _ = tx.send(r);
+        });
+        loop {
+            if abort.load(Ordering::Relaxed) {
+                return Err("aborted (Ctrl-C) while waiting for the operator".into());
+            }
+            match rx.recv_timeout(std::time::Duration::from_millis(20)) {
+                Ok(Ok(n)) if n > 0 => return Ok(()),
+                Ok(_) => {
+                    return Err(format!(
+                        "release of `{agent}`: no operator (stdin is closed) — on hardware run emns from a terminal"
+                    ))
+                }
+                Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {}
+                Err(_) => return Err("release: the operator prompt failed".into()),
+            }
+        }
+    }
+}
+
+struct Link {
+    tx: SyncSender<Job>,
+}
+
+struct Inner {
+    local: Mutex<Option<Session>>,
+    link: Mutex<Option<Link>>,
+    snapshot: Snapshot,
+    operator: Mutex<Box<dyn Operator>>,
+    abort: Arc<AtomicBool>,
+}
+
+/// The script's handle (cheap to clone; every host-API object holds one).
+#[derive(Clone)]
+pub struct Handle(Arc<Inner>);
+
+/// Lock a mutex, recovering it if an earlier panic poisoned it (the session must stay
+/// reachable so the coils can be brought to zero).
+fn lock_ok<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+impl Handle {
+    /// A lockstep handle owning `session`.
+    pub fn new(session: Session) -> Handle {
+        let abort = session.abort.clone();
+        Handle(Arc::new(Inner {
+            local: Mutex::new(Some(session)),
+            link: Mutex::new(None),
+            snapshot: Snapshot::default(),
+            operator: Mutex::new(Box::new(TerminalOperator)),
+            abort,
+        }))
+    }
+
+    /// Replace the operator (tests, a TUI prompt).
+    pub fn set_operator(&self, op: Box<dyn Operator>) {
+        *lock_ok(&self.0.operator) = op;
+    }
+
+    /// Ask the operator to release `agent` (runs on the script thread; the runtime keeps
+    /// ticking meanwhile).
+    pub fn confirm_release(&self, agent: &str) -> Result<(), String> {
+        lock_ok(&self.0.operator).confirm_release(agent, &self.0.abort)
+    }
+
+    /// The first Ctrl-C was pressed.
+    pub fn aborted(&self) -> bool {
+        self.0.abort.load(Ordering::Relaxed)
+    }
+
+    /// The latest-state snapshot (meaningful in real time).
+    pub fn snapshot(&self) -> &Snapshot {
+        &self.0.snapshot
+    }
+
+    /// True while the runtime thread owns the session.
+    pub fn is_realtime(&self) -> bool {
+        lock_ok(&self.0.link).is_some()
+    }
+
+    /// Run `f` on the session: directly in lockstep, as a job between two ticks in real
+    /// time (the call waits for the reply, at most about one period).
+    pub fn with<R, F>(&self, f: F) -> Result<R, String>
+    where
+        F: FnOnce(&mut Session) -> R + Send + 'static,
+        R: Send + 'static,
+    {
+        let (rtx, rrx) = sync_channel::<R>(1);
+        let mut job: Job = Box::new(move |s: &mut Session| {
+            let _ = rtx.send(f(s));
+        });
+        loop {
+            {
+                let link = lock_ok(&self.0.link);
+                match link.as_ref() {
+                    None => {
+                        drop(link);
+                        let mut g = lock_ok(&self.0.local);
+                        let s = g.as_mut().ok_or(
+                            "internal: the session is neither local nor on the runtime thread",
+                        )?;
+                        job(s);
+                        break;
+                    }
+                    Some(l) => {
+                        match l.tx.try_send(job) {
+                            Ok(()) => break,
+                            Err(TrySendError::Full(j)) => job = j,
+                            Err(TrySendError::Disconnected(_)) => return Err(
+                                "internal: the runtime thread ended without returning the session"
+                                    .into(),
+                            ),
+                        }
+                    }
+                }
+            }
+            // the queue is full: the runtime drains it between ticks
+            std::thread::sleep(std::time::Duration::from_micros(200));
+        }
+        rrx.recv().map_err(|_| {
+            "internal: a host call panicked on the runtime thread (the run is stopping)".to_string()
+        })
+    }
+
+    /// Run `f` on the session only if it is local (after the run; no `Send` needed).
+    pub fn local<R>(&self, f: impl FnOnce(&mut Session) -> R) -> Result<R, String> {
+        let mut g = lock_ok(&self.0.local);
+        match g.as_mut() {
+            Some(s) => Ok(f(s)),
+            None => Err("internal: the session is on the runtime thread".into()),
+        }
+    }
+
+    /// Move the session onto a runtime thread running `body` (which gets the session and
+    /// the command receiver and must return the session when the run is off). Errors if
+    /// the session is not local.
+    pub fn spawn_runtime<B>(&self, body: B) -> Result<std::thread::JoinHandle<()>, String>
+    where
+        B: FnOnce(Session, &Receiver<Job>, &Snapshot) -> Session + Send + 'static,
+    {
+        let mut link = lock_ok(&self.0.link);
+        let session = lock_ok(&self.0.local)
+            .take()
+            .ok_or("internal: the session is already on a runtime thread")?;
+        let (tx, rx) = sync_channel::<Job>(COMMAND_QUEUE);
+        *link = Some(Link { tx });
+        drop(link);
+        let me = self.clone();
+        std::thread::Builder::new()
+            .name("emns-runtime".into())
+            .spawn(move || {
+                let mut s = body(session, &rx, &me.0.snapshot);
+                // hand the session back: under the link lock no new job can be queued, so
+                // running what is queued now loses nothing
+                let mut link = lock_ok(&me.0.link);
+                while let Ok(job) = rx.try_recv() {
+                    run_job(job, &mut s);
+                }
+                *link = None;
+                *lock_ok(&me.0.local) = Some(s);
+            })
+            .map_err(|e| format!("cannot start the runtime thread: {e}"))
+    }
+}
+
+/// Run one job; a panic inside it stops the run instead of killing the runtime thread (the
+/// caller's reply channel is dropped, so the script sees an error).
+pub fn run_job(job: Job, s: &mut Session) {
+    let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| job(s)));
+    if r.is_err() {
+        s.rt.request_stop(crate::runtime::safety::StopReason::Panic(
+            "a host call panicked".into(),
+        ));
+        if s.stopped.is_none() {
+            s.stopped = Some("internal panic in a host call".into());
+        }
+    }
+}
+
+/// Run the queued jobs (at most [`MAX_JOBS_PER_TICK`]); never blocks.
+pub fn drain_jobs(rx: &Receiver<Job>, s: &mut Session) {
+    for _ in 0..MAX_JOBS_PER_TICK {
+        match rx.try_recv() {
+            Ok(job) => run_job(job, s),
+            Err(_) => return,
+        }
+    }
+}
