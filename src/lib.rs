@@ -13,6 +13,7 @@ pub mod cli;
 pub mod control;
 pub mod magnetics;
 pub mod plant;
+pub mod record;
 pub mod runtime;
 pub mod script;
 pub mod sim;

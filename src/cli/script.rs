@@ -32,6 +32,10 @@ pub struct ScriptArgs {
     /// Real-time clock: the runtime ticks on its own thread at the control rate.
     #[arg(long)]
     realtime: bool,
+    /// Record the run (MCAP with JSON messages; open in Foxglove, read with Python `mcap`,
+    /// or `emns inspect|plot|export|replay`).
+    #[arg(long, value_name = "OUT.mcap")]
+    record: Option<PathBuf>,
     /// Do not echo the run log.
     #[arg(long)]
     quiet: bool,
@@ -73,6 +77,8 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
         echo: !a.quiet,
         realtime: a.realtime,
         interrupt: Some(install_ctrl_c()),
+        record: a.record.clone(),
+        script_path: Some(a.file.clone()),
     };
     let out = run_script(&a.file, &opts).map_err(CliError::input)?;
     let failed = out
@@ -121,6 +127,17 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
                     1e6 * max,
                     g.timing.overruns
                 );
+            }
+            match &out.recording {
+                Some(Ok(r)) => println!(
+                    "recording: {} ({} ticks, {} messages, {} samples dropped)",
+                    r.path.display(),
+                    r.ticks,
+                    r.messages,
+                    r.dropped
+                ),
+                Some(Err(e)) => println!("recording FAILED: {e}"),
+                None => {}
             }
             let last_zero = g.rt.last_command().iter().all(|&i| i == 0.0);
             println!("coils at zero: {}", if last_zero { "yes" } else { "NO" });

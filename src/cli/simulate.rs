@@ -295,22 +295,13 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
 
 /// One line per safety event.
 pub fn describe(e: &SafetyEvent, setup: &Setup) -> String {
-    let agent = |k: usize| {
+    crate::runtime::safety::describe(e, |k| {
         setup
             .agents
             .get(k)
             .map(|a| a.name.clone())
             .unwrap_or_else(|| k.to_string())
-    };
-    match e {
-        SafetyEvent::Clamped { t_s, coil, requested_a, limit_a } => format!("t = {t_s:.3} s: coil {coil} clamped: {requested_a:.3} A requested, limit {limit_a:.3} A"),
-        SafetyEvent::Stale { t_s, age_s } => format!("t = {t_s:.3} s: measurement {:.1} ms old — holding the last command one period", 1e3 * age_s),
-        SafetyEvent::AngleTrip { t_s, agent: k, angle_rad } => format!("t = {t_s:.3} s: agent {} tripped at {:.1}° — its currents are off", agent(*k), angle_rad.to_degrees()),
-        SafetyEvent::ThermalWarning { t_s, coil, level } => format!("t = {t_s:.3} s: coil {coil} at {:.0} % of its thermal budget", 100.0 * level),
-        SafetyEvent::Stop { t_s, reason } => format!("t = {t_s:.3} s: stopping ({reason}) — ramping the coils down"),
-        SafetyEvent::ImmediateZero { t_s } => format!("t = {t_s:.3} s: second stop request — coils set to zero"),
-        SafetyEvent::Off { t_s } => format!("t = {t_s:.3} s: coils at zero"),
-    }
+    })
 }
 
 /// CSV of the run (contract columns).

@@ -81,6 +81,11 @@ impl PlaneController {
         self.integral = 0.0;
     }
 
+    /// Estimated rates (actuator, pendulum) of the offset-corrected angles (rad/s).
+    pub fn velocity_estimate(&self) -> [f64; 2] {
+        self.vel
+    }
+
     /// Forget the previous sample (velocities restart at zero).
     pub fn reset_estimator(&mut self) {
         self.prev = None;

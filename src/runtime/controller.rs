@@ -228,6 +228,48 @@ impl Controller {
             .unwrap_or(f64::NAN)
     }
 
+    /// Fill the per-agent and allocation parts of a recorder sample from the last step.
+    pub fn fill_sample(&self, s: &mut super::sample::TickSample) {
+        s.strategy = self.allocator.strategy().name();
+        s.policy = self.policy.name();
+        s.field_paradigm = matches!(self.paradigm, RunParadigm::Field(_));
+        s.shadow = self
+            .shadow
+            .as_ref()
+            .map(|(a, _)| a.strategy().name())
+            .unwrap_or("");
+        s.condition = self.out.svd.condition_number;
+        s.infeasible = self.out.infeasible;
+        s.norm_inf_a = self.out.norm_inf_a;
+        s.alloc_a = self.out.currents_a;
+        let mut slot = 0;
+        for k in 0..self.controllers.len().min(s.agents.len()) {
+            let c = &self.controllers[k];
+            let a = &mut s.agents[k];
+            let (va, vb) = (c.alpha.velocity_estimate(), c.beta.velocity_estimate());
+            a.rate_rad_s = [va[0], vb[0], va[1], vb[1]];
+            a.setpoint = self.setpoints[k];
+            a.output = self.outputs[k];
+            a.integrator = [c.alpha.integrator_value(), c.beta.integrator_value()];
+            a.integrator_on = c.alpha.mode == IntegratorMode::Enabled;
+            let (magnet, lever, moment, field) = match &self.tasks[k] {
+                AgentTask::Torque(t) => (t.magnet_m, t.lever_m, t.moment_am2, 0.0),
+                AgentTask::Field(t) => (t.magnet_m, 0.0, 0.0, t.field_t),
+            };
+            a.magnet_m = [magnet.x, magnet.y, magnet.z];
+            a.lever_m = lever;
+            a.moment_am2 = moment;
+            a.field_cmd_t = field;
+            // the allocation's agents are the active ones, in order
+            a.field_t = if a.active && slot < self.out.n_agents {
+                slot += 1;
+                self.out.agents[slot - 1].field_t
+            } else {
+                [f64::NAN; 3]
+            };
+        }
+    }
+
     /// The paradigm.
     pub fn paradigm(&self) -> RunParadigm {
         self.paradigm

@@ -9,6 +9,7 @@
 use super::backend::{Backend, Measurement, SimBackend};
 use super::controller::{Controller, LoopConfig, LoopError, TickRecord};
 use super::safety::{SafetyConfig, SafetyMonitor, SafetyState, StopReason};
+use super::sample::{EventKind, RecordSink, RunEvent, TickSample};
 use crate::magnetics::FieldModel;
 use crate::sim::rig::{Rig, SimOptions};
 use crate::sim::setup::Setup;
@@ -37,6 +38,13 @@ pub struct Runtime {
     record: TickRecord,
     /// The last error of the controller or backend (message), if any.
     pub last_error: Option<String>,
+    sink: Option<Box<dyn RecordSink>>,
+    sample: TickSample,
+    tick_index: u64,
+    safety_events_sent: usize,
+    agent_names: Vec<String>,
+    /// (measured period, wake-up lateness, previous tick overran) for the next sample.
+    loop_timing: (f64, f64, bool),
 }
 
 impl Runtime {
@@ -68,6 +76,12 @@ impl Runtime {
                 shadow_norm2_a: f64::NAN,
             },
             last_error: None,
+            sink: None,
+            sample: TickSample::default(),
+            tick_index: 0,
+            safety_events_sent: 0,
+            agent_names: setup.agents.iter().map(|a| a.name.clone()).collect(),
+            loop_timing: (1.0 / setup.system.control_rate_hz, 0.0, false),
         }
     }
 
@@ -142,6 +156,95 @@ impl Runtime {
         self.safety.request_stop(t, reason);
     }
 
+    /// Attach a recorder: every following tick (including the stop ramp) and event goes
+    /// to it.
+    pub fn set_sink(&mut self, sink: Box<dyn RecordSink>) {
+        self.sink = Some(sink);
+    }
+
+    /// Detach the recorder (to finish it).
+    pub fn take_sink(&mut self) -> Option<Box<dyn RecordSink>> {
+        self.sink.take()
+    }
+
+    /// A recorder is attached.
+    pub fn is_recording(&self) -> bool {
+        self.sink.is_some()
+    }
+
+    /// Timing of the real-time loop for the next tick's sample (period and lateness in s).
+    pub fn note_loop_timing(&mut self, period_s: f64, jitter_s: f64, prev_overrun: bool) {
+        self.loop_timing = (period_s, jitter_s, prev_overrun);
+    }
+
+    /// Send an event to the recorder (if any).
+    pub fn emit(&mut self, kind: EventKind, text: String) {
+        if let Some(sink) = &mut self.sink {
+            sink.event(RunEvent {
+                t_s: self.backend.time_s(),
+                kind,
+                text,
+            });
+        }
+    }
+
+    /// Fill the preallocated sample from this tick and hand it to the sink; safety events
+    /// since the last tick follow as events (they allocate, but only when they happen).
+    fn push_sample(&mut self, controlling: bool) {
+        let Some(sink) = &mut self.sink else { return };
+        let s = &mut self.sample;
+        s.tick = self.tick_index;
+        s.t_s = self.record.t_s;
+        s.n_agents = self.active.len().min(s.agents.len());
+        s.n_coils = self.out.len().min(s.cmd_a.len());
+        for k in 0..s.n_agents {
+            let a = &mut s.agents[k];
+            a.true_rad = self.record.true_rad[k];
+            a.meas_rad = self.record.meas_rad[k];
+            a.released = self.meas.released[k];
+            a.active = self.active[k];
+        }
+        self.controller.fill_sample(s);
+        for c in 0..s.n_coils {
+            s.cmd_a[c] = self.out[c];
+            s.meas_a[c] = self.record.i_a[c];
+            s.saturated[c] = self.record.sat[c];
+        }
+        s.controlling = controlling;
+        s.norm2_a = if controlling {
+            self.controller.allocation().norm2_a
+        } else {
+            f64::NAN
+        };
+        s.shadow_norm2_a = self.record.shadow_norm2_a;
+        s.safety_state = match self.safety.state() {
+            SafetyState::Normal => 0,
+            SafetyState::Holding { .. } => 1,
+            SafetyState::RampDown { .. } => 2,
+            SafetyState::Off => 3,
+        };
+        s.thermal_max = self
+            .safety
+            .thermal_levels()
+            .iter()
+            .fold(0.0, |m: f64, v| m.max(*v));
+        (s.period_s, s.jitter_s, s.overrun) = self.loop_timing;
+        sink.tick(s);
+        while self.safety_events_sent < self.safety.events.len() {
+            let e = &self.safety.events[self.safety_events_sent];
+            let names = &self.agent_names;
+            let text = super::safety::describe(e, |k| {
+                names.get(k).cloned().unwrap_or_else(|| k.to_string())
+            });
+            sink.event(RunEvent {
+                t_s: e.t_s(),
+                kind: EventKind::Safety,
+                text,
+            });
+            self.safety_events_sent += 1;
+        }
+    }
+
     /// One control period.
     pub fn tick(&mut self) -> TickStatus {
         let t = self.backend.time_s();
@@ -208,6 +311,8 @@ impl Runtime {
             self.safety
                 .request_stop(t, StopReason::NonFinite(format!("the backend ({e})")));
         }
+        self.push_sample(controlling);
+        self.tick_index += 1;
         match self.safety.state() {
             SafetyState::Normal => TickStatus::Running,
             SafetyState::Off => TickStatus::Off,

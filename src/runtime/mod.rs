@@ -6,3 +6,4 @@ pub mod backend;
 pub mod controller;
 pub mod engine;
 pub mod safety;
+pub mod sample;

@@ -358,3 +358,31 @@ impl SafetyMonitor {
         self.last_out.copy_from_slice(out);
     }
 }
+
+impl SafetyEvent {
+    /// When it happened (s).
+    pub fn t_s(&self) -> f64 {
+        match self {
+            SafetyEvent::Clamped { t_s, .. }
+            | SafetyEvent::Stale { t_s, .. }
+            | SafetyEvent::AngleTrip { t_s, .. }
+            | SafetyEvent::ThermalWarning { t_s, .. }
+            | SafetyEvent::Stop { t_s, .. }
+            | SafetyEvent::ImmediateZero { t_s }
+            | SafetyEvent::Off { t_s } => *t_s,
+        }
+    }
+}
+
+/// One line per safety event; `agent` names agent `k`.
+pub fn describe(e: &SafetyEvent, agent: impl Fn(usize) -> String) -> String {
+    match e {
+        SafetyEvent::Clamped { t_s, coil, requested_a, limit_a } => format!("t = {t_s:.3} s: coil {coil} clamped: {requested_a:.3} A requested, limit {limit_a:.3} A"),
+        SafetyEvent::Stale { t_s, age_s } => format!("t = {t_s:.3} s: measurement {:.1} ms old — holding the last command one period", 1e3 * age_s),
+        SafetyEvent::AngleTrip { t_s, agent: k, angle_rad } => format!("t = {t_s:.3} s: agent {} tripped at {:.1}° — its currents are off", agent(*k), angle_rad.to_degrees()),
+        SafetyEvent::ThermalWarning { t_s, coil, level } => format!("t = {t_s:.3} s: coil {coil} at {:.0} % of its thermal budget", 100.0 * level),
+        SafetyEvent::Stop { t_s, reason } => format!("t = {t_s:.3} s: stopping ({reason}) — ramping the coils down"),
+        SafetyEvent::ImmediateZero { t_s } => format!("t = {t_s:.3} s: second stop request — coils set to zero"),
+        SafetyEvent::Off { t_s } => format!("t = {t_s:.3} s: coils at zero"),
+    }
+}

@@ -29,8 +29,12 @@ pub struct RunOptions {
     pub sets: BTreeMap<String, String>,
     /// Keep every tick (for `--csv`).
     pub keep_rows: bool,
+    /// Record the run to this MCAP file.
+    pub record: Option<PathBuf>,
     /// Echo the log.
     pub echo: bool,
+    /// The script's path (for the recording's metadata; set by `run_script`).
+    pub script_path: Option<PathBuf>,
     /// Real-time clock: the runtime ticks on its own thread at absolute deadlines.
     pub realtime: bool,
     /// Interrupt flags (first Ctrl-C: abort the script and ramp down; second: zero at once).
@@ -114,6 +118,95 @@ pub struct RunOutcome {
     pub error: Option<String>,
     /// The session after shutdown.
     pub session: Shared,
+    /// The recording, when one was written.
+    pub recording: Option<Result<crate::record::writer::WriteSummary, String>>,
+}
+
+/// Start recording a session (metadata first, then the sink on the runtime).
+fn start_recording(
+    session: &Shared,
+    path: &Path,
+    src: &str,
+    opts: &RunOptions,
+) -> Result<crate::record::writer::Recording, String> {
+    use crate::record::{meta, writer};
+    writer::check_output(path).map_err(|e| e.to_string())?;
+    let (setup, model_hash) = session.local(|g| {
+        let (setup, model, _) = g.design_inputs();
+        (setup, crate::script::stores::model_hash(&model))
+    })?;
+    let (metadata, attachments) = meta::start_metadata(&meta::RunInfo {
+        command: "script",
+        script: Some((path_of_script(opts), src)),
+        setup: &setup,
+        calibration: opts.calibration.as_deref(),
+        true_calibration: opts.true_calibration.as_deref(),
+        controller_model_hash: model_hash,
+        seed: opts.seed,
+        clock: if opts.realtime {
+            "realtime"
+        } else {
+            "lockstep"
+        },
+    });
+    let (rec, sink) = writer::Recording::start(writer::RecordingSpec {
+        path: path.to_path_buf(),
+        agent_names: setup.agents.iter().map(|a| a.name.clone()).collect(),
+        n_coils: setup.system.coils.len(),
+        metadata,
+        attachments,
+        block_when_full: !opts.realtime,
+    })
+    .map_err(|e| e.to_string())?;
+    session.local(move |g| g.rt.set_sink(Box::new(sink)))?;
+    Ok(rec)
+}
+
+fn path_of_script(opts: &RunOptions) -> &Path {
+    opts.script_path.as_deref().unwrap_or(Path::new("script"))
+}
+
+/// Close a recording: detach the sink, write the outcome, finish the file.
+fn finish_recording(
+    session: &Shared,
+    rec: crate::record::writer::Recording,
+    exit_code: i32,
+    error: Option<&str>,
+) -> Result<crate::record::writer::WriteSummary, String> {
+    let end = session.local(|g| {
+        drop(g.rt.take_sink());
+        let mut m = std::collections::BTreeMap::new();
+        for (k, v) in &g.params {
+            m.insert(format!("param.{k}"), v.clone());
+        }
+        let passed = g.expects.iter().filter(|e| e.passed).count();
+        m.insert("expectations_passed".into(), passed.to_string());
+        m.insert(
+            "expectations_failed".into(),
+            (g.expects.len() - passed).to_string(),
+        );
+        m.insert("exit_code".into(), exit_code.to_string());
+        m.insert("end_time_s".into(), g.rt.time_s().to_string());
+        m.insert(
+            "stop_reason".into(),
+            g.rt.safety
+                .stop_reason()
+                .map(|r| r.to_string())
+                .unwrap_or_else(|| "none".into()),
+        );
+        if let Some(e) = error {
+            m.insert("error".into(), e.to_string());
+        }
+        if !g.timing.jitter_s.is_empty() {
+            let (mean, p99, max) = g.timing.summary();
+            m.insert("period_mean_s".into(), mean.to_string());
+            m.insert("jitter_p99_s".into(), p99.to_string());
+            m.insert("jitter_max_s".into(), max.to_string());
+            m.insert("overruns".into(), g.timing.overruns.to_string());
+        }
+        vec![("emns.end".to_string(), m)]
+    })?;
+    rec.finish(end).map_err(|e| e.to_string())
 }
 
 /// The setup a script names in a `// setup: NAME` line.
@@ -173,6 +266,17 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
     let src = std::fs::read_to_string(path)
         .map_err(|e| format!("{}: cannot read the script: {e}", path.display()))?;
     let session = new_session(&src, opts)?;
+    let recording = match &opts.record {
+        Some(out) => {
+            let mut o = opts.clone();
+            o.script_path = Some(path.to_path_buf());
+            Some(start_recording(&session, out, &src, &o).map_err(|e| {
+                shutdown(&session, StopReason::ScriptError("recording".into()));
+                e
+            })?)
+        }
+        None => None,
+    };
     let dir = path
         .parent()
         .map(Path::to_path_buf)
@@ -187,10 +291,13 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
         Ok(a) => a,
         Err(e) => {
             shutdown(&session, StopReason::ScriptError("parse error".into()));
+            let error = render_parse(&e, &sources);
+            let recording = recording.map(|r| finish_recording(&session, r, 2, Some(&error)));
             return Ok(RunOutcome {
                 exit_code: 2,
-                error: Some(render_parse(&e, &sources)),
+                error: Some(error),
                 session,
+                recording,
             });
         }
     };
@@ -252,10 +359,12 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
     }
     // the session is local again (the runtime thread returned it, even after a panic)
     shutdown(&session, reason);
+    let recording = recording.map(|r| finish_recording(&session, r, code, error.as_deref()));
     Ok(RunOutcome {
         exit_code: code,
         error,
         session,
+        recording,
     })
 }
 

@@ -7,6 +7,7 @@ use crate::magnetics::FieldModel;
 use crate::runtime::controller::{Controller, LoopConfig, RunParadigm, TickRecord};
 use crate::runtime::engine::{Runtime, TickStatus};
 use crate::runtime::safety::SafetyConfig;
+use crate::runtime::sample::EventKind;
 use crate::sim::rig::SimOptions;
 use crate::sim::setup::Setup;
 use std::collections::BTreeMap;
@@ -311,6 +312,16 @@ impl Session {
         }
         c.setpoints.clone_from(&self.rt.controller.setpoints);
         self.rt.replace_controller(c);
+        let what = format!(
+            "control: {} · allocation {} · saturation {}",
+            match cfg.paradigm {
+                RunParadigm::Torque => "torque".to_string(),
+                RunParadigm::Field(b) => format!("field {:.1} mT", 1e3 * b),
+            },
+            cfg.allocation,
+            cfg.saturation.name()
+        );
+        self.rt.emit(EventKind::Control, what);
         self.loop_cfg = cfg;
     }
 
@@ -318,6 +329,8 @@ impl Session {
     /// and restart its velocity estimators.
     pub fn release(&mut self, k: usize) {
         self.rt.backend().release(k);
+        let name = self.setup.agents[k].name.clone();
+        self.rt.emit(EventKind::Release, name);
         self.rt.controller.controllers[k].alpha.reset_estimator();
         self.rt.controller.controllers[k].beta.reset_estimator();
     }
@@ -342,12 +355,15 @@ impl Session {
             .cloned()
             .unwrap_or_else(|| default.to_string());
         self.params.insert(name.to_string(), v.clone());
+        self.rt.emit(EventKind::Param, format!("{name}={v}"));
         v
     }
 
     /// Record an expectation (and log it as pass/FAIL).
     pub fn record_expectation(&mut self, passed: bool, at: String, message: String) {
         self.log_line(if passed { "pass" } else { "FAIL" }, &at, &message);
+        self.rt
+            .emit(EventKind::Expect { passed }, format!("{at}: {message}"));
         self.expects.push(Expectation {
             passed,
             message,
@@ -362,6 +378,20 @@ impl Session {
             println!("{line}");
         }
         self.log.push(line);
+        if self.rt.is_recording() {
+            let (file, line) = match at.rsplit_once(':') {
+                Some((f, l)) if l.parse::<u32>().is_ok() => (f, l.parse().unwrap_or(0)),
+                _ => (at, 0),
+            };
+            self.rt.emit(
+                EventKind::Log {
+                    level: level.to_string(),
+                    file: file.to_string(),
+                    line,
+                },
+                msg.to_string(),
+            );
+        }
     }
 
     /// Run `duration_s` of ticks (lockstep). Errors when the run stops (safety) or is aborted.

@@ -61,6 +61,7 @@ pub fn register(engine: &mut Engine, session: &Shared) {
             let label = label.to_string();
             s.with(move |g| {
                 let t = g.rt.time_s();
+                g.rt.emit(crate::runtime::sample::EventKind::Mark, label.clone());
                 g.marks.push((t, label));
             })?;
             Ok(())

@@ -1,0 +1,190 @@
+//! The provenance a recording carries (DESIGN §8): script source and hash, setup, system and
+//! agent files, calibration paths, hashes and (as attachments) contents, seed, emns version,
+//! git revision when available, host, start time, command line. Parameters and the outcome
+//! are known only at the end (`emns.end`).
+
+use crate::script::stores::model_hash;
+use crate::sim::setup::Setup;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// Calibration files larger than this are recorded by path and hash only.
+pub const MAX_ATTACHMENT_BYTES: u64 = 16 << 20;
+
+/// FNV-1a 64-bit hash (hex) of bytes — the hash emns uses for provenance (simple to
+/// recompute in any language).
+pub fn fnv1a64(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// What the run was.
+pub struct RunInfo<'a> {
+    /// `script` or `simulate`.
+    pub command: &'a str,
+    /// Script path and source.
+    pub script: Option<(&'a Path, &'a str)>,
+    /// The setup.
+    pub setup: &'a Setup,
+    /// Controller calibration file (None = the system file's model).
+    pub calibration: Option<&'a Path>,
+    /// True calibration file of the simulated rig (None = the controller's).
+    pub true_calibration: Option<&'a Path>,
+    /// Hash of the controller's field model.
+    pub controller_model_hash: String,
+    /// Seed.
+    pub seed: u64,
+    /// `lockstep` or `realtime`.
+    pub clock: &'a str,
+}
+
+type Meta = Vec<(String, BTreeMap<String, String>)>;
+type Attachments = Vec<(String, String, Vec<u8>)>;
+
+fn git_revision() -> String {
+    std::process::Command::new("git")
+        .args(["-C", env!("CARGO_MANIFEST_DIR"), "rev-parse", "HEAD"])
+        .stderr(std::process::Stdio::null())
+        .output()
+        .ok()
+        .filter(|o| o.status.success())
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .unwrap_or_else(|| "unknown".into())
+}
+
+fn host() -> String {
+    std::fs::read_to_string("/etc/hostname")
+        .map(|s| s.trim().to_string())
+        .ok()
+        .filter(|s| !s.is_empty())
+        .or_else(|| std::env::var("HOSTNAME").ok())
+        .unwrap_or_else(|| "unknown".into())
+}
+
+/// Metadata records and attachments for the start of a recording.
+pub fn start_metadata(info: &RunInfo) -> (Meta, Attachments) {
+    let mut meta = Meta::new();
+    let mut att = Attachments::new();
+    let now = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_nanos())
+        .unwrap_or(0);
+    let args: Vec<String> = std::env::args().collect();
+    let mut run = BTreeMap::new();
+    run.insert("emns_version".into(), env!("CARGO_PKG_VERSION").to_string());
+    run.insert("git_revision".into(), git_revision());
+    run.insert("host".into(), host());
+    run.insert("start_time_unix_ns".into(), now.to_string());
+    run.insert(
+        "cli_args".into(),
+        serde_json::to_string(&args).unwrap_or_default(),
+    );
+    run.insert("command".into(), info.command.to_string());
+    run.insert("seed".into(), info.seed.to_string());
+    run.insert("setup".into(), info.setup.name.clone());
+    run.insert("system".into(), info.setup.system.name.clone());
+    run.insert("clock".into(), info.clock.to_string());
+    run.insert(
+        "control_rate_hz".into(),
+        info.setup.system.control_rate_hz.to_string(),
+    );
+    run.insert(
+        "agents".into(),
+        serde_json::to_string(
+            &info
+                .setup
+                .agents
+                .iter()
+                .map(|a| a.name.clone())
+                .collect::<Vec<_>>(),
+        )
+        .unwrap_or_default(),
+    );
+    run.insert("coils".into(), info.setup.system.coils.len().to_string());
+    run.insert(
+        "max_current_a".into(),
+        serde_json::to_string(&info.setup.system.max_currents_a()).unwrap_or_default(),
+    );
+    meta.push(("emns.run".into(), run));
+    if let Some((path, src)) = info.script {
+        let mut s = BTreeMap::new();
+        s.insert("path".into(), path.display().to_string());
+        s.insert("source".into(), src.to_string());
+        s.insert("source_fnv1a64".into(), fnv1a64(src.as_bytes()));
+        meta.push(("emns.script".into(), s));
+    }
+    let mut files = BTreeMap::new();
+    let mut add_file = |key: &str, p: &Path| {
+        files.insert(format!("{key}_path"), p.display().to_string());
+        if let Ok(t) = std::fs::read_to_string(p) {
+            files.insert(format!("{key}_toml"), t);
+        }
+    };
+    add_file("setup", &info.setup.path);
+    add_file("system", &info.setup.system.path);
+    for a in &info.setup.agents {
+        for d in crate::magnetics::system::calibration_dirs() {
+            let f = d.join("agents").join(format!("{}.toml", a.agent.name));
+            if f.is_file() {
+                add_file(&format!("agent.{}", a.name), &f);
+                break;
+            }
+        }
+    }
+    meta.push(("emns.setup".into(), files));
+    let mut cal = BTreeMap::new();
+    cal.insert(
+        "controller_model_fnv1a64".into(),
+        info.controller_model_hash.clone(),
+    );
+    cal.insert(
+        "system_model_fnv1a64".into(),
+        model_hash(&info.setup.system.field),
+    );
+    for (role, p) in [
+        ("controller", info.calibration),
+        ("truth", info.true_calibration.or(info.calibration)),
+    ] {
+        match p {
+            None => {
+                cal.insert(
+                    format!("{role}_source"),
+                    format!("system file {}", info.setup.system.path.display()),
+                );
+            }
+            Some(p) => {
+                cal.insert(format!("{role}_source"), "file".into());
+                let abs = std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
+                cal.insert(format!("{role}_path"), abs.display().to_string());
+                let size = std::fs::metadata(p).map(|m| m.len()).unwrap_or(0);
+                if let Ok(bytes) = std::fs::read(p) {
+                    cal.insert(format!("{role}_file_fnv1a64"), fnv1a64(&bytes));
+                    let name = format!(
+                        "calibration/{role}/{}",
+                        p.file_name()
+                            .map(|n| n.to_string_lossy().into_owned())
+                            .unwrap_or_default()
+                    );
+                    if size <= MAX_ATTACHMENT_BYTES {
+                        // the same file for both roles is attached once
+                        match att.iter().find(|(_, _, b)| *b == bytes) {
+                            Some((existing, _, _)) => {
+                                cal.insert(format!("{role}_attachment"), existing.clone());
+                            }
+                            None => {
+                                cal.insert(format!("{role}_attachment"), name.clone());
+                                att.push((name, "application/yaml".into(), bytes));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    meta.push(("emns.calibration".into(), cal));
+    (meta, att)
+}

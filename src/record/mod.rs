@@ -1,0 +1,11 @@
+//! Recording (DESIGN §8): MCAP files with JSON messages and JSON Schemas, readable by
+//! Foxglove and the Python `mcap` package. [`writer`] is the writer thread behind the
+//! tick's bounded queue; [`reader`] reads (also truncated) recordings back for `emns
+//! inspect`, `plot`, `export`, `replay` and `recover`; [`meta`] collects the run's
+//! provenance.
+
+pub mod json;
+pub mod meta;
+pub mod reader;
+pub mod schema;
+pub mod writer;

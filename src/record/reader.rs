@@ -1,0 +1,359 @@
+//! Reading recordings back (inspect, plot, export, replay, recover). The reader walks the
+//! file from the start, decompressing chunks, and keeps every record it can parse; a file
+//! cut short (a crash) yields everything before the damage and says where it stopped.
+//! Errors name the file and what to do: not an MCAP file, an MCAP without emns channels,
+//! a channel that is not in the recording (with the ones that are).
+
+use mcap::read::{ChunkFlattener, Options};
+use mcap::records::Record;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Errors reading a recording.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    /// The file cannot be read.
+    #[error("{path}: cannot read: {msg}")]
+    Io { path: PathBuf, msg: String },
+    /// Not an MCAP file.
+    #[error("{path}: not an MCAP file (it does not start with the MCAP magic bytes) — pass a recording written by `emns script --record` or `emns simulate --record`")]
+    NotMcap { path: PathBuf },
+    /// MCAP, but not written by emns.
+    #[error("{path}: an MCAP file without emns channels (no `/coils/command`; it has: {found}) — pass a recording written by emns")]
+    NotEmns { path: PathBuf, found: String },
+    /// The requested channel is not recorded.
+    #[error("{path}: no channel `{name}` — the recording has: {available}")]
+    MissingChannel {
+        path: PathBuf,
+        name: String,
+        available: String,
+    },
+    /// A message or field is not what emns writes.
+    #[error("{path}: {msg}")]
+    Content { path: PathBuf, msg: String },
+}
+
+/// A channel of the recording.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChannelInfo {
+    /// Topic.
+    pub topic: String,
+    /// Message encoding (`json`).
+    pub message_encoding: String,
+    /// Schema name (title).
+    pub schema_name: String,
+    /// Schema encoding (`jsonschema`).
+    pub schema_encoding: String,
+    /// Schema bytes.
+    pub schema: Vec<u8>,
+}
+
+/// One message.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Msg {
+    /// Channel id.
+    pub channel: u16,
+    /// Sequence number.
+    pub sequence: u32,
+    /// Log time (ns).
+    pub log_time_ns: u64,
+    /// Publish time (ns).
+    pub publish_time_ns: u64,
+    /// Payload.
+    pub data: Vec<u8>,
+}
+
+/// A recording read into memory.
+#[derive(Clone, Debug, Default)]
+pub struct Log {
+    /// The file.
+    pub path: PathBuf,
+    /// Metadata records in file order.
+    pub metadata: Vec<(String, BTreeMap<String, String>)>,
+    /// Attachments (name, media type, bytes).
+    pub attachments: Vec<(String, String, Vec<u8>)>,
+    /// Channels by id.
+    pub channels: BTreeMap<u16, ChannelInfo>,
+    /// Messages in file order.
+    pub messages: Vec<Msg>,
+    /// Why reading stopped before the end of a well-formed file (truncated, damaged).
+    pub damage: Option<String>,
+    /// The file had a footer and end magic (it was closed properly).
+    pub complete: bool,
+}
+
+impl Log {
+    /// Read any MCAP file, as far as it is readable.
+    pub fn read_any(path: &Path) -> Result<Log, ReadError> {
+        let bytes = std::fs::read(path).map_err(|e| ReadError::Io {
+            path: path.to_path_buf(),
+            msg: e.to_string(),
+        })?;
+        if !bytes.starts_with(mcap::MAGIC) {
+            return Err(ReadError::NotMcap {
+                path: path.to_path_buf(),
+            });
+        }
+        let mut log = Log {
+            path: path.to_path_buf(),
+            ..Log::default()
+        };
+        let mut schemas: BTreeMap<u16, (String, String, Vec<u8>)> = BTreeMap::new();
+        let reader = ChunkFlattener::new_with_options(&bytes, Options::IgnoreEndMagic.into())
+            .map_err(|e| ReadError::Content {
+                path: path.to_path_buf(),
+                msg: e.to_string(),
+            })?;
+        for r in reader {
+            match r {
+                Ok(Record::Schema { header, data }) => {
+                    schemas.insert(header.id, (header.name, header.encoding, data.into_owned()));
+                }
+                Ok(Record::Channel(c)) => {
+                    let (sn, se, sd) = schemas.get(&c.schema_id).cloned().unwrap_or_default();
+                    log.channels.insert(
+                        c.id,
+                        ChannelInfo {
+                            topic: c.topic,
+                            message_encoding: c.message_encoding,
+                            schema_name: sn,
+                            schema_encoding: se,
+                            schema: sd,
+                        },
+                    );
+                }
+                Ok(Record::Message { header, data }) => log.messages.push(Msg {
+                    channel: header.channel_id,
+                    sequence: header.sequence,
+                    log_time_ns: header.log_time,
+                    publish_time_ns: header.publish_time,
+                    data: data.into_owned(),
+                }),
+                Ok(Record::Metadata(m)) => log.metadata.push((m.name, m.metadata)),
+                Ok(Record::Attachment { header, data, .. }) => {
+                    log.attachments
+                        .push((header.name, header.media_type, data.into_owned()))
+                }
+                Ok(Record::Footer(_)) => log.complete = true,
+                Ok(_) => {}
+                Err(e) => {
+                    log.damage = Some(e.to_string());
+                    break;
+                }
+            }
+        }
+        if log.complete && !bytes.ends_with(mcap::MAGIC) {
+            log.complete = false;
+        }
+        if !log.complete && log.damage.is_none() {
+            log.damage = Some("the file ends before its footer (not closed)".into());
+        }
+        Ok(log)
+    }
+
+    /// Read an emns recording (errors if it has no emns channels).
+    pub fn read(path: &Path) -> Result<Log, ReadError> {
+        let log = Log::read_any(path)?;
+        if log.topic_id(super::schema::COILS_COMMAND).is_none() {
+            return Err(ReadError::NotEmns {
+                path: path.to_path_buf(),
+                found: log.topic_list(),
+            });
+        }
+        Ok(log)
+    }
+
+    /// Comma-separated topics.
+    pub fn topic_list(&self) -> String {
+        let t: Vec<&str> = self.channels.values().map(|c| c.topic.as_str()).collect();
+        if t.is_empty() {
+            "no channels".into()
+        } else {
+            t.join(", ")
+        }
+    }
+
+    /// Channel id of a topic.
+    pub fn topic_id(&self, topic: &str) -> Option<u16> {
+        self.channels
+            .iter()
+            .find(|(_, c)| c.topic == topic)
+            .map(|(id, _)| *id)
+    }
+
+    /// A topic's id, or the error listing the recorded topics.
+    pub fn require(&self, topic: &str) -> Result<u16, ReadError> {
+        self.topic_id(topic)
+            .ok_or_else(|| ReadError::MissingChannel {
+                path: self.path.clone(),
+                name: topic.to_string(),
+                available: self.topic_list(),
+            })
+    }
+
+    /// The messages of a topic, parsed.
+    pub fn json(&self, topic: &str) -> Result<Vec<serde_json::Value>, ReadError> {
+        let id = self.require(topic)?;
+        self.messages
+            .iter()
+            .filter(|m| m.channel == id)
+            .map(|m| {
+                serde_json::from_slice(&m.data).map_err(|e| ReadError::Content {
+                    path: self.path.clone(),
+                    msg: format!("{topic}: message {} is not JSON: {e}", m.sequence),
+                })
+            })
+            .collect()
+    }
+
+    /// Messages per channel id.
+    pub fn counts(&self) -> BTreeMap<u16, usize> {
+        let mut c = BTreeMap::new();
+        for m in &self.messages {
+            *c.entry(m.channel).or_insert(0) += 1;
+        }
+        c
+    }
+
+    /// A metadata record by name.
+    pub fn meta(&self, name: &str) -> Option<&BTreeMap<String, String>> {
+        self.metadata
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, m)| m)
+    }
+
+    /// Agent names (from the run metadata, else from the state topics).
+    pub fn agent_names(&self) -> Vec<String> {
+        if let Some(v) = self
+            .meta("emns.run")
+            .and_then(|m| m.get("agents"))
+            .and_then(|s| serde_json::from_str::<Vec<String>>(s).ok())
+        {
+            return v;
+        }
+        self.channels
+            .values()
+            .filter_map(|c| {
+                c.topic
+                    .strip_prefix("/agent/")
+                    .and_then(|r| r.strip_suffix("/state"))
+                    .map(str::to_string)
+            })
+            .collect()
+    }
+
+    /// (first, last) log time (s).
+    pub fn time_span_s(&self) -> (f64, f64) {
+        let mut lo = u64::MAX;
+        let mut hi = 0;
+        for m in &self.messages {
+            lo = lo.min(m.log_time_ns);
+            hi = hi.max(m.log_time_ns);
+        }
+        if lo == u64::MAX {
+            (0.0, 0.0)
+        } else {
+            (lo as f64 * 1e-9, hi as f64 * 1e-9)
+        }
+    }
+
+    /// A content error for this file.
+    pub fn content_error(&self, msg: impl Into<String>) -> ReadError {
+        ReadError::Content {
+            path: self.path.clone(),
+            msg: msg.into(),
+        }
+    }
+}
+
+/// A number field of a JSON message (`null` → NaN), or an error naming the field.
+pub fn field(v: &serde_json::Value, path: &str) -> Option<f64> {
+    let mut cur = v;
+    for part in path.split('.') {
+        cur = match part.parse::<usize>() {
+            Ok(i) => cur.get(i)?,
+            Err(_) => cur.get(part)?,
+        };
+    }
+    if cur.is_null() {
+        return Some(f64::NAN);
+    }
+    cur.as_f64()
+        .or_else(|| cur.as_bool().map(|b| f64::from(u8::from(b))))
+}
+
+/// Copy every readable record of `broken` into a new, properly closed file `fixed`.
+/// Returns (messages copied, the damage found).
+pub fn recover(broken: &Path, fixed: &Path) -> Result<(usize, Option<String>), ReadError> {
+    let log = Log::read_any(broken)?;
+    let io = |e: &dyn std::fmt::Display| ReadError::Io {
+        path: fixed.to_path_buf(),
+        msg: e.to_string(),
+    };
+    let file = std::fs::File::create(fixed).map_err(|e| io(&e))?;
+    let mut w = mcap::WriteOptions::new()
+        .compression(Some(mcap::Compression::Zstd))
+        .chunk_size(Some(super::writer::CHUNK_BYTES))
+        .profile("")
+        .library(format!("emns {} (recovered)", env!("CARGO_PKG_VERSION")))
+        .create(std::io::BufWriter::new(file))
+        .map_err(|e| io(&e))?;
+    for (name, map) in &log.metadata {
+        w.write_metadata(&mcap::records::Metadata {
+            name: name.clone(),
+            metadata: map.clone(),
+        })
+        .map_err(|e| io(&e))?;
+    }
+    let mut rec = BTreeMap::new();
+    rec.insert("source".to_string(), broken.display().to_string());
+    rec.insert(
+        "damage".to_string(),
+        log.damage.clone().unwrap_or_else(|| "none".into()),
+    );
+    w.write_metadata(&mcap::records::Metadata {
+        name: "emns.recovered".into(),
+        metadata: rec,
+    })
+    .map_err(|e| io(&e))?;
+    for (name, media, data) in &log.attachments {
+        w.attach(&mcap::Attachment {
+            log_time: 0,
+            create_time: 0,
+            name: name.clone(),
+            media_type: media.clone(),
+            data: std::borrow::Cow::Borrowed(data),
+        })
+        .map_err(|e| io(&e))?;
+    }
+    let mut ids = BTreeMap::new();
+    for (id, c) in &log.channels {
+        let sid = w
+            .add_schema(&c.schema_name, &c.schema_encoding, &c.schema)
+            .map_err(|e| io(&e))?;
+        let new = w
+            .add_channel(sid, &c.topic, &c.message_encoding, &BTreeMap::new())
+            .map_err(|e| io(&e))?;
+        ids.insert(*id, new);
+    }
+    let mut n = 0;
+    for m in &log.messages {
+        let Some(&cid) = ids.get(&m.channel) else {
+            continue;
+        };
+        w.write_to_known_channel(
+            &mcap::records::MessageHeader {
+                channel_id: cid,
+                sequence: m.sequence,
+                log_time: m.log_time_ns,
+                publish_time: m.publish_time_ns,
+            },
+            &m.data,
+        )
+        .map_err(|e| io(&e))?;
+        n += 1;
+    }
+    w.finish().map_err(|e| io(&e))?;
+    Ok((n, log.damage))
+}

@@ -1,0 +1,539 @@
+//! The MCAP writer thread (DESIGN §8). The tick hands a fixed-size [`TickSample`] to the
+//! [`Recorder`] sink, which copies it into a bounded, preallocated channel with `try_send`:
+//! the tick never blocks and never allocates; a full queue drops the sample and counts the
+//! drop (real time). In lockstep the sink may block instead (`block_when_full`), so a
+//! simulated run is recorded completely and deterministically.
+//!
+//! The writer thread turns samples into JSON messages (one per channel per tick), writes
+//! zstd chunks of about 128 KiB and closes the open chunk at least once per second of
+//! wall time, so a crash loses at most about a second. Metadata and attachments are
+//! written before the first message and after the last one (an MCAP metadata write
+//! closes the open chunk), never in between.
+
+use super::json::Obj;
+use super::schema as sch;
+use crate::runtime::sample::{EventKind, RecordSink, RunEvent, TickSample};
+use std::collections::BTreeMap;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::mpsc::{sync_channel, Receiver, RecvTimeoutError, SyncSender, TrySendError};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// Target uncompressed chunk size (bytes).
+pub const CHUNK_BYTES: u64 = 128 * 1024;
+/// Longest time an open chunk stays unflushed (wall time).
+pub const FLUSH_EVERY: Duration = Duration::from_millis(500);
+/// Capacity of the sample queue (≈ 2.5 KB each, preallocated).
+pub const QUEUE_SAMPLES: usize = 2048;
+/// Every this many ticks a periodic `/safety` state message is written.
+pub const SAFETY_EVERY_TICKS: u64 = 20;
+
+/// Errors of the recorder.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    /// The output could not be created or written.
+    #[error("{path}: cannot write the recording: {msg}")]
+    Io { path: PathBuf, msg: String },
+    /// The writer thread failed.
+    #[error("{path}: the recorder failed: {msg}")]
+    Writer { path: PathBuf, msg: String },
+}
+
+/// What goes into a recording besides the samples.
+#[derive(Clone, Debug, Default)]
+pub struct RecordingSpec {
+    /// Output file.
+    pub path: PathBuf,
+    /// Agent names in setup order.
+    pub agent_names: Vec<String>,
+    /// Coils.
+    pub n_coils: usize,
+    /// Metadata records (name → key/value) written before the first message.
+    pub metadata: Vec<(String, BTreeMap<String, String>)>,
+    /// Attachments (name, media type, bytes) written before the first message.
+    pub attachments: Vec<(String, String, Vec<u8>)>,
+    /// Block the tick when the queue is full (lockstep) instead of dropping (real time).
+    pub block_when_full: bool,
+}
+
+enum Item {
+    Tick(TickSample),
+    Event(RunEvent),
+    Finish(Vec<(String, BTreeMap<String, String>)>),
+}
+
+/// The tick-side sink.
+pub struct Recorder {
+    tx: SyncSender<Item>,
+    dropped: Arc<AtomicU64>,
+    block: bool,
+}
+
+impl RecordSink for Recorder {
+    fn tick(&mut self, s: &TickSample) {
+        let item = Item::Tick(*s);
+        let r = if self.block {
+            self.tx.send(item).map_err(|_| ())
+        } else {
+            match self.tx.try_send(item) {
+                Ok(()) => Ok(()),
+                Err(TrySendError::Full(_)) | Err(TrySendError::Disconnected(_)) => Err(()),
+            }
+        };
+        if r.is_err() {
+            self.dropped.fetch_add(1, Ordering::Relaxed);
+        }
+    }
+
+    fn event(&mut self, e: RunEvent) {
+        // events are rare and not on the tick's budget: wait for room rather than lose one
+        if self.tx.send(Item::Event(e)).is_err() {
+            self.dropped.fetch_add(1, Ordering::Relaxed);
+        }
+    }
+}
+
+/// What the writer wrote.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct WriteSummary {
+    /// Ticks recorded.
+    pub ticks: u64,
+    /// Messages written.
+    pub messages: u64,
+    /// Samples dropped because the queue was full.
+    pub dropped: u64,
+    /// Output file.
+    pub path: PathBuf,
+}
+
+/// The owner's side of a recording: finish it at the end of the run.
+pub struct Recording {
+    tx: SyncSender<Item>,
+    thread: Option<std::thread::JoinHandle<Result<WriteSummary, String>>>,
+    dropped: Arc<AtomicU64>,
+    path: PathBuf,
+}
+
+impl Recording {
+    /// Create the file, write the header, metadata and attachments, and start the writer
+    /// thread. Returns the owner handle and the sink for the runtime.
+    pub fn start(spec: RecordingSpec) -> Result<(Recording, Recorder), RecordError> {
+        let io = |e: &dyn std::fmt::Display| RecordError::Io {
+            path: spec.path.clone(),
+            msg: e.to_string(),
+        };
+        let file = std::fs::File::create(&spec.path).map_err(|e| io(&e))?;
+        let opts = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .chunk_size(Some(CHUNK_BYTES))
+            .profile("")
+            .library(format!("emns {}", env!("CARGO_PKG_VERSION")));
+        let mut w = opts.create(BufWriter::new(file)).map_err(|e| io(&e))?;
+        for (name, map) in &spec.metadata {
+            w.write_metadata(&mcap::records::Metadata {
+                name: name.clone(),
+                metadata: map.clone(),
+            })
+            .map_err(|e| io(&e))?;
+        }
+        for (name, media, data) in &spec.attachments {
+            w.attach(&mcap::Attachment {
+                log_time: 0,
+                create_time: 0,
+                name: name.clone(),
+                media_type: media.clone(),
+                data: std::borrow::Cow::Borrowed(data),
+            })
+            .map_err(|e| io(&e))?;
+        }
+        let channels = Channels::add(&mut w, &spec.agent_names).map_err(|e| io(&e))?;
+        w.flush().map_err(|e| io(&e))?;
+        let (tx, rx) = sync_channel::<Item>(QUEUE_SAMPLES);
+        let dropped = Arc::new(AtomicU64::new(0));
+        let d2 = dropped.clone();
+        let n_coils = spec.n_coils;
+        let path = spec.path.clone();
+        let thread = std::thread::Builder::new()
+            .name("emns-recorder".into())
+            .spawn(move || write_loop(w, channels, rx, n_coils, d2, path))
+            .map_err(|e| io(&e))?;
+        Ok((
+            Recording {
+                tx: tx.clone(),
+                thread: Some(thread),
+                dropped: dropped.clone(),
+                path: spec.path.clone(),
+            },
+            Recorder {
+                tx,
+                dropped,
+                block: spec.block_when_full,
+            },
+        ))
+    }
+
+    /// Samples dropped so far.
+    pub fn dropped(&self) -> u64 {
+        self.dropped.load(Ordering::Relaxed)
+    }
+
+    /// Write the closing metadata after every queued message, finish the file (summary,
+    /// footer) and stop the writer thread.
+    pub fn finish(
+        mut self,
+        end_metadata: Vec<(String, BTreeMap<String, String>)>,
+    ) -> Result<WriteSummary, RecordError> {
+        let _ = self.tx.send(Item::Finish(end_metadata));
+        self.join()
+    }
+
+    fn join(&mut self) -> Result<WriteSummary, RecordError> {
+        let Some(t) = self.thread.take() else {
+            return Err(RecordError::Writer {
+                path: self.path.clone(),
+                msg: "already finished".into(),
+            });
+        };
+        match t.join() {
+            Ok(Ok(s)) => Ok(s),
+            Ok(Err(msg)) => Err(RecordError::Writer {
+                path: self.path.clone(),
+                msg,
+            }),
+            Err(_) => Err(RecordError::Writer {
+                path: self.path.clone(),
+                msg: "the writer thread panicked".into(),
+            }),
+        }
+    }
+}
+
+impl Drop for Recording {
+    /// A recording dropped without `finish` (an early error) is still finalized.
+    fn drop(&mut self) {
+        if self.thread.is_some() {
+            let _ = self.tx.send(Item::Finish(Vec::new()));
+            let _ = self.join();
+        }
+    }
+}
+
+type McapWriter = mcap::Writer<BufWriter<std::fs::File>>;
+
+struct Chan {
+    id: u16,
+    seq: u32,
+}
+
+struct Channels {
+    state: Vec<Chan>,
+    setpoint: Vec<Chan>,
+    control: Vec<Chan>,
+    command: Chan,
+    measured: Chan,
+    allocation: Chan,
+    safety: Chan,
+    lp: Chan,
+    log: Chan,
+    events: Chan,
+}
+
+impl Channels {
+    fn add(w: &mut McapWriter, agents: &[String]) -> mcap::McapResult<Channels> {
+        let chan = |w: &mut McapWriter, topic: &str, (name, schema): (&str, serde_json::Value)| {
+            let data = serde_json::to_vec(&schema).unwrap_or_default();
+            let sid = w.add_schema(name, "jsonschema", &data)?;
+            let id = w.add_channel(sid, topic, "json", &BTreeMap::new())?;
+            Ok::<Chan, mcap::McapError>(Chan { id, seq: 0 })
+        };
+        let mut state = Vec::new();
+        let mut setpoint = Vec::new();
+        let mut control = Vec::new();
+        for a in agents {
+            state.push(chan(w, &sch::agent_state(a), sch::agent_state_schema())?);
+            setpoint.push(chan(
+                w,
+                &sch::agent_setpoint(a),
+                sch::agent_setpoint_schema(),
+            )?);
+            control.push(chan(
+                w,
+                &sch::agent_control(a),
+                sch::agent_control_schema(),
+            )?);
+        }
+        Ok(Channels {
+            state,
+            setpoint,
+            control,
+            command: chan(w, sch::COILS_COMMAND, sch::coils_schema())?,
+            measured: chan(w, sch::COILS_MEASURED, sch::coils_schema())?,
+            allocation: chan(w, sch::ALLOCATION, sch::allocation_schema())?,
+            safety: chan(w, sch::SAFETY, sch::safety_schema())?,
+            lp: chan(w, sch::LOOP, sch::loop_schema())?,
+            log: chan(w, sch::SCRIPT_LOG, sch::log_schema())?,
+            events: chan(w, sch::EVENTS, sch::events_schema())?,
+        })
+    }
+}
+
+fn put(w: &mut McapWriter, c: &mut Chan, t_s: f64, data: &str) -> mcap::McapResult<()> {
+    let ns = (t_s.max(0.0) * 1e9).round() as u64;
+    c.seq = c.seq.wrapping_add(1);
+    w.write_to_known_channel(
+        &mcap::records::MessageHeader {
+            channel_id: c.id,
+            sequence: c.seq,
+            log_time: ns,
+            publish_time: ns,
+        },
+        data.as_bytes(),
+    )
+}
+
+const SAFETY_STATES: [&str; 4] = ["normal", "holding", "ramp_down", "off"];
+
+fn write_tick(
+    w: &mut McapWriter,
+    ch: &mut Channels,
+    s: &TickSample,
+    buf: &mut String,
+) -> mcap::McapResult<u64> {
+    let t = s.t_s;
+    let ang = ["alpha", "beta", "phi", "theta"];
+    let paradigm = if s.field_paradigm { "field" } else { "torque" };
+    for k in 0..s.n_agents.min(ch.state.len()) {
+        let a = &s.agents[k];
+        Obj::new(buf)
+            .time("timestamp", t)
+            .num("t_s", t)
+            .named("true_rad", &ang, &a.true_rad)
+            .named("measured_rad", &ang, &a.meas_rad)
+            .named("rate_rad_s", &ang, &a.rate_rad_s)
+            .named("magnet_m", &["x", "y", "z"], &a.magnet_m)
+            .bool("released", a.released)
+            .bool("active", a.active)
+            .end();
+        put(w, &mut ch.state[k], t, buf)?;
+        Obj::new(buf)
+            .time("timestamp", t)
+            .num("t_s", t)
+            .num("alpha", a.setpoint[0])
+            .num("beta", a.setpoint[1])
+            .num("alpha_rate", a.setpoint[2])
+            .num("beta_rate", a.setpoint[3])
+            .end();
+        put(w, &mut ch.setpoint[k], t, buf)?;
+        Obj::new(buf)
+            .time("timestamp", t)
+            .num("t_s", t)
+            .str("paradigm", paradigm)
+            .num("u_alpha", a.output[0])
+            .num("u_beta", a.output[1])
+            .num("integrator_alpha", a.integrator[0])
+            .num("integrator_beta", a.integrator[1])
+            .bool("integrator_on", a.integrator_on)
+            .num("lever_m", a.lever_m)
+            .num("moment_am2", a.moment_am2)
+            .num("field_cmd_t", a.field_cmd_t)
+            .end();
+        put(w, &mut ch.control[k], t, buf)?;
+    }
+    let n = s.n_coils;
+    Obj::new(buf)
+        .time("timestamp", t)
+        .num("t_s", t)
+        .nums("currents_a", &s.cmd_a[..n])
+        .end();
+    put(w, &mut ch.command, t, buf)?;
+    Obj::new(buf)
+        .time("timestamp", t)
+        .num("t_s", t)
+        .nums("currents_a", &s.meas_a[..n])
+        .end();
+    put(w, &mut ch.measured, t, buf)?;
+    let mut fields = [[0.0; 3]; crate::allocation::MAX_AGENTS];
+    for (f, a) in fields.iter_mut().zip(&s.agents) {
+        *f = a.field_t;
+    }
+    {
+        let mut o = Obj::new(buf);
+        o.time("timestamp", t)
+            .num("t_s", t)
+            .str("strategy", s.strategy)
+            .str("policy", s.policy)
+            .bool("controlling", s.controlling)
+            .nums("currents_a", &s.alloc_a[..n])
+            .num("norm2_a", s.norm2_a)
+            .num(
+                "norm_inf_a",
+                if s.controlling {
+                    s.norm_inf_a
+                } else {
+                    f64::NAN
+                },
+            )
+            .num("condition", s.condition)
+            .bools("saturated", &s.saturated[..n])
+            .bool("any_saturated", s.saturated[..n].iter().any(|&b| b))
+            .bool("infeasible", s.infeasible)
+            .str("shadow_strategy", s.shadow)
+            .num("shadow_norm2_a", s.shadow_norm2_a)
+            .rows3("field_t", &fields[..s.n_agents]);
+        o.end();
+    }
+    put(w, &mut ch.allocation, t, buf)?;
+    Obj::new(buf)
+        .time("timestamp", t)
+        .num("t_s", t)
+        .int("tick", s.tick)
+        .num("period_s", s.period_s)
+        .num("jitter_s", s.jitter_s)
+        .bool("overrun", s.overrun)
+        .end();
+    put(w, &mut ch.lp, t, buf)?;
+    let mut written = 4 + 3 * s.n_agents as u64;
+    if s.tick % SAFETY_EVERY_TICKS == 0 {
+        Obj::new(buf)
+            .time("timestamp", t)
+            .num("t_s", t)
+            .str("state", SAFETY_STATES[s.safety_state.min(3) as usize])
+            .num("thermal_max", s.thermal_max)
+            .str("event", "")
+            .end();
+        put(w, &mut ch.safety, t, buf)?;
+        written += 1;
+    }
+    Ok(written)
+}
+
+fn log_level(level: &str) -> u64 {
+    match level {
+        "debug" => 1,
+        "warn" | "FAIL" => 3,
+        "error" => 4,
+        _ => 2,
+    }
+}
+
+fn write_event(
+    w: &mut McapWriter,
+    ch: &mut Channels,
+    e: &RunEvent,
+    last_state: &str,
+    buf: &mut String,
+) -> mcap::McapResult<u64> {
+    let t = e.t_s;
+    let mut n = 0;
+    let kind = match &e.kind {
+        EventKind::Log { level, file, line } => {
+            Obj::new(buf)
+                .time("timestamp", t)
+                .int("level", log_level(level))
+                .str("message", &e.text)
+                .str("name", level)
+                .str("file", file)
+                .int("line", u64::from(*line))
+                .end();
+            put(w, &mut ch.log, t, buf)?;
+            return Ok(1);
+        }
+        EventKind::Mark => "mark",
+        EventKind::Release => "release",
+        EventKind::Control => "control",
+        EventKind::Param => "param",
+        EventKind::Expect { .. } => "expect",
+        EventKind::Safety => {
+            Obj::new(buf)
+                .time("timestamp", t)
+                .num("t_s", t)
+                .str("state", last_state)
+                .num("thermal_max", f64::NAN)
+                .str("event", &e.text)
+                .end();
+            put(w, &mut ch.safety, t, buf)?;
+            n += 1;
+            "safety"
+        }
+    };
+    let mut o = Obj::new(buf);
+    o.time("timestamp", t)
+        .num("t_s", t)
+        .str("kind", kind)
+        .str("label", &e.text);
+    if let EventKind::Expect { passed } = e.kind {
+        o.bool("passed", passed);
+    }
+    o.end();
+    put(w, &mut ch.events, t, buf)?;
+    Ok(n + 1)
+}
+
+fn write_loop(
+    mut w: McapWriter,
+    mut ch: Channels,
+    rx: Receiver<Item>,
+    _n_coils: usize,
+    dropped: Arc<AtomicU64>,
+    path: PathBuf,
+) -> Result<WriteSummary, String> {
+    let mut buf = String::with_capacity(4096);
+    let mut sum = WriteSummary {
+        path: path.clone(),
+        ..WriteSummary::default()
+    };
+    let mut last_flush = Instant::now();
+    let mut last_state = "normal";
+    let mut end_meta = Vec::new();
+    let err = |e: mcap::McapError| e.to_string();
+    loop {
+        match rx.recv_timeout(Duration::from_millis(100)) {
+            Ok(Item::Tick(s)) => {
+                sum.messages += write_tick(&mut w, &mut ch, &s, &mut buf).map_err(err)?;
+                sum.ticks += 1;
+                last_state = SAFETY_STATES[s.safety_state.min(3) as usize];
+            }
+            Ok(Item::Event(e)) => {
+                sum.messages +=
+                    write_event(&mut w, &mut ch, &e, last_state, &mut buf).map_err(err)?;
+            }
+            Ok(Item::Finish(m)) => {
+                end_meta = m;
+                break;
+            }
+            Err(RecvTimeoutError::Timeout) => {}
+            Err(RecvTimeoutError::Disconnected) => break,
+        }
+        if last_flush.elapsed() >= FLUSH_EVERY {
+            w.flush().map_err(err)?;
+            last_flush = Instant::now();
+        }
+    }
+    sum.dropped = dropped.load(Ordering::Relaxed);
+    for (name, mut map) in end_meta {
+        if name == "emns.end" {
+            map.insert("ticks_recorded".into(), sum.ticks.to_string());
+            map.insert("samples_dropped".into(), sum.dropped.to_string());
+        }
+        w.write_metadata(&mcap::records::Metadata {
+            name,
+            metadata: map,
+        })
+        .map_err(err)?;
+    }
+    w.finish().map_err(err)?;
+    Ok(sum)
+}
+
+/// Is `path` writable as a recording (its folder exists)?
+pub fn check_output(path: &Path) -> Result<(), RecordError> {
+    match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() && !d.is_dir() => Err(RecordError::Io {
+            path: path.to_path_buf(),
+            msg: format!("the folder {} does not exist", d.display()),
+        }),
+        _ => Ok(()),
+    }
+}

@@ -1,0 +1,173 @@
+//! What the tick hands to a recorder (DESIGN §8): one fixed-size [`TickSample`] per tick
+//! (plain `Copy` data, no heap), and rare [`RunEvent`]s (marks, log lines, releases,
+//! safety events) that are allowed to allocate because they are not on the tick path.
+//! The runtime only knows the [`RecordSink`] trait; the MCAP writer lives in `record`.
+
+use crate::allocation::MAX_AGENTS;
+use crate::magnetics::mpem::MAX_COILS;
+
+/// One agent in one tick. Angles in rad, rates in rad/s, positions in m (W frame).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AgentSample {
+    /// True `[α, β, φ, θ]` (the simulated rig; on hardware a copy of the measurement).
+    pub true_rad: [f64; 4],
+    /// Measured `[α, β, φ, θ]` (as the controller received them, before offset correction).
+    pub meas_rad: [f64; 4],
+    /// Estimated rates `[α̇, β̇, φ̇, θ̇]` of the controller (offset-corrected angles).
+    pub rate_rad_s: [f64; 4],
+    /// Magnet position the allocation used (from the measured angles).
+    pub magnet_m: [f64; 3],
+    /// Setpoint `[α_SP, β_SP, α̇_SP, β̇_SP]`.
+    pub setpoint: [f64; 4],
+    /// Controller output `(u_α, u_β)`: torques (N·m) or field angles (rad).
+    pub output: [f64; 2],
+    /// Integrator contributions `k_I ∫e` per plane (units of u).
+    pub integrator: [f64; 2],
+    /// Integrator enabled.
+    pub integrator_on: bool,
+    /// Released from the hand (simulated rig) / by the operator.
+    pub released: bool,
+    /// In the allocation this tick (not tripped).
+    pub active: bool,
+    /// Field at the magnet for the allocated currents (T, controller's model).
+    pub field_t: [f64; 3],
+    /// Lever from pivot to magnet (m) and signed moment (A·m²): the task parameters.
+    pub lever_m: f64,
+    /// Signed dipole moment (A·m²).
+    pub moment_am2: f64,
+    /// Field paradigm: commanded |b| with polarity (T); torque paradigm: 0.
+    pub field_cmd_t: f64,
+}
+
+/// Everything one tick produced.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TickSample {
+    /// Tick index since the start of the run.
+    pub tick: u64,
+    /// Run time of the sample (s).
+    pub t_s: f64,
+    /// Agents in use.
+    pub n_agents: usize,
+    /// Coils in use.
+    pub n_coils: usize,
+    /// Per agent.
+    pub agents: [AgentSample; MAX_AGENTS],
+    /// Allocation output before the safety filter (A).
+    pub alloc_a: [f64; MAX_COILS],
+    /// Command sent to the coils after the safety filter (A).
+    pub cmd_a: [f64; MAX_COILS],
+    /// Currents the drivers report (A).
+    pub meas_a: [f64; MAX_COILS],
+    /// Per coil limited by the saturation policy.
+    pub saturated: [bool; MAX_COILS],
+    /// The controller computed an allocation this tick (false while holding/ramping).
+    pub controlling: bool,
+    /// Allocation strategy and saturation policy names.
+    pub strategy: &'static str,
+    /// Saturation policy name.
+    pub policy: &'static str,
+    /// Field paradigm (else torque).
+    pub field_paradigm: bool,
+    /// ‖alloc‖₂, ‖alloc‖∞ (A).
+    pub norm2_a: f64,
+    /// ‖alloc‖∞ (A).
+    pub norm_inf_a: f64,
+    /// Condition number of the stacked task matrix.
+    pub condition: f64,
+    /// Box policy: infeasible, least-squares fallback used.
+    pub infeasible: bool,
+    /// Shadow strategy (empty when none) and its ‖i‖₂ (A).
+    pub shadow: &'static str,
+    /// Shadow ‖i‖₂ (A; NaN when none).
+    pub shadow_norm2_a: f64,
+    /// Safety state: 0 normal, 1 holding, 2 ramping down, 3 off.
+    pub safety_state: u8,
+    /// Highest coil thermal level (fraction of the I²t budget).
+    pub thermal_max: f64,
+    /// Measured period since the previous tick (s; nominal in lockstep).
+    pub period_s: f64,
+    /// Wake-up lateness of this tick (s; 0 in lockstep).
+    pub jitter_s: f64,
+    /// The previous tick finished after this tick's deadline.
+    pub overrun: bool,
+}
+
+impl Default for TickSample {
+    fn default() -> Self {
+        TickSample {
+            tick: 0,
+            t_s: 0.0,
+            n_agents: 0,
+            n_coils: 0,
+            agents: [AgentSample::default(); MAX_AGENTS],
+            alloc_a: [0.0; MAX_COILS],
+            cmd_a: [0.0; MAX_COILS],
+            meas_a: [0.0; MAX_COILS],
+            saturated: [false; MAX_COILS],
+            controlling: false,
+            strategy: "",
+            policy: "",
+            field_paradigm: false,
+            norm2_a: 0.0,
+            norm_inf_a: 0.0,
+            condition: f64::NAN,
+            infeasible: false,
+            shadow: "",
+            shadow_norm2_a: f64::NAN,
+            safety_state: 0,
+            thermal_max: 0.0,
+            period_s: 0.0,
+            jitter_s: 0.0,
+            overrun: false,
+        }
+    }
+}
+
+/// Kinds of run events.
+#[derive(Clone, Debug, PartialEq)]
+pub enum EventKind {
+    /// `mark(label)`.
+    Mark,
+    /// A run-log line (`print`, `debug`, `log`, expectations).
+    Log {
+        /// debug, info, warn, error, print, pass, FAIL.
+        level: String,
+        /// Script file.
+        file: String,
+        /// Line (0 unknown).
+        line: u32,
+    },
+    /// A pendulum was released.
+    Release,
+    /// `rig.control(...)` switched the loop.
+    Control,
+    /// A parameter was declared (`param`).
+    Param,
+    /// An expectation was evaluated.
+    Expect {
+        /// It held.
+        passed: bool,
+    },
+    /// A safety event.
+    Safety,
+}
+
+/// A rare event (allocates; never produced on the tick path except for safety events).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunEvent {
+    /// Run time (s).
+    pub t_s: f64,
+    /// Kind.
+    pub kind: EventKind,
+    /// Label or message.
+    pub text: String,
+}
+
+/// Where samples and events go. `tick` is called once per tick from the tick path and
+/// must neither block nor allocate.
+pub trait RecordSink: Send {
+    /// One tick.
+    fn tick(&mut self, s: &TickSample);
+    /// One event.
+    fn event(&mut self, e: RunEvent);
+}
