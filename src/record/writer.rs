@@ -58,6 +58,9 @@ pub struct RecordingSpec {
     pub block_when_full: bool,
 }
 
+// samples travel inline (no Box): the channel's slots are preallocated, so the tick's
+// `try_send` is a copy, never an allocation
+#[allow(clippy::large_enum_variant)]
 enum Item {
     Tick(TickSample),
     Event(RunEvent),

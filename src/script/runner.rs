@@ -270,9 +270,8 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
         Some(out) => {
             let mut o = opts.clone();
             o.script_path = Some(path.to_path_buf());
-            Some(start_recording(&session, out, &src, &o).map_err(|e| {
+            Some(start_recording(&session, out, &src, &o).inspect_err(|_| {
                 shutdown(&session, StopReason::ScriptError("recording".into()));
-                e
             })?)
         }
         None => None,
