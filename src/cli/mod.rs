@@ -5,6 +5,8 @@
 mod allocate;
 mod bench;
 mod field;
+mod figure;
+mod log;
 mod lqr;
 mod parse;
 mod plot;
@@ -76,6 +78,16 @@ enum Command {
     Simulate(simulate::SimulateArgs),
     /// Micro-benchmarks of the numerical core.
     Bench(bench::BenchArgs),
+    /// Summarise a recording: channels, counts, metadata, safety events, per-agent statistics.
+    Inspect(log::InspectArgs),
+    /// Render a recording as a PNG figure (presets or chosen channel fields).
+    Plot(figure::PlotArgs),
+    /// Write a recording's ticks as CSV (the `emns simulate --csv` columns).
+    Export(log::ExportArgs),
+    /// Recompute a recording's allocation offline with other strategies and compare norms.
+    Replay(log::ReplayArgs),
+    /// Copy every readable message of a truncated recording into a well-formed file.
+    Recover(log::RecoverArgs),
 }
 
 /// Run the command line; returns the exit code.
@@ -98,6 +110,11 @@ pub fn main() -> i32 {
         Command::Lqr(a) => lqr::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Inspect(a) => log::inspect(a),
+        Command::Plot(a) => figure::run(a),
+        Command::Export(a) => log::export(a),
+        Command::Replay(a) => log::replay_cmd(a),
+        Command::Recover(a) => log::recover(a),
     };
     match r {
         Ok(()) => 0,

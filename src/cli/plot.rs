@@ -7,7 +7,7 @@ use std::path::Path;
 
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
-fn register_font() {
+pub(super) fn register_font() {
     use std::sync::Once;
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
@@ -15,7 +15,7 @@ fn register_font() {
     });
 }
 
-fn err<E: std::fmt::Display>(out: &Path) -> impl Fn(E) -> CliError + '_ {
+pub(super) fn err<E: std::fmt::Display>(out: &Path) -> impl Fn(E) -> CliError + '_ {
     move |e| CliError::input(format!("{}: cannot render the PNG: {e}", out.display()))
 }
 

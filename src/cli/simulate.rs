@@ -79,6 +79,9 @@ pub struct SimulateArgs {
     /// Write every tick as CSV.
     #[arg(long)]
     csv: Option<PathBuf>,
+    /// Record the run (MCAP; see `emns inspect`).
+    #[arg(long, value_name = "OUT.mcap")]
+    record: Option<PathBuf>,
 }
 
 fn agent_index(setup: &Setup, name: &str) -> Result<usize, CliError> {
@@ -243,6 +246,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         weights: None,
         velocity_cutoff_hz: None,
     };
+    let ctrl_for_hash = ctrl_model.clone();
     let mut rt = Runtime::new_sim(
         &setup,
         ctrl_model,
@@ -252,6 +256,27 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         SafetyConfig::default(),
     )
     .map_err(|e| CliError::input(e.to_string()))?;
+    let recording = match &a.record {
+        Some(path) => {
+            let (rec, sink) = crate::record::writer::start_run(
+                path,
+                &crate::record::meta::RunInfo {
+                    command: "simulate",
+                    script: None,
+                    setup: &setup,
+                    calibration: a.calibration.as_deref(),
+                    true_calibration: a.true_calibration.as_deref(),
+                    controller_model_hash: crate::script::stores::model_hash(&ctrl_for_hash),
+                    seed: a.seed,
+                    clock: "lockstep",
+                },
+            )
+            .map_err(|e| CliError::input(e.to_string()))?;
+            rt.set_sink(Box::new(sink));
+            Some(rec)
+        }
+        None => None,
+    };
     let steps = (a.duration / rt.period_s()).round() as usize;
     let mut rows: Vec<TickRecord> = Vec::with_capacity(steps);
     for _ in 0..steps {
@@ -263,6 +288,28 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     }
     // every path out of a run ends with the coils at zero
     rt.shutdown(StopReason::Completed);
+    if let Some(rec) = recording {
+        drop(rt.take_sink());
+        let mut end = std::collections::BTreeMap::new();
+        end.insert("end_time_s".to_string(), rt.time_s().to_string());
+        end.insert(
+            "stop_reason".to_string(),
+            rt.safety
+                .stop_reason()
+                .map(|r| r.to_string())
+                .unwrap_or_else(|| "none".into()),
+        );
+        let r = rec
+            .finish(vec![("emns.end".to_string(), end)])
+            .map_err(|e| CliError::input(e.to_string()))?;
+        println!(
+            "recording: {} ({} ticks, {} messages, {} samples dropped)",
+            r.path.display(),
+            r.ticks,
+            r.messages,
+            r.dropped
+        );
+    }
     if let Some(path) = &a.csv {
         std::fs::write(path, csv_text(&setup, paradigm, &rows)).map_err(|e| {
             CliError::input(format!(
@@ -306,31 +353,42 @@ pub fn describe(e: &SafetyEvent, setup: &Setup) -> String {
 
 /// CSV of the run (contract columns).
 pub fn csv_text(setup: &Setup, paradigm: RunParadigm, rows: &[TickRecord]) -> String {
+    let names: Vec<String> = setup.agents.iter().map(|a| a.name.clone()).collect();
+    csv_text_named(&names, setup.system.coils.len(), paradigm, rows)
+}
+
+/// CSV of a run from agent names and the number of coils (also `emns export`).
+pub fn csv_text_named(
+    agents: &[String],
+    n_coils: usize,
+    paradigm: RunParadigm,
+    rows: &[TickRecord],
+) -> String {
     let mut s = String::from("t");
     let outs = if paradigm == RunParadigm::Torque {
         ["tau_x", "tau_y"]
     } else {
         ["u_alpha", "u_beta"]
     };
-    for a in &setup.agents {
+    for a in agents {
         for c in ["alpha", "beta", "phi", "theta"] {
-            let _ = write!(s, ",{}.{c}", a.name);
+            let _ = write!(s, ",{a}.{c}");
         }
         for c in ["alpha", "beta", "phi", "theta"] {
-            let _ = write!(s, ",{}.meas_{c}", a.name);
+            let _ = write!(s, ",{a}.meas_{c}");
         }
         for c in outs {
-            let _ = write!(s, ",{}.{c}", a.name);
+            let _ = write!(s, ",{a}.{c}");
         }
     }
-    let n = setup.system.coils.len();
+    let n = n_coils;
     for k in 0..n {
         let _ = write!(s, ",coil{k}.i_cmd,coil{k}.i,coil{k}.sat");
     }
     s.push('\n');
     for r in rows {
         let _ = write!(s, "{}", r.t_s);
-        for k in 0..setup.agents.len() {
+        for k in 0..agents.len() {
             for v in r.true_rad[k].iter().chain(&r.meas_rad[k]) {
                 let _ = write!(s, ",{v}");
             }

@@ -7,5 +7,6 @@
 pub mod json;
 pub mod meta;
 pub mod reader;
+pub mod replay;
 pub mod schema;
 pub mod writer;

@@ -148,6 +148,7 @@ pub fn allocation_schema() -> (&'static str, Value) {
                 "norm2_a": { "type": ["number", "null"], "description": "‖i‖₂ (A)" },
                 "norm_inf_a": { "type": ["number", "null"], "description": "‖i‖∞ (A)" },
                 "condition": { "type": ["number", "null"], "description": "condition number of the stacked task matrix" },
+                "limits_a": num_array("per coil current limits the allocation used (A)"),
                 "saturated": { "type": "array", "items": { "type": "boolean" } },
                 "any_saturated": { "type": "boolean" },
                 "infeasible": { "type": "boolean" },

@@ -379,6 +379,7 @@ fn write_tick(
                 },
             )
             .num("condition", s.condition)
+            .nums("limits_a", &s.limits_a[..n])
             .bools("saturated", &s.saturated[..n])
             .bool("any_saturated", s.saturated[..n].iter().any(|&b| b))
             .bool("infeasible", s.infeasible)
@@ -539,4 +540,22 @@ pub fn check_output(path: &Path) -> Result<(), RecordError> {
         }),
         _ => Ok(()),
     }
+}
+
+/// Start recording a run: check the output, collect the metadata of `info`, write it and
+/// start the writer thread (lockstep runs block instead of dropping samples).
+pub fn start_run(
+    path: &Path,
+    info: &super::meta::RunInfo,
+) -> Result<(Recording, Recorder), RecordError> {
+    check_output(path)?;
+    let (metadata, attachments) = super::meta::start_metadata(info);
+    Recording::start(RecordingSpec {
+        path: path.to_path_buf(),
+        agent_names: info.setup.agents.iter().map(|a| a.name.clone()).collect(),
+        n_coils: info.setup.system.coils.len(),
+        metadata,
+        attachments,
+        block_when_full: info.clock != "realtime",
+    })
 }

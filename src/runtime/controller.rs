@@ -242,6 +242,9 @@ impl Controller {
         s.infeasible = self.out.infeasible;
         s.norm_inf_a = self.out.norm_inf_a;
         s.alloc_a = self.out.currents_a;
+        for (l, v) in s.limits_a.iter_mut().zip(&self.limits) {
+            *l = *v;
+        }
         let mut slot = 0;
         for k in 0..self.controllers.len().min(s.agents.len()) {
             let c = &self.controllers[k];

@@ -60,6 +60,8 @@ pub struct TickSample {
     pub meas_a: [f64; MAX_COILS],
     /// Per coil limited by the saturation policy.
     pub saturated: [bool; MAX_COILS],
+    /// Current limits the allocation used (A).
+    pub limits_a: [f64; MAX_COILS],
     /// The controller computed an allocation this tick (false while holding/ramping).
     pub controlling: bool,
     /// Allocation strategy and saturation policy names.
@@ -104,6 +106,7 @@ impl Default for TickSample {
             cmd_a: [0.0; MAX_COILS],
             meas_a: [0.0; MAX_COILS],
             saturated: [false; MAX_COILS],
+            limits_a: [0.0; MAX_COILS],
             controlling: false,
             strategy: "",
             policy: "",

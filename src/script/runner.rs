@@ -130,33 +130,27 @@ fn start_recording(
     opts: &RunOptions,
 ) -> Result<crate::record::writer::Recording, String> {
     use crate::record::{meta, writer};
-    writer::check_output(path).map_err(|e| e.to_string())?;
     let (setup, model_hash) = session.local(|g| {
         let (setup, model, _) = g.design_inputs();
         (setup, crate::script::stores::model_hash(&model))
     })?;
-    let (metadata, attachments) = meta::start_metadata(&meta::RunInfo {
-        command: "script",
-        script: Some((path_of_script(opts), src)),
-        setup: &setup,
-        calibration: opts.calibration.as_deref(),
-        true_calibration: opts.true_calibration.as_deref(),
-        controller_model_hash: model_hash,
-        seed: opts.seed,
-        clock: if opts.realtime {
-            "realtime"
-        } else {
-            "lockstep"
+    let (rec, sink) = writer::start_run(
+        path,
+        &meta::RunInfo {
+            command: "script",
+            script: Some((path_of_script(opts), src)),
+            setup: &setup,
+            calibration: opts.calibration.as_deref(),
+            true_calibration: opts.true_calibration.as_deref(),
+            controller_model_hash: model_hash,
+            seed: opts.seed,
+            clock: if opts.realtime {
+                "realtime"
+            } else {
+                "lockstep"
+            },
         },
-    });
-    let (rec, sink) = writer::Recording::start(writer::RecordingSpec {
-        path: path.to_path_buf(),
-        agent_names: setup.agents.iter().map(|a| a.name.clone()).collect(),
-        n_coils: setup.system.coils.len(),
-        metadata,
-        attachments,
-        block_when_full: !opts.realtime,
-    })
+    )
     .map_err(|e| e.to_string())?;
     session.local(move |g| g.rt.set_sink(Box::new(sink)))?;
     Ok(rec)
