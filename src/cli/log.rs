@@ -20,7 +20,7 @@ pub struct InspectArgs {
 }
 
 fn short(v: &str) -> String {
-    if v.contains('\n') || v.len() > 100 {
+    if v.contains('\n') || v.len() > 400 {
         format!(
             "({} lines, {} bytes, fnv1a64 {})",
             v.lines().count(),
@@ -39,11 +39,20 @@ fn deg(v: f64) -> f64 {
 /// Per-agent summary lines.
 fn agent_summary(log: &Log, out: &mut String) -> Result<(), CliError> {
     let e = |e: crate::record::reader::ReadError| CliError::input(e.to_string());
+    // statistics while balancing: released and under control (not during the stop ramp)
+    let alloc = log.json(sch::ALLOCATION).map_err(e)?;
+    let controlling: Vec<bool> = alloc
+        .iter()
+        .map(|m| m.get("controlling").and_then(|v| v.as_bool()) == Some(true))
+        .collect();
     for n in log.agent_names() {
         let st = log.json(&sch::agent_state(&n)).map_err(e)?;
         let (mut phi, mut theta, mut sa, mut sb, mut cnt) = (0.0f64, 0.0f64, 0.0, 0.0, 0usize);
-        for m in &st {
-            if m.get("released").and_then(|v| v.as_bool()) != Some(true) {
+        for (i, m) in st.iter().enumerate() {
+            if m.get("released").and_then(|v| v.as_bool()) != Some(true)
+                || m.get("active").and_then(|v| v.as_bool()) != Some(true)
+                || !controlling.get(i).copied().unwrap_or(false)
+            {
                 continue;
             }
             let g = |p: &str| field(m, p).unwrap_or(f64::NAN);
@@ -56,7 +65,7 @@ fn agent_summary(log: &Log, out: &mut String) -> Result<(), CliError> {
         let c = cnt.max(1) as f64;
         let _ = writeln!(
             out,
-            "  agent {n}: {cnt} released samples · max |φ| {:.3}°, max |θ| {:.3}° · RMS α {:.3}°, RMS β {:.3}°",
+            "  agent {n}: {cnt} balancing samples · max |φ| {:.3}°, max |θ| {:.3}° · RMS α {:.3}°, RMS β {:.3}°",
             deg(phi),
             deg(theta),
             deg((sa / c).sqrt()),
@@ -81,7 +90,6 @@ fn agent_summary(log: &Log, out: &mut String) -> Result<(), CliError> {
             "  coils: largest |i| {mx:.3} A, p98 of the largest coil current {p98:.3} A"
         );
     }
-    let alloc = log.json(sch::ALLOCATION).map_err(e)?;
     let ctl = alloc
         .iter()
         .filter(|m| m.get("controlling").and_then(|v| v.as_bool()) == Some(true))
@@ -358,12 +366,13 @@ pub fn replay_cmd(a: ReplayArgs) -> Result<(), CliError> {
             .filter(|(x, b)| **x >= **b * (1.0 - 1e-9))
             .count();
         println!(
-            "  {:<22} RMS ‖i‖₂ {:.4} A · max |i| {:.4} A · ‖i‖₂ ≥ recorded at {ge} of {} ticks · ratio of RMS {:.2}",
+            "  {:<22} RMS ‖i‖₂ {:.4} A · max |i| {:.4} A · ‖i‖₂ ≥ recorded at {ge} of {} ticks · ratio of RMS {:.2} · largest relative task error {:.1e}",
             r.strategy,
             r.rms_norm2_a(),
             r.max_abs_a(),
             ticks.len(),
-            r.rms_norm2_a() / base.rms_norm2_a()
+            r.rms_norm2_a() / base.rms_norm2_a(),
+            r.residual_relative_max
         );
     }
     if let Some(p) = &a.csv {

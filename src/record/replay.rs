@@ -41,6 +41,9 @@ pub struct StrategyReplay {
     pub norm2_a: Vec<f64>,
     /// Per tick currents (A).
     pub currents_a: Vec<Vec<f64>>,
+    /// Largest relative task error of the delivered currents (0 = the task is met exactly;
+    /// e.g. two-step with two agents on eight coils is a least-squares fit).
+    pub residual_relative_max: f64,
 }
 
 impl StrategyReplay {
@@ -165,6 +168,7 @@ pub fn replay(
         strategy: strategy.to_string(),
         norm2_a: Vec::with_capacity(ticks.len()),
         currents_a: Vec::with_capacity(ticks.len()),
+        residual_relative_max: 0.0,
     };
     for t in ticks {
         if t.tasks.is_empty() {
@@ -174,6 +178,9 @@ pub fn replay(
         }
         match alloc.allocate(model, &t.tasks, &t.limits_a, t.policy, &mut out) {
             Ok(()) => {
+                if out.residual_relative.is_finite() {
+                    r.residual_relative_max = r.residual_relative_max.max(out.residual_relative);
+                }
                 r.norm2_a.push(out.norm2_a);
                 r.currents_a.push(out.currents().to_vec());
             }
