@@ -50,6 +50,7 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
         None => (find_system("octomag")?.field, "nominal octomag".into()),
     };
     let mut results: Vec<(String, f64)> = Vec::new();
+    let recorder_drops: u64;
     let p = [0.002, -0.001, 0.003];
     results.push((
         "actuation_matrix_octomag_per_point".into(),
@@ -176,6 +177,71 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
                 black_box(&out);
             }),
         ));
+        // the whole runtime tick (backend read/write, safety, controller, sample push) on a
+        // synthetic backend, without and with a live recorder: interleaved bursts of 300
+        // ticks of each, with a pause after each pair so the writer thread drains the
+        // queue (no drops); the median burst of each
+        let mk = || -> Result<crate::runtime::engine::Runtime, CliError> {
+            let ctrl = Controller::new(&setup, model.clone(), &cfg).map_err(err)?;
+            let backend = SynthBackend {
+                t_s: 0.0,
+                period_s: 1.0 / setup.system.control_rate_hz,
+                seq: 0,
+                last: vec![0.0; 8],
+                pivots: setup.agents.iter().map(|a| a.pivot_m).collect(),
+            };
+            Ok(crate::runtime::engine::Runtime::new(
+                &setup,
+                Box::new(backend),
+                ctrl,
+                SafetyConfig::default(),
+            ))
+        };
+        let (mut plain, mut recorded) = (mk()?, mk()?);
+        let file = std::env::temp_dir().join(format!("emns-bench-{}.mcap", std::process::id()));
+        let rec_err = |e: crate::record::writer::RecordError| CliError {
+            message: e.to_string(),
+            code: 1,
+        };
+        let (rec, sink) =
+            crate::record::writer::Recording::start(crate::record::writer::RecordingSpec {
+                path: file.clone(),
+                agent_names: setup.agents.iter().map(|a| a.name.clone()).collect(),
+                n_coils: 8,
+                block_when_full: false,
+                ..Default::default()
+            })
+            .map_err(rec_err)?;
+        recorded.set_sink(Box::new(sink));
+        let (mut ta, mut tb) = (Vec::new(), Vec::new());
+        let burst = |rt: &mut crate::runtime::engine::Runtime| {
+            let t = Instant::now();
+            for _ in 0..300 {
+                black_box(rt.tick());
+            }
+            t.elapsed().as_nanos() as f64 / 300.0
+        };
+        for round in 0..81 {
+            let (a, b) = if round % 2 == 0 {
+                let a = burst(&mut plain);
+                (a, burst(&mut recorded))
+            } else {
+                let b = burst(&mut recorded);
+                (burst(&mut plain), b)
+            };
+            if round > 0 {
+                ta.push(a);
+                tb.push(b);
+            }
+            std::thread::sleep(std::time::Duration::from_millis(25));
+        }
+        ta.sort_by(|a, b| a.total_cmp(b));
+        tb.sort_by(|a, b| a.total_cmp(b));
+        results.push(("runtime_tick_2x3d".into(), ta[ta.len() / 2]));
+        results.push(("runtime_tick_2x3d_recording".into(), tb[tb.len() / 2]));
+        drop(recorded.take_sink());
+        recorder_drops = rec.finish(Vec::new()).map_err(rec_err)?.dropped;
+        let _ = std::fs::remove_file(&file);
         for (name, setup_name) in [
             ("sim_octomag_1x3d_wall_ns_per_simulated_s", "octomag-1x3d"),
             ("sim_octomag_2x3d_wall_ns_per_simulated_s", "octomag-2x3d"),
@@ -204,26 +270,39 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
         use crate::script::runner::{run_script, RunOptions};
         let f = std::env::temp_dir().join(format!("emns-bench-rt-{}.rhai", std::process::id()));
         std::fs::write(&f, "// setup: octomag-2x3d\nlet l = rig().agent(\"left\");\nlet r = rig().agent(\"right\");\nl.release(); r.release();\nwait(2.0);\n").map_err(|e| CliError { message: format!("bench: {e}"), code: 1 })?;
-        let out = run_script(
-            &f,
-            &RunOptions {
-                realtime: true,
-                ..RunOptions::default()
-            },
-        )
-        .map_err(|e| CliError {
-            message: e,
-            code: 1,
-        })?;
-        let (p99, n_over) = out
-            .session
-            .local(|g| (g.timing.summary().1, g.timing.overruns))
+        let mut n_over_total = 0;
+        for recording in [false, true] {
+            let rec =
+                std::env::temp_dir().join(format!("emns-bench-rt-{}.mcap", std::process::id()));
+            let out = run_script(
+                &f,
+                &RunOptions {
+                    realtime: true,
+                    record: recording.then(|| rec.clone()),
+                    ..RunOptions::default()
+                },
+            )
             .map_err(|e| CliError {
                 message: e,
                 code: 1,
             })?;
-        results.push(("realtime_jitter_p99_2x3d".into(), p99 * 1e9));
-        overruns = n_over;
+            let (p99, n_over) = out
+                .session
+                .local(|g| (g.timing.summary().1, g.timing.overruns))
+                .map_err(|e| CliError {
+                    message: e,
+                    code: 1,
+                })?;
+            let name = if recording {
+                "realtime_jitter_p99_2x3d_recording"
+            } else {
+                "realtime_jitter_p99_2x3d"
+            };
+            results.push((name.into(), p99 * 1e9));
+            n_over_total += n_over;
+            let _ = std::fs::remove_file(&rec);
+        }
+        overruns = n_over_total;
         let _ = std::fs::remove_file(&f);
     }
     if a.json {
@@ -237,7 +316,7 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
         for (n, ns) in &results {
             let extra = if n.starts_with("fm_grid") {
                 format!("   ({:.2} M points/s)", 1e3 / ns)
-            } else if n == "realtime_jitter_p99_2x3d" {
+            } else if n.starts_with("realtime_jitter") {
                 format!("   ({:.1} % of the 5 ms period)", 100.0 * ns / 5e6)
             } else if n.starts_with("sim_") {
                 format!("   ({:.0}× real time)", 1e9 / ns)
@@ -246,7 +325,59 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
             };
             println!("{n:<42} {ns:>12.1} ns{extra}");
         }
-        println!("real-time overruns in 2 s (400 ticks): {overruns}");
+        println!("real-time overruns in 2 × 2 s (800 ticks): {overruns}");
+        println!("recorder: {recorder_drops} samples dropped during the recording benchmark");
     }
     Ok(())
+}
+
+/// A backend with synthetic upright angles (no physics), so the runtime tick is timed alone.
+struct SynthBackend {
+    t_s: f64,
+    period_s: f64,
+    seq: u64,
+    last: Vec<f64>,
+    pivots: Vec<Vector3<f64>>,
+}
+
+impl crate::runtime::backend::Backend for SynthBackend {
+    fn kind(&self) -> crate::runtime::backend::BackendKind {
+        crate::runtime::backend::BackendKind::Replay
+    }
+    fn period_s(&self) -> f64 {
+        self.period_s
+    }
+    fn time_s(&self) -> f64 {
+        self.t_s
+    }
+    fn read(
+        &mut self,
+        out: &mut crate::runtime::backend::Measurement,
+    ) -> Result<(), crate::runtime::backend::BackendError> {
+        self.seq += 1;
+        let w = 1e-4 * ((self.seq % 17) as f64 - 8.0);
+        out.stamp_s = self.t_s;
+        out.seq = self.seq;
+        for (k, a) in out.angles_rad.iter_mut().enumerate() {
+            *a = [w, -w, 0.5 * w, 0.2 * w];
+            out.pivots_m[k] = self.pivots[k];
+            out.released[k] = true;
+        }
+        Ok(())
+    }
+    fn write(&mut self, currents_a: &[f64]) -> Result<(), crate::runtime::backend::BackendError> {
+        self.last.copy_from_slice(currents_a);
+        self.t_s += self.period_s;
+        Ok(())
+    }
+    fn last_command(&self) -> &[f64] {
+        &self.last
+    }
+    fn measured_currents_a(&self) -> &[f64] {
+        &self.last
+    }
+    fn release(&mut self, _k: usize) {}
+    fn sim(&mut self) -> Option<&mut crate::runtime::backend::SimBackend> {
+        None
+    }
 }

@@ -25,8 +25,10 @@ use std::time::{Duration, Instant};
 pub const CHUNK_BYTES: u64 = 128 * 1024;
 /// Longest time an open chunk stays unflushed (wall time).
 pub const FLUSH_EVERY: Duration = Duration::from_millis(500);
-/// Capacity of the sample queue (≈ 2.5 KB each, preallocated).
-pub const QUEUE_SAMPLES: usize = 2048;
+/// Capacity of the sample queue (≈ 2.5 KB each, preallocated; 2.5 s at 200 Hz, small enough to stay in cache).
+pub const QUEUE_SAMPLES: usize = 512;
+/// The writer's polling interval when the queue is empty.
+pub const POLL: Duration = Duration::from_millis(10);
 /// Every this many ticks a periodic `/safety` state message is written.
 pub const SAFETY_EVERY_TICKS: u64 = 20;
 
@@ -127,6 +129,16 @@ impl Recording {
             path: spec.path.clone(),
             msg: e.to_string(),
         };
+        if spec.agent_names.len() > crate::runtime::sample::SAMPLE_MAX_AGENTS {
+            return Err(RecordError::Io {
+                path: spec.path.clone(),
+                msg: format!(
+                    "{} agents: recordings hold up to {} agents per run",
+                    spec.agent_names.len(),
+                    crate::runtime::sample::SAMPLE_MAX_AGENTS
+                ),
+            });
+        }
         let file = std::fs::File::create(&spec.path).map_err(|e| io(&e))?;
         let opts = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
@@ -357,7 +369,7 @@ fn write_tick(
         .nums("currents_a", &s.meas_a[..n])
         .end();
     put(w, &mut ch.measured, t, buf)?;
-    let mut fields = [[0.0; 3]; crate::allocation::MAX_AGENTS];
+    let mut fields = [[0.0; 3]; crate::runtime::sample::SAMPLE_MAX_AGENTS];
     for (f, a) in fields.iter_mut().zip(&s.agents) {
         *f = a.field_t;
     }
@@ -493,7 +505,17 @@ fn write_loop(
     let mut end_meta = Vec::new();
     let err = |e: mcap::McapError| e.to_string();
     loop {
-        match rx.recv_timeout(Duration::from_millis(100)) {
+        // poll, never park: a parked receiver makes every `try_send` of the tick pay a
+        // futex wake-up (≈ 1 µs); polling every 10 ms keeps the tick's side a plain copy
+        let next = match rx.try_recv() {
+            Ok(item) => Ok(item),
+            Err(std::sync::mpsc::TryRecvError::Empty) => {
+                std::thread::sleep(POLL);
+                Err(RecvTimeoutError::Timeout)
+            }
+            Err(std::sync::mpsc::TryRecvError::Disconnected) => Err(RecvTimeoutError::Disconnected),
+        };
+        match next {
             Ok(Item::Tick(s)) => {
                 sum.messages += write_tick(&mut w, &mut ch, &s, &mut buf).map_err(err)?;
                 sum.ticks += 1;

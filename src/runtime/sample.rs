@@ -3,8 +3,12 @@
 //! safety events) that are allowed to allocate because they are not on the tick path.
 //! The runtime only knows the [`RecordSink`] trait; the MCAP writer lives in `record`.
 
-use crate::allocation::MAX_AGENTS;
 use crate::magnetics::mpem::MAX_COILS;
+
+/// Agents a sample holds. Smaller than the allocation's capacity on purpose: the sample is
+/// copied across cores every tick, and its size is most of the recorder's cost on the tick
+/// (a recording of a setup with more agents is refused at its start).
+pub const SAMPLE_MAX_AGENTS: usize = 4;
 
 /// One agent in one tick. Angles in rad, rates in rad/s, positions in m (W frame).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -51,7 +55,7 @@ pub struct TickSample {
     /// Coils in use.
     pub n_coils: usize,
     /// Per agent.
-    pub agents: [AgentSample; MAX_AGENTS],
+    pub agents: [AgentSample; SAMPLE_MAX_AGENTS],
     /// Allocation output before the safety filter (A).
     pub alloc_a: [f64; MAX_COILS],
     /// Command sent to the coils after the safety filter (A).
@@ -101,7 +105,7 @@ impl Default for TickSample {
             t_s: 0.0,
             n_agents: 0,
             n_coils: 0,
-            agents: [AgentSample::default(); MAX_AGENTS],
+            agents: [AgentSample::default(); SAMPLE_MAX_AGENTS],
             alloc_a: [0.0; MAX_COILS],
             cmd_a: [0.0; MAX_COILS],
             meas_a: [0.0; MAX_COILS],

@@ -1,0 +1,71 @@
+#!/usr/bin/env python3
+"""CI check: the official Python `mcap` package reads emns recordings.
+
+usage: check_mcap.py complete RUN.mcap SCRIPT.rhai
+       check_mcap.py recovered FIXED.mcap KILLED_AFTER_S
+
+complete:  every emns channel is present with a JSON Schema, /coils/command has one
+           message per tick (= /loop, = the recorded tick count), every message is JSON
+           with a {sec, nsec} timestamp equal to its log time, the script log uses
+           foxglove.Log, and the metadata holds the script source.
+recovered: a run killed with SIGKILL and repaired by `emns recover` keeps all but at most
+           1.5 s of the run, with no tick missing.
+"""
+import json
+import sys
+
+from mcap.reader import make_reader
+
+CHANNELS = ["/coils/command", "/coils/measured", "/allocation", "/safety", "/loop",
+            "/script/log", "/events"]
+
+
+def read(path):
+    with open(path, "rb") as f:
+        r = make_reader(f)
+        summary = r.get_summary()
+        meta = {m.name: dict(m.metadata) for m in r.iter_metadata()}
+        msgs = {}
+        for schema, channel, message in r.iter_messages():
+            body = json.loads(message.data)
+            ts = body["timestamp"]
+            assert ts["sec"] * 10**9 + ts["nsec"] == message.log_time, (channel.topic, ts)
+            msgs.setdefault(channel.topic, []).append(body)
+        schemas = {c.topic: summary.schemas[c.schema_id] for c in summary.channels.values()}
+    return meta, msgs, schemas
+
+
+def complete(path, script):
+    meta, msgs, schemas = read(path)
+    agents = json.loads(meta["emns.run"]["agents"])
+    expected = CHANNELS + [f"/agent/{a}/{k}" for a in agents for k in ("state", "setpoint", "control")]
+    for t in expected:
+        assert t in schemas, f"missing channel {t}"
+        assert schemas[t].encoding == "jsonschema", t
+        json.loads(schemas[t].data)
+    ticks = len(msgs["/loop"])
+    assert ticks == int(meta["emns.end"]["ticks_recorded"]), (ticks, meta["emns.end"])
+    for t in expected:
+        if t.startswith("/agent/") or t.startswith("/coils/") or t in ("/allocation", "/loop"):
+            assert len(msgs[t]) == ticks, f"{t}: {len(msgs[t])} messages for {ticks} ticks"
+    ticks_seen = [m["tick"] for m in msgs["/loop"]]
+    assert ticks_seen == list(range(ticks)), "ticks in order, none missing"
+    assert schemas["/script/log"].name == "foxglove.Log"
+    with open(script, encoding="utf-8") as f:
+        assert meta["emns.script"]["source"] == f.read(), "script source in the metadata"
+    print(f"python mcap: {path}: {len(expected)} channels, {ticks} ticks, "
+          f"{sum(map(len, msgs.values()))} messages, metadata {sorted(meta)}")
+
+
+def recovered(path, killed_after_s):
+    meta, msgs, _ = read(path)
+    cmd = msgs["/coils/command"]
+    last = cmd[-1]["t_s"]
+    assert last >= float(killed_after_s) - 1.5, f"recovered {last} s of a run killed after {killed_after_s} s"
+    assert len(cmd) == round(last / 0.005) + 1, "no tick missing"
+    assert "emns.script" in meta
+    print(f"python mcap: {path}: recovered {last:.2f} s of a run killed after {killed_after_s} s")
+
+
+if __name__ == "__main__":
+    {"complete": complete, "recovered": recovered}[sys.argv[1]](*sys.argv[2:])
