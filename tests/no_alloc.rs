@@ -175,3 +175,58 @@ fn a_scripted_session_ticks_without_heap_allocation() {
     })
     .expect("local session");
 }
+
+#[test]
+fn the_tick_with_a_live_recorder_does_not_allocate() {
+    use emns::record::writer::{Recording, RecordingSpec};
+    use emns::runtime::controller::{LoopConfig, RunParadigm};
+    use emns::runtime::engine::Runtime;
+    use emns::runtime::safety::SafetyConfig;
+    use emns::sim::rig::SimOptions;
+    use emns::sim::setup::find_setup;
+    let setup = find_setup("octomag-2x3d").expect("ships");
+    let cfg = LoopConfig {
+        paradigm: RunParadigm::Torque,
+        allocation: "one_step".into(),
+        saturation: emns::allocation::SaturationPolicy::Report,
+        integrator_until_s: Some(1e9),
+        gravity_offset_rad: vec![[0.0; 2]; 2],
+        weights: None,
+        velocity_cutoff_hz: None,
+    };
+    let mut rt = Runtime::new_sim(
+        &setup,
+        setup.system.field.clone(),
+        setup.system.field.clone(),
+        &cfg,
+        SimOptions::default(),
+        SafetyConfig::default(),
+    )
+    .expect("builds");
+    let path = std::env::temp_dir().join(format!("emns-noalloc-{}.mcap", std::process::id()));
+    let (rec, sink) = Recording::start(RecordingSpec {
+        path: path.clone(),
+        agent_names: vec!["left".into(), "right".into()],
+        n_coils: 8,
+        block_when_full: false,
+        ..Default::default()
+    })
+    .expect("recording");
+    rt.set_sink(Box::new(sink));
+    for _ in 0..20 {
+        rt.tick();
+    }
+    let before = allocs();
+    for _ in 0..400 {
+        assert_eq!(rt.tick(), emns::runtime::engine::TickStatus::Running);
+    }
+    assert_eq!(
+        allocs() - before,
+        0,
+        "heap allocations in the recorded tick"
+    );
+    drop(rt.take_sink());
+    let sum = rec.finish(Vec::new()).expect("finish");
+    assert_eq!(sum.ticks + sum.dropped, 420);
+    let _ = std::fs::remove_file(&path);
+}

@@ -8,5 +8,6 @@ pub mod json;
 pub mod meta;
 pub mod reader;
 pub mod replay;
+pub mod ring;
 pub mod schema;
 pub mod writer;

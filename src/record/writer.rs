@@ -1,8 +1,11 @@
-//! The MCAP writer thread (DESIGN §8). The tick hands a fixed-size [`TickSample`] to the
-//! [`Recorder`] sink, which copies it into a bounded, preallocated channel with `try_send`:
-//! the tick never blocks and never allocates; a full queue drops the sample and counts the
-//! drop (real time). In lockstep the sink may block instead (`block_when_full`), so a
-//! simulated run is recorded completely and deterministically.
+//! The MCAP writer thread (DESIGN §8). The tick hands its [`TickSample`] to the
+//! [`Recorder`] sink, which encodes the used part into a preallocated single-producer ring
+//! ([`super::ring`]): the tick never blocks and never allocates; a full ring drops the
+//! sample and counts the drop (real time). In lockstep the sink waits instead
+//! (`block_when_full`), so a simulated run is recorded completely and deterministically.
+//! Events (rare, allocating) travel on a bounded channel, tagged with the index of the
+//! next tick, and the writer interleaves them with the ticks by that tag — the file's
+//! message order does not depend on thread timing.
 //!
 //! The writer thread turns samples into JSON messages (one per channel per tick), writes
 //! zstd chunks of about 128 KiB and closes the open chunk at least once per second of
@@ -17,7 +20,7 @@ use std::collections::BTreeMap;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::mpsc::{sync_channel, Receiver, RecvTimeoutError, SyncSender, TrySendError};
+use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TryRecvError};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -25,8 +28,11 @@ use std::time::{Duration, Instant};
 pub const CHUNK_BYTES: u64 = 128 * 1024;
 /// Longest time an open chunk stays unflushed (wall time).
 pub const FLUSH_EVERY: Duration = Duration::from_millis(500);
-/// Capacity of the sample queue (≈ 2.5 KB each, preallocated; 2.5 s at 200 Hz, small enough to stay in cache).
+/// Capacity of the sample ring (≈ 0.9 KB each for 2 agents × 8 coils, preallocated; 2.5 s
+/// at 200 Hz).
 pub const QUEUE_SAMPLES: usize = 512;
+/// Capacity of the event channel.
+pub const QUEUE_EVENTS: usize = 1024;
 /// The writer's polling interval when the queue is empty.
 pub const POLL: Duration = Duration::from_millis(10);
 /// Every this many ticks a periodic `/safety` state message is written.
@@ -60,41 +66,40 @@ pub struct RecordingSpec {
     pub block_when_full: bool,
 }
 
-// samples travel inline (no Box): the channel's slots are preallocated, so the tick's
-// `try_send` is a copy, never an allocation
-#[allow(clippy::large_enum_variant)]
 enum Item {
-    Tick(TickSample),
-    Event(RunEvent),
+    /// An event and the index of the tick it precedes.
+    Event(RunEvent, u64),
     Finish(Vec<(String, BTreeMap<String, String>)>),
 }
 
 /// The tick-side sink.
 pub struct Recorder {
+    ring: Arc<super::ring::Ring>,
     tx: SyncSender<Item>,
     dropped: Arc<AtomicU64>,
     block: bool,
+    next_tick: u64,
 }
 
 impl RecordSink for Recorder {
     fn tick(&mut self, s: &TickSample) {
-        let item = Item::Tick(*s);
-        let r = if self.block {
-            self.tx.send(item).map_err(|_| ())
-        } else {
-            match self.tx.try_send(item) {
-                Ok(()) => Ok(()),
-                Err(TrySendError::Full(_)) | Err(TrySendError::Disconnected(_)) => Err(()),
+        self.next_tick = s.tick + 1;
+        if self.ring.push(s) {
+            return;
+        }
+        if self.block {
+            // lockstep: wait for the writer (deterministic, complete recordings)
+            while !self.ring.push(s) {
+                std::thread::sleep(Duration::from_micros(100));
             }
-        };
-        if r.is_err() {
+        } else {
             self.dropped.fetch_add(1, Ordering::Relaxed);
         }
     }
 
     fn event(&mut self, e: RunEvent) {
         // events are rare and not on the tick's budget: wait for room rather than lose one
-        if self.tx.send(Item::Event(e)).is_err() {
+        if self.tx.send(Item::Event(e, self.next_tick)).is_err() {
             self.dropped.fetch_add(1, Ordering::Relaxed);
         }
     }
@@ -165,14 +170,19 @@ impl Recording {
         }
         let channels = Channels::add(&mut w, &spec.agent_names).map_err(|e| io(&e))?;
         w.flush().map_err(|e| io(&e))?;
-        let (tx, rx) = sync_channel::<Item>(QUEUE_SAMPLES);
+        let (tx, rx) = sync_channel::<Item>(QUEUE_EVENTS);
+        let ring = Arc::new(super::ring::Ring::new(
+            QUEUE_SAMPLES,
+            spec.agent_names.len(),
+            spec.n_coils,
+        ));
         let dropped = Arc::new(AtomicU64::new(0));
         let d2 = dropped.clone();
-        let n_coils = spec.n_coils;
+        let r2 = ring.clone();
         let path = spec.path.clone();
         let thread = std::thread::Builder::new()
             .name("emns-recorder".into())
-            .spawn(move || write_loop(w, channels, rx, n_coils, d2, path))
+            .spawn(move || write_loop(w, channels, r2, rx, d2, path))
             .map_err(|e| io(&e))?;
         Ok((
             Recording {
@@ -182,9 +192,11 @@ impl Recording {
                 path: spec.path.clone(),
             },
             Recorder {
+                ring,
                 tx,
                 dropped,
                 block: spec.block_when_full,
+                next_tick: 0,
             },
         ))
     }
@@ -490,8 +502,8 @@ fn write_event(
 fn write_loop(
     mut w: McapWriter,
     mut ch: Channels,
+    ring: Arc<super::ring::Ring>,
     rx: Receiver<Item>,
-    _n_coils: usize,
     dropped: Arc<AtomicU64>,
     path: PathBuf,
 ) -> Result<WriteSummary, String> {
@@ -502,43 +514,61 @@ fn write_loop(
     };
     let mut last_flush = Instant::now();
     let mut last_state = "normal";
-    let mut end_meta = Vec::new();
+    let mut pending: std::collections::VecDeque<(u64, RunEvent)> = Default::default();
+    let mut finish: Option<Vec<(String, BTreeMap<String, String>)>> = None;
+    let mut closed = false;
+    let mut sample = TickSample::default();
     let err = |e: mcap::McapError| e.to_string();
     loop {
-        // poll, never park: a parked receiver makes every `try_send` of the tick pay a
-        // futex wake-up (≈ 1 µs); polling every 10 ms keeps the tick's side a plain copy
-        let next = match rx.try_recv() {
-            Ok(item) => Ok(item),
-            Err(std::sync::mpsc::TryRecvError::Empty) => {
-                std::thread::sleep(POLL);
-                Err(RecvTimeoutError::Timeout)
+        // observe the published ticks first, then take every event: an event sent before
+        // one of those ticks is then already here, so tags order them exactly
+        let limit = ring.published();
+        loop {
+            match rx.try_recv() {
+                Ok(Item::Event(e, after)) => pending.push_back((after, e)),
+                Ok(Item::Finish(m)) => finish = Some(m),
+                Err(TryRecvError::Empty) => break,
+                Err(TryRecvError::Disconnected) => {
+                    closed = true;
+                    break;
+                }
             }
-            Err(std::sync::mpsc::TryRecvError::Disconnected) => Err(RecvTimeoutError::Disconnected),
-        };
-        match next {
-            Ok(Item::Tick(s)) => {
-                sum.messages += write_tick(&mut w, &mut ch, &s, &mut buf).map_err(err)?;
-                sum.ticks += 1;
-                last_state = SAFETY_STATES[s.safety_state.min(3) as usize];
+        }
+        let mut busy = false;
+        while ring.pop(limit, &mut sample) {
+            busy = true;
+            while pending
+                .front()
+                .is_some_and(|(after, _)| *after <= sample.tick)
+            {
+                if let Some((_, e)) = pending.pop_front() {
+                    sum.messages +=
+                        write_event(&mut w, &mut ch, &e, last_state, &mut buf).map_err(err)?;
+                }
             }
-            Ok(Item::Event(e)) => {
+            sum.messages += write_tick(&mut w, &mut ch, &sample, &mut buf).map_err(err)?;
+            sum.ticks += 1;
+            last_state = SAFETY_STATES[sample.safety_state.min(3) as usize];
+        }
+        if (finish.is_some() || closed) && ring.next_index() >= ring.published() {
+            // the owner finishes after the last tick: nothing more can arrive
+            for (_, e) in pending.drain(..) {
                 sum.messages +=
                     write_event(&mut w, &mut ch, &e, last_state, &mut buf).map_err(err)?;
             }
-            Ok(Item::Finish(m)) => {
-                end_meta = m;
-                break;
-            }
-            Err(RecvTimeoutError::Timeout) => {}
-            Err(RecvTimeoutError::Disconnected) => break,
+            break;
         }
         if last_flush.elapsed() >= FLUSH_EVERY {
             w.flush().map_err(err)?;
             last_flush = Instant::now();
         }
+        if !busy {
+            // poll, never park: the tick's side stays a plain store into the ring
+            std::thread::sleep(POLL);
+        }
     }
     sum.dropped = dropped.load(Ordering::Relaxed);
-    for (name, mut map) in end_meta {
+    for (name, mut map) in finish.unwrap_or_default() {
         if name == "emns.end" {
             map.insert("ticks_recorded".into(), sum.ticks.to_string());
             map.insert("samples_dropped".into(), sum.dropped.to_string());
