@@ -496,3 +496,32 @@ fn a_killed_realtime_run_is_recovered_up_to_the_last_second() {
         "no tick missing"
     );
 }
+
+#[test]
+fn emns_simulate_records_too() {
+    let out = tmp("sim.mcap");
+    let (code, o, e) = emns(&[
+        "simulate",
+        "--setup",
+        "octomag-1x3d",
+        "--paradigm",
+        "torque",
+        "--duration",
+        "2",
+        "--record",
+        s(&out),
+    ]);
+    assert_eq!(code, 0, "{o}{e}");
+    assert!(
+        o.contains("recording:") && o.contains("0 samples dropped"),
+        "{o}"
+    );
+    let log = Log::read(&out).expect("reads");
+    let counts = log.counts();
+    let ticks = counts[&log.topic_id("/loop").expect("loop")];
+    assert_eq!(counts[&log.topic_id("/coils/command").expect("cmd")], ticks);
+    // 2 s at 200 Hz, then the stop ramp
+    assert!((400..=460).contains(&ticks), "{ticks}");
+    assert_eq!(log.meta("emns.run").expect("run")["command"], "simulate");
+    assert!(log.meta("emns.script").is_none());
+}

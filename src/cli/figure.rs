@@ -152,8 +152,17 @@ pub fn render(out: &Path, title: &str, panels: &[Panel]) -> Result<(), CliError>
             .y_label_area_size(78)
             .build_cartesian_2d(t0..t1, (lo - pad)..(hi + pad))
             .map_err(err(out))?;
+        // tick labels with as many decimals as the tick spacing needs, and no "-0.0"
+        let decimals = (-((hi - lo) / 8.0).log10().floor()).clamp(0.0, 6.0) as usize;
+        let fmt_y = move |v: &f64| {
+            let v = if v.abs() < 1e-12 { 0.0 } else { *v };
+            format!("{v:.decimals$}")
+        };
+        let fmt_x = |v: &f64| format!("{v:.0}");
         let mut mesh = chart.configure_mesh();
-        mesh.y_desc(p.y_desc.as_str())
+        mesh.y_label_formatter(&fmt_y)
+            .x_label_formatter(&fmt_x)
+            .y_desc(p.y_desc.as_str())
             .label_style(("sans-serif", 15))
             .axis_desc_style(("sans-serif", 16))
             .x_labels(14)
@@ -375,7 +384,20 @@ fn norms_panel(log: &Log) -> Result<Panel, CliError> {
     })
 }
 
+/// Run time at which the run's stop began (the ramp-down), if it stopped.
+fn stop_time(log: &Log) -> Option<f64> {
+    log.json(sch::SAFETY).ok()?.iter().find_map(|m| {
+        let ev = m.get("event")?.as_str()?;
+        (ev.contains("stopping (") || ev.contains("second stop request"))
+            .then(|| field(m, "t_s"))
+            .flatten()
+    })
+}
+
+/// Angles while the loop controls: after the stop the coils ramp to zero and the pendulums
+/// fall, which would set the scale of the whole figure.
 fn angle_panels(log: &Log, which: &[(&str, &str)], y_desc: &str) -> Result<Panel, CliError> {
+    let until = stop_time(log).unwrap_or(f64::INFINITY);
     let mut series = Vec::new();
     let names = log.agent_names();
     for (k, n) in names.iter().enumerate() {
@@ -393,6 +415,7 @@ fn angle_panels(log: &Log, which: &[(&str, &str)], y_desc: &str) -> Result<Panel
                 k * which.len() + j,
             )?;
             s.dashed = k % 2 == 1;
+            s.pts.retain(|(t, _)| *t <= until);
             series.push(s);
         }
     }
@@ -416,9 +439,12 @@ fn run_title(log: &Log, what: &str) -> String {
         .and_then(|m| m.get("setup"))
         .cloned()
         .unwrap_or_default();
+    let until = stop_time(log)
+        .map(|t| format!(" (stop at {t:.2} s)"))
+        .unwrap_or_default();
     match script {
-        Some(s) => format!("{what} — {s} on {setup}"),
-        None => format!("{what} — {setup}"),
+        Some(s) => format!("{what} — {s} on {setup}{until}"),
+        None => format!("{what} — {setup}{until}"),
     }
 }
 
