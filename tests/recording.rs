@@ -525,3 +525,46 @@ fn emns_simulate_records_too() {
     assert_eq!(log.meta("emns.run").expect("run")["command"], "simulate");
     assert!(log.meta("emns.script").is_none());
 }
+
+#[test]
+fn ctrl_c_ramps_down_and_finalizes_the_recording() {
+    let f = script(
+        "int.rhai",
+        "let a = rig().agent(\"a\");\na.release();\nwait(30.0);\n",
+    );
+    let out = tmp("int.mcap");
+    let child = std::process::Command::new(env!("CARGO_BIN_EXE_emns"))
+        .args([
+            "script",
+            s(&f),
+            "--realtime",
+            "--record",
+            s(&out),
+            "--quiet",
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let _ = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    let o = child.wait_with_output().expect("wait");
+    assert_eq!(o.status.code(), Some(1), "Ctrl-C is a stop");
+    let log = Log::read(&out).expect("reads");
+    assert!(log.complete, "finalized after Ctrl-C");
+    let end = log.meta("emns.end").expect("end");
+    assert!(end["stop_reason"].contains("interrupted"), "{end:?}");
+    let cmd = log.json("/coils/command").expect("cmd");
+    let last = cmd.last().expect("ticks");
+    assert!(last["currents_a"]
+        .as_array()
+        .expect("arr")
+        .iter()
+        .all(|v| v == 0.0));
+    let safety = log.json("/safety").expect("safety");
+    assert!(safety
+        .iter()
+        .any(|m| m["event"].as_str().unwrap_or("").contains("coils at zero")));
+}
