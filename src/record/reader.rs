@@ -291,42 +291,21 @@ pub fn recover(broken: &Path, fixed: &Path) -> Result<(usize, Option<String>), R
         path: fixed.to_path_buf(),
         msg: e.to_string(),
     };
-    let file = std::fs::File::create(fixed).map_err(|e| io(&e))?;
-    let mut w = mcap::WriteOptions::new()
-        .compression(Some(mcap::Compression::Zstd))
-        .chunk_size(Some(super::writer::CHUNK_BYTES))
-        .profile("")
-        .library(format!("emns {} (recovered)", env!("CARGO_PKG_VERSION")))
-        .create(std::io::BufWriter::new(file))
-        .map_err(|e| io(&e))?;
-    for (name, map) in &log.metadata {
-        w.write_metadata(&mcap::records::Metadata {
-            name: name.clone(),
-            metadata: map.clone(),
-        })
-        .map_err(|e| io(&e))?;
-    }
     let mut rec = BTreeMap::new();
     rec.insert("source".to_string(), broken.display().to_string());
     rec.insert(
         "damage".to_string(),
         log.damage.clone().unwrap_or_else(|| "none".into()),
     );
-    w.write_metadata(&mcap::records::Metadata {
-        name: "emns.recovered".into(),
-        metadata: rec,
-    })
+    let mut metadata = log.metadata.clone();
+    metadata.push(("emns.recovered".into(), rec));
+    let mut w = super::writer::create_with_provenance(
+        fixed,
+        &format!("emns {} (recovered)", env!("CARGO_PKG_VERSION")),
+        &metadata,
+        &log.attachments,
+    )
     .map_err(|e| io(&e))?;
-    for (name, media, data) in &log.attachments {
-        w.attach(&mcap::Attachment {
-            log_time: 0,
-            create_time: 0,
-            name: name.clone(),
-            media_type: media.clone(),
-            data: std::borrow::Cow::Borrowed(data),
-        })
-        .map_err(|e| io(&e))?;
-    }
     let mut ids = BTreeMap::new();
     for (id, c) in &log.channels {
         let sid = w

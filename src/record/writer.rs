@@ -144,30 +144,13 @@ impl Recording {
                 ),
             });
         }
-        let file = std::fs::File::create(&spec.path).map_err(|e| io(&e))?;
-        let opts = mcap::WriteOptions::new()
-            .compression(Some(mcap::Compression::Zstd))
-            .chunk_size(Some(CHUNK_BYTES))
-            .profile("")
-            .library(format!("emns {}", env!("CARGO_PKG_VERSION")));
-        let mut w = opts.create(BufWriter::new(file)).map_err(|e| io(&e))?;
-        for (name, map) in &spec.metadata {
-            w.write_metadata(&mcap::records::Metadata {
-                name: name.clone(),
-                metadata: map.clone(),
-            })
-            .map_err(|e| io(&e))?;
-        }
-        for (name, media, data) in &spec.attachments {
-            w.attach(&mcap::Attachment {
-                log_time: 0,
-                create_time: 0,
-                name: name.clone(),
-                media_type: media.clone(),
-                data: std::borrow::Cow::Borrowed(data),
-            })
-            .map_err(|e| io(&e))?;
-        }
+        let mut w = create_with_provenance(
+            &spec.path,
+            &format!("emns {}", env!("CARGO_PKG_VERSION")),
+            &spec.metadata,
+            &spec.attachments,
+        )
+        .map_err(|e| io(&e))?;
         let channels = Channels::add(&mut w, &spec.agent_names).map_err(|e| io(&e))?;
         w.flush().map_err(|e| io(&e))?;
         let (tx, rx) = sync_channel::<Item>(QUEUE_EVENTS);
@@ -247,7 +230,44 @@ impl Drop for Recording {
     }
 }
 
-type McapWriter = mcap::Writer<BufWriter<std::fs::File>>;
+/// An MCAP writer on a file.
+pub type McapWriter = mcap::Writer<BufWriter<std::fs::File>>;
+
+/// Create an MCAP file (zstd chunks of [`CHUNK_BYTES`]) and write its metadata records and
+/// attachments first, so they never split a chunk of messages.
+pub fn create_with_provenance(
+    path: &Path,
+    library: &str,
+    metadata: &[(String, BTreeMap<String, String>)],
+    attachments: &[(String, String, Vec<u8>)],
+) -> Result<McapWriter, String> {
+    let file = std::fs::File::create(path).map_err(|e| e.to_string())?;
+    let mut w = mcap::WriteOptions::new()
+        .compression(Some(mcap::Compression::Zstd))
+        .chunk_size(Some(CHUNK_BYTES))
+        .profile("")
+        .library(library)
+        .create(BufWriter::new(file))
+        .map_err(|e| e.to_string())?;
+    for (name, map) in metadata {
+        w.write_metadata(&mcap::records::Metadata {
+            name: name.clone(),
+            metadata: map.clone(),
+        })
+        .map_err(|e| e.to_string())?;
+    }
+    for (name, media, data) in attachments {
+        w.attach(&mcap::Attachment {
+            log_time: 0,
+            create_time: 0,
+            name: name.clone(),
+            media_type: media.clone(),
+            data: std::borrow::Cow::Borrowed(data),
+        })
+        .map_err(|e| e.to_string())?;
+    }
+    Ok(w)
+}
 
 struct Chan {
     id: u16,
