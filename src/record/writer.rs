@@ -98,8 +98,15 @@ impl RecordSink for Recorder {
     }
 
     fn event(&mut self, e: RunEvent) {
-        // events are rare and not on the tick's budget: wait for room rather than lose one
-        if self.tx.send(Item::Event(e, self.next_tick)).is_err() {
+        let item = Item::Event(e, self.next_tick);
+        // lockstep waits for room; in real time events are sent from the runtime thread
+        // (host calls run there), which must not block: a full channel drops and counts
+        let sent = if self.block {
+            self.tx.send(item).is_ok()
+        } else {
+            self.tx.try_send(item).is_ok()
+        };
+        if !sent {
             self.dropped.fetch_add(1, Ordering::Relaxed);
         }
     }
