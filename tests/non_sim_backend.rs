@@ -1,9 +1,9 @@
 //! A script on a non-simulated backend: simulation-only calls fail with a clear error, the
-//! rest of the API works through the `Backend` trait. The backend here is a minimal replay
-//! of a constant upright measurement (the shape a log replay takes). `release()` asks the
+//! rest of the API works through the `Backend` trait. The backend here is the library's
+//! `SyntheticBackend` with a constant upright measurement (the shape a log replay takes). `release()` asks the
 //! operator there.
 
-use emns::runtime::backend::{Backend, BackendError, BackendKind, Measurement, SimBackend};
+use emns::runtime::backend::SyntheticBackend;
 use emns::runtime::controller::{Controller, LoopConfig, RunParadigm};
 use emns::runtime::engine::Runtime;
 use emns::runtime::safety::{SafetyConfig, StopReason};
@@ -29,52 +29,6 @@ impl Operator for ScriptedOperator {
     }
 }
 
-struct ConstantReplay {
-    t_s: f64,
-    period_s: f64,
-    seq: u64,
-    last: Vec<f64>,
-    pivots: Vec<nalgebra::Vector3<f64>>,
-}
-
-impl Backend for ConstantReplay {
-    fn kind(&self) -> BackendKind {
-        BackendKind::Replay
-    }
-    fn period_s(&self) -> f64 {
-        self.period_s
-    }
-    fn time_s(&self) -> f64 {
-        self.t_s
-    }
-    fn read(&mut self, out: &mut Measurement) -> Result<(), BackendError> {
-        self.seq += 1;
-        out.stamp_s = self.t_s;
-        out.seq = self.seq;
-        for (k, a) in out.angles_rad.iter_mut().enumerate() {
-            *a = [0.0; 4];
-            out.pivots_m[k] = self.pivots[k];
-            out.released[k] = true;
-        }
-        Ok(())
-    }
-    fn write(&mut self, currents_a: &[f64]) -> Result<(), BackendError> {
-        self.last.copy_from_slice(currents_a);
-        self.t_s += self.period_s;
-        Ok(())
-    }
-    fn last_command(&self) -> &[f64] {
-        &self.last
-    }
-    fn measured_currents_a(&self) -> &[f64] {
-        &self.last
-    }
-    fn release(&mut self, _k: usize) {}
-    fn sim(&mut self) -> Option<&mut SimBackend> {
-        None
-    }
-}
-
 #[test]
 fn sim_only_calls_fail_clearly_on_other_backends_and_the_coils_end_at_zero() {
     let setup = find_setup("octomag-1x3d").expect("ships");
@@ -88,13 +42,7 @@ fn sim_only_calls_fail_clearly_on_other_backends_and_the_coils_end_at_zero() {
         velocity_cutoff_hz: None,
     };
     let controller = Controller::new(&setup, setup.system.field.clone(), &cfg).expect("controller");
-    let backend = ConstantReplay {
-        t_s: 0.0,
-        period_s: 1.0 / setup.system.control_rate_hz,
-        seq: 0,
-        last: vec![0.0; 8],
-        pivots: setup.agents.iter().map(|a| a.pivot_m).collect(),
-    };
+    let backend = SyntheticBackend::new(&setup, 0.0);
     let rt = Runtime::new(
         &setup,
         Box::new(backend),

@@ -183,13 +183,8 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
         // queue (no drops); the median burst of each
         let mk = || -> Result<crate::runtime::engine::Runtime, CliError> {
             let ctrl = Controller::new(&setup, model.clone(), &cfg).map_err(err)?;
-            let backend = SynthBackend {
-                t_s: 0.0,
-                period_s: 1.0 / setup.system.control_rate_hz,
-                seq: 0,
-                last: vec![0.0; 8],
-                pivots: setup.agents.iter().map(|a| a.pivot_m).collect(),
-            };
+            // ±0.8 mrad wobble, as in the controller benchmark above
+            let backend = crate::runtime::backend::SyntheticBackend::new(&setup, 8e-4);
             Ok(crate::runtime::engine::Runtime::new(
                 &setup,
                 Box::new(backend),
@@ -329,55 +324,4 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
         println!("recorder: {recorder_drops} samples dropped during the recording benchmark");
     }
     Ok(())
-}
-
-/// A backend with synthetic upright angles (no physics), so the runtime tick is timed alone.
-struct SynthBackend {
-    t_s: f64,
-    period_s: f64,
-    seq: u64,
-    last: Vec<f64>,
-    pivots: Vec<Vector3<f64>>,
-}
-
-impl crate::runtime::backend::Backend for SynthBackend {
-    fn kind(&self) -> crate::runtime::backend::BackendKind {
-        crate::runtime::backend::BackendKind::Replay
-    }
-    fn period_s(&self) -> f64 {
-        self.period_s
-    }
-    fn time_s(&self) -> f64 {
-        self.t_s
-    }
-    fn read(
-        &mut self,
-        out: &mut crate::runtime::backend::Measurement,
-    ) -> Result<(), crate::runtime::backend::BackendError> {
-        self.seq += 1;
-        let w = 1e-4 * ((self.seq % 17) as f64 - 8.0);
-        out.stamp_s = self.t_s;
-        out.seq = self.seq;
-        for (k, a) in out.angles_rad.iter_mut().enumerate() {
-            *a = [w, -w, 0.5 * w, 0.2 * w];
-            out.pivots_m[k] = self.pivots[k];
-            out.released[k] = true;
-        }
-        Ok(())
-    }
-    fn write(&mut self, currents_a: &[f64]) -> Result<(), crate::runtime::backend::BackendError> {
-        self.last.copy_from_slice(currents_a);
-        self.t_s += self.period_s;
-        Ok(())
-    }
-    fn last_command(&self) -> &[f64] {
-        &self.last
-    }
-    fn measured_currents_a(&self) -> &[f64] {
-        &self.last
-    }
-    fn release(&mut self, _k: usize) {}
-    fn sim(&mut self) -> Option<&mut crate::runtime::backend::SimBackend> {
-        None
-    }
 }

@@ -5,7 +5,7 @@
 
 use super::plot::{err, register_font};
 use super::CliError;
-use crate::record::reader::{field, Log};
+use crate::record::reader::{field, numbers, Log};
 use crate::record::schema as sch;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
@@ -339,11 +339,7 @@ fn norms_panel(log: &Log) -> Result<Panel, CliError> {
     let mut two = Vec::with_capacity(msgs.len());
     for m in &msgs {
         let t = field(m, "t_s").unwrap_or(f64::NAN);
-        let v: Vec<f64> = m
-            .get("currents_a")
-            .and_then(|a| a.as_array())
-            .map(|a| a.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect())
-            .unwrap_or_default();
+        let v = numbers(m, "currents_a").unwrap_or_default();
         inf.push((t, v.iter().fold(0.0, |a: f64, b| a.max(b.abs()))));
         two.push((t, v.iter().map(|x| x * x).sum::<f64>().sqrt()));
     }

@@ -2,7 +2,7 @@
 //! `emns recover BROKEN FIXED`: the recording's readers for people.
 
 use super::CliError;
-use crate::record::reader::{field, Log};
+use crate::record::reader::{field, numbers, Log};
 use crate::record::replay;
 use crate::record::schema as sch;
 use crate::runtime::controller::{RunParadigm, TickRecord};
@@ -75,12 +75,8 @@ fn agent_summary(log: &Log, out: &mut String) -> Result<(), CliError> {
     let cmd = log.json(sch::COILS_COMMAND).map_err(e)?;
     let mut maxes: Vec<f64> = cmd
         .iter()
-        .filter_map(|m| m.get("currents_a").and_then(|a| a.as_array()).cloned())
-        .map(|a| {
-            a.iter()
-                .map(|x| x.as_f64().unwrap_or(0.0).abs())
-                .fold(0.0, f64::max)
-        })
+        .filter_map(|m| numbers(m, "currents_a"))
+        .map(|a| a.iter().map(|x| x.abs()).fold(0.0, f64::max))
         .collect();
     maxes.sort_by(|a, b| a.total_cmp(b));
     if let Some(mx) = maxes.last() {
@@ -210,28 +206,17 @@ pub fn tick_records(
     log: &Log,
 ) -> Result<(Vec<String>, usize, RunParadigm, Vec<TickRecord>), CliError> {
     let e = |e: crate::record::reader::ReadError| CliError::input(e.to_string());
-    let names = log.agent_names();
     let cmd = log.json(sch::COILS_COMMAND).map_err(e)?;
     let meas = log.json(sch::COILS_MEASURED).map_err(e)?;
     let alloc = log.json(sch::ALLOCATION).map_err(e)?;
-    let mut states = Vec::new();
-    let mut controls = Vec::new();
-    for n in &names {
-        states.push(log.json(&sch::agent_state(n)).map_err(e)?);
-        controls.push(log.json(&sch::agent_control(n)).map_err(e)?);
-    }
-    let len = states
-        .iter()
-        .chain(&controls)
-        .map(|v| v.len())
-        .chain([meas.len(), alloc.len()])
-        .fold(cmd.len(), usize::min);
-    let arr = |v: &serde_json::Value, k: &str| -> Vec<f64> {
-        v.get(k)
-            .and_then(|a| a.as_array())
-            .map(|a| a.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect())
-            .unwrap_or_default()
-    };
+    let streams = log.agent_streams().map_err(e)?;
+    let len = streams.aligned_len(&[cmd.len(), meas.len(), alloc.len()]);
+    let crate::record::reader::AgentStreams {
+        names,
+        states,
+        controls,
+    } = streams;
+    let arr = |v: &serde_json::Value, k: &str| numbers(v, k).unwrap_or_default();
     let n_coils = cmd.first().map(|m| arr(m, "currents_a").len()).unwrap_or(0);
     let field_paradigm = controls
         .first()

@@ -63,6 +63,29 @@ pub struct Msg {
     pub data: Vec<u8>,
 }
 
+/// Per-agent per-tick messages of a recording.
+pub struct AgentStreams {
+    /// Agent names.
+    pub names: Vec<String>,
+    /// Per agent, per tick: state messages.
+    pub states: Vec<Vec<serde_json::Value>>,
+    /// Per agent, per tick: control messages.
+    pub controls: Vec<Vec<serde_json::Value>>,
+}
+
+impl AgentStreams {
+    /// Ticks every stream (and `others`) has.
+    pub fn aligned_len(&self, others: &[usize]) -> usize {
+        self.states
+            .iter()
+            .chain(&self.controls)
+            .map(|v| v.len())
+            .chain(others.iter().copied())
+            .min()
+            .unwrap_or(0)
+    }
+}
+
 /// A recording read into memory.
 #[derive(Clone, Debug, Default)]
 pub struct Log {
@@ -206,6 +229,23 @@ impl Log {
             .collect()
     }
 
+    /// Per agent (setup order) the parsed `/agent/<name>/state` and `/agent/<name>/control`
+    /// messages: one per tick each, aligned by index.
+    pub fn agent_streams(&self) -> Result<AgentStreams, ReadError> {
+        let names = self.agent_names();
+        let mut states = Vec::new();
+        let mut controls = Vec::new();
+        for n in &names {
+            states.push(self.json(&super::schema::agent_state(n))?);
+            controls.push(self.json(&super::schema::agent_control(n))?);
+        }
+        Ok(AgentStreams {
+            names,
+            states,
+            controls,
+        })
+    }
+
     /// Messages per channel id.
     pub fn counts(&self) -> BTreeMap<u16, usize> {
         let mut c = BTreeMap::new();
@@ -281,6 +321,13 @@ pub fn field(v: &serde_json::Value, path: &str) -> Option<f64> {
     }
     cur.as_f64()
         .or_else(|| cur.as_bool().map(|b| f64::from(u8::from(b))))
+}
+
+/// A numeric array field of a JSON message (`null` entries → NaN), if present.
+pub fn numbers(v: &serde_json::Value, key: &str) -> Option<Vec<f64>> {
+    v.get(key)?
+        .as_array()
+        .map(|a| a.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect())
 }
 
 /// Copy every readable record of `broken` into a new, properly closed file `fixed`.

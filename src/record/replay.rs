@@ -72,27 +72,16 @@ fn num(log: &Log, v: &serde_json::Value, topic: &str, path: &str) -> Result<f64,
 }
 
 fn nums(log: &Log, v: &serde_json::Value, topic: &str, key: &str) -> Result<Vec<f64>, ReadError> {
-    v.get(key)
-        .and_then(|a| a.as_array())
-        .map(|a| a.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect())
+    super::reader::numbers(v, key)
         .ok_or_else(|| log.content_error(format!("{topic}: no array `{key}`")))
 }
 
 /// The controlling ticks of a recording with their tasks.
 pub fn recorded_ticks(log: &Log) -> Result<Vec<RecordedTick>, ReadError> {
-    let names = log.agent_names();
     let alloc = log.json(sch::ALLOCATION)?;
-    let mut states = Vec::new();
-    let mut controls = Vec::new();
-    for n in &names {
-        states.push(log.json(&sch::agent_state(n))?);
-        controls.push(log.json(&sch::agent_control(n))?);
-    }
-    let len = states
-        .iter()
-        .chain(&controls)
-        .map(|v| v.len())
-        .fold(alloc.len(), usize::min);
+    let streams = log.agent_streams()?;
+    let len = streams.aligned_len(&[alloc.len()]);
+    let (names, states, controls) = (&streams.names, &streams.states, &streams.controls);
     let mut out = Vec::new();
     for i in 0..len {
         let a = &alloc[i];

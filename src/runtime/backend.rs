@@ -178,3 +178,69 @@ impl Backend for SimBackend {
         Some(self)
     }
 }
+
+/// A backend without physics (the shape of a log replay): every agent released near upright,
+/// angles wobbling by ±`wobble_rad` in a 17-tick pattern (0 = exactly upright), commands
+/// echoed as the measured currents. For benchmarks of the runtime tick alone and tests of
+/// the non-sim paths.
+pub struct SyntheticBackend {
+    t_s: f64,
+    period_s: f64,
+    seq: u64,
+    last: Vec<f64>,
+    pivots: Vec<Vector3<f64>>,
+    wobble_rad: f64,
+}
+
+impl SyntheticBackend {
+    /// For a setup's agents and coils at its control rate.
+    pub fn new(setup: &crate::sim::setup::Setup, wobble_rad: f64) -> SyntheticBackend {
+        SyntheticBackend {
+            t_s: 0.0,
+            period_s: 1.0 / setup.system.control_rate_hz,
+            seq: 0,
+            last: vec![0.0; setup.system.coils.len()],
+            pivots: setup.agents.iter().map(|a| a.pivot_m).collect(),
+            wobble_rad,
+        }
+    }
+}
+
+impl Backend for SyntheticBackend {
+    fn kind(&self) -> BackendKind {
+        BackendKind::Replay
+    }
+    fn period_s(&self) -> f64 {
+        self.period_s
+    }
+    fn time_s(&self) -> f64 {
+        self.t_s
+    }
+    fn read(&mut self, out: &mut Measurement) -> Result<(), BackendError> {
+        self.seq += 1;
+        let w = self.wobble_rad * ((self.seq % 17) as f64 - 8.0) / 8.0;
+        out.stamp_s = self.t_s;
+        out.seq = self.seq;
+        for (k, a) in out.angles_rad.iter_mut().enumerate() {
+            *a = [w, -w, 0.5 * w, 0.2 * w];
+            out.pivots_m[k] = self.pivots[k];
+            out.released[k] = true;
+        }
+        Ok(())
+    }
+    fn write(&mut self, currents_a: &[f64]) -> Result<(), BackendError> {
+        self.last.copy_from_slice(currents_a);
+        self.t_s += self.period_s;
+        Ok(())
+    }
+    fn last_command(&self) -> &[f64] {
+        &self.last
+    }
+    fn measured_currents_a(&self) -> &[f64] {
+        &self.last
+    }
+    fn release(&mut self, _k: usize) {}
+    fn sim(&mut self) -> Option<&mut SimBackend> {
+        None
+    }
+}

@@ -186,6 +186,14 @@ impl Handle {
         F: FnOnce(&mut Session) -> R + Send + 'static,
         R: Send + 'static,
     {
+        // lockstep (or after the run): call directly, no job, no reply channel
+        {
+            let link = lock_ok(&self.0.link);
+            if link.is_none() {
+                drop(link);
+                return self.local(f);
+            }
+        }
         let (rtx, rrx) = sync_channel::<R>(1);
         let mut job: Job = Box::new(move |s: &mut Session| {
             let _ = rtx.send(f(s));
@@ -193,25 +201,24 @@ impl Handle {
         loop {
             {
                 let link = lock_ok(&self.0.link);
-                match link.as_ref() {
-                    None => {
-                        drop(link);
-                        let mut g = lock_ok(&self.0.local);
-                        let s = g.as_mut().ok_or(
-                            "internal: the session is neither local nor on the runtime thread",
-                        )?;
-                        job(s);
-                        break;
-                    }
-                    Some(l) => {
-                        match l.tx.try_send(job) {
-                            Ok(()) => break,
-                            Err(TrySendError::Full(j)) => job = j,
-                            Err(TrySendError::Disconnected(_)) => return Err(
-                                "internal: the runtime thread ended without returning the session"
-                                    .into(),
-                            ),
-                        }
+                let Some(l) = link.as_ref() else {
+                    // the run ended meanwhile: the session is back in the handle
+                    drop(link);
+                    let mut g = lock_ok(&self.0.local);
+                    let s = g.as_mut().ok_or(
+                        "internal: the session is neither local nor on the runtime thread",
+                    )?;
+                    job(s);
+                    break;
+                };
+                match l.tx.try_send(job) {
+                    Ok(()) => break,
+                    Err(TrySendError::Full(j)) => job = j,
+                    Err(TrySendError::Disconnected(_)) => {
+                        return Err(
+                            "internal: the runtime thread ended without returning the session"
+                                .into(),
+                        )
                     }
                 }
             }
