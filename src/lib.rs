@@ -17,3 +17,4 @@ pub mod record;
 pub mod runtime;
 pub mod script;
 pub mod sim;
+pub mod study;

@@ -1,5 +1,5 @@
 //! Allocation invariants (paper appendices C–D) on ≥ 300 random poses with the real OctoMag
-//! calibration (../shared/reference/mpem/OctoMag_Calibration.yaml).
+//! calibration (the bundled calibrations/msrl/OctoMag_Calibration.yaml).
 
 mod common;
 
@@ -14,8 +14,7 @@ use rand::{Rng, SeedableRng};
 const POSES: usize = 400;
 
 fn octomag() -> Option<FieldModel> {
-    let dir = common::reference_dir()?;
-    Some(load_mpem_yaml(&dir.join("mpem/OctoMag_Calibration.yaml")).expect("loads"))
+    Some(load_mpem_yaml(&common::bundled("OctoMag_Calibration.yaml")).expect("loads"))
 }
 
 fn random_task(rng: &mut impl Rng, max_angle: f64) -> TorqueTask {

@@ -62,10 +62,17 @@ fn field_csv_reproduces_the_golden_layout_and_values() {
 
 #[test]
 fn field_table_and_currents() {
-    let (code, out, err) = emns(&["field", "--system", "octomag", "--at", "0,0,0"]);
+    let (code, out, err) = emns(&["field", "--system", "octomag-nominal", "--at", "0,0,0"]);
     assert_eq!(code, 0, "{err}");
     assert!(
         out.contains("coil7") && out.contains("not a calibration"),
+        "{out}"
+    );
+    // the default system is the bundled MSRL calibration
+    let (code, out, err) = emns(&["field", "--system", "octomag", "--at", "0,0,0"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("msrl/OctoMag_Calibration.yaml") && !out.contains("not a calibration"),
         "{out}"
     );
     let (code, out, err) = emns(&[
@@ -120,11 +127,8 @@ fn allocate_json_has_the_contract_keys() {
 
 #[test]
 fn allocate_field_alignment_with_a_real_calibration() {
-    let Some(dir) = common::reference_dir() else {
-        return;
-    };
     let req = tmp("req_field.json");
-    let cal = dir.join("mpem/OctoMag_Calibration.yaml");
+    let cal = common::bundled("OctoMag_Calibration.yaml");
     std::fs::write(&req, format!(r#"{{ "calibration": "{}", "strategy": "field_alignment",
       "agents": [ {{ "magnet": [-0.0325, 0, 0], "field_t": 0.065 }}, {{ "magnet": [0.0325, 0, 0], "field_t": 0.065 }} ] }}"#, cal.display())).expect("write");
     let (code, out, err) = emns(&[
@@ -146,10 +150,7 @@ fn allocate_field_alignment_with_a_real_calibration() {
 
 #[test]
 fn workspace_csv_and_png() {
-    let Some(dir) = common::reference_dir() else {
-        return;
-    };
-    let cal = dir.join("mpem/Navion_2-1_Calibration_25-05-2022.yaml");
+    let cal = common::bundled("Navion_2-1_Calibration_25-05-2022.yaml");
     let (code, out, err) = emns(&[
         "workspace",
         "--calibration",
@@ -175,7 +176,7 @@ fn workspace_csv_and_png() {
         .collect();
     assert!(fm[0] > 15.0 && fm[29] < 0.0, "{fm:?}");
     let png = tmp("ws.png");
-    let oct = dir.join("mpem/OctoMag_Calibration.yaml");
+    let oct = common::bundled("OctoMag_Calibration.yaml");
     let (code, _, err) = emns(&[
         "workspace",
         "--calibration",
@@ -227,7 +228,18 @@ fn shipped_systems_state_the_paper_figures() {
     assert_eq!(o.coils.len(), 8);
     assert!(o.coils.iter().all(|c| c.max_current_a == 16.0));
     assert_eq!((o.control_rate_hz, o.driver_bandwidth_hz), (200.0, 26.4));
-    assert_eq!(o.field_source, FieldSource::Inline { nominal: true });
+    assert_eq!(
+        o.field_source,
+        FieldSource::File(
+            std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+                .join("calibrations/systems/../msrl/OctoMag_Calibration.yaml")
+        )
+    );
+    for nominal in ["octomag-nominal", "navion-nominal"] {
+        let s = find_system(nominal).expect("ships");
+        assert_eq!(s.field_source, FieldSource::Inline { nominal: true });
+        assert!(s.field_description().contains("nominal"));
+    }
     let n = find_system("navion").expect("navion");
     assert_eq!(n.coils.len(), 3);
     assert!(n

@@ -15,8 +15,7 @@ use emns::sim::rig::{PivotMove, SimOptions};
 use emns::sim::setup::{find_setup, Setup};
 
 fn calibration(file: &str) -> Option<FieldModel> {
-    let dir = common::reference_dir()?;
-    Some(load_mpem_yaml(&dir.join("mpem").join(file)).expect("loads"))
+    Some(load_mpem_yaml(&common::bundled(file)).expect("loads"))
 }
 
 fn cfg(paradigm: RunParadigm, integrator_until_s: Option<f64>) -> LoopConfig {

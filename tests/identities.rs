@@ -13,20 +13,25 @@ fn models() -> Vec<(String, FieldModel)> {
     let mut v = vec![
         (
             "nominal octomag".to_string(),
-            find_system("octomag").expect("ships").field,
+            find_system("octomag-nominal").expect("ships").field,
         ),
         (
             "nominal navion".to_string(),
-            find_system("navion").expect("ships").field,
+            find_system("navion-nominal").expect("ships").field,
         ),
     ];
+    for f in [
+        "OctoMag_Calibration.yaml",
+        "Navion_2-1_Calibration_25-05-2022.yaml",
+        "C_Mag_Calibration_06-25-2015.yaml",
+    ] {
+        v.push((
+            f.to_string(),
+            load_mpem_yaml(&common::bundled(f)).expect("loads"),
+        ));
+    }
     if let Some(dir) = common::reference_dir() {
-        for f in [
-            "OctoMag_Calibration.yaml",
-            "Navion_2-1_Calibration_25-05-2022.yaml",
-            "C_Mag_Calibration_06-25-2015.yaml",
-            "Synthetic_HigherOrder_Test.yaml",
-        ] {
+        for f in ["Synthetic_HigherOrder_Test.yaml"] {
             v.push((
                 f.to_string(),
                 load_mpem_yaml(&dir.join("mpem").join(f)).expect("loads"),

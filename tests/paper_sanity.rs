@@ -12,10 +12,7 @@ const OCTOMAG_MOMENT: f64 = 1.8;
 
 #[test]
 fn octomag_field_alignment_needs_30x_the_current_of_one_step_torque() {
-    let Some(dir) = common::reference_dir() else {
-        return;
-    };
-    let model = load_mpem_yaml(&dir.join("mpem/OctoMag_Calibration.yaml")).expect("loads");
+    let model = load_mpem_yaml(&common::bundled("OctoMag_Calibration.yaml")).expect("loads");
     let lim = [16.0; 8];
     let mut out = Allocation::default();
     let mut field = Allocator::by_name("field_alignment").expect("strategy");
@@ -58,10 +55,7 @@ fn octomag_field_alignment_needs_30x_the_current_of_one_step_torque() {
 
 #[test]
 fn octomag_two_agents_at_65_mt_push_one_coil_past_16_a() {
-    let Some(dir) = common::reference_dir() else {
-        return;
-    };
-    let model = load_mpem_yaml(&dir.join("mpem/OctoMag_Calibration.yaml")).expect("loads");
+    let model = load_mpem_yaml(&common::bundled("OctoMag_Calibration.yaml")).expect("loads");
     let mut out = Allocation::default();
     let mut field = Allocator::by_name("field_alignment").expect("strategy");
     let task = |x: f64| {
@@ -95,11 +89,8 @@ fn octomag_two_agents_at_65_mt_push_one_coil_past_16_a() {
 
 #[test]
 fn navion_torque_margin_positive_to_half_a_metre_field_alignment_infeasible() {
-    let Some(dir) = common::reference_dir() else {
-        return;
-    };
     let model =
-        load_mpem_yaml(&dir.join("mpem/Navion_2-1_Calibration_25-05-2022.yaml")).expect("loads");
+        load_mpem_yaml(&common::bundled("Navion_2-1_Calibration_25-05-2022.yaml")).expect("loads");
     let lim = [25.0; 3];
     let mut torque = MarginEvaluator::new(
         &model,

@@ -7,7 +7,7 @@
 //! the recording.
 
 mod common;
-use common::{emns, reference_dir};
+use common::emns;
 use emns::record::reader::Log;
 use emns::record::replay;
 use std::path::{Path, PathBuf};
@@ -204,7 +204,7 @@ fn replay_case(
 #[test]
 fn offline_replay_reproduces_the_recorded_currents_with_tripped_agents() {
     // two agents, one of which trips half-way (tripped agents leave the allocation)
-    let cal = reference_dir().map(|r| r.join("mpem/OctoMag_Calibration.yaml"));
+    let cal = Some(common::bundled("OctoMag_Calibration.yaml"));
     replay_case(
         "replay2",
         &script("replay2.rhai", TWO),
@@ -217,7 +217,7 @@ fn offline_replay_reproduces_the_recorded_currents_with_tripped_agents() {
 fn offline_two_step_needs_at_least_the_one_step_current_at_every_tick() {
     // the paper's allocation comparison (appendix D): torque-only one-step on the run,
     // two-step recomputed offline from the recording
-    let cal = reference_dir().map(|r| r.join("mpem/OctoMag_Calibration.yaml"));
+    let cal = Some(common::bundled("OctoMag_Calibration.yaml"));
     let exp = Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/allocation_comparison.rhai");
     replay_case("replay1", &exp, Some("two_step"), cal.as_deref());
 }

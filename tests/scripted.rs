@@ -1,5 +1,5 @@
 //! `cargo test` runs the scripted tests (`emns test`) and every experiment in experiments/
-//! with the real MSRL calibrations (release-profile binary not required: the test profile
+//! with the shipped defaults (release-profile binary not required: the test profile
 //! is optimised). Each experiment must complete with all its expectations holding.
 
 mod common;
@@ -33,11 +33,8 @@ fn emns_test_runs_all_scripted_tests() {
 
 #[test]
 fn every_experiment_runs_and_its_expectations_hold() {
-    let Some(dir) = common::reference_dir() else {
-        return;
-    };
-    let octo = dir.join("mpem/OctoMag_Calibration.yaml");
-    let navion = dir.join("mpem/Navion_2-1_Calibration_25-05-2022.yaml");
+    // no flags: the shipped defaults (the bundled MSRL calibrations) must make every
+    // experiment pass, on a fresh clone without ../shared
     let mut n = 0;
     let mut entries: Vec<_> =
         std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/experiments"))
@@ -48,19 +45,8 @@ fn every_experiment_runs_and_its_expectations_hold() {
             .collect();
     entries.sort();
     for p in entries {
-        let cal = if p.to_string_lossy().contains("navion") {
-            &navion
-        } else {
-            &octo
-        };
         let t = std::time::Instant::now();
-        let (code, out, err) = emns(&[
-            "script",
-            p.to_str().expect("utf8"),
-            "--quiet",
-            "--calibration",
-            cal.to_str().expect("utf8"),
-        ]);
+        let (code, out, err) = emns(&["script", p.to_str().expect("utf8"), "--quiet"]);
         assert_eq!(code, 0, "{}: exit {code}\n{out}\n{err}", p.display());
         assert!(
             out.contains("0 failed") && out.contains("coils at zero: yes"),

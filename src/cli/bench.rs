@@ -42,12 +42,13 @@ fn median_ns(iters: u64, mut f: impl FnMut()) -> f64 {
 }
 
 pub fn run(a: BenchArgs) -> Result<(), CliError> {
-    let default = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/reference/mpem/OctoMag_Calibration.yaml");
     let (model, source): (FieldModel, String) = match &a.calibration {
         Some(c) => (load_mpem_yaml(c)?, c.display().to_string()),
-        None if default.is_file() => (load_mpem_yaml(&default)?, default.display().to_string()),
-        None => (find_system("octomag")?.field, "nominal octomag".into()),
+        None => {
+            let sys = find_system("octomag")?;
+            let d = sys.field_description();
+            (sys.field, d)
+        }
     };
     let mut results: Vec<(String, f64)> = Vec::new();
     let recorder_drops: u64;
@@ -146,7 +147,7 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
             saturation: SaturationPolicy::Report,
             integrator_until_s: Some(1e9),
             gravity_offset_rad: vec![],
-            weights: None,
+            weights: Default::default(),
             velocity_cutoff_hz: None,
         };
         let err = |e: crate::runtime::controller::LoopError| CliError {

@@ -1,31 +1,50 @@
 //! `emns lqr`: the linear plane models of an agent and the LQR(I) gains at a rate.
 
 use super::CliError;
-use crate::control::design::{default_weights, design_plane, PlaneDesign};
+use crate::control::design::{design_plane, weights_for, PlaneDesign, WeightOverride};
 use crate::plant::agent::find_agent;
 use crate::plant::linear::ModelInput;
+use crate::runtime::controller::RunParadigm;
+use crate::sim::setup::find_setup;
 use serde_json::{json, Value};
 
 #[derive(clap::Args, Debug)]
 pub struct LqrArgs {
-    /// Agent name (calibrations/agents/NAME.toml) or path.
+    /// Agent name (calibrations/agents/NAME.toml) or path (default: the setup's first agent).
+    #[arg(long, required_unless_present_any = ["setup", "study"])]
+    agent: Option<String>,
+    /// A setup: its `[control]` weights apply, its system gives the rate.
     #[arg(long)]
-    agent: String,
+    setup: Option<String>,
     /// torque or field.
-    #[arg(long, value_parser = ["torque", "field"])]
-    paradigm: String,
+    #[arg(long, value_parser = ["torque", "field"], required_unless_present = "study")]
+    paradigm: Option<String>,
     /// Field magnitude for the field paradigm (T).
     #[arg(long, default_value_t = 0.025)]
     field_t: f64,
-    /// Control rate (Hz).
-    #[arg(long)]
-    rate_hz: f64,
-    /// State weights q1,q2,q3,q4 (default per paradigm).
+    /// Control rate (Hz); default: the setup's system rate.
+    #[arg(long, required_unless_present_any = ["setup", "study"])]
+    rate_hz: Option<f64>,
+    /// State weights q_α,q_φ,q_α̇,q_φ̇ (default: the setup's [control], else the agent's [lqr]).
     #[arg(long)]
     q: Option<String>,
-    /// Input weight (default per paradigm).
+    /// Torque-equivalent input weight R (per (N·m)²; the field paradigm scales it by
+    /// (|m||b|)², as in a run). Default: the setup's [control], else the agent's [lqr].
     #[arg(long, allow_hyphen_values = true)]
     r: Option<f64>,
+    /// Run the weight study instead: every shipped agent × paradigm × rate, candidates
+    /// q_α × R, on the simulated rig without integrators, with pushes (see the README).
+    #[arg(long)]
+    study: bool,
+    /// Weight study: candidate actuator-angle weights q_α.
+    #[arg(long, default_value = "1,10,100,1000")]
+    study_q_alpha: String,
+    /// Weight study: candidate torque-equivalent input weights R.
+    #[arg(long, default_value = "3000,10000,30000")]
+    study_r: String,
+    /// Weight study: simulated duration per run (s).
+    #[arg(long, default_value_t = 60.0)]
+    study_duration: f64,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -61,27 +80,43 @@ fn plane_json(d: &PlaneDesign) -> Value {
 }
 
 pub fn run(a: LqrArgs) -> Result<(), CliError> {
-    let agent = find_agent(&a.agent)?;
-    let input = match a.paradigm.as_str() {
+    if a.study {
+        return run_study(&a);
+    }
+    let setup = a.setup.as_deref().map(find_setup).transpose()?;
+    let agent = match (&a.agent, &setup) {
+        (Some(n), _) => find_agent(n)?,
+        (None, Some(s)) => s.agents[0].agent.clone(),
+        (None, None) => return Err(CliError::input("give --agent NAME or --setup NAME")),
+    };
+    let paradigm = a.paradigm.clone().unwrap_or_else(|| "torque".into());
+    let rate_hz = match (a.rate_hz, &setup) {
+        (Some(r), _) => r,
+        (None, Some(s)) => s.system.control_rate_hz,
+        (None, None) => return Err(CliError::input("give --rate-hz R or --setup NAME")),
+    };
+    let input = match paradigm.as_str() {
         "torque" => ModelInput::Torque,
         _ => ModelInput::Field { field_t: a.field_t },
     };
-    let mut w = default_weights(&agent, input);
+    let mut over = WeightOverride::default();
     if let Some(q) = &a.q {
         let v = super::parse::floats(q, 4, "--q")?;
-        w.q = [v[0], v[1], v[2], v[3]];
+        over.q = Some([v[0], v[1], v[2], v[3]]);
     }
-    if let Some(r) = a.r {
-        w.r = r;
+    over.r = a.r;
+    if let Some(s) = &setup {
+        over = over.or(s.control.weights);
     }
-    let d = design_plane(&agent, input, 9.81, a.rate_hz, &w)
+    let w = weights_for(&agent, input, over);
+    let d = design_plane(&agent, input, 9.81, rate_hz, &w)
         .map_err(|e| CliError::input(format!("{}: {e}", agent.path.display())))?;
     // the β plane has the same model (symmetric joints)
     let params = json!({
         "agent": agent.name,
-        "paradigm": a.paradigm,
-        "field_t": if a.paradigm == "field" { Some(a.field_t) } else { None },
-        "rate_hz": a.rate_hz,
+        "paradigm": paradigm,
+        "field_t": if paradigm == "field" { Some(a.field_t) } else { None },
+        "rate_hz": rate_hz,
         "actuator_length_m": agent.actuator_length_m,
         "pendulum_length_m": agent.pendulum_length_m,
         "actuator_rod_mass_kg": agent.actuator_rod_mass_kg,
@@ -103,7 +138,7 @@ pub fn run(a: LqrArgs) -> Result<(), CliError> {
     }
     println!(
         "agent {} · {} paradigm · {} Hz",
-        agent.name, a.paradigm, a.rate_hz
+        agent.name, paradigm, rate_hz
     );
     println!(
         "|m| = {:.4} A·m², ℓ_m = {:.4} m, η = {:.4e} kg·m, J = {:.4e} kg·m², J_p = {:.4e} kg·m²",
@@ -139,5 +174,58 @@ pub fn run(a: LqrArgs) -> Result<(), CliError> {
         .map(|c| format!("{:.4}{:+.4}i (|{:.4}|)", c.re, c.im, c.norm()))
         .collect();
     println!("closed-loop eigenvalues: {}", eig.join(", "));
+    Ok(())
+}
+
+fn run_study(a: &LqrArgs) -> Result<(), CliError> {
+    use crate::study::weights::{choose, run_study, shipped_cases};
+    let qa = super::parse::float_list(&a.study_q_alpha, "--study-q-alpha")?;
+    let rs = super::parse::float_list(&a.study_r, "--study-r")?;
+    if !(a.study_duration.is_finite() && a.study_duration >= 10.0) {
+        return Err(CliError::input("--study-duration: give at least 10 s"));
+    }
+    let cases = shipped_cases();
+    let t0 = std::time::Instant::now();
+    let results = run_study(&cases, &qa, &rs, a.study_duration)?;
+    println!(
+        "weight study: {} runs of {} s, no integrators, interaction on, latency 5 ms, noise 1e-4 rad, 2 mN·m × 0.1 s pushes about x and y on every agent ({:.1} s wall)",
+        results.len(),
+        a.study_duration,
+        t0.elapsed().as_secs_f64()
+    );
+    println!("| agent | setup | paradigm | rate (Hz) | q_α | R | upright | p98 ‖i‖∞ (A) | max ‖i‖∞ (A) | max α, β (°) |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    for r in &results {
+        let p = match r.case.paradigm {
+            RunParadigm::Torque => "torque".to_string(),
+            RunParadigm::Field(b) => format!("field {:.0} mT", b * 1e3),
+        };
+        let (up, p98, max, amax) = match &r.outcome {
+            Some(o) => (
+                if o.upright { "yes" } else { "NO" },
+                format!("{:.3}", o.p98_a),
+                format!("{:.3}", o.max_a),
+                format!(
+                    "{:.2}",
+                    o.agents
+                        .iter()
+                        .map(|x| x.max_rad[0].max(x.max_rad[1]))
+                        .fold(0.0, f64::max)
+                        .to_degrees()
+                ),
+            ),
+            None => ("design failed", "—".into(), "—".into(), "—".into()),
+        };
+        println!(
+            "| {} | {} | {} | {} | {} | {:e} | {} | {} | {} | {} |",
+            r.case.agent, r.case.setup, p, r.case.rate_hz, r.q_alpha, r.r, up, p98, max, amax
+        );
+    }
+    for (agent, best) in choose(&results) {
+        match best {
+            Some((q, r)) => println!("choice for {agent}: q_α = {q}, R = {r:e}"),
+            None => println!("choice for {agent}: no candidate passes every case"),
+        }
+    }
     Ok(())
 }

@@ -46,9 +46,13 @@ pub struct SimulateArgs {
     /// Release time of every agent (s), or a comma list per agent.
     #[arg(long, default_value = "0.5")]
     release_at: String,
-    /// Integrator on from release until this time (s), then held.
-    #[arg(long)]
+    /// Integrator on from release until this time (s), then held (default: on from
+    /// release for the whole run — the paper's LQR with integral action).
+    #[arg(long, conflicts_with = "no_integrator")]
     integrator_until: Option<f64>,
+    /// Run plain LQR: integrators off for the whole run.
+    #[arg(long)]
+    no_integrator: bool,
     /// Motion-capture frame tilt a,b (degrees, about y and x).
     #[arg(long, allow_hyphen_values = true)]
     tilt_deg: Option<String>,
@@ -241,9 +245,13 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         paradigm,
         allocation,
         saturation,
-        integrator_until_s: a.integrator_until,
+        integrator_until_s: if a.no_integrator {
+            None
+        } else {
+            Some(a.integrator_until.unwrap_or(f64::INFINITY))
+        },
         gravity_offset_rad: vec![offset; n_agents],
-        weights: None,
+        weights: Default::default(),
         velocity_cutoff_hz: None,
     };
     let ctrl_for_hash = ctrl_model.clone();

@@ -25,14 +25,42 @@ pub struct Weights {
     pub integrator_time_s: f64,
 }
 
-/// The default weights for a paradigm (see the module header).
+/// A partial, torque-equivalent weight choice (setup `[control]` table, `rig.control(#{ q,
+/// r })`, `emns lqr --q/--r`): what is given replaces the agent's default.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WeightOverride {
+    /// State weights `[q_α, q_φ, q_α̇, q_φ̇]`.
+    pub q: Option<[f64; 4]>,
+    /// Torque-equivalent input weight (per (N·m)²); the field paradigm scales it.
+    pub r: Option<f64>,
+}
+
+impl WeightOverride {
+    /// `self` where given, else `base`.
+    pub fn or(self, base: WeightOverride) -> WeightOverride {
+        WeightOverride {
+            q: self.q.or(base.q),
+            r: self.r.or(base.r),
+        }
+    }
+}
+
+/// The default weights for a paradigm: the agent's `[lqr]` table (see the module header).
 pub fn default_weights(agent: &Agent, input: ModelInput) -> Weights {
+    weights_for(agent, input, WeightOverride::default())
+}
+
+/// The weights for a paradigm: the agent's `[lqr]` table with `over` applied; for the
+/// field paradigm the torque-equivalent R is scaled by `(|m||b|)²` (τ ≈ |m||b| u).
+pub fn weights_for(agent: &Agent, input: ModelInput, over: WeightOverride) -> Weights {
+    let q = over.q.unwrap_or(agent.lqr.q);
+    let r_torque = over.r.unwrap_or(agent.lqr.r);
     let r = match input {
-        ModelInput::Torque => 1e4,
-        ModelInput::Field { field_t } => 1e4 * (agent.moment_am2 * field_t).powi(2),
+        ModelInput::Torque => r_torque,
+        ModelInput::Field { field_t } => r_torque * (agent.moment_am2 * field_t).powi(2),
     };
     Weights {
-        q: [1.0, 1.0, 0.1, 0.1],
+        q,
         r,
         integrator_time_s: 2.0,
     }

@@ -42,6 +42,39 @@ struct AgentSpec {
     magnets: MagnetSpec,
     #[serde(default)]
     joint_damping_nms_rad: f64,
+    #[serde(default)]
+    lqr: LqrSpec,
+}
+
+/// The agent's default LQR weights (`[lqr]` table), torque-equivalent: Q on the plane
+/// state `[α, φ, α̇, φ̇]` (per rad², rad²/s²), R on a torque input (per (N·m)²). The field
+/// paradigm scales R by `(|m||b|)²` (control::design).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct LqrSpec {
+    /// State weights `[q_α, q_φ, q_α̇, q_φ̇]`, each ≥ 0.
+    #[serde(default = "default_q")]
+    pub q: [f64; 4],
+    /// Input weight on the torque (per (N·m)²), > 0.
+    #[serde(default = "default_r")]
+    pub r: f64,
+}
+
+fn default_q() -> [f64; 4] {
+    [1.0, 1.0, 0.1, 0.1]
+}
+
+fn default_r() -> f64 {
+    1e4
+}
+
+impl Default for LqrSpec {
+    fn default() -> Self {
+        LqrSpec {
+            q: default_q(),
+            r: default_r(),
+        }
+    }
 }
 
 /// A pendulum agent with its derived mass properties (SI units).
@@ -73,6 +106,8 @@ pub struct Agent {
     pub magnet_inertia_axial_kgm2: f64,
     /// Viscous damping of each joint axis (N·m·s/rad), 0 = none.
     pub joint_damping_nms_rad: f64,
+    /// Default LQR weights of this agent (torque-equivalent; see [`LqrSpec`]).
+    pub lqr: LqrSpec,
     /// The file it came from.
     pub path: PathBuf,
 }
@@ -170,6 +205,17 @@ impl Agent {
                 "shorten the lever or lengthen the actuator",
             ));
         }
+        if spec.lqr.q.iter().any(|v| !(v.is_finite() && *v >= 0.0))
+            || !(spec.lqr.r.is_finite() && spec.lqr.r > 0.0)
+        {
+            return Err(CalibrationError::invalid(
+                path,
+                None,
+                "lqr",
+                format!("weights q = {:?}, r = {} are not valid", spec.lqr.q, spec.lqr.r),
+                "give four finite q ≥ 0 and a finite r > 0 (defaults q = [1, 1, 0.1, 0.1], r = 1e4)",
+            ));
+        }
         let rho = spec.rod_linear_density_kg_m;
         Ok(Agent {
             name: spec.name,
@@ -186,6 +232,7 @@ impl Agent {
             magnet_inertia_perp_kgm2: mass * (3.0 * (ro * ro + ri * ri) + h * h) / 12.0,
             magnet_inertia_axial_kgm2: mass * (ro * ro + ri * ri) / 2.0,
             joint_damping_nms_rad: spec.joint_damping_nms_rad,
+            lqr: spec.lqr,
             path: path.to_path_buf(),
         })
     }

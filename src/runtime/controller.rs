@@ -7,7 +7,7 @@ use super::backend::Measurement;
 use crate::allocation::{
     AgentTask, Allocation, AllocationError, Allocator, FieldTask, SaturationPolicy, TorqueTask,
 };
-use crate::control::design::{default_weights, design_plane, DesignError, Weights};
+use crate::control::design::{design_plane, weights_for, DesignError, WeightOverride};
 use crate::control::lqri::{AgentController, IntegratorMode, PlaneController};
 use crate::magnetics::FieldModel;
 use crate::plant::kinematics::magnet_position;
@@ -36,8 +36,9 @@ pub struct LoopConfig {
     pub integrator_until_s: Option<f64>,
     /// Per-agent gravity-offset correction `(α plane, β plane)` (rad).
     pub gravity_offset_rad: Vec<[f64; 2]>,
-    /// LQR weights override (default per paradigm).
-    pub weights: Option<Weights>,
+    /// LQR weights override, torque-equivalent (applied over the setup's `[control]`
+    /// table, which applies over each agent's `[lqr]` defaults).
+    pub weights: WeightOverride,
     /// Velocity filter cut-off (Hz), `None` = raw finite differences.
     pub velocity_cutoff_hz: Option<f64>,
 }
@@ -141,9 +142,7 @@ impl Controller {
                 RunParadigm::Torque => ModelInput::Torque,
                 RunParadigm::Field(b) => ModelInput::Field { field_t: b },
             };
-            let w = cfg
-                .weights
-                .unwrap_or_else(|| default_weights(&a.agent, input));
+            let w = weights_for(&a.agent, input, cfg.weights.or(setup.control.weights));
             let d = design_plane(&a.agent, input, g, sys.control_rate_hz, &w).map_err(|e| {
                 LoopError::Design {
                     agent: a.name.clone(),

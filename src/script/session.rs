@@ -203,7 +203,7 @@ impl Session {
             saturation: crate::allocation::SaturationPolicy::Report,
             integrator_until_s: None,
             gravity_offset_rad: vec![[0.0; 2]; setup.agents.len()],
-            weights: None,
+            weights: Default::default(),
             velocity_cutoff_hz: None,
         };
         let opts = SimOptions {

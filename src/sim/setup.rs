@@ -1,6 +1,7 @@
 //! Setup files (`calibrations/setups/*.toml`): a rig = a system + agents with their pivot
 //! positions, polarities and initial angles, optionally planar (2×2D platform).
 
+use crate::control::design::WeightOverride;
 use crate::magnetics::error::{parse_toml, read_text};
 use crate::magnetics::system::{calibration_dirs, find_system, System};
 use crate::magnetics::CalibrationError;
@@ -35,7 +36,42 @@ struct SetupSpec {
     #[serde(default)]
     planar: bool,
     agents: Vec<AgentEntry>,
+    #[serde(default)]
+    control: ControlEntry,
 }
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ControlEntry {
+    #[serde(default)]
+    q: Option<[f64; 4]>,
+    #[serde(default)]
+    r: Option<f64>,
+    #[serde(default)]
+    tau_max_nm: Option<f64>,
+}
+
+/// The setup's `[control]` table: LQR weights for this rig (over the agents' defaults) and
+/// the torque bound τ̄ of the preflight's task set.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SetupControl {
+    /// Torque-equivalent weights (`q`, `r`) replacing the agents' `[lqr]` defaults.
+    pub weights: WeightOverride,
+    /// τ̄ (N·m, > 0): the preflight checks `‖τ_B‖∞ ≤ τ̄` per agent (paper: 10 mN·m).
+    pub tau_max_nm: f64,
+}
+
+impl Default for SetupControl {
+    fn default() -> Self {
+        SetupControl {
+            weights: WeightOverride::default(),
+            tau_max_nm: DEFAULT_TAU_MAX_NM,
+        }
+    }
+}
+
+/// The paper's torque bound of the feasibility margin, τ̄ = 10 mN·m.
+pub const DEFAULT_TAU_MAX_NM: f64 = 0.01;
 
 /// One agent placed in a rig.
 #[derive(Clone, Debug)]
@@ -72,6 +108,8 @@ pub struct Setup {
     pub planar: bool,
     /// Agents.
     pub agents: Vec<PlacedAgent>,
+    /// The `[control]` table (weights, preflight τ̄).
+    pub control: SetupControl,
     /// The file.
     pub path: PathBuf,
 }
@@ -141,7 +179,29 @@ impl Setup {
                 initial_rad: a.initial_deg.map(f64::to_radians),
             });
         }
+        let c = &spec.control;
+        if c.q
+            .is_some_and(|q| q.iter().any(|v| !(v.is_finite() && *v >= 0.0)))
+            || c.r.is_some_and(|r| !(r.is_finite() && r > 0.0))
+            || c.tau_max_nm.is_some_and(|t| !(t.is_finite() && t > 0.0))
+        {
+            return Err(CalibrationError::invalid(
+                path,
+                None,
+                "control",
+                format!(
+                    "q = {:?}, r = {:?}, tau_max_nm = {:?} are not valid",
+                    c.q, c.r, c.tau_max_nm
+                ),
+                "give four finite q ≥ 0, a finite r > 0 and a positive tau_max_nm (N·m)",
+            ));
+        }
+        let control = SetupControl {
+            weights: WeightOverride { q: c.q, r: c.r },
+            tau_max_nm: c.tau_max_nm.unwrap_or(DEFAULT_TAU_MAX_NM),
+        };
         Ok(Setup {
+            control,
             name: spec.name,
             description: spec.description,
             system,

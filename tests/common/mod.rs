@@ -22,6 +22,13 @@ pub fn reference_dir() -> Option<PathBuf> {
     None
 }
 
+/// A calibration shipped in `calibrations/msrl/` (no reference data needed).
+pub fn bundled(file: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("calibrations/msrl")
+        .join(file)
+}
+
 /// Read a CSV with a header into (header, rows of f64).
 pub fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let text = std::fs::read_to_string(path).expect("read csv");

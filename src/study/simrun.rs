@@ -1,0 +1,163 @@
+//! One closed-loop run on the simulated rig without a script, judged: upright or not,
+//! RMS/max angles, largest-coil current statistics and safety stops. The same loop as
+//! `emns simulate` (Runtime::new_sim + ticks until the duration or the coils are off).
+//!
+//! "Upright" (the contract of `emns simulate`): no angle ever beyond 1 rad, and within the
+//! judging window max |φ|, |θ| < 2° and max |α|, |β| < 10°.
+
+use crate::magnetics::FieldModel;
+use crate::runtime::controller::{LoopConfig, LoopError, TickRecord};
+use crate::runtime::engine::{Runtime, TickStatus};
+use crate::runtime::safety::{SafetyConfig, StopReason};
+use crate::sim::rig::SimOptions;
+use crate::sim::setup::Setup;
+
+/// What to run.
+#[derive(Clone, Debug)]
+pub struct SimRun {
+    /// The rig.
+    pub setup: Setup,
+    /// The controller's field model.
+    pub controller_model: FieldModel,
+    /// The rig's true field model.
+    pub true_model: FieldModel,
+    /// Controller configuration.
+    pub cfg: LoopConfig,
+    /// Simulated-rig options.
+    pub opts: SimOptions,
+    /// Duration (s).
+    pub duration_s: f64,
+    /// Start of the judging window (s).
+    pub judge_from_s: f64,
+}
+
+/// Per-agent judged statistics.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AgentOutcome {
+    /// Stayed upright (see the module header).
+    pub upright: bool,
+    /// RMS of the true `[α, β, φ, θ]` in the window (rad).
+    pub rms_rad: [f64; 4],
+    /// Max |·| of the true `[α, β, φ, θ]` in the window (rad).
+    pub max_rad: [f64; 4],
+}
+
+/// The judged run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimOutcome {
+    /// Per agent.
+    pub agents: Vec<AgentOutcome>,
+    /// Every agent upright and the run completed.
+    pub upright: bool,
+    /// p98 over the window of the largest |actual coil current| (A).
+    pub p98_a: f64,
+    /// Max over the window of the largest |actual coil current| (A).
+    pub max_a: f64,
+    /// Per coil max |actual current| over the whole run (A).
+    pub coil_max_a: Vec<f64>,
+    /// Ticks with a saturated coil (whole run).
+    pub saturated_ticks: usize,
+    /// Why the run stopped (`None` or `Completed` = ran to the end).
+    pub stop: Option<StopReason>,
+    /// Time when the run ended (s).
+    pub end_s: f64,
+}
+
+/// Run and judge; `keep` receives every tick record (e.g. for a CSV or a figure).
+pub fn run_sim(run: &SimRun, mut keep: impl FnMut(&TickRecord)) -> Result<SimOutcome, LoopError> {
+    let mut rt = Runtime::new_sim(
+        &run.setup,
+        run.controller_model.clone(),
+        run.true_model.clone(),
+        &run.cfg,
+        run.opts.clone(),
+        SafetyConfig::default(),
+    )?;
+    let n_agents = run.setup.agents.len();
+    let n_coils = run.setup.system.coils.len();
+    let steps = (run.duration_s / rt.period_s()).round() as usize;
+    let mut sum2 = vec![[0.0f64; 4]; n_agents];
+    let mut maxa = vec![[0.0f64; 4]; n_agents];
+    let mut fell = vec![false; n_agents];
+    let mut peaks: Vec<f64> = Vec::with_capacity(steps);
+    let mut coil_max = vec![0.0f64; n_coils];
+    let mut saturated_ticks = 0;
+    let mut win = 0usize;
+    for _ in 0..steps {
+        let status = rt.tick();
+        let r = rt.record();
+        keep(r);
+        for (c, i) in r.i_a.iter().enumerate() {
+            coil_max[c] = coil_max[c].max(i.abs());
+        }
+        if r.sat.iter().any(|&s| s) {
+            saturated_ticks += 1;
+        }
+        for k in 0..n_agents {
+            if r.true_rad[k]
+                .iter()
+                .any(|v| v.abs() > 1.0 || !v.is_finite())
+            {
+                fell[k] = true;
+            }
+        }
+        if r.t_s >= run.judge_from_s {
+            win += 1;
+            for k in 0..n_agents {
+                for j in 0..4 {
+                    let v = r.true_rad[k][j];
+                    sum2[k][j] += v * v;
+                    maxa[k][j] = maxa[k][j].max(v.abs());
+                }
+            }
+            peaks.push(r.i_a.iter().fold(0.0, |m: f64, v| m.max(v.abs())));
+        }
+        if status == TickStatus::Off {
+            break;
+        }
+    }
+    let end_s = rt.time_s();
+    let stopped_early = rt.safety.stop_reason().is_some();
+    rt.shutdown(StopReason::Completed);
+    let stop = rt.safety.stop_reason().cloned();
+    let agents: Vec<AgentOutcome> = (0..n_agents)
+        .map(|k| {
+            let n = win.max(1) as f64;
+            let rms = sum2[k].map(|s| (s / n).sqrt());
+            let m = maxa[k];
+            let deg2 = 2f64.to_radians();
+            let deg10 = 10f64.to_radians();
+            AgentOutcome {
+                upright: win > 0
+                    && !fell[k]
+                    && m[2] < deg2
+                    && m[3] < deg2
+                    && m[0] < deg10
+                    && m[1] < deg10,
+                rms_rad: rms,
+                max_rad: m,
+            }
+        })
+        .collect();
+    peaks.sort_by(|a, b| a.total_cmp(b));
+    let p98 = percentile_sorted(&peaks, 0.98);
+    Ok(SimOutcome {
+        upright: !stopped_early && agents.iter().all(|a| a.upright),
+        agents,
+        p98_a: p98,
+        max_a: peaks.last().copied().unwrap_or(0.0),
+        coil_max_a: coil_max,
+        saturated_ticks,
+        stop,
+        end_s,
+    })
+}
+
+/// The `q` quantile of sorted values (nearest rank below), 0 for none.
+pub fn percentile_sorted(v: &[f64], q: f64) -> f64 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    let i = ((v.len() as f64 * q) as usize).min(v.len() - 1);
+    v[i]
+}
