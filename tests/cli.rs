@@ -232,7 +232,7 @@ fn shipped_systems_state_the_paper_figures() {
         o.field_source,
         FieldSource::File(
             std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-                .join("calibrations/systems/../msrl/OctoMag_Calibration.yaml")
+                .join("calibrations/msrl/OctoMag_Calibration.yaml")
         )
     );
     for nominal in ["octomag-nominal", "navion-nominal"] {

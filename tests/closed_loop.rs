@@ -29,7 +29,7 @@ fn cfg(paradigm: RunParadigm, integrator_until_s: Option<f64>) -> LoopConfig {
         saturation: SaturationPolicy::Report,
         integrator_until_s,
         gravity_offset_rad: Vec::new(),
-        weights: None,
+        weights: Default::default(),
         velocity_cutoff_hz: None,
     }
 }

@@ -110,7 +110,7 @@ fn the_closed_loop_tick_is_heap_free() {
         saturation: SaturationPolicy::Box,
         integrator_until_s: Some(2.0),
         gravity_offset_rad: vec![],
-        weights: None,
+        weights: Default::default(),
         velocity_cutoff_hz: Some(30.0),
     };
     let opts = SimOptions {
@@ -191,7 +191,7 @@ fn the_tick_with_a_live_recorder_does_not_allocate() {
         saturation: emns::allocation::SaturationPolicy::Report,
         integrator_until_s: Some(1e9),
         gravity_offset_rad: vec![[0.0; 2]; 2],
-        weights: None,
+        weights: Default::default(),
         velocity_cutoff_hz: None,
     };
     let mut rt = Runtime::new_sim(

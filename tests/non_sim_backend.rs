@@ -38,7 +38,7 @@ fn sim_only_calls_fail_clearly_on_other_backends_and_the_coils_end_at_zero() {
         saturation: emns::allocation::SaturationPolicy::Report,
         integrator_until_s: None,
         gravity_offset_rad: vec![[0.0; 2]],
-        weights: None,
+        weights: Default::default(),
         velocity_cutoff_hz: None,
     };
     let controller = Controller::new(&setup, setup.system.field.clone(), &cfg).expect("controller");
@@ -94,4 +94,90 @@ fn sim_only_calls_fail_clearly_on_other_backends_and_the_coils_end_at_zero() {
         })
         .expect("local session");
     assert!(zero, "coils at zero");
+}
+
+fn synthetic_session(setup_name: &str, force: bool) -> Handle {
+    let setup = find_setup(setup_name).expect("ships");
+    let cfg = LoopConfig {
+        paradigm: RunParadigm::Torque,
+        allocation: "one_step".into(),
+        saturation: emns::allocation::SaturationPolicy::Report,
+        integrator_until_s: None,
+        gravity_offset_rad: vec![[0.0; 2]; setup.agents.len()],
+        weights: Default::default(),
+        velocity_cutoff_hz: None,
+    };
+    let controller = Controller::new(&setup, setup.system.field.clone(), &cfg).expect("controller");
+    let rt = Runtime::new(
+        &setup,
+        Box::new(SyntheticBackend::new(&setup, 0.0)),
+        controller,
+        SafetyConfig::default(),
+    );
+    let mut s = Session::with_runtime(
+        &setup,
+        setup.system.field.clone(),
+        cfg,
+        rt,
+        Default::default(),
+    );
+    s.force = force;
+    Handle::new(s)
+}
+
+#[test]
+fn off_the_simulated_rig_an_infeasible_preflight_refuses_to_energise_unless_forced() {
+    // field alignment at 25 mT on the Navion needs ≈ 34 A on coil 0 (limit 25 A)
+    let session = synthetic_session("navion-1x3d", false);
+    session
+        .with(|g| g.start_preflight())
+        .expect("session")
+        .expect("torque is feasible");
+    let engine = emns::script::engine::build(&session, std::path::Path::new("."));
+    let err = engine
+        .run("rig().control(#{ paradigm: \"field\", field_t: 0.025 });")
+        .expect_err("refused");
+    let msg = err.to_string();
+    assert!(
+        msg.contains("refusing to energise") && msg.contains("--force") && msg.contains("coil 0"),
+        "{msg}"
+    );
+    assert!(
+        msg.contains("--field-t ≤ 18."),
+        "the way out names the feasible field: {msg}"
+    );
+    // nothing was applied: still torque, and the coils are at zero
+    let (torque, zero) = session
+        .with(|g| {
+            (
+                g.loop_cfg.paradigm == RunParadigm::Torque,
+                g.rt.last_command().iter().all(|&i| i == 0.0),
+            )
+        })
+        .expect("session");
+    assert!(torque && zero);
+    // a feasible field passes
+    engine
+        .run("rig().control(#{ paradigm: \"field\", field_t: 0.010 });")
+        .expect("10 mT is feasible");
+    // --force lets an infeasible configuration through (with a warning in the log)
+    let forced = synthetic_session("navion-1x3d", true);
+    let engine = emns::script::engine::build(&forced, std::path::Path::new("."));
+    engine
+        .run("rig().control(#{ paradigm: \"field\", field_t: 0.025 });")
+        .expect("forced");
+    let warned = forced
+        .with(|g| {
+            g.log
+                .iter()
+                .any(|l| l.contains("warn") && l.contains("34."))
+        })
+        .expect("session");
+    assert!(warned, "the forced run still says what cannot work");
+    forced
+        .with(|g| g.rt.shutdown(StopReason::Completed))
+        .expect("session");
+    session
+        .with(|g| g.rt.shutdown(StopReason::Completed))
+        .expect("session");
 }

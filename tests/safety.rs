@@ -17,7 +17,7 @@ fn cfg() -> LoopConfig {
         saturation: SaturationPolicy::Report,
         integrator_until_s: None,
         gravity_offset_rad: vec![],
-        weights: None,
+        weights: Default::default(),
         velocity_cutoff_hz: None,
     }
 }

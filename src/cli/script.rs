@@ -39,6 +39,14 @@ pub struct ScriptArgs {
     /// Do not echo the run log.
     #[arg(long)]
     quiet: bool,
+    /// Energise even when the preflight says the configuration cannot work (backends other
+    /// than the simulated rig refuse without it; the simulated rig only warns).
+    #[arg(long)]
+    force: bool,
+    /// Model error of the simulated rig: `gain=σ,shift_mm=σ,seed=N` — per-coil gain error
+    /// and rigid shift of each coil's sources (per axis), applied to the true calibration.
+    #[arg(long, value_name = "gain=0.03,shift_mm=1,seed=N")]
+    perturb_true: Option<String>,
 }
 
 fn parse_sets(sets: &[String]) -> Result<BTreeMap<String, String>, CliError> {
@@ -68,6 +76,13 @@ fn install_ctrl_c() -> (Arc<AtomicBool>, Arc<AtomicBool>) {
 
 pub fn run(a: ScriptArgs) -> Result<(), CliError> {
     let opts = RunOptions {
+        force: a.force,
+        true_perturbation: a
+            .perturb_true
+            .as_deref()
+            .map(crate::magnetics::perturb::Perturbation::parse)
+            .transpose()
+            .map_err(|e| CliError::input(format!("--perturb-true: {e}")))?,
         setup: a.setup.clone(),
         calibration: a.calibration.clone(),
         true_calibration: a.true_calibration.clone(),
@@ -240,10 +255,74 @@ pub fn run_tests(a: TestArgs) -> Result<(), CliError> {
 pub struct CheckArgs {
     /// The script.
     file: PathBuf,
+    /// Also run the whole script in lockstep on the simulated rig of its setup and print
+    /// the predicted envelope (per coil max/p98 current, peak I²t, saturation, safety
+    /// events and trips); exit 1 when a limit would be reached.
+    #[arg(long)]
+    preflight: bool,
+    /// Setup (default: the script's `// setup: NAME` line).
+    #[arg(long)]
+    setup: Option<String>,
+    /// The calibration the run would use (default: the setup's system).
+    #[arg(long)]
+    calibration: Option<PathBuf>,
+    /// `--set name=value` parameters, as for `emns script`.
+    #[arg(long = "set")]
+    sets: Vec<String>,
+    /// Seed of the simulated rig.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
 }
 
 pub fn run_check(a: CheckArgs) -> Result<(), CliError> {
     check_script(&a.file).map_err(CliError::input)?;
     println!("{}: ok", a.file.display());
+    if !a.preflight {
+        return Ok(());
+    }
+    let opts = RunOptions {
+        setup: a.setup.clone(),
+        calibration: a.calibration.clone(),
+        seed: a.seed,
+        sets: parse_sets(&a.sets)?,
+        keep_rows: true,
+        interrupt: Some(install_ctrl_c()),
+        script_path: Some(a.file.clone()),
+        ..RunOptions::default()
+    };
+    let out = run_script(&a.file, &opts).map_err(CliError::input)?;
+    let (env, head) = out
+        .session
+        .local(|g| {
+            (
+                crate::script::envelope::Envelope::from_session(g),
+                format!(
+                    "{} on {} ({}), simulated rig in lockstep, seed {}",
+                    a.file.display(),
+                    g.setup.name,
+                    g.setup.system.field_description(),
+                    a.seed
+                ),
+            )
+        })
+        .map_err(CliError::input)?;
+    println!("{head}");
+    print!("{}", env.report());
+    if out.exit_code == 2 {
+        return Err(CliError {
+            message: out.error.unwrap_or_else(|| "script error".into()),
+            code: 2,
+        });
+    }
+    if env.limit_reached() || out.exit_code != 0 {
+        return Err(CliError {
+            message: match out.error {
+                Some(e) => e,
+                None if out.exit_code != 0 => "an expectation of the script failed".into(),
+                None => "a limit would be reached".into(),
+            },
+            code: 1,
+        });
+    }
     Ok(())
 }

@@ -254,6 +254,23 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         weights: Default::default(),
         velocity_cutoff_hz: None,
     };
+    // preflight: what the coils will have to do, before the first tick (the simulated rig
+    // warns; hardware backends refuse)
+    let pre = crate::runtime::preflight::preflight(
+        &setup,
+        &ctrl_model,
+        &cfg,
+        &setup.system.max_currents_a(),
+        &crate::runtime::preflight::start_poses(&setup),
+        "start",
+    )?;
+    let pre_lines = pre.lines();
+    for l in &pre_lines {
+        println!("{l}");
+    }
+    if let Some(v) = pre.verdict() {
+        println!("warning: {v}");
+    }
     let ctrl_for_hash = ctrl_model.clone();
     let mut rt = Runtime::new_sim(
         &setup,
@@ -281,6 +298,20 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
             )
             .map_err(|e| CliError::input(e.to_string()))?;
             rt.set_sink(Box::new(sink));
+            rt.emit(
+                crate::runtime::sample::EventKind::Preflight,
+                pre_lines.join("\n"),
+            );
+            if let Some(v) = pre.verdict() {
+                rt.emit(
+                    crate::runtime::sample::EventKind::Log {
+                        level: "warn".into(),
+                        file: "preflight".into(),
+                        line: 0,
+                    },
+                    v,
+                );
+            }
             Some(rec)
         }
         None => None,

@@ -65,6 +65,11 @@ impl PlaneController {
         };
     }
 
+    /// The designed gains: `K` (u = −K x, x = [α, φ, α̇, φ̇]) and `k_I`.
+    pub fn gains(&self) -> ([f64; 4], f64) {
+        (self.k, self.k_i)
+    }
+
     /// Integrator output `k_I ∫` (units of u).
     pub fn integrator_value(&self) -> f64 {
         self.k_i * self.integral

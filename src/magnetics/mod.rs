@@ -6,6 +6,7 @@ pub mod dipole;
 pub mod error;
 pub mod field_model;
 pub mod mpem;
+pub mod perturb;
 pub mod system;
 pub mod wrench;
 pub mod yaml;

@@ -227,7 +227,7 @@ impl System {
                 let resolved = if rel.is_absolute() {
                     rel
                 } else {
-                    path.parent().unwrap_or(Path::new(".")).join(rel)
+                    lexical_join(path.parent().unwrap_or(Path::new(".")), &rel)
                 };
                 (load_mpem_yaml(&resolved)?, FieldSource::File(resolved))
             }
@@ -323,6 +323,23 @@ impl System {
             FieldSource::File(p) => format!("calibration {}", p.display()),
         }
     }
+}
+
+/// `base/rel` with `..` and `.` resolved lexically (`systems/../msrl/x` → `msrl/x`), so
+/// printed and recorded calibration paths read plainly.
+fn lexical_join(base: &Path, rel: &Path) -> PathBuf {
+    use std::path::Component;
+    let mut out = PathBuf::new();
+    for c in base.join(rel).components() {
+        match c {
+            Component::ParentDir if out.file_name().is_some() => {
+                out.pop();
+            }
+            Component::CurDir => {}
+            other => out.push(other.as_os_str()),
+        }
+    }
+    out
 }
 
 fn inline_model(

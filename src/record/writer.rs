@@ -499,6 +499,7 @@ fn write_event(
         EventKind::Release => "release",
         EventKind::Control => "control",
         EventKind::Param => "param",
+        EventKind::Preflight => "preflight",
         EventKind::Expect { .. } => "expect",
         EventKind::Safety => {
             Obj::new(buf)

@@ -277,7 +277,12 @@ impl Controller {
         self.paradigm
     }
 
-    /// Current limits the allocation uses (A).
+    /// Current limits the allocation uses (A), one per coil.
+    pub fn limits(&self) -> &[f64] {
+        &self.limits
+    }
+
+    /// Set the current limits the allocation uses (A).
     pub fn set_limits(&mut self, limits_a: &[f64]) {
         self.limits.copy_from_slice(limits_a);
     }

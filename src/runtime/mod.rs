@@ -5,5 +5,6 @@
 pub mod backend;
 pub mod controller;
 pub mod engine;
+pub mod preflight;
 pub mod safety;
 pub mod sample;

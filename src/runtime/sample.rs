@@ -157,6 +157,8 @@ pub enum EventKind {
     },
     /// A safety event.
     Safety,
+    /// A preflight (the currents a configuration needs before it is applied).
+    Preflight,
 }
 
 /// A rare event (allocates; never produced on the tick path except for safety events).

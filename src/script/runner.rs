@@ -33,6 +33,11 @@ pub struct RunOptions {
     pub record: Option<PathBuf>,
     /// Echo the log.
     pub echo: bool,
+    /// Energise even when the preflight refuses (non-simulated backends).
+    pub force: bool,
+    /// Model error of the simulated rig: its true model is the (true or controller)
+    /// calibration perturbed per coil.
+    pub true_perturbation: Option<crate::magnetics::perturb::Perturbation>,
     /// The script's path (for the recording's metadata; set by `run_script`).
     pub script_path: Option<PathBuf>,
     /// Real-time clock: the runtime ticks on its own thread at absolute deadlines.
@@ -223,10 +228,13 @@ pub fn new_session(src: &str, opts: &RunOptions) -> Result<Shared, String> {
         Some(c) => load_mpem_yaml(c).map_err(|e| e.to_string())?,
         None => setup.system.field.clone(),
     };
-    let truth = match &opts.true_calibration {
+    let mut truth = match &opts.true_calibration {
         Some(c) => load_mpem_yaml(c).map_err(|e| e.to_string())?,
         None => ctrl.clone(),
     };
+    if let Some(p) = &opts.true_perturbation {
+        truth = p.apply(&truth);
+    }
     if ctrl.n_coils() != setup.system.coils.len() || truth.n_coils() != ctrl.n_coils() {
         return Err(format!(
             "the calibration has {} coils but setup {} uses {} — pass that system's calibration",
@@ -237,6 +245,7 @@ pub fn new_session(src: &str, opts: &RunOptions) -> Result<Shared, String> {
     }
     let mut s = Session::new_sim(&setup, ctrl, truth, opts.seed, opts.sets.clone())?;
     s.echo = opts.echo;
+    s.force = opts.force;
     if let Some((a, h)) = &opts.interrupt {
         s.abort = a.clone();
         s.hard_abort = h.clone();
@@ -270,6 +279,21 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
         }
         None => None,
     };
+    // the preflight of the start configuration, before any coil is energised
+    if let Err(e) = session.with(|g| g.start_preflight())? {
+        shutdown(
+            &session,
+            StopReason::ScriptError("preflight refused".into()),
+        );
+        let error = format!("error: {e}");
+        let recording = recording.map(|r| finish_recording(&session, r, 2, Some(&error)));
+        return Ok(RunOutcome {
+            exit_code: 2,
+            error: Some(error),
+            session,
+            recording,
+        });
+    }
     let dir = path
         .parent()
         .map(Path::to_path_buf)

@@ -4,8 +4,10 @@
 
 use super::trajectory::Trajectory;
 use crate::magnetics::FieldModel;
+use crate::runtime::backend::BackendKind;
 use crate::runtime::controller::{Controller, LoopConfig, RunParadigm, TickRecord};
 use crate::runtime::engine::{Runtime, TickStatus};
+use crate::runtime::preflight::{preflight, start_poses, Pose, Preflight};
 use crate::runtime::safety::SafetyConfig;
 use crate::runtime::sample::EventKind;
 use crate::sim::rig::SimOptions;
@@ -185,6 +187,13 @@ pub struct Session {
     pub rows: Option<Vec<TickRecord>>,
     /// Echo the log to stdout.
     pub echo: bool,
+    /// Energise even when the preflight says the configuration cannot work (`--force`;
+    /// matters on backends other than the simulated rig, which only warns).
+    pub force: bool,
+    /// Every preflight of the run, in order.
+    pub preflights: Vec<Preflight>,
+    /// Per coil the peak I²t level of the run (fraction of the budget).
+    pub peak_thermal: Vec<f64>,
 }
 
 impl Session {
@@ -252,6 +261,9 @@ impl Session {
             stopped: None,
             rows: None,
             echo: false,
+            force: false,
+            preflights: Vec::new(),
+            peak_thermal: vec![0.0; setup.system.coils.len()],
         }
     }
 
@@ -311,18 +323,82 @@ impl Session {
             new.beta.offset_rad = old.beta.offset_rad;
         }
         c.setpoints.clone_from(&self.rt.controller.setpoints);
+        // the gains in force from now on, per agent (recorded with the change)
+        let gains: Vec<String> = c
+            .controllers
+            .iter()
+            .zip(&self.setup.agents)
+            .map(|(pc, a)| {
+                let (k, ki) = pc.alpha.gains();
+                format!(
+                    "{}: K = [{:.4e}, {:.4e}, {:.4e}, {:.4e}], k_I = {:.4e}",
+                    a.name, k[0], k[1], k[2], k[3], ki
+                )
+            })
+            .collect();
         self.rt.replace_controller(c);
+        let w = cfg.weights.or(self.setup.control.weights);
         let what = format!(
-            "control: {} · allocation {} · saturation {}",
+            "control: {} · allocation {} · saturation {} · weights q = {} r = {} · {}",
             match cfg.paradigm {
                 RunParadigm::Torque => "torque".to_string(),
                 RunParadigm::Field(b) => format!("field {:.1} mT", 1e3 * b),
             },
             cfg.allocation,
-            cfg.saturation.name()
+            cfg.saturation.name(),
+            w.q.map(|q| format!("{q:?}"))
+                .unwrap_or_else(|| "agent default".into()),
+            w.r.map(|r| format!("{r:e}"))
+                .unwrap_or_else(|| "agent default".into()),
+            gains.join("; ")
         );
         self.rt.emit(EventKind::Control, what);
         self.loop_cfg = cfg;
+    }
+
+    /// The preflight of `cfg` at the agents' present poses (the setup's start poses before
+    /// the first measurement), with the limits in force: its lines go to the run log and
+    /// the recording; an infeasible result is a warning on the simulated rig and a refusal
+    /// (an error; nothing is applied) on any other backend unless `force`.
+    pub fn preflight(&mut self, cfg: &LoopConfig) -> Result<(), String> {
+        let meas = self.rt.measurement();
+        let label = if meas.seq == 0 { "start" } else { "present" };
+        let poses: Vec<Pose> = if meas.seq == 0 {
+            start_poses(&self.setup)
+        } else {
+            (0..self.setup.agents.len())
+                .map(|k| Pose {
+                    pivot_m: meas.pivots_m[k],
+                    alpha: meas.angles_rad[k][0],
+                    beta: meas.angles_rad[k][1],
+                })
+                .collect()
+        };
+        let limits = self.rt.controller.limits().to_vec();
+        let p = preflight(&self.setup, &self.ctrl_model, cfg, &limits, &poses, label)
+            .map_err(|e| format!("preflight: {e}"))?;
+        let lines = p.lines();
+        for l in &lines {
+            self.log_line("info", "preflight", l);
+        }
+        self.rt.emit(EventKind::Preflight, lines.join("\n"));
+        let verdict = p.verdict();
+        self.preflights.push(p);
+        if let Some(v) = verdict {
+            if self.rt.backend().kind() != BackendKind::Sim && !self.force {
+                return Err(format!(
+                    "{v} — refusing to energise the coils on this backend (pass --force to run anyway)"
+                ));
+            }
+            self.log_line("warn", "preflight", &v);
+        }
+        Ok(())
+    }
+
+    /// The preflight of the configuration in force (at the start of a run).
+    pub fn start_preflight(&mut self) -> Result<(), String> {
+        let cfg = self.loop_cfg.clone();
+        self.preflight(&cfg)
     }
 
     /// Release agent `k` (the simulated hand lets go; on hardware the operator already has)
@@ -425,6 +501,13 @@ impl Session {
             }
         }
         let status = self.rt.tick();
+        for (p, l) in self
+            .peak_thermal
+            .iter_mut()
+            .zip(self.rt.safety.thermal_levels())
+        {
+            *p = p.max(*l);
+        }
         self.history.push(self.rt.record());
         if let Some(rows) = &mut self.rows {
             rows.push(self.rt.record().clone());

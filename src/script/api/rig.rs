@@ -4,6 +4,7 @@
 //! let rig = rig();                       // the rig of the command line (simulated by default)
 //! let left = rig.agent("left");          // agents come from the setup file
 //! rig.control(#{ paradigm: "field", field_t: 0.065, allocation: "field_alignment" });
+//! rig.control(#{ q: [300.0, 1.0, 0.1, 0.1], r: 1e5 }); // LQR weights for this phase
 //! rig.limits(#{ max_current_a: 4.0 });   // tighten only
 //! print(rig.time());
 //! rig.sim().push(left, 0.001, 0.0, 0.1); // simulation only
@@ -71,9 +72,31 @@ pub fn register(engine: &mut Engine, session: &Shared) {
     engine.register_fn("control", |r: &mut RigHandle, m: Map| -> Result<(), Box<EvalAltResult>> {
         let (setup, model, mut cfg) = r.s.with(|g| g.design_inputs())?;
         for k in m.keys() {
-            if !["paradigm", "allocation", "saturation", "field_t"].contains(&k.as_str()) {
-                return Err(format!("rig.control: unknown key `{k}` — keys: paradigm, allocation, saturation, field_t").into());
+            if !["paradigm", "allocation", "saturation", "field_t", "q", "r"].contains(&k.as_str()) {
+                return Err(format!("rig.control: unknown key `{k}` — keys: paradigm, allocation, saturation, field_t, q, r").into());
             }
+        }
+        // LQR weights for this phase (torque-equivalent, as in the setup's [control] table)
+        if let Some(v) = m.get("q") {
+            let arr = v.clone().try_cast::<Array>().ok_or_else(|| -> Box<EvalAltResult> { "rig.control: q must be an array of 4 weights [q_α, q_φ, q_α̇, q_φ̇]".into() })?;
+            if arr.len() != 4 {
+                return Err(format!("rig.control: q has {} entries; give 4 [q_α, q_φ, q_α̇, q_φ̇]", arr.len()).into());
+            }
+            let mut q = [0.0; 4];
+            for (d, x) in q.iter_mut().zip(&arr) {
+                *d = num(x, "rig.control: q")?;
+                if !(d.is_finite() && *d >= 0.0) {
+                    return Err(format!("rig.control: q entry {d} must be finite and ≥ 0").into());
+                }
+            }
+            cfg.weights.q = Some(q);
+        }
+        if let Some(v) = m.get("r") {
+            let r = num(v, "rig.control: r")?;
+            if !(r.is_finite() && r > 0.0) {
+                return Err(format!("rig.control: r = {r} must be a positive weight (torque-equivalent, per (N·m)²)").into());
+            }
+            cfg.weights.r = Some(r);
         }
         let field_t = match m.get("field_t") {
             Some(v) => Some(num(v, "rig.control: field_t")?),
@@ -108,7 +131,13 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         }
         // design here (DARE, gains), off the runtime thread; only the swap is a job
         let c = Controller::new(&setup, model, &cfg).map_err(|e| format!("rig.control: {e}"))?;
-        r.s.with(move |g| g.install_controller(c, cfg))?;
+        // preflight before the new configuration is applied: refused = nothing changes
+        r.s.with(move |g| -> Result<(), String> {
+            g.preflight(&cfg)?;
+            g.install_controller(c, cfg);
+            Ok(())
+        })?
+        .map_err(|e| format!("rig.control: {e}"))?;
         Ok(())
     });
     engine.register_fn("limits", |r: &mut RigHandle, m: Map| -> Result<(), Box<EvalAltResult>> {
