@@ -3,11 +3,15 @@
 
 usage: check_mcap.py complete RUN.mcap SCRIPT.rhai
        check_mcap.py recovered FIXED.mcap KILLED_AFTER_S
+       check_mcap.py validate RUN.mcap [RUN.mcap ...]
 
 complete:  every emns channel is present with a JSON Schema, /coils/command has one
            message per tick (= /loop, = the recorded tick count), every message is JSON
            with a {sec, nsec} timestamp equal to its log time, the script log uses
            foxglove.Log, and the metadata holds the script source.
+validate:  every message of every channel validates against that channel's own JSON
+           Schema (Python `jsonschema`), and every channel kind and event kind appears in
+           at least one of the files.
 recovered: a run killed with SIGKILL and repaired by `emns recover` keeps all but at most
            1.5 s of the run, with no tick missing.
 """
@@ -67,5 +71,39 @@ def recovered(path, killed_after_s):
     print(f"python mcap: {path}: recovered {last:.2f} s of a run killed after {killed_after_s} s")
 
 
-if __name__ == "__main__":
+
+
+def validate(paths):
+    import jsonschema
+    seen_topics, seen_events, n = set(), set(), 0
+    validators = {}
+    for path in paths:
+        with open(path, "rb") as f:
+            r = make_reader(f)
+            for schema, channel, message in r.iter_messages():
+                body = json.loads(message.data)
+                v = validators.get((path, schema.id))
+                if v is None:
+                    s = json.loads(schema.data)
+                    v = jsonschema.validators.validator_for(s)(s)
+                    validators[(path, schema.id)] = v
+                err = next(iter(v.iter_errors(body)), None)
+                if err is not None:
+                    raise SystemExit(f"{path}: {channel.topic}: {err.message} in {body}")
+                seen_topics.add(channel.topic.split("/")[-1] if channel.topic.startswith("/agent/") else channel.topic)
+                if channel.topic == "/events":
+                    seen_events.add(body["kind"])
+                if channel.topic == "/safety" and "event" in body:
+                    seen_events.add("safety-event")
+                n += 1
+    for t in CHANNELS + ["state", "setpoint", "control"]:
+        assert t in seen_topics, f"no message on {t}"
+    for k in ["mark", "release", "control", "param", "expect", "safety", "preflight", "safety-event"]:
+        assert k in seen_events, f"no event of kind {k}"
+    print(f"jsonschema: {n} messages of {len(seen_topics)} channel kinds and {len(seen_events)} event kinds valid")
+
+
+if __name__ == "__main__" and sys.argv[1] == "validate":
+    validate(sys.argv[2:])
+elif __name__ == "__main__":
     {"complete": complete, "recovered": recovered}[sys.argv[1]](*sys.argv[2:])

@@ -66,7 +66,7 @@ fn script_errors_name_the_line_and_end_with_the_coils_at_zero() {
     let cases = [
         ("runtime.rhai", "let a = rig().agent(\"a\");\na.release();\nwait(1.0);\nlet x = 1 / 0;\n", 2, "bad.rhai:4", "Division by zero"),
         ("loop.rhai", "let a = rig().agent(\"a\");\na.release();\nwait(0.5);\nlet n = 0;\nloop { n += 1; }\n", 2, "operations", "endless loop"),
-        ("misspelled.rhai", "let a = rig().agent(\"a\");\na.relase();\n", 2, ":2", "unknown function"),
+        ("misspelled.rhai", "let a = rig().agent(\"a\");\na.relase();\n", 2, ":2", "unknown function `relase` (relase (Agent)) — did you mean `release`?"),
         ("undefined.rhai", "wait(1.0);\nprint(speed);\n", 2, ":2", "declare it with `let speed"),
         ("import.rhai", "import \"../secrets\" as s;\n", 2, "refused", "absolute paths or `..`"),
         ("abs_import.rhai", "import \"/etc/passwd\" as s;\n", 2, "refused", "absolute"),
@@ -75,7 +75,7 @@ fn script_errors_name_the_line_and_end_with_the_coils_at_zero() {
         ("type.rhai", "wait(\"two\");\n", 2, ":1", "must be a number"),
         ("track.rhai", "rig().agent(\"a\").track(1.5);\n", 2, ":1", "expected a trajectory"),
         ("limits.rhai", "rig().limits(#{ max_current_a: 100 });\n", 2, ":1", "looser than the system's"),
-        ("arity.rhai", "wait(1.0, 2.0);\n", 2, ":1", "unknown function"),
+        ("arity.rhai", "wait(1.0, 2.0);\n", 2, ":1", "wrong argument types for `wait`"),
         ("expect.rhai", "expect(false, \"this fails\");\n", 1, "this fails", "expectation"),
         ("trip.rhai", "let a = rig().agent(\"a\");\na.release();\nwait(0.5);\nrig().sim().push(a, 0.2, 0.0, 0.5);\nwait(5.0);\n", 1, "tripped", "stopped"),
     ];

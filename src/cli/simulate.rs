@@ -254,11 +254,21 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         weights: Default::default(),
         velocity_cutoff_hz: None,
     };
+    let ctrl_for_hash = ctrl_model.clone();
+    let mut rt = Runtime::new_sim(
+        &setup,
+        ctrl_model,
+        true_model,
+        &cfg,
+        opts,
+        SafetyConfig::default(),
+    )
+    .map_err(|e| CliError::input(e.to_string()))?;
     // preflight: what the coils will have to do, before the first tick (the simulated rig
     // warns; hardware backends refuse)
     let pre = crate::runtime::preflight::preflight(
         &setup,
-        &ctrl_model,
+        &ctrl_for_hash,
         &cfg,
         &setup.system.max_currents_a(),
         &crate::runtime::preflight::start_poses(&setup),
@@ -271,16 +281,6 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     if let Some(v) = pre.verdict() {
         println!("warning: {v}");
     }
-    let ctrl_for_hash = ctrl_model.clone();
-    let mut rt = Runtime::new_sim(
-        &setup,
-        ctrl_model,
-        true_model,
-        &cfg,
-        opts,
-        SafetyConfig::default(),
-    )
-    .map_err(|e| CliError::input(e.to_string()))?;
     let recording = match &a.record {
         Some(path) => {
             let (rec, sink) = crate::record::writer::start_run(
@@ -291,7 +291,9 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
                     setup: &setup,
                     calibration: a.calibration.as_deref(),
                     true_calibration: a.true_calibration.as_deref(),
-                    controller_model_hash: crate::script::stores::model_hash(&ctrl_for_hash),
+                    controller_model_hash: crate::magnetics::field_model::model_hash(
+                        &ctrl_for_hash,
+                    ),
                     seed: a.seed,
                     clock: "lockstep",
                 },

@@ -3,7 +3,7 @@
 //! git revision when available, host, start time, command line. Parameters and the outcome
 //! are known only at the end (`emns.end`).
 
-use crate::script::stores::model_hash;
+use crate::magnetics::field_model::model_hash;
 use crate::sim::setup::Setup;
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -247,7 +247,7 @@ pub fn controller_model(log: &Log, override_path: Option<&Path>) -> Result<Field
             }
         }
     };
-    let got = crate::script::stores::model_hash(&model);
+    let got = crate::magnetics::field_model::model_hash(&model);
     if let Some(w) = want {
         if w != got {
             return Err(format!(

@@ -198,7 +198,7 @@ pub fn events_schema() -> (&'static str, Value) {
         schema(
             "emns.Event",
             json!({
-                "kind": { "type": "string", "enum": ["mark", "release", "control", "param", "expect", "safety"] },
+                "kind": { "type": "string", "enum": ["mark", "release", "control", "param", "expect", "safety", "preflight"] },
                 "label": { "type": "string" },
                 "passed": { "type": "boolean", "description": "expectations only" }
             }),

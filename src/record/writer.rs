@@ -477,9 +477,10 @@ fn write_event(
     w: &mut McapWriter,
     ch: &mut Channels,
     e: &RunEvent,
-    last_state: &str,
+    last: (&str, f64),
     buf: &mut String,
 ) -> mcap::McapResult<u64> {
+    let (last_state, last_thermal) = last;
     let t = e.t_s;
     let mut n = 0;
     let kind = match &e.kind {
@@ -506,7 +507,8 @@ fn write_event(
                 .time("timestamp", t)
                 .num("t_s", t)
                 .str("state", last_state)
-                .num("thermal_max", f64::NAN)
+                // the level of the last tick (a number, as the channel's schema says)
+                .num("thermal_max", last_thermal)
                 .str("event", &e.text)
                 .end();
             put(w, &mut ch.safety, t, buf)?;
@@ -542,6 +544,7 @@ fn write_loop(
     };
     let mut last_flush = Instant::now();
     let mut last_state = "normal";
+    let mut last_thermal = 0.0;
     let mut pending: std::collections::VecDeque<(u64, RunEvent)> = Default::default();
     let mut finish: Option<Vec<(String, BTreeMap<String, String>)>> = None;
     let mut closed = false;
@@ -571,18 +574,23 @@ fn write_loop(
             {
                 if let Some((_, e)) = pending.pop_front() {
                     sum.messages +=
-                        write_event(&mut w, &mut ch, &e, last_state, &mut buf).map_err(err)?;
+                        write_event(&mut w, &mut ch, &e, (last_state, last_thermal), &mut buf)
+                            .map_err(err)?;
                 }
             }
             sum.messages += write_tick(&mut w, &mut ch, &sample, &mut buf).map_err(err)?;
             sum.ticks += 1;
             last_state = SAFETY_STATES[sample.safety_state.min(3) as usize];
+            if sample.thermal_max.is_finite() {
+                last_thermal = sample.thermal_max;
+            }
         }
         if (finish.is_some() || closed) && ring.next_index() >= ring.published() {
             // the owner finishes after the last tick: nothing more can arrive
             for (_, e) in pending.drain(..) {
                 sum.messages +=
-                    write_event(&mut w, &mut ch, &e, last_state, &mut buf).map_err(err)?;
+                    write_event(&mut w, &mut ch, &e, (last_state, last_thermal), &mut buf)
+                        .map_err(err)?;
             }
             break;
         }

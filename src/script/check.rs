@@ -90,6 +90,13 @@ pub fn names_from_signatures(sigs: &[String]) -> BTreeSet<String> {
         .collect()
 }
 
+/// Every function a script can call: the engine's (host API, stdlib) and its own.
+pub fn callable_names(engine: &rhai::Engine, src: &str) -> BTreeSet<String> {
+    let mut known = names_from_signatures(&engine.gen_fn_signatures(true));
+    known.extend(defined_functions(src));
+    known
+}
+
 /// Script-defined function names (`fn name(`) in a source.
 pub fn defined_functions(src: &str) -> BTreeSet<String> {
     let mut out = BTreeSet::new();

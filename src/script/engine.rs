@@ -111,6 +111,8 @@ pub struct Sources {
     pub main: (String, String),
     /// The script's folder (local modules).
     pub dir: PathBuf,
+    /// Function names the script can call (host API and its own), for "did you mean".
+    pub functions: std::collections::BTreeSet<String>,
 }
 
 impl Sources {
@@ -188,7 +190,18 @@ pub fn render_eval(err: &EvalAltResult, sources: &Sources) -> String {
         EvalAltResult::ErrorRuntime(d, _) => d.to_string(),
         EvalAltResult::ErrorTooManyOperations(_) => format!("the script exceeded {MAX_OPERATIONS} operations (an endless loop?) — it was stopped; break out of long loops or wait() inside them"),
         EvalAltResult::ErrorTerminated(d, _) => format!("terminated: {d}"),
-        EvalAltResult::ErrorFunctionNotFound(sig, _) => format!("unknown function or wrong argument types: {sig} — check the name and the argument types (see the host API in src/script/api/)"),
+        EvalAltResult::ErrorFunctionNotFound(sig, _) => {
+            // `relase (Agent)` → `relase`; a known name means the argument types are wrong
+            let name = sig.split([' ', '(']).next().unwrap_or(sig).trim();
+            if sources.functions.contains(name) {
+                format!("wrong argument types for `{name}`: {sig} — check the arguments (see the host API in src/script/api/)")
+            } else {
+                let hint = super::check::did_you_mean(name, sources.functions.iter())
+                    .map(|k| format!(" — did you mean `{k}`?"))
+                    .unwrap_or_else(|| " — check the name (see the host API in src/script/api/)".into());
+                format!("unknown function `{name}` ({sig}){hint}")
+            }
+        }
         EvalAltResult::ErrorVariableNotFound(v, _) => format!("undefined variable `{v}` — declare it with `let {v} = …;` before use"),
         other => {
             let s = other.to_string();

@@ -53,7 +53,10 @@ impl Envelope {
                 v.sort_by(|a, b| a.total_cmp(b));
                 CoilEnvelope {
                     max_a: v.last().copied().unwrap_or(0.0),
-                    p98_a: crate::study::simrun::percentile_sorted(&v, 0.98),
+                    p98_a: v
+                        .get(((v.len() as f64 * 0.98) as usize).min(v.len().saturating_sub(1)))
+                        .copied()
+                        .unwrap_or(0.0),
                     limit_a: limits[c],
                     peak_thermal: g.peak_thermal.get(c).copied().unwrap_or(0.0),
                     saturated_ticks: rows.iter().filter(|r| r.sat[c]).count(),

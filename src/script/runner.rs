@@ -137,7 +137,7 @@ fn start_recording(
     use crate::record::{meta, writer};
     let (setup, model_hash) = session.local(|g| {
         let (setup, model, _) = g.design_inputs();
-        (setup, crate::script::stores::model_hash(&model))
+        (setup, crate::magnetics::field_model::model_hash(&model))
     })?;
     let (rec, sink) = writer::start_run(
         path,
@@ -301,6 +301,7 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
     let engine = build(&session, &dir);
     let name = path.display().to_string();
     let sources = Sources {
+        functions: super::check::callable_names(&engine, &src),
         main: (name.clone(), src.clone()),
         dir,
     };
@@ -406,13 +407,15 @@ pub fn run_test_file(path: &Path, opts: &RunOptions) -> Result<Vec<TestResult>, 
         .map(Path::to_path_buf)
         .unwrap_or_else(|| PathBuf::from("."));
     let name = path.display().to_string();
+    // discover the tests with a throw-away session
+    let probe = new_session(&src, opts)?;
+    let probe_engine = build(&probe, &dir);
     let sources = Sources {
+        functions: super::check::callable_names(&probe_engine, &src),
         main: (name.clone(), src.clone()),
         dir: dir.clone(),
     };
-    // discover the tests with a throw-away session
-    let probe = new_session(&src, opts)?;
-    let ast = build(&probe, &dir)
+    let ast = probe_engine
         .compile(&src)
         .map_err(|e| render_parse(&e, &sources))?;
     shutdown(&probe, StopReason::Completed);
@@ -486,6 +489,7 @@ pub fn check_script(path: &Path) -> Result<(), String> {
         .unwrap_or_else(|| PathBuf::from("."));
     let engine = build(&session, &dir);
     let sources = Sources {
+        functions: super::check::callable_names(&engine, &src),
         main: (path.display().to_string(), src.clone()),
         dir: dir.clone(),
     };

@@ -3,32 +3,8 @@
 //! (date, setup, calibration hash). A warm start recorded on another setup or calibration
 //! is refused unless forced.
 
-use crate::magnetics::FieldModel;
+pub use crate::magnetics::field_model::model_hash;
 use std::path::PathBuf;
-
-/// FNV-1a hash of a field model's parameters (hex), for provenance checks.
-pub fn model_hash(m: &FieldModel) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut eat = |v: f64| {
-        for b in v.to_bits().to_le_bytes() {
-            h ^= b as u64;
-            h = h.wrapping_mul(0x0100_0000_01b3);
-        }
-    };
-    for c in m
-        .coils
-        .iter()
-        .flat_map(|c| c.sources.iter())
-        .chain(m.offset.iter())
-    {
-        c.position_m
-            .iter()
-            .chain(&c.direction)
-            .chain(&c.coefficients)
-            .for_each(|v| eat(*v));
-    }
-    format!("{h:016x}")
-}
 
 /// Folder of the stores.
 pub fn state_dir() -> PathBuf {

@@ -66,7 +66,7 @@ pub fn register(engine: &mut Engine, session: &Shared) {
     engine.register_fn(
         "calibration_hash",
         |r: &mut RigHandle| -> Result<String, Box<EvalAltResult>> {
-            Ok(r.s.with(|g| crate::script::stores::model_hash(&g.setup.system.field))?)
+            Ok(r.s.with(|g| crate::magnetics::field_model::model_hash(&g.setup.system.field))?)
         },
     );
     engine.register_fn("control", |r: &mut RigHandle, m: Map| -> Result<(), Box<EvalAltResult>> {
