@@ -27,7 +27,7 @@ fn emns_test_runs_all_scripted_tests() {
         .next()
         .and_then(|n| n.parse().ok())
         .expect("N passed");
-    assert!(last.ends_with("0 failed"), "{last}");
+    assert!(last.contains(" 0 failed, "), "{last}");
     assert!(passed >= 20, "at least 20 scripted tests, found {passed}");
 }
 
@@ -276,4 +276,63 @@ fn print_and_debug_log_the_callers_file_and_line() {
     ] {
         assert!(out.contains(needle), "missing {needle:?} in {out}");
     }
+}
+
+#[test]
+fn emns_test_filters_writes_junit_and_reports_skips_apart() {
+    let dir = std::env::temp_dir().join(format!("emns-junit-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("tmp");
+    let junit = dir.join("junit.xml");
+    let run = |args: &[&str], env: &[(&str, &str)]| {
+        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_emns"));
+        c.arg("test")
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"));
+        c.env("EMNS_STATE_DIR", dir.join("state"));
+        for (k, v) in env {
+            c.env(k, v);
+        }
+        let out = c.output().expect("runs");
+        (
+            out.status.code().unwrap_or(-1),
+            String::from_utf8_lossy(&out.stdout).into_owned(),
+        )
+    };
+    let (code, out) = run(
+        &[
+            "--filter",
+            "trajectories::",
+            "--junit",
+            junit.to_str().expect("utf8"),
+            "--jobs",
+            "2",
+        ],
+        &[],
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.lines()
+            .all(|l| !l.starts_with("ok ") || l.contains("trajectories::")),
+        "{out}"
+    );
+    let xml = std::fs::read_to_string(&junit).expect("junit written");
+    assert!(
+        xml.starts_with("<?xml")
+            && xml.contains("<testsuite name=\"tests/scripts/trajectories.rhai\""),
+        "{xml}"
+    );
+    assert!(
+        xml.contains("<testcase ") && !xml.contains("release_2x3d"),
+        "{xml}"
+    );
+    // without reference data the reference test is skipped, said so, and not counted as passed
+    let (code, out) = run(
+        &["--filter", "reference::"],
+        &[("EMNS_REFERENCE", "/nonexistent")],
+    );
+    assert_eq!(code, 0, "{out}");
+    assert!(
+        out.contains("skip   reference::") && out.ends_with("0 passed, 0 failed, 1 skipped\n"),
+        "{out}"
+    );
 }

@@ -1,7 +1,7 @@
 //! `emns script FILE`, `emns test [PATH…]`, `emns check FILE`.
 
 use super::CliError;
-use crate::script::runner::{check_script, run_script, run_test_file, RunOptions};
+use crate::script::runner::{check_script, run_script, run_test_file, RunOptions, TestResult};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -76,6 +76,7 @@ fn install_ctrl_c() -> (Arc<AtomicBool>, Arc<AtomicBool>) {
 
 pub fn run(a: ScriptArgs) -> Result<(), CliError> {
     let opts = RunOptions {
+        filter: None,
         force: a.force,
         true_perturbation: a
             .perturb_true
@@ -173,6 +174,67 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
 pub struct TestArgs {
     /// Test files or folders (default: tests/scripts/).
     paths: Vec<PathBuf>,
+    /// Run only the tests whose `file::fn` name contains PATTERN.
+    #[arg(long, value_name = "PATTERN")]
+    filter: Option<String>,
+    /// Also write the results as JUnit XML (what CI systems display).
+    #[arg(long, value_name = "FILE")]
+    junit: Option<PathBuf>,
+    /// Run this many test files at once (default: 1; 0 = one per core).
+    #[arg(long, default_value_t = 1)]
+    jobs: usize,
+}
+
+fn xml_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// JUnit XML of the results (one testsuite per file).
+fn junit_xml(results: &[(PathBuf, Result<Vec<TestResult>, String>)]) -> String {
+    let mut s = String::from(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"emns test\">\n",
+    );
+    for (file, r) in results {
+        let suite = xml_escape(&file.display().to_string());
+        match r {
+            Ok(tests) => {
+                let fail = tests.iter().filter(|t| !t.passed).count();
+                let skip = tests.iter().filter(|t| t.skipped.is_some()).count();
+                let time: f64 = tests.iter().map(|t| t.wall_s).sum();
+                s.push_str(&format!("  <testsuite name=\"{suite}\" tests=\"{}\" failures=\"{fail}\" skipped=\"{skip}\" time=\"{time:.3}\">\n", tests.len()));
+                for t in tests {
+                    let name = xml_escape(t.name.rsplit("::").next().unwrap_or(&t.name));
+                    s.push_str(&format!(
+                        "    <testcase classname=\"{suite}\" name=\"{name}\" time=\"{:.3}\"",
+                        t.wall_s
+                    ));
+                    if let Some(why) = &t.skipped {
+                        s.push_str(&format!(
+                            ">\n      <skipped message=\"{}\"/>\n    </testcase>\n",
+                            xml_escape(why)
+                        ));
+                    } else if !t.passed {
+                        let d = xml_escape(&t.detail);
+                        s.push_str(&format!(
+                            ">\n      <failure message=\"{}\">{d}</failure>\n    </testcase>\n",
+                            xml_escape(t.detail.lines().next().unwrap_or("failed"))
+                        ));
+                    } else {
+                        s.push_str("/>\n");
+                    }
+                }
+                s.push_str("  </testsuite>\n");
+            }
+            Err(e) => {
+                s.push_str(&format!("  <testsuite name=\"{suite}\" tests=\"1\" failures=\"0\" errors=\"1\">\n    <testcase classname=\"{suite}\" name=\"(file)\">\n      <error message=\"{}\">{}</error>\n    </testcase>\n  </testsuite>\n", xml_escape(e.lines().next().unwrap_or("error")), xml_escape(e)));
+            }
+        }
+    }
+    s.push_str("</testsuites>\n");
+    s
 }
 
 /// Collect `*.rhai` files.
@@ -215,18 +277,63 @@ pub fn run_tests(a: TestArgs) -> Result<(), CliError> {
             std::env::temp_dir().join(format!("emns-test-state-{}", std::process::id())),
         );
     }
-    let (mut pass, mut fail) = (0, 0);
-    for f in files {
-        match run_test_file(
-            &f,
-            &RunOptions {
-                seed: 1,
-                ..RunOptions::default()
-            },
-        ) {
-            Ok(results) => {
-                for r in results {
-                    if r.passed {
+    // fixture stores (tests/scripts/state/ beside the test files) are copied into the
+    // scratch folder, so no test file depends on another file having run first
+    if let Some(state) = std::env::var_os("EMNS_STATE_DIR").map(PathBuf::from) {
+        let mut dirs: Vec<PathBuf> = files
+            .iter()
+            .filter_map(|f| f.parent().map(|p| p.join("state")))
+            .filter(|d| d.is_dir())
+            .collect();
+        dirs.dedup();
+        for d in dirs {
+            let _ = std::fs::create_dir_all(&state);
+            for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+                let p = e.path();
+                if p.extension().is_some_and(|x| x == "toml") {
+                    if let Some(name) = p.file_name() {
+                        std::fs::copy(&p, state.join(name)).map_err(|err| {
+                            CliError::input(format!(
+                                "{}: cannot copy the fixture store: {err}",
+                                p.display()
+                            ))
+                        })?;
+                    }
+                }
+            }
+        }
+    }
+    let opts = RunOptions {
+        seed: 1,
+        filter: a.filter.clone(),
+        ..RunOptions::default()
+    };
+    let jobs = if a.jobs == 0 {
+        std::thread::available_parallelism().map_or(1, |n| n.get())
+    } else {
+        a.jobs
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| CliError::input(format!("--jobs {jobs}: {e}")))?;
+    // every file in a fresh rig per test; files in parallel, reported in order
+    let results: Vec<(PathBuf, Result<Vec<TestResult>, String>)> = pool.install(|| {
+        use rayon::prelude::*;
+        files
+            .par_iter()
+            .map(|f| (f.clone(), run_test_file(f, &opts)))
+            .collect()
+    });
+    let (mut pass, mut fail, mut skip) = (0, 0, Vec::new());
+    for (f, r) in &results {
+        match r {
+            Ok(tests) => {
+                for r in tests {
+                    if let Some(why) = &r.skipped {
+                        skip.push(format!("{} ({why})", r.name));
+                        println!("skip   {} — {why}", r.name);
+                    } else if r.passed {
                         pass += 1;
                         println!("ok     {} ({:.2} s)", r.name, r.wall_s);
                     } else {
@@ -241,7 +348,18 @@ pub fn run_tests(a: TestArgs) -> Result<(), CliError> {
             }
         }
     }
-    println!("{pass} passed, {fail} failed");
+    if let Some(path) = &a.junit {
+        std::fs::write(path, junit_xml(&results)).map_err(|e| {
+            CliError::input(format!(
+                "{}: cannot write the JUnit file: {e}",
+                path.display()
+            ))
+        })?;
+    }
+    if !skip.is_empty() {
+        println!("skipped (not counted as passed): {}", skip.join("; "));
+    }
+    println!("{pass} passed, {fail} failed, {} skipped", skip.len());
     if fail > 0 {
         return Err(CliError {
             message: format!("{fail} scripted test(s) failed"),

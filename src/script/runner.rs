@@ -35,6 +35,8 @@ pub struct RunOptions {
     pub echo: bool,
     /// Energise even when the preflight refuses (non-simulated backends).
     pub force: bool,
+    /// `emns test --filter`: run only tests whose `file::fn` name contains this.
+    pub filter: Option<String>,
     /// Model error of the simulated rig: its true model is the (true or controller)
     /// calibration perturbed per coil.
     pub true_perturbation: Option<crate::magnetics::perturb::Perturbation>,
@@ -386,8 +388,16 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
     })
 }
 
+fn stem_of(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
 /// One scripted test's result.
 pub struct TestResult {
+    /// Skipped (`skip(reason)`, e.g. reference data absent): the reason.
+    pub skipped: Option<String>,
     /// `file::fn`.
     pub name: String,
     /// Passed.
@@ -423,6 +433,11 @@ pub fn run_test_file(path: &Path, opts: &RunOptions) -> Result<Vec<TestResult>, 
         .iter_functions()
         .filter(|f| f.name.starts_with("test_") && f.params.is_empty())
         .map(|f| f.name.to_string())
+        .filter(|t| {
+            opts.filter
+                .as_deref()
+                .is_none_or(|pat| format!("{}::{t}", stem_of(path)).contains(pat))
+        })
         .collect();
     let mut out = Vec::new();
     for t in tests {
@@ -437,6 +452,7 @@ pub fn run_test_file(path: &Path, opts: &RunOptions) -> Result<Vec<TestResult>, 
         let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             engine.call_fn::<rhai::Dynamic>(&mut scope, &ast, &t, ())
         }));
+        let mut skipped = None;
         let (passed, detail) = match r {
             Ok(Ok(_)) => {
                 let fails: Vec<String> = session
@@ -450,7 +466,21 @@ pub fn run_test_file(path: &Path, opts: &RunOptions) -> Result<Vec<TestResult>, 
                     .unwrap_or_else(|e| vec![e]);
                 (fails.is_empty(), fails.join("; "))
             }
-            Ok(Err(e)) => (false, render_eval(&e, &sources)),
+            Ok(Err(e)) => {
+                let text = render_eval(&e, &sources);
+                match text.find(super::api::util::SKIP_PREFIX) {
+                    Some(i) => {
+                        let why = text[i + super::api::util::SKIP_PREFIX.len()..]
+                            .lines()
+                            .next()
+                            .unwrap_or("")
+                            .to_string();
+                        skipped = Some(why);
+                        (true, String::new())
+                    }
+                    None => (false, text),
+                }
+            }
             Err(_) => (false, "panic".into()),
         };
         shutdown(&session, StopReason::Completed);
@@ -458,12 +488,8 @@ pub fn run_test_file(path: &Path, opts: &RunOptions) -> Result<Vec<TestResult>, 
             .local(|g| g.rt.last_command().iter().all(|&i| i == 0.0))
             .unwrap_or(false);
         out.push(TestResult {
-            name: format!(
-                "{}::{t}",
-                path.file_stem()
-                    .map(|s| s.to_string_lossy().into_owned())
-                    .unwrap_or_default()
-            ),
+            name: format!("{}::{t}", stem_of(path)),
+            skipped,
             passed: passed && zero,
             wall_s: start.elapsed().as_secs_f64(),
             detail: if zero {

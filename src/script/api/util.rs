@@ -13,7 +13,45 @@
 use super::{at, num, Shared};
 use rhai::{Dynamic, Engine, EvalAltResult, FnPtr, NativeCallContext};
 
+/// The prefix of the error `skip(reason)` raises; `emns test` reports such a test as
+/// skipped (with the reason), never as passed.
+pub const SKIP_PREFIX: &str = "SKIPPED: ";
+
+/// The reference data folder (`$EMNS_REFERENCE` when set, else `../shared/reference`
+/// beside the repository), if present.
+pub fn reference_dir() -> Option<std::path::PathBuf> {
+    let d = match std::env::var("EMNS_REFERENCE") {
+        Ok(d) => std::path::PathBuf::from(d),
+        Err(_) => std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/reference"),
+    };
+    d.join("mpem").is_dir().then_some(d)
+}
+
 pub fn register(engine: &mut Engine, session: &Shared) {
+    // skip("why"): end this test as skipped (emns test counts it apart)
+    engine.register_fn("skip", |reason: &str| -> Result<(), Box<EvalAltResult>> {
+        Err(format!("{SKIP_PREFIX}{reason}").into())
+    });
+    engine.register_fn("reference_available", || reference_dir().is_some());
+    // the model hash of a reference calibration (../shared/reference/mpem/NAME); skips the
+    // test when the reference data is absent
+    engine.register_fn(
+        "reference_calibration_hash",
+        |name: &str| -> Result<String, Box<EvalAltResult>> {
+            let Some(d) = reference_dir() else {
+                return Err(format!(
+                    "{SKIP_PREFIX}reference data ../shared/reference/ is not here (set EMNS_REFERENCE)"
+                )
+                .into());
+            };
+            if name.contains('/') || name.contains("..") {
+                return Err(format!("reference_calibration_hash({name:?}): give a file name in mpem/").into());
+            }
+            let m = crate::magnetics::yaml::load_mpem_yaml(&d.join("mpem").join(name))
+                .map_err(|e| -> Box<EvalAltResult> { e.to_string().into() })?;
+            Ok(crate::magnetics::field_model::model_hash(&m))
+        },
+    );
     let s = session.clone();
     engine.register_fn(
         "wait",
