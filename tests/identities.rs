@@ -31,12 +31,11 @@ fn models() -> Vec<(String, FieldModel)> {
         ));
     }
     if let Some(dir) = common::reference_dir() {
-        for f in ["Synthetic_HigherOrder_Test.yaml"] {
-            v.push((
-                f.to_string(),
-                load_mpem_yaml(&dir.join("mpem").join(f)).expect("loads"),
-            ));
-        }
+        let f = "Synthetic_HigherOrder_Test.yaml";
+        v.push((
+            f.to_string(),
+            load_mpem_yaml(&dir.join("mpem").join(f)).expect("loads"),
+        ));
     }
     v
 }

@@ -200,6 +200,8 @@ fn junit_xml(results: &[(PathBuf, Result<Vec<TestResult>, String>)]) -> String {
     for (file, r) in results {
         let suite = xml_escape(&file.display().to_string());
         match r {
+            // a file all of whose tests were filtered out is not a suite
+            Ok(tests) if tests.is_empty() => {}
             Ok(tests) => {
                 let fail = tests.iter().filter(|t| !t.passed).count();
                 let skip = tests.iter().filter(|t| t.skipped.is_some()).count();

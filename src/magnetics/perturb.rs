@@ -48,9 +48,9 @@ impl Perturbation {
                 }
             }
         }
-        if !(p.gain_sigma.is_finite() && (0.0..0.5).contains(&p.gain_sigma))
-            || !(p.shift_sigma_m.is_finite() && (0.0..0.05).contains(&p.shift_sigma_m))
-        {
+        let gain_ok = p.gain_sigma.is_finite() && (0.0..0.5).contains(&p.gain_sigma);
+        let shift_ok = p.shift_sigma_m.is_finite() && (0.0..0.05).contains(&p.shift_sigma_m);
+        if !(gain_ok && shift_ok) {
             return Err(format!(
                 "gain σ {} must be in [0, 0.5) and shift σ {} mm in [0, 50)",
                 p.gain_sigma,

@@ -83,7 +83,7 @@ pub struct Preflight {
 impl Preflight {
     /// The run's task (all agents together) fits within the limits.
     pub fn feasible(&self) -> bool {
-        self.needs.last().is_none_or(Need::feasible)
+        self.needs.last().map_or(true, Need::feasible)
     }
 
     /// The need of the run's task (all agents together).
@@ -324,7 +324,7 @@ mod tests {
         let tau = setup.control.tau_max_nm;
         let mut alloc = Allocator::by_name("one_step").expect("strategy");
         let mut out = Allocation::default();
-        let mut worst = vec![0.0f64; 8];
+        let mut worst = [0.0f64; 8];
         for v in 0..16u32 {
             let tasks: Vec<AgentTask> = setup
                 .agents

@@ -436,7 +436,7 @@ pub fn run_test_file(path: &Path, opts: &RunOptions) -> Result<Vec<TestResult>, 
         .filter(|t| {
             opts.filter
                 .as_deref()
-                .is_none_or(|pat| format!("{}::{t}", stem_of(path)).contains(pat))
+                .map_or(true, |pat| format!("{}::{t}", stem_of(path)).contains(pat))
         })
         .collect();
     let mut out = Vec::new();

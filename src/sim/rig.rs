@@ -89,6 +89,11 @@ impl Default for SimOptions {
 
 const HAND_STIFFNESS: f64 = 1.0; // N·m/rad
 const HAND_DAMPING: f64 = 0.05; // N·m·s/rad
+/// Hard stops of the rig, from the upward vertical: actuator α, β and pendulum φ, θ (rad).
+/// A fallen pendulum comes to rest on them (spring-damper beyond the stop, the hand's
+/// constants) instead of spinning into the universal joint's singularity at 90°; they act
+/// only after a fall (the safety trip is at 25°).
+const HARD_STOP_RAD: [f64; 4] = [0.785, 0.785, 1.047, 1.047];
 const HISTORY: usize = 256;
 
 struct AgentSim {
@@ -442,6 +447,13 @@ impl Rig {
                 if !released {
                     for i in 0..4 {
                         forces[i] -= HAND_STIFFNESS * (y[i] - target[i]) + HAND_DAMPING * y[4 + i];
+                    }
+                }
+                for i in 0..4 {
+                    let over = y[i].abs() - HARD_STOP_RAD[i];
+                    if over > 0.0 && mask.0[i] {
+                        forces[i] -=
+                            y[i].signum() * HAND_STIFFNESS * 10.0 * over + HAND_DAMPING * y[4 + i];
                     }
                 }
                 derivative(&params, y, &forces, &g_eff, mask)
