@@ -484,6 +484,21 @@ fn same_seed_same_bytes() {
     assert_ne!(a, c, "the seed drives the noise");
 }
 
+/// `emns simulate --setup NAME --paradigm torque --duration 60` plus `extra`.
+fn simulate_torque_60s(setup: &str, extra: &[&str]) -> (i32, String, String) {
+    let mut args = vec![
+        "simulate",
+        "--setup",
+        setup,
+        "--paradigm",
+        "torque",
+        "--duration",
+        "60",
+    ];
+    args.extend_from_slice(extra);
+    common::emns(&args)
+}
+
 #[test]
 fn every_shipped_setup_stands_for_60_s_with_the_defaults() {
     // `emns simulate --setup NAME --paradigm torque --duration 60` with no other flag
@@ -492,15 +507,7 @@ fn every_shipped_setup_stands_for_60_s_with_the_defaults() {
     for e in std::fs::read_dir(&dir).expect("setups").flatten() {
         let p = e.path();
         let name = p.file_stem().expect("stem").to_string_lossy().into_owned();
-        let (code, out, err) = common::emns(&[
-            "simulate",
-            "--setup",
-            &name,
-            "--paradigm",
-            "torque",
-            "--duration",
-            "60",
-        ]);
+        let (code, out, err) = simulate_torque_60s(&name, &[]);
         assert_eq!(code, 0, "{name}: {out}{err}");
         assert!(
             out.contains("upright: yes") && out.contains("preflight"),
@@ -514,22 +521,18 @@ fn every_shipped_setup_stands_for_60_s_with_the_defaults() {
 #[test]
 fn the_default_weights_hold_the_2x3d_pair_without_integrators_through_pushes() {
     // the weight study's criterion: 60 s, no integrators, a 2 mN·m × 0.1 s push on each agent
-    let (code, out, err) = common::emns(&[
-        "simulate",
-        "--setup",
+    let (code, out, err) = simulate_torque_60s(
         "octomag-2x3d",
-        "--paradigm",
-        "torque",
-        "--duration",
-        "60",
-        "--no-integrator",
-        "--push",
-        "left:12:0.002,0:0.1",
-        "--push",
-        "right:15:0,0.002:0.1",
-        "--judge-from",
-        "0.5",
-    ]);
+        &[
+            "--no-integrator",
+            "--push",
+            "left:12:0.002,0:0.1",
+            "--push",
+            "right:15:0,0.002:0.1",
+            "--judge-from",
+            "0.5",
+        ],
+    );
     assert_eq!(code, 0, "{out}{err}");
     assert!(out.contains("upright: yes"), "{out}");
 }

@@ -98,15 +98,7 @@ fn sim_only_calls_fail_clearly_on_other_backends_and_the_coils_end_at_zero() {
 
 fn synthetic_session(setup_name: &str, force: bool) -> Handle {
     let setup = find_setup(setup_name).expect("ships");
-    let cfg = LoopConfig {
-        paradigm: RunParadigm::Torque,
-        allocation: "one_step".into(),
-        saturation: emns::allocation::SaturationPolicy::Report,
-        integrator_until_s: None,
-        gravity_offset_rad: vec![[0.0; 2]; setup.agents.len()],
-        weights: Default::default(),
-        velocity_cutoff_hz: None,
-    };
+    let cfg = LoopConfig::new(RunParadigm::Torque, setup.agents.len());
     let controller = Controller::new(&setup, setup.system.field.clone(), &cfg).expect("controller");
     let rt = Runtime::new(
         &setup,

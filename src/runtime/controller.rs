@@ -43,6 +43,26 @@ pub struct LoopConfig {
     pub velocity_cutoff_hz: Option<f64>,
 }
 
+impl LoopConfig {
+    /// A plain configuration for `n_agents`: the paradigm's default strategy (`one_step`
+    /// for torque, `field_alignment` for field), `report` saturation, integrators off, no
+    /// gravity offset, the default weights, raw finite-difference velocities.
+    pub fn new(paradigm: RunParadigm, n_agents: usize) -> LoopConfig {
+        LoopConfig {
+            paradigm,
+            allocation: match paradigm {
+                RunParadigm::Torque => "one_step".into(),
+                RunParadigm::Field(_) => "field_alignment".into(),
+            },
+            saturation: SaturationPolicy::Report,
+            integrator_until_s: None,
+            gravity_offset_rad: vec![[0.0; 2]; n_agents],
+            weights: WeightOverride::default(),
+            velocity_cutoff_hz: None,
+        }
+    }
+}
+
 /// One tick's record.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TickRecord {

@@ -301,26 +301,27 @@ mod tests {
     use super::*;
     use crate::sim::setup::find_setup;
 
-    fn cfg(setup: &Setup, paradigm: RunParadigm, allocation: &str) -> LoopConfig {
-        LoopConfig {
-            paradigm,
-            allocation: allocation.into(),
-            saturation: SaturationPolicy::Report,
-            integrator_until_s: None,
-            gravity_offset_rad: vec![[0.0; 2]; setup.agents.len()],
-            weights: Default::default(),
-            velocity_cutoff_hz: None,
-        }
+    /// The preflight of `paradigm` (its default strategy) at the setup's start poses.
+    fn at_start(setup: &Setup, paradigm: RunParadigm) -> Preflight {
+        let c = LoopConfig::new(paradigm, setup.agents.len());
+        let lim = setup.system.max_currents_a();
+        preflight(
+            setup,
+            &setup.system.field,
+            &c,
+            &lim,
+            &start_poses(setup),
+            "start",
+        )
+        .expect("preflight")
     }
 
     #[test]
     fn the_torque_need_is_the_worst_vertex_of_the_task_box() {
         // brute force: allocate every vertex of ‖τ‖∞ ≤ τ̄ for both agents (16 vertices)
         let setup = find_setup("octomag-2x3d").expect("ships");
-        let c = cfg(&setup, RunParadigm::Torque, "one_step");
         let lim = setup.system.max_currents_a();
-        let poses = start_poses(&setup);
-        let p = preflight(&setup, &setup.system.field, &c, &lim, &poses, "start").expect("ok");
+        let p = at_start(&setup, RunParadigm::Torque);
         let tau = setup.control.tau_max_nm;
         let mut alloc = Allocator::by_name("one_step").expect("strategy");
         let mut out = Allocation::default();
@@ -370,34 +371,11 @@ mod tests {
     #[test]
     fn infeasible_field_alignment_names_the_coil_the_limit_and_the_largest_field() {
         let setup = find_setup("navion-1x3d").expect("ships");
-        let c = cfg(&setup, RunParadigm::Field(0.025), "field_alignment");
-        let lim = setup.system.max_currents_a();
-        let p = preflight(
-            &setup,
-            &setup.system.field,
-            &c,
-            &lim,
-            &start_poses(&setup),
-            "start",
-        )
-        .expect("ok");
+        let p = at_start(&setup, RunParadigm::Field(0.025));
         assert!(!p.feasible());
         let n = p.total().expect("total");
         // the largest feasible field is exactly at the limit (currents are linear in |b|)
-        let c2 = cfg(
-            &setup,
-            RunParadigm::Field(n.largest_feasible),
-            "field_alignment",
-        );
-        let p2 = preflight(
-            &setup,
-            &setup.system.field,
-            &c2,
-            &lim,
-            &start_poses(&setup),
-            "start",
-        )
-        .expect("ok");
+        let p2 = at_start(&setup, RunParadigm::Field(n.largest_feasible));
         let n2 = p2.total().expect("total");
         assert!(n2.margin_a.abs() < 1e-9, "margin at X: {}", n2.margin_a);
         let v = p.verdict().expect("infeasible");
@@ -414,17 +392,7 @@ mod tests {
         // stacked field alignment is linear in the agents' fields: the shares' sum bounds
         // the total and equals it where the shares have one sign
         let setup = find_setup("octomag-2x2d").expect("ships");
-        let c = cfg(&setup, RunParadigm::Field(0.065), "field_alignment");
-        let lim = setup.system.max_currents_a();
-        let p = preflight(
-            &setup,
-            &setup.system.field,
-            &c,
-            &lim,
-            &start_poses(&setup),
-            "start",
-        )
-        .expect("ok");
+        let p = at_start(&setup, RunParadigm::Field(0.065));
         let total = p.total().expect("total");
         for k in 0..8 {
             let s = p.needs[0].need_a[k] + p.needs[1].need_a[k];

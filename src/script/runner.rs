@@ -266,6 +266,24 @@ fn is_safety_stop(msg: &str) -> bool {
     msg.contains("the run stopped at t =")
 }
 
+/// A run that ends before the script starts (parse error, refused preflight): coils at
+/// zero, recording finalized, exit code 2.
+fn ended_before_start(
+    session: Shared,
+    recording: Option<crate::record::writer::Recording>,
+    why: &str,
+    error: String,
+) -> RunOutcome {
+    shutdown(&session, StopReason::ScriptError(why.into()));
+    let recording = recording.map(|r| finish_recording(&session, r, 2, Some(&error)));
+    RunOutcome {
+        exit_code: 2,
+        error: Some(error),
+        session,
+        recording,
+    }
+}
+
 /// Run a script file.
 pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> {
     let src = std::fs::read_to_string(path)
@@ -283,18 +301,12 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
     };
     // the preflight of the start configuration, before any coil is energised
     if let Err(e) = session.with(|g| g.start_preflight())? {
-        shutdown(
-            &session,
-            StopReason::ScriptError("preflight refused".into()),
-        );
-        let error = format!("error: {e}");
-        let recording = recording.map(|r| finish_recording(&session, r, 2, Some(&error)));
-        return Ok(RunOutcome {
-            exit_code: 2,
-            error: Some(error),
+        return Ok(ended_before_start(
             session,
             recording,
-        });
+            "preflight refused",
+            format!("error: {e}"),
+        ));
     }
     let dir = path
         .parent()
@@ -310,15 +322,8 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
     let mut ast = match engine.compile(&src) {
         Ok(a) => a,
         Err(e) => {
-            shutdown(&session, StopReason::ScriptError("parse error".into()));
             let error = render_parse(&e, &sources);
-            let recording = recording.map(|r| finish_recording(&session, r, 2, Some(&error)));
-            return Ok(RunOutcome {
-                exit_code: 2,
-                error: Some(error),
-                session,
-                recording,
-            });
+            return Ok(ended_before_start(session, recording, "parse error", error));
         }
     };
     ast.set_source(name);

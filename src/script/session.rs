@@ -206,15 +206,7 @@ impl Session {
         seed: u64,
         overrides: BTreeMap<String, String>,
     ) -> Result<Session, String> {
-        let loop_cfg = LoopConfig {
-            paradigm: RunParadigm::Torque,
-            allocation: "one_step".into(),
-            saturation: crate::allocation::SaturationPolicy::Report,
-            integrator_until_s: None,
-            gravity_offset_rad: vec![[0.0; 2]; setup.agents.len()],
-            weights: Default::default(),
-            velocity_cutoff_hz: None,
-        };
+        let loop_cfg = LoopConfig::new(RunParadigm::Torque, setup.agents.len());
         let opts = SimOptions {
             seed,
             release_at_s: vec![f64::INFINITY; setup.agents.len()],
@@ -361,6 +353,16 @@ impl Session {
     /// the recording; an infeasible result is a warning on the simulated rig and a refusal
     /// (an error; nothing is applied) on any other backend unless `force`.
     pub fn preflight(&mut self, cfg: &LoopConfig) -> Result<(), String> {
+        let (poses, label, limits) = self.preflight_inputs();
+        let p = preflight(&self.setup, &self.ctrl_model, cfg, &limits, &poses, label)
+            .map_err(|e| format!("preflight: {e}"))?;
+        self.apply_preflight(p)
+    }
+
+    /// What a preflight needs from the run: the agents' poses (which: "start" before the
+    /// first measurement, else "present") and the current limits in force. The computation
+    /// itself needs none of the session, so a real-time script does it on its own thread.
+    pub fn preflight_inputs(&self) -> (Vec<Pose>, &'static str, Vec<f64>) {
         let meas = self.rt.measurement();
         let label = if meas.seq == 0 { "start" } else { "present" };
         let poses: Vec<Pose> = if meas.seq == 0 {
@@ -374,9 +376,12 @@ impl Session {
                 })
                 .collect()
         };
-        let limits = self.rt.controller.limits().to_vec();
-        let p = preflight(&self.setup, &self.ctrl_model, cfg, &limits, &poses, label)
-            .map_err(|e| format!("preflight: {e}"))?;
+        (poses, label, self.rt.controller.limits().to_vec())
+    }
+
+    /// Log and record a computed preflight; an infeasible one is an error (nothing may be
+    /// applied) on backends other than the simulated rig unless `force`.
+    pub fn apply_preflight(&mut self, p: Preflight) -> Result<(), String> {
         let lines = p.lines();
         for l in &lines {
             self.log_line("info", "preflight", l);

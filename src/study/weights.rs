@@ -9,7 +9,6 @@
 //! with the smallest mean p98 coil current over its torque cases (ties: smaller q_α).
 
 use super::simrun::{run_sim, SimOutcome, SimRun};
-use crate::allocation::SaturationPolicy;
 use crate::control::design::WeightOverride;
 use crate::runtime::controller::{LoopConfig, RunParadigm};
 use crate::sim::rig::{Push, SimOptions};
@@ -105,16 +104,8 @@ pub fn case_run(setup: &Setup, case: &WeightCase, w: WeightOverride, duration_s:
     let model = setup.system.field.clone();
     SimRun {
         cfg: LoopConfig {
-            paradigm: case.paradigm,
-            allocation: match case.paradigm {
-                RunParadigm::Torque => "one_step".into(),
-                RunParadigm::Field(_) => "field_alignment".into(),
-            },
-            saturation: SaturationPolicy::Report,
-            integrator_until_s: None,
-            gravity_offset_rad: vec![[0.0; 2]; n],
             weights: w,
-            velocity_cutoff_hz: None,
+            ..LoopConfig::new(case.paradigm, n)
         },
         opts: SimOptions {
             release_at_s: vec![0.5; n],

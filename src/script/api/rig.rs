@@ -130,10 +130,15 @@ pub fn register(engine: &mut Engine, session: &Shared) {
             }
         }
         // design here (DARE, gains), off the runtime thread; only the swap is a job
+        let c_model = model.clone();
         let c = Controller::new(&setup, model, &cfg).map_err(|e| format!("rig.control: {e}"))?;
-        // preflight before the new configuration is applied: refused = nothing changes
+        // preflight before the new configuration is applied (computed here, like the
+        // design; only logging and the swap run in the session): refused = nothing changes
+        let (poses, label, limits) = r.s.with(|g| g.preflight_inputs())?;
+        let pre = crate::runtime::preflight::preflight(&setup, &c_model, &cfg, &limits, &poses, label)
+            .map_err(|e| format!("rig.control: preflight: {e}"))?;
         r.s.with(move |g| -> Result<(), String> {
-            g.preflight(&cfg)?;
+            g.apply_preflight(pre)?;
             g.install_controller(c, cfg);
             Ok(())
         })?
