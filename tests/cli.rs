@@ -414,3 +414,37 @@ fn simulate_csv_has_the_contract_columns_and_a_summary() {
         .contains("a.tau_x,a.tau_y"));
     assert_eq!(text.lines().count(), 201, "one row per tick at 200 Hz");
 }
+
+#[test]
+fn reproduce_quick_writes_the_report_and_its_figures() {
+    let out = std::env::temp_dir().join(format!("emns-reproduce-{}", std::process::id()));
+    let (code, stdout, err) = emns(&["reproduce", "--quick", "--out", out.to_str().expect("utf8")]);
+    assert_eq!(code, 0, "{stdout}{err}");
+    let report = std::fs::read_to_string(out.join("REPORT.md")).expect("REPORT.md");
+    assert!(
+        report.contains("| result | paper | emns | within tolerance |"),
+        "{report}"
+    );
+    let rows = report.lines().filter(|l| l.ends_with("| yes |")).count();
+    assert!(
+        rows >= 15 && !report.contains("**NO**"),
+        "{rows} rows\n{report}"
+    );
+    for needle in ["0.49 m", "16.65 A", "2800 of 2800 ticks", "interaction"] {
+        assert!(report.contains(needle), "missing {needle:?}\n{report}");
+    }
+    let figures: Vec<_> = std::fs::read_dir(&out)
+        .expect("dir")
+        .flatten()
+        .filter(|e| e.path().extension().is_some_and(|x| x == "png"))
+        .collect();
+    assert!(figures.len() >= 10, "{} figures", figures.len());
+    for f in figures {
+        let b = std::fs::read(f.path()).expect("png");
+        assert_eq!(&b[1..4], b"PNG");
+        assert!(
+            report.contains(&*f.file_name().to_string_lossy()),
+            "figure linked from the report"
+        );
+    }
+}

@@ -7,14 +7,17 @@
 //! - Field: `FM_b(p) = ī − ‖A_b(p)^† b‖∞` with `b = |b| e_z` (the task set is one point).
 //! - Two agents: the same with the stacked matrices, the second agent fixed at `p̄₂`.
 //!
-//! The dipole is upright (`m = |m| e_z`, α = β = 0) as in the paper; positions are magnet
-//! positions. With per-coil limits the margin is `min_k (ī_k − …)`. A calibration's offset
+//! The dipole is upright (`m = |m| e_z`, α = β = 0) as in the paper, or tilted to a given
+//! (α, β) ([`MarginEvaluator::tilted`]: torque rows of `R J M` in the body frame, field along
+//! `m̂(α, β)`) for the paper's ±5° worst case; positions are magnet positions. A fixed task
+//! offset `t₀` (e.g. compensating the other magnet's interaction torque) enters as
+//! `need_k = |(P t₀)_k| + τ̄ Σ_j |P_kj|` ([`MarginEvaluator::margin_with_offset`]). With per-coil limits the margin is `min_k (ī_k − …)`. A calibration's offset
 //! background is not part of the linear maps and is ignored here.
 
 use super::linalg::Mat;
 use crate::magnetics::wrench::m_full;
 use crate::magnetics::{ActuationMatrix, FieldModel};
-use crate::plant::kinematics::jacobian;
+use crate::plant::kinematics::{dipole_axis, jacobian, rotation_t};
 use nalgebra::{SMatrix, Vector3};
 use rayon::prelude::*;
 
@@ -46,6 +49,8 @@ pub struct MarginEvaluator {
     /// `X` block (2×8 for torque: rows x, y of `J M` upright; 3×8 for field: `[I₃ 0]`).
     x: SMatrix<f64, 3, 8>,
     rows_per_agent: usize,
+    /// Field direction of the field task (unit, W).
+    b_dir: Vector3<f64>,
     second: Option<ActuationMatrix>,
     k: Mat,
     p: Mat,
@@ -59,15 +64,30 @@ impl MarginEvaluator {
         limits_a: &[f64],
         second_agent_m: Option<[f64; 3]>,
     ) -> MarginEvaluator {
+        Self::tilted(model, kind, limits_a, second_agent_m, 0.0, 0.0)
+    }
+
+    /// An evaluator for a dipole tilted to (α, β) (rad); `new` is (0, 0).
+    pub fn tilted(
+        model: &FieldModel,
+        kind: MarginKind,
+        limits_a: &[f64],
+        second_agent_m: Option<[f64; 3]>,
+        alpha: f64,
+        beta: f64,
+    ) -> MarginEvaluator {
         let mut x = SMatrix::<f64, 3, 8>::zeros();
+        let axis = dipole_axis(alpha, beta);
         let rows_per_agent = match kind {
             MarginKind::Torque {
                 moment_am2,
                 lever_m,
                 ..
             } => {
-                // upright: R = I, the third row of J M is identically zero (torque ⟂ m)
-                let jm = jacobian(lever_m, 0.0, 0.0) * m_full(&(moment_am2 * Vector3::z()));
+                // body frame τ_B = R J M: the third row is identically zero (torque ⟂ m)
+                let jm = rotation_t(alpha, beta).transpose()
+                    * jacobian(lever_m, alpha, beta)
+                    * m_full(&(moment_am2 * axis));
                 x.copy_from(&jm);
                 2
             }
@@ -83,6 +103,7 @@ impl MarginEvaluator {
             limits_a: limits_a.to_vec(),
             x,
             rows_per_agent,
+            b_dir: axis,
             second: second_agent_m.map(|p| model.actuation_matrix(&p)),
             k: Mat::zeros(0, 0),
             p: Mat::zeros(0, 0),
@@ -103,6 +124,17 @@ impl MarginEvaluator {
 
     /// The margin (A) at magnet position `p` (negative = infeasible), from `A(p)`.
     pub fn margin_from_matrix(&mut self, a: &ActuationMatrix, n: usize) -> f64 {
+        self.margin_from_matrix_offset(a, n, &[])
+    }
+
+    /// The torque margin with a fixed task offset `t₀` (body-frame N·m, two per agent, the
+    /// second agent's after the first's), from `A(p)`.
+    pub fn margin_with_offset(&mut self, model: &FieldModel, p: &[f64; 3], t0: &[f64]) -> f64 {
+        let a = model.actuation_matrix(p);
+        self.margin_from_matrix_offset(&a, model.n_coils(), t0)
+    }
+
+    fn margin_from_matrix_offset(&mut self, a: &ActuationMatrix, n: usize, t0: &[f64]) -> f64 {
         let agents = if self.second.is_some() { 2 } else { 1 };
         let rows = self.rows_per_agent * agents;
         self.k.reset(rows, n);
@@ -118,13 +150,17 @@ impl MarginEvaluator {
         for k in 0..n {
             let need = match self.kind {
                 MarginKind::Torque { tau_max_nm, .. } => {
-                    tau_max_nm * self.p.row(k).iter().map(|v| v.abs()).sum::<f64>()
+                    let row = self.p.row(k);
+                    let offset: f64 = row.iter().zip(t0).map(|(p, t)| p * t).sum();
+                    offset.abs() + tau_max_nm * row.iter().map(|v| v.abs()).sum::<f64>()
                 }
                 MarginKind::Field { field_t } => {
-                    // b = |b| e_z at every agent: the z columns of P
+                    // b = |b| m̂ at every agent: the columns of P along m̂
                     let mut s = 0.0;
                     for a in 0..agents {
-                        s += self.p.get(k, a * 3 + 2) * field_t;
+                        for r in 0..3 {
+                            s += self.p.get(k, a * 3 + r) * self.b_dir[r] * field_t;
+                        }
                     }
                     s.abs()
                 }

@@ -10,6 +10,7 @@ mod log;
 mod lqr;
 mod parse;
 mod plot;
+mod reproduce;
 mod script;
 mod simulate;
 mod workspace;
@@ -88,6 +89,8 @@ enum Command {
     Replay(log::ReplayArgs),
     /// Copy every readable message of a truncated recording into a well-formed file.
     Recover(log::RecoverArgs),
+    /// Reproduce the paper's headline results: REPORT.md (paper | emns | within tolerance) and figures.
+    Reproduce(reproduce::ReproduceArgs),
 }
 
 /// Run the command line; returns the exit code.
@@ -115,6 +118,7 @@ pub fn main() -> i32 {
         Command::Export(a) => log::export(a),
         Command::Replay(a) => log::replay_cmd(a),
         Command::Recover(a) => log::recover(a),
+        Command::Reproduce(a) => reproduce::run(a),
     };
     match r {
         Ok(()) => 0,
