@@ -13,8 +13,8 @@ use crate::script::envelope::Envelope;
 use crate::script::runner::{run_script, RunOptions};
 use crate::sim::setup::find_setup;
 use crate::study::reproduce::{
-    axis, first_crossing_m, single_agent_run, slice_map, two_agent_interaction_map, worst_tilt_map,
-    MapAgent, SliceMap,
+    axis, first_crossing_m, interaction_margin, single_agent_run, slice_map,
+    two_agent_interaction_map, worst_tilt_map, MapAgent, SliceMap,
 };
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -248,10 +248,6 @@ pub fn run(a: ReproduceArgs) -> Result<(), CliError> {
         format!("{centre_t:.2} A"),
         centre_t > 0.0,
     );
-    let mean = |m: &SliceMap| {
-        let v: Vec<f64> = m.fm_a.iter().copied().filter(|v| v.is_finite()).collect();
-        v.iter().sum::<f64>() / v.len().max(1) as f64
-    };
     r.row(
         "single agent, z = 0 within ±10 cm: feasible fraction and mean FM, torque (τ̄ = 10 mN·m) vs field alignment at 25 mT",
         "significantly larger feasible region with torque control",
@@ -259,10 +255,10 @@ pub fn run(a: ReproduceArgs) -> Result<(), CliError> {
             "{:.1} % vs {:.1} %; mean FM {:.1} A vs {:.1} A",
             100.0 * fm_t.feasible_fraction(),
             100.0 * fm_b.feasible_fraction(),
-            mean(&fm_t),
-            mean(&fm_b)
+            fm_t.mean_margin_a(),
+            fm_b.mean_margin_a()
         ),
-        fm_t.feasible_fraction() > fm_b.feasible_fraction() && mean(&fm_t) > mean(&fm_b),
+        fm_t.feasible_fraction() > fm_b.feasible_fraction() && fm_t.mean_margin_a() > fm_b.mean_margin_a(),
     );
     let worst = worst_tilt_map(&octo.field, kt, &lim, 5f64.to_radians(), &xs, &ys);
     r.row(
@@ -319,15 +315,13 @@ pub fn run(a: ReproduceArgs) -> Result<(), CliError> {
         .zip(&two_i.fm_a)
         .filter(|(a, b)| (**a >= 0.0) != (**b >= 0.0))
         .count();
-    let at_p1 = {
-        let pts = two_t.points();
-        let k = pts.iter().enumerate().min_by(|x, y| {
-            let d = |p: &[f64; 3]| (p[0] - p1[0]).powi(2) + (p[1] - p1[1]).powi(2);
-            d(x.1).total_cmp(&d(y.1))
-        });
-        k.map(|(k, _)| (two_t.fm_a[k], two_i.fm_a[k]))
-            .unwrap_or((f64::NAN, f64::NAN))
-    };
+    let with_interaction = interaction_margin(
+        &mut MarginEvaluator::new(&octo.field, kt, &lim, Some(p2)),
+        &octo.field,
+        agent,
+        &p1,
+        &p2,
+    );
     r.row(
         "beyond the paper: two-agent FM_τ with the magnets' dipole–dipole interaction in the task (feasible fraction; points that change; FM_τ at p̄₁ without → with)",
         "— (the paper ignores the interaction)",
@@ -336,10 +330,10 @@ pub fn run(a: ReproduceArgs) -> Result<(), CliError> {
             100.0 * two_t.feasible_fraction(),
             100.0 * two_i.feasible_fraction(),
             two_t.fm_a.len(),
-            at_p1.0,
-            at_p1.1
+            fmt2,
+            with_interaction
         ),
-        two_i.fm_a.iter().any(|v| v.is_finite()) && at_p1.1 <= at_p1.0,
+        two_i.fm_a.iter().any(|v| v.is_finite()) && with_interaction <= fmt2,
     );
     slice_png(
         &mut r,

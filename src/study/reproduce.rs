@@ -37,6 +37,17 @@ impl SliceMap {
         ok as f64 / self.fm_a.len().max(1) as f64
     }
 
+    /// Mean of the finite margins (A).
+    pub fn mean_margin_a(&self) -> f64 {
+        let v: Vec<f64> = self
+            .fm_a
+            .iter()
+            .copied()
+            .filter(|v| v.is_finite())
+            .collect();
+        v.iter().sum::<f64>() / v.len().max(1) as f64
+    }
+
     /// Points in x-fastest order.
     pub fn points(&self) -> Vec<[f64; 3]> {
         grid_points(&self.xs, &self.ys)
@@ -160,14 +171,7 @@ pub fn two_agent_interaction_map(
         .par_iter()
         .map_init(
             || MarginEvaluator::new(model, kind, limits, Some(second)),
-            |ev, p| {
-                let t = interaction_torques(agent, p, &second);
-                let t0 = t.map(|v| -v);
-                if t0.iter().any(|v| !v.is_finite()) {
-                    return f64::NEG_INFINITY;
-                }
-                ev.margin_with_offset(model, p, &t0)
-            },
+            |ev, p| interaction_margin(ev, model, agent, p, &second),
         )
         .collect();
     SliceMap {
@@ -175,6 +179,22 @@ pub fn two_agent_interaction_map(
         ys: ys.to_vec(),
         fm_a: fm,
     }
+}
+
+/// The two-agent torque margin at `p1` (agent 2 at `p2`) with the interaction cancelled by
+/// the coils (t₀ = −interaction); `ev` is a two-agent torque evaluator with agent 2 at `p2`.
+pub fn interaction_margin(
+    ev: &mut MarginEvaluator,
+    model: &FieldModel,
+    agent: MapAgent,
+    p1: &[f64; 3],
+    p2: &[f64; 3],
+) -> f64 {
+    let t0 = interaction_torques(agent, p1, p2).map(|v| -v);
+    if t0.iter().any(|v| !v.is_finite()) {
+        return f64::NEG_INFINITY;
+    }
+    ev.margin_with_offset(model, p1, &t0)
 }
 
 /// The distance along a line (from its first point) where the margin first turns negative,
