@@ -80,11 +80,16 @@ struct Scripted {
 }
 
 fn run_experiment(name: &str) -> Result<Scripted, CliError> {
+    run_experiment_recorded(name, None)
+}
+
+fn run_experiment_recorded(name: &str, record: Option<PathBuf>) -> Result<Scripted, CliError> {
     let path = experiments_dir().join(name);
     let opts = RunOptions {
         seed: 1,
         keep_rows: true,
         script_path: Some(path.clone()),
+        record,
         ..RunOptions::default()
     };
     let out = run_script(&path, &opts).map_err(CliError::input)?;
@@ -493,42 +498,49 @@ pub fn run(a: ReproduceArgs) -> Result<(), CliError> {
         e.expectations.clone(),
         e.passed,
     );
-    let e = run_experiment("allocation_comparison.rhai")?;
-    let both: Vec<&(f64, Vec<f64>, f64, f64)> = e
-        .ticks
+    // the allocation comparison on a recorded run: record it, then recompute every
+    // controlling tick offline with two-step (`emns replay`) and compare with the recording
+    let rec = a.out.join("allocation_comparison.mcap");
+    let e = run_experiment_recorded("allocation_comparison.rhai", Some(rec.clone()))?;
+    let log = crate::record::reader::Log::read(&rec).map_err(|e| CliError::input(e.to_string()))?;
+    let (ticks, recorded, reps) = super::log::run_replay(&log, None, &["two_step".to_string()])?;
+    let two = &reps[0];
+    let pairs: Vec<(f64, f64, f64)> = ticks
         .iter()
-        .filter(|t| t.2.is_finite() && t.3.is_finite() && t.2 > 0.0)
+        .zip(recorded.norm2_a.iter().zip(&two.norm2_a))
+        .filter(|(_, (a, b))| a.is_finite() && b.is_finite() && **a > 0.0)
+        .map(|(t, (a, b))| (t.t_s, *a, *b))
         .collect();
-    let ge = both.iter().filter(|t| t.3 >= t.2 - 1e-12).count();
+    let ge = pairs.iter().filter(|p| p.2 >= p.1 - 1e-12).count();
+    let dev = crate::record::replay::max_deviation_a(&ticks, &recorded);
     r.row(
-        "allocation comparison on one run: two-step ‖i‖₂ ≥ one-step ‖i‖₂",
+        "allocation comparison on a recorded run (replayed offline): two-step ‖i‖₂ ≥ one-step ‖i‖₂",
         "one-step ≤ two-step",
         format!(
-            "{ge} of {} ticks ({:.1} %)",
-            both.len(),
-            100.0 * ge as f64 / both.len().max(1) as f64
+            "{ge} of {} ticks ({:.1} %); recorded strategy recomputed to {dev:.1e} A; {}",
+            pairs.len(),
+            100.0 * ge as f64 / pairs.len().max(1) as f64,
+            e.expectations
         ),
-        !both.is_empty() && ge == both.len() && e.passed,
+        !pairs.is_empty() && ge == pairs.len() && dev < 1e-9 && e.passed,
     );
-    let p = r.figure(
-        "fig_allocation.png",
-        "Allocation comparison: ‖i‖₂ of one-step (applied) and two-step (shadow) on the same ticks",
-    );
+    let _ = std::fs::remove_file(&rec);
+    let p = r.figure("fig_allocation.png", "Allocation comparison: ‖i‖₂ of the recorded one-step allocation and of two-step replayed on the same recorded ticks");
     render(
         &p,
-        "Allocation comparison (1×3D, torque)",
+        "Allocation comparison (1×3D, torque, recorded run)",
         &[Panel {
             y_desc: "‖i‖₂ (A)".into(),
             series: vec![
                 Series {
-                    label: "torque one-step (applied)".into(),
-                    pts: both.iter().map(|t| (t.0, t.2)).collect(),
+                    label: "torque one-step (recorded)".into(),
+                    pts: pairs.iter().map(|t| (t.0, t.1)).collect(),
                     dashed: false,
                     colour: 0,
                 },
                 Series {
-                    label: "two-step (shadow)".into(),
-                    pts: both.iter().map(|t| (t.0, t.3)).collect(),
+                    label: "two-step (replayed)".into(),
+                    pts: pairs.iter().map(|t| (t.0, t.2)).collect(),
                     dashed: true,
                     colour: 1,
                 },
@@ -587,7 +599,7 @@ fn write_report(r: &Report, quick: bool, wall_s: f64) -> Result<(), CliError> {
         s,
         "## Notes\n\n- The simulated disturbances are smaller than the lab's, so the moving-base run on the Navion keeps its balance further out than the feasibility margin for τ̄ = 10 mN·m predicts (the margin is the paper's criterion).\n\
          - The two-agent map with the interaction asks the coils to cancel the torque about each pivot that the other magnet exerts (both upright, point dipoles), on top of the τ̄ box; the paper's maps leave it out.\n\
-         - The allocation comparison computes two-step on the same ticks as the applied one-step (a shadow allocation), so both see identical states."
+         - The allocation comparison records the run (MCAP), then recomputes every controlling tick offline from the recorded states and controller outputs (`emns replay`): the recorded one-step is reproduced to the stated deviation, and two-step is evaluated on exactly the same tasks."
     );
     let path = r.out.join("REPORT.md");
     std::fs::write(&path, s)
