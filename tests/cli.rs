@@ -448,3 +448,79 @@ fn reproduce_quick_writes_the_report_and_its_figures() {
         );
     }
 }
+
+#[test]
+fn setup_control_weights_reach_the_design_and_the_preflight() {
+    let dir = std::env::temp_dir().join(format!("emns-setup-control-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("tmp");
+    let f = dir.join("weighted.toml");
+    std::fs::write(
+        &f,
+        "name = \"weighted\"\nsystem = \"octomag\"\n\n[control]\nq = [10.0, 1.0, 0.1, 0.1]\nr = 3.0e4\ntau_max_nm = 0.005\n\n[[agents]]\nname = \"a\"\nagent = \"octomag_pendulum\"\npivot_m = [0.0, 0.0, -0.033]\n",
+    )
+    .expect("write");
+    let k_of = |args: &[&str]| -> Vec<f64> {
+        let (code, out, err) = emns(args);
+        assert_eq!(code, 0, "{err}");
+        let v: serde_json::Value = serde_json::from_str(&out).expect("json");
+        v["planes"]["alpha"]["K"][0]
+            .as_array()
+            .expect("K")
+            .iter()
+            .map(|x| x.as_f64().expect("num"))
+            .collect()
+    };
+    let from_setup = k_of(&["lqr", "--setup", f.to_str().expect("utf8"), "--json"]);
+    let explicit = k_of(&[
+        "lqr",
+        "--agent",
+        "octomag_pendulum",
+        "--paradigm",
+        "torque",
+        "--rate-hz",
+        "200",
+        "--q",
+        "10,1,0.1,0.1",
+        "--r",
+        "3e4",
+        "--json",
+    ]);
+    let default = k_of(&[
+        "lqr",
+        "--agent",
+        "octomag_pendulum",
+        "--paradigm",
+        "torque",
+        "--rate-hz",
+        "200",
+        "--json",
+    ]);
+    assert_eq!(
+        from_setup, explicit,
+        "the setup's [control] weights are used"
+    );
+    assert_ne!(
+        from_setup, default,
+        "and differ from the agent's [lqr] defaults"
+    );
+    // τ̄ of the preflight comes from the setup
+    let (code, out, err) = emns(&[
+        "simulate",
+        "--setup",
+        f.to_str().expect("utf8"),
+        "--paradigm",
+        "torque",
+        "--duration",
+        "1",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("‖τ‖∞ ≤ 5.0 mN·m"), "{out}");
+    // invalid weights name the file and the key
+    std::fs::write(&f, "name = \"weighted\"\nsystem = \"octomag\"\n\n[control]\nr = -1.0\n\n[[agents]]\nname = \"a\"\nagent = \"octomag_pendulum\"\npivot_m = [0.0, 0.0, -0.033]\n").expect("write");
+    let (code, _, err) = emns(&["lqr", "--setup", f.to_str().expect("utf8")]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("weighted.toml") && err.contains("control"),
+        "{err}"
+    );
+}

@@ -16,8 +16,8 @@ pub struct LqrArgs {
     /// A setup: its `[control]` weights apply, its system gives the rate.
     #[arg(long)]
     setup: Option<String>,
-    /// torque or field.
-    #[arg(long, value_parser = ["torque", "field"], required_unless_present = "study")]
+    /// torque or field (default with --setup: torque).
+    #[arg(long, value_parser = ["torque", "field"], required_unless_present_any = ["study", "setup"])]
     paradigm: Option<String>,
     /// Field magnitude for the field paradigm (T).
     #[arg(long, default_value_t = 0.025)]

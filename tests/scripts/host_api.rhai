@@ -30,6 +30,22 @@ fn test_control_switching_and_errors() {
     rig().control(#{ paradigm: "torque" });
 }
 
+fn test_lqr_weights_per_phase() {
+    let l = rig().agent("left");
+    let r = rig().agent("right");
+    l.release(); r.release();
+    // the old weights for one phase: the pair still balances for a few seconds
+    rig().control(#{ q: [1.0, 1.0, 0.1, 0.1], r: 1e4 });
+    wait(2.0);
+    expect_lt(l.stats(1.0).phi_max, deg(2.0), "balancing with the phase's weights");
+    rig().control(#{ q: [300.0, 1.0, 0.1, 0.1], r: 1e5 });
+    wait(1.0);
+    expect_lt(r.stats(0.5).phi_max, deg(2.0), "and after switching back");
+    expect_error(|| rig().control(#{ q: [1.0, 1.0] }), "give 4");
+    expect_error(|| rig().control(#{ r: -1.0 }), "must be a positive weight");
+    expect_error(|| rig().control(#{ q: [1.0, -1.0, 0.1, 0.1] }), "must be finite and ≥ 0");
+}
+
 fn test_setpoints_are_radians() {
     expect_error(|| rig().agent("left").setpoint(3.0, 0.0), "use deg(");
     expect_error(|| rig().agent("left").setpoint("x", 0.0), "must be a number");
