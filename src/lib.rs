@@ -11,6 +11,7 @@
 pub mod allocation;
 pub mod cli;
 pub mod control;
+pub mod hw;
 pub mod magnetics;
 pub mod plant;
 pub mod record;

@@ -170,9 +170,16 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
                 let t = k as f64 * 5e-3;
                 let w = 1e-4 * ((k % 17) as f64 - 8.0);
                 meas.stamp_s = t;
+                meas.agent_stamp_s.fill(t);
                 meas.angles_rad[0] = [w, -w, 0.5 * w, 0.2 * w];
                 meas.angles_rad[1] = [-w, w, 0.3 * w, -0.1 * w];
-                safety.check_measurement(t, meas.stamp_s, &meas.angles_rad, &mut active);
+                safety.check_measurement(
+                    t,
+                    meas.stamp_s,
+                    &meas.angles_rad,
+                    &meas.agent_stamp_s,
+                    &mut active,
+                );
                 let cmd = ctrl.control_step(t, black_box(&meas), &active).ok();
                 safety.filter(t, cmd, &mut out);
                 black_box(&out);

@@ -4,6 +4,7 @@
 
 mod allocate;
 mod bench;
+mod emulator;
 mod field;
 mod figure;
 mod log;
@@ -67,7 +68,7 @@ enum Command {
     Allocate(allocate::AllocateArgs),
     /// Feasibility-margin maps (paper's workspace figures) along a line or over a grid.
     Workspace(workspace::WorkspaceArgs),
-    /// Run an experiment script on the simulated rig (lockstep).
+    /// Run an experiment script on the simulated rig (lockstep) or on hardware (`--rig udp:…`).
     Script(script::ScriptArgs),
     /// Run the scripted tests (every `fn test_*()` in tests/scripts/*.rhai).
     Test(script::TestArgs),
@@ -89,6 +90,8 @@ enum Command {
     Replay(log::ReplayArgs),
     /// Copy every readable message of a truncated recording into a well-formed file.
     Recover(log::RecoverArgs),
+    /// The simulated rig behind the UDP protocol, in real time (rehearse a lab session; every hardware test runs on it).
+    RigEmulator(emulator::EmulatorArgs),
     /// Reproduce the paper's headline results: REPORT.md (paper | emns | within tolerance) and figures.
     Reproduce(reproduce::ReproduceArgs),
 }
@@ -119,6 +122,7 @@ pub fn main() -> i32 {
         Command::Replay(a) => log::replay_cmd(a),
         Command::Recover(a) => log::recover(a),
         Command::Reproduce(a) => reproduce::run(a),
+        Command::RigEmulator(a) => emulator::run_cmd(a),
     };
     match r {
         Ok(()) => 0,

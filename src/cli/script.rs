@@ -47,6 +47,53 @@ pub struct ScriptArgs {
     /// and rigid shift of each coil's sources (per axis), applied to the true calibration.
     #[arg(long, value_name = "gain=0.03,shift_mm=1,seed=N")]
     perturb_true: Option<String>,
+    /// The rig: `sim` (default, or the setup's `rig = "…"`) or
+    /// `udp:driver=HOST:PORT,mocap=PORT` (coil drivers and motion capture over UDP, see
+    /// docs/protocol.md; always on the real-time clock).
+    #[arg(long, value_name = "SPEC")]
+    rig: Option<String>,
+    /// Who confirms releases on hardware: `terminal` (a prompt, Enter confirms) or `auto`
+    /// (no prompt: the rig emulator, or a rig whose release is mechanical).
+    #[arg(long, default_value = "terminal", value_parser = ["terminal", "auto"])]
+    operator: String,
+    #[command(flatten)]
+    rt: RtArgs,
+}
+
+/// Real-time settings of the runtime thread (with `--realtime` and on hardware).
+#[derive(clap::Args, Debug, Clone)]
+pub struct RtArgs {
+    /// SCHED_FIFO priority of the runtime thread (0: normal scheduling).
+    #[arg(long, default_value_t = 80, value_parser = clap::value_parser!(i32).range(0..=99))]
+    rt_priority: i32,
+    /// Do not lock memory (mlockall).
+    #[arg(long)]
+    no_mlock: bool,
+    /// Pin the runtime thread to this CPU.
+    #[arg(long)]
+    rt_cpu: Option<usize>,
+    /// Spin tail before each deadline (µs): the sleep ends this early and the rest is spun.
+    #[arg(long, default_value_t = 300.0)]
+    spin_us: f64,
+}
+
+impl RtArgs {
+    /// The runtime's settings.
+    pub fn config(&self) -> crate::runtime::realtime::RtConfig {
+        crate::runtime::realtime::RtConfig {
+            fifo_priority: (self.rt_priority > 0).then_some(self.rt_priority),
+            lock_memory: !self.no_mlock,
+            cpu: self.rt_cpu,
+            spin_s: 1e-6 * self.spin_us.clamp(0.0, 5000.0),
+        }
+    }
+}
+
+/// The backend factory for `--rig` (and the setup's `rig`).
+pub fn backend_factory(cli: Option<String>) -> crate::script::runner::BackendFactory {
+    crate::script::runner::BackendFactory(std::sync::Arc::new(move |setup| {
+        crate::hw::RigSpec::choose(cli.as_deref(), setup)?.connect(setup)
+    }))
 }
 
 fn parse_sets(sets: &[String]) -> Result<BTreeMap<String, String>, CliError> {
@@ -95,6 +142,9 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
         interrupt: Some(install_ctrl_c()),
         record: a.record.clone(),
         script_path: Some(a.file.clone()),
+        backend: Some(backend_factory(a.rig.clone())),
+        auto_release: a.operator == "auto",
+        rt: Some(a.rt.config()),
     };
     let out = run_script(&a.file, &opts).map_err(CliError::input)?;
     let failed = out
@@ -129,7 +179,17 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
                         .join(", ")
                 );
             }
-            if a.realtime {
+            if let Some(r) = g.rt.backend().link_report() {
+                println!("{r}");
+            }
+            if let Some((p50, p99)) = g.timing.latency_summary() {
+                println!(
+                    "latency capture → command: p50 {:.2} ms, p99 {:.2} ms",
+                    1e3 * p50,
+                    1e3 * p99
+                );
+            }
+            if !g.timing.jitter_s.is_empty() {
                 let (mean, p99, max) = g.timing.summary();
                 let period = g.rt.period_s();
                 println!(

@@ -185,7 +185,8 @@ pub fn loop_schema() -> (&'static str, Value) {
                 "tick": { "type": "integer" },
                 "period_s": { "type": "number" },
                 "jitter_s": { "type": "number", "description": "wake-up lateness (s); 0 in lockstep" },
-                "overrun": { "type": "boolean" }
+                "overrun": { "type": "boolean" },
+                "latency_s": { "type": ["number", "null"], "description": "hardware: capture of the measurement → command sent (s); null on the simulated rig" }
             }),
         ),
     )

@@ -447,6 +447,7 @@ fn write_tick(
         .num("period_s", s.period_s)
         .num("jitter_s", s.jitter_s)
         .bool("overrun", s.overrun)
+        .num("latency_s", s.latency_s)
         .end();
     put(w, &mut ch.lp, t, buf)?;
     let mut written = 4 + 3 * s.n_agents as u64;

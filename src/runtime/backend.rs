@@ -30,6 +30,9 @@ pub struct Measurement {
     pub pivots_m: Vec<Vector3<f64>>,
     /// Per agent: the hand has released it (hardware: the operator confirmed).
     pub released: Vec<bool>,
+    /// Per agent: when its rigid bodies were last tracked (s, backend clock; equal to
+    /// `stamp_s` while tracked). The safety monitor drops an agent untracked for too long.
+    pub agent_stamp_s: Vec<f64>,
 }
 
 impl Measurement {
@@ -41,6 +44,7 @@ impl Measurement {
             angles_rad: vec![[0.0; 4]; n],
             pivots_m: vec![Vector3::zeros(); n],
             released: vec![false; n],
+            agent_stamp_s: vec![0.0; n],
         }
     }
 
@@ -59,8 +63,11 @@ impl Measurement {
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum BackendError {
     /// The link is down.
-    #[error("backend link lost: {0}")]
+    #[error("link lost: {0}")]
     Link(String),
+    /// The driver reports a fault.
+    #[error("driver fault: {0}")]
+    Driver(String),
 }
 
 /// A source of measurements and a sink for coil commands, one control period at a time.
@@ -84,6 +91,24 @@ pub trait Backend: Send {
     fn release(&mut self, k: usize);
     /// Simulation-only controls; `None` on hardware and replay.
     fn sim(&mut self) -> Option<&mut SimBackend>;
+    /// Latency of the measurement this tick's command was computed from: capture → command
+    /// sent (s); NaN when the backend cannot tell or no new measurement arrived.
+    fn latency_s(&self) -> f64 {
+        f64::NAN
+    }
+    /// Where the backend connects, for the run log and the recording (`sim` for the
+    /// simulated rig).
+    fn describe(&self) -> String {
+        match self.kind() {
+            BackendKind::Sim => "simulated rig".into(),
+            BackendKind::Udp => "udp".into(),
+            BackendKind::Replay => "replay".into(),
+        }
+    }
+    /// Counters of the link (packets received, rejected, …) for the end of the run.
+    fn link_report(&self) -> Option<String> {
+        None
+    }
 }
 
 /// The simulated rig as a backend, with fault injection for the safety tests.
@@ -147,6 +172,7 @@ impl Backend for SimBackend {
         out.stamp_s = t;
         out.seq = self.seq;
         for k in 0..self.rig.n_agents() {
+            out.agent_stamp_s[k] = t;
             out.angles_rad[k] = self.rig.measure(k);
             out.pivots_m[k] = self.rig.pivot(k);
             out.released[k] = self.rig.released(k);
@@ -223,6 +249,7 @@ impl Backend for SyntheticBackend {
         out.seq = self.seq;
         for (k, a) in out.angles_rad.iter_mut().enumerate() {
             *a = [w, -w, 0.5 * w, 0.2 * w];
+            out.agent_stamp_s[k] = self.t_s;
             out.pivots_m[k] = self.pivots[k];
             out.released[k] = true;
         }

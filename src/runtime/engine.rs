@@ -229,6 +229,7 @@ impl Runtime {
             .iter()
             .fold(0.0, |m: f64, v| m.max(*v));
         (s.period_s, s.jitter_s, s.overrun) = self.loop_timing;
+        s.latency_s = self.backend.latency_s();
         sink.tick(s);
         while self.safety_events_sent < self.safety.events.len() {
             let e = &self.safety.events[self.safety_events_sent];
@@ -245,18 +246,30 @@ impl Runtime {
         }
     }
 
+    /// A backend error stops the run once (ramp-down); while the stop is in progress a
+    /// persisting error does not turn the ramp into an immediate zero.
+    fn backend_failed(&mut self, t: f64, e: &super::backend::BackendError) {
+        if matches!(
+            self.safety.state(),
+            SafetyState::Normal | SafetyState::Holding { .. }
+        ) {
+            self.last_error = Some(e.to_string());
+            self.safety
+                .request_stop(t, StopReason::Backend(e.to_string()));
+        }
+    }
+
     /// One control period.
     pub fn tick(&mut self) -> TickStatus {
         let t = self.backend.time_s();
         if let Err(e) = self.backend.read(&mut self.meas) {
-            self.last_error = Some(e.to_string());
-            self.safety
-                .request_stop(t, StopReason::NonFinite(format!("the backend ({e})")));
+            self.backend_failed(t, &e);
         }
         let fresh = self.safety.check_measurement(
             t,
             self.meas.stamp_s,
             &self.meas.angles_rad,
+            &self.meas.agent_stamp_s,
             &mut self.active,
         );
         let controlling = fresh && self.safety.state() == SafetyState::Normal;
@@ -307,9 +320,7 @@ impl Runtime {
             *s = *f && controlling;
         }
         if let Err(e) = self.backend.write(&self.out) {
-            self.last_error = Some(e.to_string());
-            self.safety
-                .request_stop(t, StopReason::NonFinite(format!("the backend ({e})")));
+            self.backend_failed(t, &e);
         }
         self.push_sample(controlling);
         self.tick_index += 1;

@@ -6,5 +6,6 @@ pub mod backend;
 pub mod controller;
 pub mod engine;
 pub mod preflight;
+pub mod realtime;
 pub mod safety;
 pub mod sample;

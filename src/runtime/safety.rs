@@ -31,6 +31,8 @@ pub enum StopReason {
     Thermal(usize),
     /// Every agent tripped.
     AllTripped,
+    /// The hardware backend reported a fault or lost its link (message).
+    Backend(String),
 }
 
 impl std::fmt::Display for StopReason {
@@ -48,7 +50,8 @@ impl std::fmt::Display for StopReason {
             }
             StopReason::NonFinite(w) => write!(f, "non-finite value in {w}"),
             StopReason::Thermal(c) => write!(f, "coil {c} reached 100 % of its I²t thermal budget"),
-            StopReason::AllTripped => write!(f, "every agent tripped its angle limit"),
+            StopReason::AllTripped => write!(f, "every agent tripped (angle limit or tracking lost)"),
+            StopReason::Backend(m) => write!(f, "hardware: {m}"),
         }
     }
 }
@@ -71,6 +74,9 @@ pub enum SafetyEvent {
         agent: usize,
         angle_rad: f64,
     },
+    /// An agent's rigid bodies were not tracked for longer than the staleness budget; it
+    /// was dropped like an angle trip.
+    TrackingLost { t_s: f64, agent: usize, age_s: f64 },
     /// A coil passed 80 % of its thermal budget.
     ThermalWarning { t_s: f64, coil: usize, level: f64 },
     /// A stop began (ramp-down).
@@ -239,12 +245,15 @@ impl SafetyMonitor {
     }
 
     /// Check a measurement: returns which agents may be allocated (`active`), and whether
-    /// the measurement is fresh. Trips, staleness and NaN are handled here.
+    /// the measurement is fresh. Trips, staleness and NaN are handled here. `agent_stamps_s`
+    /// is, per agent, when its bodies were last tracked (an agent untracked for longer than
+    /// the budget is dropped, the others go on).
     pub fn check_measurement(
         &mut self,
         t_s: f64,
         stamp_s: f64,
         angles: &[[f64; 4]],
+        agent_stamps_s: &[f64],
         active: &mut [bool],
     ) -> bool {
         if self.state == SafetyState::Off {
@@ -256,7 +265,17 @@ impl SafetyMonitor {
             active.fill(false);
             return false;
         }
+        let budget_s = self.cfg.stale_budget_periods * self.period_s + 1e-9;
         for (k, a) in angles.iter().enumerate() {
+            let agent_age = agent_stamps_s.get(k).map_or(0.0, |s| stamp_s - s);
+            if !self.tripped[k] && agent_age > budget_s {
+                self.tripped[k] = true;
+                self.events.push(SafetyEvent::TrackingLost {
+                    t_s,
+                    agent: k,
+                    age_s: agent_age,
+                });
+            }
             if !self.tripped[k] {
                 if let Some(worst) = a
                     .iter()
@@ -281,7 +300,7 @@ impl SafetyMonitor {
             self.request_stop(t_s, StopReason::AllTripped);
         }
         let age = t_s - stamp_s;
-        let fresh = age <= self.cfg.stale_budget_periods * self.period_s + 1e-9;
+        let fresh = age <= budget_s;
         if !fresh && self.state == SafetyState::Normal {
             self.events.push(SafetyEvent::Stale { t_s, age_s: age });
             self.state = SafetyState::Holding {
@@ -366,6 +385,7 @@ impl SafetyEvent {
             SafetyEvent::Clamped { t_s, .. }
             | SafetyEvent::Stale { t_s, .. }
             | SafetyEvent::AngleTrip { t_s, .. }
+            | SafetyEvent::TrackingLost { t_s, .. }
             | SafetyEvent::ThermalWarning { t_s, .. }
             | SafetyEvent::Stop { t_s, .. }
             | SafetyEvent::ImmediateZero { t_s }
@@ -380,6 +400,7 @@ pub fn describe(e: &SafetyEvent, agent: impl Fn(usize) -> String) -> String {
         SafetyEvent::Clamped { t_s, coil, requested_a, limit_a } => format!("t = {t_s:.3} s: coil {coil} clamped: {requested_a:.3} A requested, limit {limit_a:.3} A"),
         SafetyEvent::Stale { t_s, age_s } => format!("t = {t_s:.3} s: measurement {:.1} ms old — holding the last command one period", 1e3 * age_s),
         SafetyEvent::AngleTrip { t_s, agent: k, angle_rad } => format!("t = {t_s:.3} s: agent {} tripped at {:.1}° — its currents are off", agent(*k), angle_rad.to_degrees()),
+        SafetyEvent::TrackingLost { t_s, agent: k, age_s } => format!("t = {t_s:.3} s: agent {} not tracked for {:.1} ms (rigid body lost) — its currents are off", agent(*k), 1e3 * age_s),
         SafetyEvent::ThermalWarning { t_s, coil, level } => format!("t = {t_s:.3} s: coil {coil} at {:.0} % of its thermal budget", 100.0 * level),
         SafetyEvent::Stop { t_s, reason } => format!("t = {t_s:.3} s: stopping ({reason}) — ramping the coils down"),
         SafetyEvent::ImmediateZero { t_s } => format!("t = {t_s:.3} s: second stop request — coils set to zero"),

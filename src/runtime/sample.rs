@@ -96,6 +96,8 @@ pub struct TickSample {
     pub jitter_s: f64,
     /// The previous tick finished after this tick's deadline.
     pub overrun: bool,
+    /// Hardware: capture of the measurement → command sent (s); NaN when unknown.
+    pub latency_s: f64,
 }
 
 impl Default for TickSample {
@@ -126,6 +128,7 @@ impl Default for TickSample {
             period_s: 0.0,
             jitter_s: 0.0,
             overrun: false,
+            latency_s: f64::NAN,
         }
     }
 }

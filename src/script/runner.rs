@@ -14,6 +14,46 @@ use std::path::{Path, PathBuf};
 use std::sync::mpsc::Receiver;
 use std::sync::Arc;
 
+/// Builds a run's hardware backend and its safety settings for a setup (`None`: the
+/// simulated rig). The CLI makes one from `--rig` (the `hw` layer); the script layer only
+/// calls it.
+#[derive(Clone)]
+pub struct BackendFactory(
+    #[allow(clippy::type_complexity)]
+    pub  Arc<
+        dyn Fn(
+                &crate::sim::setup::Setup,
+            ) -> Result<
+                Option<(
+                    Box<dyn crate::runtime::backend::Backend>,
+                    crate::runtime::safety::SafetyConfig,
+                )>,
+                String,
+            > + Send
+            + Sync,
+    >,
+);
+
+impl std::fmt::Debug for BackendFactory {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("BackendFactory")
+    }
+}
+
+/// Confirms every release at once (`--operator auto`).
+pub struct AutoOperator;
+
+impl super::handle::Operator for AutoOperator {
+    fn confirm_release(
+        &mut self,
+        agent: &str,
+        _abort: &std::sync::atomic::AtomicBool,
+    ) -> Result<(), String> {
+        eprintln!("operator: release of `{agent}` confirmed automatically (--operator auto)");
+        Ok(())
+    }
+}
+
 /// Options of a scripted run.
 #[derive(Clone, Debug, Default)]
 pub struct RunOptions {
@@ -44,6 +84,15 @@ pub struct RunOptions {
     pub script_path: Option<PathBuf>,
     /// Real-time clock: the runtime ticks on its own thread at absolute deadlines.
     pub realtime: bool,
+    /// The hardware backend (`--rig`), built for the run's setup; `None` or a factory that
+    /// returns `None`: the simulated rig. A hardware backend always runs in real time.
+    pub backend: Option<BackendFactory>,
+    /// Confirm operator releases without asking (`--operator auto`: the rig emulator, or a
+    /// rig whose release is mechanical).
+    pub auto_release: bool,
+    /// Real-time settings of the runtime thread (default: SCHED_FIFO 80, memory locked,
+    /// 300 µs spin tail).
+    pub rt: Option<crate::runtime::realtime::RtConfig>,
     /// Interrupt flags (first Ctrl-C: abort the script and ramp down; second: zero at once).
     pub interrupt: Option<(
         Arc<std::sync::atomic::AtomicBool>,
@@ -55,27 +104,28 @@ pub struct RunOptions {
 /// deadlines `start + k·T`, one tick per deadline, then the queued host calls; wake-up
 /// lateness, periods and overruns (tick + calls past the next deadline) are measured. Ends
 /// when the run is off (after the stop ramp) and returns the session.
-fn realtime_loop(mut s: Session, rx: &Receiver<Job>, snap: &Snapshot) -> Session {
+fn realtime_loop(
+    mut s: Session,
+    rx: &Receiver<Job>,
+    snap: &Snapshot,
+    rt: &crate::runtime::realtime::RtConfig,
+) -> Session {
+    use crate::runtime::realtime::{enter, mono_ns, Pacer};
     use std::sync::atomic::Ordering;
-    use std::time::{Duration, Instant};
-    let period = Duration::from_secs_f64(s.rt.period_s());
+    let report = enter(rt);
+    s.timing.rt_report = Some(report.summary());
+    s.log_line("info", "runtime", &format!("real-time loop: {}", report.summary()));
     snap.publish_start(s.rt.time_s(), s.rt.period_s());
-    let start = Instant::now();
-    let mut last_wake: Option<Instant> = None;
-    let mut k: u32 = 1;
+    let mut pacer = Pacer::new(s.rt.period_s(), rt.spin_s);
+    let mut last_wake: Option<u64> = None;
     loop {
-        let deadline = start + period * k;
-        let now = Instant::now();
-        if deadline > now {
-            std::thread::sleep(deadline - now);
-        }
-        let wake = Instant::now();
-        let lateness = wake.saturating_duration_since(deadline).as_secs_f64();
+        let lateness = pacer.wait();
+        let wake = mono_ns();
         if s.timing.jitter_s.len() < s.timing.jitter_s.capacity() {
             s.timing.jitter_s.push(lateness);
         }
         if let Some(l) = last_wake {
-            s.timing.period_sum_s += wake.duration_since(l).as_secs_f64();
+            s.timing.period_sum_s += (wake - l) as f64 * 1e-9;
         }
         last_wake = Some(wake);
         s.timing.ticks += 1;
@@ -100,12 +150,16 @@ fn realtime_loop(mut s: Session, rx: &Receiver<Job>, snap: &Snapshot) -> Session
             }));
             return s;
         }
+        let lat = s.rt.backend().latency_s();
+        if lat.is_finite() && s.timing.latency_s.len() < s.timing.latency_s.capacity() {
+            s.timing.latency_s.push(lat);
+        }
         snap.publish(s.rt.time_s());
         if let Some(why) = &s.stopped {
             snap.publish_stop(why);
         }
         drain_jobs(rx, &mut s);
-        if Instant::now() > deadline + period {
+        if pacer.overran() {
             s.timing.overruns += 1;
         }
         if s.rt.safety.state() == crate::runtime::safety::SafetyState::Off {
@@ -113,7 +167,6 @@ fn realtime_loop(mut s: Session, rx: &Receiver<Job>, snap: &Snapshot) -> Session
             snap.publish_stop(&why);
             return s;
         }
-        k += 1;
     }
 }
 
@@ -137,9 +190,10 @@ fn start_recording(
     opts: &RunOptions,
 ) -> Result<crate::record::writer::Recording, String> {
     use crate::record::{meta, writer};
-    let (setup, model_hash) = session.local(|g| {
+    let (setup, model_hash, hardware) = session.local(|g| {
         let (setup, model, _) = g.design_inputs();
-        (setup, crate::magnetics::field_model::model_hash(&model))
+        let hw = g.rt.backend().kind() != crate::runtime::backend::BackendKind::Sim;
+        (setup, crate::magnetics::field_model::model_hash(&model), hw)
     })?;
     let (rec, sink) = writer::start_run(
         path,
@@ -151,7 +205,7 @@ fn start_recording(
             true_calibration: opts.true_calibration.as_deref(),
             controller_model_hash: model_hash,
             seed: opts.seed,
-            clock: if opts.realtime {
+            clock: if opts.realtime || hardware {
                 "realtime"
             } else {
                 "lockstep"
@@ -205,6 +259,17 @@ fn finish_recording(
             m.insert("jitter_max_s".into(), max.to_string());
             m.insert("overruns".into(), g.timing.overruns.to_string());
         }
+        if let Some((p50, p99)) = g.timing.latency_summary() {
+            m.insert("latency_p50_s".into(), p50.to_string());
+            m.insert("latency_p99_s".into(), p99.to_string());
+        }
+        if let Some(r) = &g.timing.rt_report {
+            m.insert("realtime".into(), r.clone());
+        }
+        if let Some(r) = g.rt.backend().link_report() {
+            m.insert("link".into(), r);
+        }
+        m.insert("backend".into(), g.rt.backend().describe());
         vec![("emns.end".to_string(), m)]
     })?;
     rec.finish(end).map_err(|e| e.to_string())
@@ -245,7 +310,24 @@ pub fn new_session(src: &str, opts: &RunOptions) -> Result<Shared, String> {
             setup.system.coils.len()
         ));
     }
-    let mut s = Session::new_sim(&setup, ctrl, truth, opts.seed, opts.sets.clone())?;
+    let hardware = match &opts.backend {
+        Some(f) => (f.0)(&setup)?,
+        None => None,
+    };
+    let mut s = match hardware {
+        None => Session::new_sim(&setup, ctrl, truth, opts.seed, opts.sets.clone())?,
+        Some((backend, safety)) => {
+            let cfg = crate::runtime::controller::LoopConfig::new(
+                crate::runtime::controller::RunParadigm::Torque,
+                setup.agents.len(),
+            );
+            let controller =
+                crate::runtime::controller::Controller::new(&setup, ctrl.clone(), &cfg)
+                    .map_err(|e| e.to_string())?;
+            let rt = crate::runtime::engine::Runtime::new(&setup, backend, controller, safety);
+            Session::with_runtime(&setup, ctrl, cfg, rt, opts.sets.clone())
+        }
+    };
     s.echo = opts.echo;
     s.force = opts.force;
     if let Some((a, h)) = &opts.interrupt {
@@ -327,9 +409,19 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
         }
     };
     ast.set_source(name);
-    let ticker = if opts.realtime {
-        session.with(|g| g.timing.jitter_s = Vec::with_capacity(1 << 20))?;
-        Some(session.spawn_runtime(realtime_loop)?)
+    let hardware = session.with(|g| {
+        g.rt.backend().kind() != crate::runtime::backend::BackendKind::Sim
+    })?;
+    if opts.auto_release {
+        session.set_operator(Box::new(AutoOperator));
+    }
+    let ticker = if opts.realtime || hardware {
+        session.with(move |g| {
+            g.timing.jitter_s = Vec::with_capacity(1 << 20);
+            g.timing.latency_s = Vec::with_capacity(if hardware { 1 << 20 } else { 0 });
+        })?;
+        let rt = opts.rt.clone().unwrap_or_default();
+        Some(session.spawn_runtime(move |s, rx, snap| realtime_loop(s, rx, snap, &rt))?)
     } else {
         None
     };

@@ -122,6 +122,10 @@ pub struct LoopTiming {
     pub jitter_s: Vec<f64>,
     /// Ticks that finished after the next deadline.
     pub overruns: u64,
+    /// Hardware: capture → command latency per tick with a new measurement (s), preallocated.
+    pub latency_s: Vec<f64>,
+    /// What the OS granted the runtime thread (SCHED_FIFO, memory lock, CPU).
+    pub rt_report: Option<String>,
 }
 
 impl LoopTiming {
@@ -140,6 +144,15 @@ impl LoopTiming {
             0.0
         };
         (mean, p99, j.last().copied().unwrap_or(0.0))
+    }
+
+    /// Latency (p50, p99) in s, when the backend measured it.
+    pub fn latency_summary(&self) -> Option<(f64, f64)> {
+        if self.latency_s.is_empty() {
+            return None;
+        }
+        let (p50, p99, _) = crate::runtime::realtime::lateness_stats(&self.latency_s);
+        Some((p50, p99))
     }
 }
 

@@ -20,6 +20,8 @@ struct AgentEntry {
     polarity: f64,
     #[serde(default)]
     initial_deg: [f64; 4],
+    #[serde(default)]
+    mocap_bodies: Option<[u16; 2]>,
 }
 
 fn one() -> f64 {
@@ -38,6 +40,8 @@ struct SetupSpec {
     agents: Vec<AgentEntry>,
     #[serde(default)]
     control: ControlEntry,
+    #[serde(default)]
+    rig: Option<String>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -86,6 +90,9 @@ pub struct PlacedAgent {
     pub polarity: f64,
     /// Initial `[α, β, φ, θ]` (rad).
     pub initial_rad: [f64; 4],
+    /// Motion-capture rigid-body ids of the actuator and the pendulum (default agent k:
+    /// `2k+1`, `2k+2`).
+    pub mocap_bodies: [u16; 2],
 }
 
 impl PlacedAgent {
@@ -110,6 +117,9 @@ pub struct Setup {
     pub agents: Vec<PlacedAgent>,
     /// The `[control]` table (weights, preflight τ̄).
     pub control: SetupControl,
+    /// The hardware this setup is wired to (`rig = "udp:driver=…,mocap=…"`, the `--rig`
+    /// syntax); `None`: the simulated rig unless `--rig` says otherwise.
+    pub rig: Option<String>,
     /// The file.
     pub path: PathBuf,
 }
@@ -171,7 +181,24 @@ impl Setup {
                     "give every agent its own name",
                 ));
             }
+            let mocap_bodies = a
+                .mocap_bodies
+                .unwrap_or([2 * k as u16 + 1, 2 * k as u16 + 2]);
+            if mocap_bodies[0] == mocap_bodies[1]
+                || agents
+                    .iter()
+                    .any(|p: &PlacedAgent| p.mocap_bodies.iter().any(|b| mocap_bodies.contains(b)))
+            {
+                return Err(CalibrationError::invalid(
+                    path,
+                    None,
+                    format!("agents[{k}].mocap_bodies"),
+                    format!("bodies {mocap_bodies:?} are used twice"),
+                    "give every actuator and pendulum its own rigid-body id",
+                ));
+            }
             agents.push(PlacedAgent {
+                mocap_bodies,
                 name: a.name.clone(),
                 agent,
                 pivot_m: Vector3::from(a.pivot_m),
@@ -201,6 +228,7 @@ impl Setup {
             tau_max_nm: c.tau_max_nm.unwrap_or(DEFAULT_TAU_MAX_NM),
         };
         Ok(Setup {
+            rig: spec.rig,
             control,
             name: spec.name,
             description: spec.description,

@@ -1,0 +1,109 @@
+//! `emns rig-emulator`: the simulated rig behind the UDP protocol, as its own process.
+
+use super::CliError;
+use crate::hw::emulator::{run, EmulatorConfig};
+use crate::hw::faults::FaultSpec;
+use crate::magnetics::yaml::load_mpem_yaml;
+use crate::sim::setup::find_setup;
+use std::io::Write;
+use std::net::{SocketAddr, ToSocketAddrs};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+#[derive(clap::Args, Debug)]
+pub struct EmulatorArgs {
+    /// Setup name (calibrations/setups/NAME.toml) or path.
+    #[arg(long, default_value = "octomag-1x3d")]
+    setup: String,
+    /// The rig's true calibration (MSRL YAML); default: the system's field model.
+    #[arg(long)]
+    calibration: Option<PathBuf>,
+    /// Seed of noise, hand placement and fault draws.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Faults to inject, e.g. `loss=0.05,delay_ms=10,dropout=5+0.1` (see docs/protocol.md).
+    #[arg(long, default_value = "")]
+    faults: String,
+    /// UDP port of the driver side (commands in, statuses out).
+    #[arg(long, default_value_t = 9870)]
+    driver_port: u16,
+    /// Address the driver side listens on.
+    #[arg(long, default_value = "127.0.0.1")]
+    bind: String,
+    /// Where motion-capture frames are sent.
+    #[arg(long, default_value = "127.0.0.1:9871")]
+    mocap_to: String,
+    /// Physics rate (Hz).
+    #[arg(long, default_value_t = 1000.0)]
+    physics_hz: f64,
+    /// Motion-capture rate (Hz); default: the system's control rate.
+    #[arg(long)]
+    mocap_hz: Option<f64>,
+    /// Motion-capture latency (ms).
+    #[arg(long, default_value_t = 5.0)]
+    mocap_latency_ms: f64,
+    /// Angle noise σ (rad).
+    #[arg(long, default_value_t = 1e-4)]
+    noise_rad: f64,
+    /// The driver's own command timeout (ms).
+    #[arg(long, default_value_t = 50)]
+    driver_timeout_ms: u16,
+    /// Stop after this many seconds (default: until Ctrl-C or SIGTERM).
+    #[arg(long)]
+    duration: Option<f64>,
+    #[command(flatten)]
+    rt: super::script::RtArgs,
+}
+
+fn addr(s: &str, what: &str) -> Result<SocketAddr, CliError> {
+    s.to_socket_addrs()
+        .ok()
+        .and_then(|mut a| a.next())
+        .ok_or_else(|| CliError::input(format!("{what} {s}: not HOST:PORT")))
+}
+
+pub fn run_cmd(a: EmulatorArgs) -> Result<(), CliError> {
+    let setup = find_setup(&a.setup).map_err(|e| CliError::input(e.to_string()))?;
+    let true_model = match &a.calibration {
+        Some(c) => load_mpem_yaml(c).map_err(|e| CliError::input(e.to_string()))?,
+        None => setup.system.field.clone(),
+    };
+    if true_model.n_coils() != setup.system.coils.len() {
+        return Err(CliError::input(format!(
+            "the calibration has {} coils but setup {} uses {}",
+            true_model.n_coils(),
+            setup.name,
+            setup.system.coils.len()
+        )));
+    }
+    if !(a.physics_hz.is_finite() && (100.0..=20_000.0).contains(&a.physics_hz)) {
+        return Err(CliError::input("--physics-hz: between 100 and 20000"));
+    }
+    let faults = FaultSpec::parse(&a.faults).map_err(CliError::input)?;
+    let cfg = EmulatorConfig {
+        mocap_hz: a.mocap_hz.unwrap_or(setup.system.control_rate_hz),
+        driver_bind: addr(&format!("{}:{}", a.bind, a.driver_port), "--bind/--driver-port")?,
+        mocap_to: addr(&a.mocap_to, "--mocap-to")?,
+        physics_hz: a.physics_hz,
+        mocap_latency_s: 1e-3 * a.mocap_latency_ms.max(0.0),
+        noise_rad: a.noise_rad.max(0.0),
+        driver_timeout_ms: a.driver_timeout_ms.max(1),
+        duration_s: a.duration,
+        rt: a.rt.config(),
+        seed: a.seed,
+        faults,
+        true_model,
+        setup,
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    let s2 = stop.clone();
+    let _ = ctrlc::set_handler(move || s2.store(true, Ordering::SeqCst));
+    let mut out = std::io::stdout();
+    run(&cfg, &stop, &mut |line| {
+        let _ = writeln!(out, "{line}");
+        let _ = out.flush();
+    })
+    .map_err(CliError::input)?;
+    Ok(())
+}

@@ -1,0 +1,428 @@
+//! `emns rig-emulator`: the simulated rig behind the UDP protocol, in real time, as a
+//! separate process — what every hardware test and a lab's rehearsal runs against.
+//!
+//! One loop at `physics_hz` (default 1 kHz) on absolute deadlines: read the driver link
+//! (commands: apply only newer sequence numbers, clamp to the coils' hardware limits, zero
+//! when disabled; release notices let the simulated hand go), enforce the driver-side
+//! command timeout (`min(own, the command's)`: outputs to zero, the TIMEOUT bit set), step
+//! the physics (the simulated rig's nonlinear dynamics and first-order drivers), publish a
+//! motion-capture frame every `1/mocap_hz` with the rig's latency and noise, answer every
+//! command with a status (and send one at least every 10 ms), and inject the faults of
+//! [`super::faults`]. Events go to the log callback as one line each, prefixed `emulator:`;
+//! the command-timeout line carries the measured gap between the last valid command and
+//! the zeroing, and the time the coil currents took to fall below 1 % afterwards.
+
+use super::faults::{mangle, FaultSpec, Impairment};
+use super::mocap::quat_for_axis;
+use super::protocol::{self, fault, Body, Frame, Header, Packet, Status, MAX_COILS, MAX_PACKET};
+use crate::magnetics::FieldModel;
+use crate::plant::kinematics::dipole_axis;
+use crate::runtime::realtime::{enter, mono_ns, Pacer, RtConfig};
+use crate::sim::rig::{Rig, SimOptions};
+use crate::sim::setup::Setup;
+use std::net::{SocketAddr, UdpSocket};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Settings of the emulator.
+#[derive(Clone, Debug)]
+pub struct EmulatorConfig {
+    /// The rig.
+    pub setup: Setup,
+    /// The true field model of the simulated rig.
+    pub true_model: FieldModel,
+    /// Seed of noise, hand placement and the fault draws.
+    pub seed: u64,
+    /// Faults to inject.
+    pub faults: FaultSpec,
+    /// Where the driver side listens.
+    pub driver_bind: SocketAddr,
+    /// Where motion-capture frames go.
+    pub mocap_to: SocketAddr,
+    /// Physics rate (Hz, ≥ 1000 recommended).
+    pub physics_hz: f64,
+    /// Motion-capture rate (Hz).
+    pub mocap_hz: f64,
+    /// Motion-capture latency (s).
+    pub mocap_latency_s: f64,
+    /// Angle noise σ (rad).
+    pub noise_rad: f64,
+    /// The driver's own command timeout (ms).
+    pub driver_timeout_ms: u16,
+    /// Stop after this long (s); `None`: until stopped.
+    pub duration_s: Option<f64>,
+    /// Real-time settings of the loop.
+    pub rt: RtConfig,
+}
+
+/// What an emulator run saw.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct EmulatorSummary {
+    /// Commands applied.
+    pub commands: u64,
+    /// Commands rejected (CRC, version, …) or older than the newest.
+    pub commands_rejected: u64,
+    /// Frames sent.
+    pub frames: u64,
+    /// Command timeouts (outputs zeroed).
+    pub timeouts: u64,
+    /// Largest coil current reached (A).
+    pub peak_current_a: f64,
+    /// Physics steps whose wake-up was more than a step late.
+    pub late_steps: u64,
+}
+
+struct Pending {
+    due_ns: u64,
+    to: SocketAddr,
+    len: usize,
+    buf: [u8; MAX_PACKET],
+}
+
+struct Link {
+    sock: UdpSocket,
+    imp: Impairment,
+    queue: Vec<Pending>,
+    held: Option<Pending>,
+}
+
+impl Link {
+    /// Send through the impairments (`frame`: reordering applies).
+    fn send(&mut self, to: SocketAddr, pkt: &[u8], now_ns: u64, frame: bool) {
+        let fate = self.imp.next();
+        if fate.lost {
+            return;
+        }
+        let mut p = Pending {
+            due_ns: now_ns + (fate.delay_s * 1e9) as u64,
+            to,
+            len: pkt.len(),
+            buf: [0; MAX_PACKET],
+        };
+        p.buf[..pkt.len()].copy_from_slice(pkt);
+        p.len = mangle(&mut p.buf, p.len, &fate);
+        if fate.duplicate {
+            let mut d = Pending { ..p };
+            d.buf = p.buf;
+            self.queue.push(d);
+        }
+        if frame && fate.reorder && self.held.is_none() {
+            self.held = Some(p);
+            return;
+        }
+        self.queue.push(p);
+        if frame {
+            if let Some(mut h) = self.held.take() {
+                h.due_ns = h.due_ns.max(now_ns + 1);
+                self.queue.push(h);
+            }
+        }
+    }
+
+    fn flush(&mut self, now_ns: u64) {
+        let sock = &self.sock;
+        self.queue.retain(|p| {
+            if p.due_ns <= now_ns {
+                let _ = sock.send_to(&p.buf[..p.len], p.to);
+                false
+            } else {
+                true
+            }
+        });
+    }
+}
+
+/// Run the emulator until `stop` is set or the duration has passed.
+pub fn run(
+    cfg: &EmulatorConfig,
+    stop: &AtomicBool,
+    log: &mut dyn FnMut(&str),
+) -> Result<EmulatorSummary, String> {
+    let sock = UdpSocket::bind(cfg.driver_bind)
+        .map_err(|e| format!("rig-emulator: cannot listen on {}: {e}", cfg.driver_bind))?;
+    sock.set_nonblocking(true)
+        .map_err(|e| format!("rig-emulator: {e}"))?;
+    let out_sock = sock
+        .try_clone()
+        .map_err(|e| format!("rig-emulator: {e}"))?;
+    let mut link = Link {
+        sock: out_sock,
+        imp: Impairment::new(cfg.faults.clone(), cfg.seed),
+        queue: Vec::with_capacity(256),
+        held: None,
+    };
+    let mut fast = cfg.setup.clone();
+    fast.system.control_rate_hz = cfg.physics_hz;
+    let na = fast.agents.len();
+    let mut rig = Rig::new(
+        &fast,
+        cfg.true_model.clone(),
+        SimOptions {
+            seed: cfg.seed,
+            mocap_latency_s: cfg.mocap_latency_s,
+            noise_rad: cfg.noise_rad,
+            release_at_s: vec![f64::INFINITY; na],
+            ..SimOptions::default()
+        },
+    );
+    let sys = &cfg.setup.system;
+    let n = sys.coils.len().min(MAX_COILS);
+    let limits: Vec<f64> = sys.coils.iter().map(|c| c.hardware_limit()).collect();
+    let step_s = 1.0 / cfg.physics_hz;
+    let report = enter(&cfg.rt);
+    log(&format!(
+        "emulator: {} ({} coils, {} agents) · driver on {} · frames to {} at {} Hz · physics {} Hz · {}",
+        cfg.setup.name,
+        n,
+        na,
+        cfg.driver_bind,
+        cfg.mocap_to,
+        cfg.mocap_hz,
+        cfg.physics_hz,
+        report.summary()
+    ));
+    let mono0 = mono_ns();
+    let unix0 = protocol::unix_ns();
+    let unix_now = || unix0 + (mono_ns() - mono0);
+    let mut pacer = Pacer::new(step_s, cfg.rt.spin_s);
+    let mut sum = EmulatorSummary::default();
+    let mut target = vec![0.0f64; n];
+    let mut peer: Option<SocketAddr> = None;
+    let mut applied_seq = 0u64;
+    let mut last_cmd_ns: Option<u64> = None;
+    let mut cmd_timeout_ms = cfg.driver_timeout_ms;
+    let mut faults = 0u32;
+    let mut latched = 0u32;
+    let mut heartbeat = 0u32;
+    let mut last_status_ns = 0u64;
+    let mut t0_ns: Option<u64> = None;
+    let mut frame_no = 0u64;
+    let frame_every_ns = (1e9 / cfg.mocap_hz) as u64;
+    let mut next_frame_ns = mono_ns();
+    let mut last_frame: Option<([u8; MAX_PACKET], usize)> = None;
+    let mut thermal = vec![0.0f64; n];
+    let mut temps = [25.0f32; MAX_COILS];
+    let mut zeroing: Option<(u64, f64)> = None; // (zeroed at, |i|max then)
+    let mut buf = [0u8; 2048];
+    let mut out = [0u8; MAX_PACKET];
+    let end_ns = cfg.duration_s.map(|d| mono0 + (d * 1e9) as u64);
+    let send_status = |link: &mut Link,
+                       out: &mut [u8; MAX_PACKET],
+                       to: SocketAddr,
+                       st: &Status,
+                       now: u64| {
+        let len = protocol::encode_status(out, st);
+        link.send(to, &out[..len], now, false);
+    };
+    while !stop.load(Ordering::Relaxed) && end_ns.map_or(true, |e| mono_ns() < e) {
+        let now = mono_ns();
+        let t_run = t0_ns.map(|t0| (now - t0) as f64 * 1e-9);
+        // the driver link
+        loop {
+            match sock.recv_from(&mut buf) {
+                Ok((len, from)) => match protocol::decode(&buf[..len]) {
+                    Ok(Packet::Command(c)) => {
+                        if link.imp.command_lost() {
+                            continue;
+                        }
+                        if c.header.seq <= applied_seq || c.n_coils != n {
+                            sum.commands_rejected += 1;
+                            continue;
+                        }
+                        if t0_ns.is_none() {
+                            t0_ns = Some(now);
+                            log(&format!("emulator: first command from {from} (t = 0 of the fault schedule)"));
+                        }
+                        peer = Some(from);
+                        applied_seq = c.header.seq;
+                        last_cmd_ns = Some(now);
+                        cmd_timeout_ms = cfg.driver_timeout_ms.min(c.timeout_ms.max(1));
+                        if faults & fault::TIMEOUT != 0 {
+                            faults &= !fault::TIMEOUT;
+                            log("emulator: commands again after a timeout");
+                        }
+                        faults &= !fault::CLAMPED;
+                        let off = !c.enable || latched != 0;
+                        for k in 0..n {
+                            let v = f64::from(c.currents_a[k]);
+                            let v = if v.is_finite() { v } else { 0.0 };
+                            if v.abs() > limits[k] {
+                                faults |= fault::CLAMPED;
+                            }
+                            target[k] = if off { 0.0 } else { v.clamp(-limits[k], limits[k]) };
+                        }
+                        sum.commands += 1;
+                        heartbeat = heartbeat.wrapping_add(1);
+                        let st = status(&rig, n, applied_seq, heartbeat, faults | latched, !off, &temps, unix_now());
+                        send_status(&mut link, &mut out, from, &st, now);
+                        last_status_ns = now;
+                    }
+                    Ok(Packet::Release(r)) => {
+                        let k = r.agent as usize;
+                        if k < na {
+                            rig.release(k);
+                            log(&format!(
+                                "emulator: the hand releases agent `{}`",
+                                cfg.setup.agents[k].name
+                            ));
+                        }
+                    }
+                    _ => sum.commands_rejected += 1,
+                },
+                Err(_) => break,
+            }
+        }
+        // the driver's command timeout
+        if let Some(last) = last_cmd_ns {
+            let gap_ns = now - last;
+            if gap_ns > u64::from(cmd_timeout_ms) * 1_000_000 && faults & fault::TIMEOUT == 0 {
+                faults |= fault::TIMEOUT;
+                let imax = rig.currents_a().iter().fold(0.0f64, |m, i| m.max(i.abs()));
+                target.fill(0.0);
+                sum.timeouts += 1;
+                zeroing = Some((now, imax));
+                log(&format!(
+                    "emulator: command timeout: outputs zeroed {:.1} ms after the last valid command (timeout {} ms), |i|max {:.3} A, unix_ns {}",
+                    gap_ns as f64 * 1e-6,
+                    cmd_timeout_ms,
+                    imax,
+                    unix_now()
+                ));
+            }
+        }
+        // scheduled driver faults (latched: the outputs stay off)
+        if let Some(t) = t_run {
+            if cfg.faults.driver_fault_s.is_some_and(|f| t >= f) && latched & fault::DRIVER == 0 {
+                latched |= fault::DRIVER;
+                target.fill(0.0);
+                log(&format!("emulator: injected driver fault at t = {t:.3} s: outputs off"));
+            }
+            if cfg.faults.overtemp_s.is_some_and(|f| t >= f) && latched & fault::OVER_TEMPERATURE == 0 {
+                latched |= fault::OVER_TEMPERATURE;
+                target.fill(0.0);
+                log(&format!("emulator: injected over-temperature of coil 0 at t = {t:.3} s: outputs off"));
+            }
+        }
+        // physics
+        rig.advance(&target);
+        for k in 0..n {
+            let i = rig.currents_a()[k];
+            sum.peak_current_a = sum.peak_current_a.max(i.abs());
+            let c = &sys.coils[k];
+            let a = (-step_s / c.thermal_time_constant_s).exp();
+            thermal[k] = i * i + (thermal[k] - i * i) * a;
+            temps[k] = (25.0 + 30.0 * thermal[k] / c.continuous_current_a.powi(2)) as f32;
+        }
+        if latched & fault::OVER_TEMPERATURE != 0 {
+            temps[0] = 95.0;
+        }
+        if let Some((at, imax)) = zeroing {
+            let now_max = rig.currents_a().iter().fold(0.0f64, |m, i| m.max(i.abs()));
+            if now_max <= 0.01 * imax.max(1e-3) {
+                log(&format!(
+                    "emulator: coil currents below 1 % ({:.4} A) {:.1} ms after the zeroing",
+                    now_max,
+                    (mono_ns() - at) as f64 * 1e-6
+                ));
+                zeroing = None;
+            }
+        }
+        // motion capture
+        if now >= next_frame_ns {
+            next_frame_ns += frame_every_ns;
+            frame_no += 1;
+            let in_window = |w: Option<super::faults::Window>| t_run.is_some_and(|t| w.is_some_and(|w| w.contains(t)));
+            if in_window(cfg.faults.dropout) {
+                // nothing this frame
+            } else if in_window(cfg.faults.freeze) && last_frame.is_some() {
+                if let Some((b, len)) = &last_frame {
+                    link.send(cfg.mocap_to, &b[..*len], now, true);
+                }
+            } else {
+                let mut f = Frame::empty();
+                f.header = Header {
+                    kind: 0,
+                    seq: frame_no,
+                    stamp_ns: unix_now() - (cfg.mocap_latency_s * 1e9) as u64,
+                    sent_ns: unix_now(),
+                };
+                for k in 0..na {
+                    let m = rig.measure(k);
+                    let a = &cfg.setup.agents[k];
+                    let na_ = dipole_axis(m[0], m[1]);
+                    let np = dipole_axis(m[2], m[3]);
+                    let pivot = rig.pivot(k);
+                    let tip = pivot + na_ * a.agent.magnet_lever_m;
+                    for (j, (id, n_, p)) in [(a.mocap_bodies[0], na_, pivot), (a.mocap_bodies[1], np, tip)]
+                        .into_iter()
+                        .enumerate()
+                    {
+                        let lost = cfg.faults.body_lost.is_some_and(|(b, w)| b == id && t_run.is_some_and(|t| w.contains(t)));
+                        f.bodies[2 * k + j] = Body {
+                            id,
+                            valid: !lost,
+                            position_m: [p.x, p.y, p.z],
+                            quat_wxyz: quat_for_axis(&n_),
+                        };
+                    }
+                }
+                f.n_bodies = 2 * na;
+                let len = protocol::encode_frame(&mut out, &f);
+                let mut keep = [0u8; MAX_PACKET];
+                keep[..len].copy_from_slice(&out[..len]);
+                last_frame = Some((keep, len));
+                link.send(cfg.mocap_to, &out[..len], now, true);
+                sum.frames += 1;
+            }
+        }
+        // heartbeat
+        if let Some(to) = peer {
+            if now - last_status_ns > 10_000_000 {
+                heartbeat = heartbeat.wrapping_add(1);
+                let on = target.iter().any(|&v| v != 0.0);
+                let st = status(&rig, n, applied_seq, heartbeat, faults | latched, on, &temps, unix_now());
+                send_status(&mut link, &mut out, to, &st, now);
+                last_status_ns = now;
+            }
+        }
+        link.flush(mono_ns());
+        if pacer.wait() > step_s {
+            sum.late_steps += 1;
+        }
+    }
+    log(&format!(
+        "emulator: stopped: {} commands applied, {} rejected, {} frames, {} timeouts, peak |i| {:.3} A, {} late steps",
+        sum.commands, sum.commands_rejected, sum.frames, sum.timeouts, sum.peak_current_a, sum.late_steps
+    ));
+    Ok(sum)
+}
+
+fn status(
+    rig: &Rig,
+    n: usize,
+    applied_seq: u64,
+    heartbeat: u32,
+    faults: u32,
+    enabled: bool,
+    temps: &[f32; MAX_COILS],
+    now_ns: u64,
+) -> Status {
+    let mut currents_a = [0f32; MAX_COILS];
+    for (c, i) in currents_a.iter_mut().zip(rig.currents_a()) {
+        *c = *i as f32;
+    }
+    Status {
+        header: Header {
+            kind: 0,
+            seq: u64::from(heartbeat),
+            stamp_ns: now_ns,
+            sent_ns: now_ns,
+        },
+        applied_seq,
+        heartbeat,
+        faults,
+        enabled,
+        n_coils: n,
+        currents_a,
+        temperatures_c: Some(*temps),
+    }
+}

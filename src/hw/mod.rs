@@ -1,0 +1,69 @@
+//! Backends that leave the process (DESIGN §3 `hw`): the UDP protocol for coil drivers and
+//! motion capture ([`protocol`], [`udp`]), the pose → angle convention they share
+//! ([`mocap`]), and the rig emulator that serves the protocol ([`emulator`], with
+//! [`faults`]). Nothing here blocks or allocates in the tick, and nothing is energised
+//! that the preflight refuses (the script runner checks before the first tick).
+
+pub mod emulator;
+pub mod faults;
+pub mod mocap;
+pub mod protocol;
+pub mod udp;
+
+use crate::runtime::backend::Backend;
+use crate::runtime::safety::SafetyConfig;
+use crate::sim::setup::Setup;
+
+/// Which rig a run drives (`--rig`, or the setup's `rig = "…"`).
+#[derive(Clone, Debug, PartialEq)]
+pub enum RigSpec {
+    /// The simulated rig in this process.
+    Sim,
+    /// Drivers and motion capture over UDP.
+    Udp(udp::UdpConfig),
+}
+
+impl RigSpec {
+    /// Parse `sim` or `udp:driver=HOST:PORT,mocap=PORT,…` for a setup's control period.
+    pub fn parse(spec: &str, period_s: f64) -> Result<RigSpec, String> {
+        let spec = spec.trim();
+        if spec == "sim" {
+            return Ok(RigSpec::Sim);
+        }
+        match spec.split_once(':') {
+            Some(("udp", rest)) => Ok(RigSpec::Udp(udp::UdpConfig::parse(rest, period_s)?)),
+            _ => Err(format!(
+                "rig `{spec}`: write `sim` or `udp:driver=HOST:PORT,mocap=PORT` (see docs/protocol.md)"
+            )),
+        }
+    }
+
+    /// The rig for a run: `--rig` if given, else the setup's `rig`, else the simulated rig.
+    pub fn choose(cli: Option<&str>, setup: &Setup) -> Result<RigSpec, String> {
+        let period = 1.0 / setup.system.control_rate_hz;
+        match cli.or(setup.rig.as_deref()) {
+            Some(s) => RigSpec::parse(s, period).map_err(|e| match (cli, &setup.rig) {
+                (None, Some(_)) => format!("{}: rig: {e}", setup.path.display()),
+                _ => format!("--rig: {e}"),
+            }),
+            None => Ok(RigSpec::Sim),
+        }
+    }
+
+    /// Connect a hardware rig: the backend and the safety settings for it (the staleness
+    /// budget of the link). `None` for the simulated rig.
+    pub fn connect(&self, setup: &Setup) -> Result<Option<(Box<dyn Backend>, SafetyConfig)>, String> {
+        match self {
+            RigSpec::Sim => Ok(None),
+            RigSpec::Udp(cfg) => {
+                let period = 1.0 / setup.system.control_rate_hz;
+                let safety = SafetyConfig {
+                    stale_budget_periods: cfg.stale_s / period,
+                    ..SafetyConfig::default()
+                };
+                let b = udp::UdpBackend::connect(cfg.clone(), setup)?;
+                Ok(Some((Box::new(b), safety)))
+            }
+        }
+    }
+}
