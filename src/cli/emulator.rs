@@ -83,14 +83,22 @@ pub fn run_cmd(a: EmulatorArgs) -> Result<(), CliError> {
     let faults = FaultSpec::parse(&a.faults).map_err(CliError::input)?;
     let cfg = EmulatorConfig {
         mocap_hz: a.mocap_hz.unwrap_or(setup.system.control_rate_hz),
-        driver_bind: addr(&format!("{}:{}", a.bind, a.driver_port), "--bind/--driver-port")?,
+        driver_bind: addr(
+            &format!("{}:{}", a.bind, a.driver_port),
+            "--bind/--driver-port",
+        )?,
         mocap_to: addr(&a.mocap_to, "--mocap-to")?,
         physics_hz: a.physics_hz,
         mocap_latency_s: 1e-3 * a.mocap_latency_ms.max(0.0),
         noise_rad: a.noise_rad.max(0.0),
         driver_timeout_ms: a.driver_timeout_ms.max(1),
         duration_s: a.duration,
-        rt: a.rt.config(),
+        // a tenth of a physics step of spinning is enough for the emulator's timing
+        rt: {
+            let mut rt = a.rt.config();
+            rt.spin_s = rt.spin_s.min(0.1 / a.physics_hz);
+            rt
+        },
         seed: a.seed,
         faults,
         true_model,

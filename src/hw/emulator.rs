@@ -88,7 +88,7 @@ struct Link {
 impl Link {
     /// Send through the impairments (`frame`: reordering applies).
     fn send(&mut self, to: SocketAddr, pkt: &[u8], now_ns: u64, frame: bool) {
-        let fate = self.imp.next();
+        let fate = self.imp.draw();
         if fate.lost {
             return;
         }
@@ -141,9 +141,7 @@ pub fn run(
         .map_err(|e| format!("rig-emulator: cannot listen on {}: {e}", cfg.driver_bind))?;
     sock.set_nonblocking(true)
         .map_err(|e| format!("rig-emulator: {e}"))?;
-    let out_sock = sock
-        .try_clone()
-        .map_err(|e| format!("rig-emulator: {e}"))?;
+    let out_sock = sock.try_clone().map_err(|e| format!("rig-emulator: {e}"))?;
     let mut link = Link {
         sock: out_sock,
         imp: Impairment::new(cfg.faults.clone(), cfg.seed),
@@ -205,11 +203,16 @@ pub fn run(
     let mut buf = [0u8; 2048];
     let mut out = [0u8; MAX_PACKET];
     let end_ns = cfg.duration_s.map(|d| mono0 + (d * 1e9) as u64);
+    let silent_from = cfg.faults.driver_silent_s;
     let send_status = |link: &mut Link,
                        out: &mut [u8; MAX_PACKET],
                        to: SocketAddr,
                        st: &Status,
-                       now: u64| {
+                       now: u64,
+                       t_run: Option<f64>| {
+        if silent_from.is_some_and(|s| t_run.is_some_and(|t| t >= s)) {
+            return;
+        }
         let len = protocol::encode_status(out, st);
         link.send(to, &out[..len], now, false);
     };
@@ -217,58 +220,70 @@ pub fn run(
         let now = mono_ns();
         let t_run = t0_ns.map(|t0| (now - t0) as f64 * 1e-9);
         // the driver link
-        loop {
-            match sock.recv_from(&mut buf) {
-                Ok((len, from)) => match protocol::decode(&buf[..len]) {
-                    Ok(Packet::Command(c)) => {
-                        if link.imp.command_lost() {
-                            continue;
-                        }
-                        if c.header.seq <= applied_seq || c.n_coils != n {
-                            sum.commands_rejected += 1;
-                            continue;
-                        }
-                        if t0_ns.is_none() {
-                            t0_ns = Some(now);
-                            log(&format!("emulator: first command from {from} (t = 0 of the fault schedule)"));
-                        }
-                        peer = Some(from);
-                        applied_seq = c.header.seq;
-                        last_cmd_ns = Some(now);
-                        cmd_timeout_ms = cfg.driver_timeout_ms.min(c.timeout_ms.max(1));
-                        if faults & fault::TIMEOUT != 0 {
-                            faults &= !fault::TIMEOUT;
-                            log("emulator: commands again after a timeout");
-                        }
-                        faults &= !fault::CLAMPED;
-                        let off = !c.enable || latched != 0;
-                        for k in 0..n {
-                            let v = f64::from(c.currents_a[k]);
-                            let v = if v.is_finite() { v } else { 0.0 };
-                            if v.abs() > limits[k] {
-                                faults |= fault::CLAMPED;
-                            }
-                            target[k] = if off { 0.0 } else { v.clamp(-limits[k], limits[k]) };
-                        }
-                        sum.commands += 1;
-                        heartbeat = heartbeat.wrapping_add(1);
-                        let st = status(&rig, n, applied_seq, heartbeat, faults | latched, !off, &temps, unix_now());
-                        send_status(&mut link, &mut out, from, &st, now);
-                        last_status_ns = now;
+        while let Ok((len, from)) = sock.recv_from(&mut buf) {
+            match protocol::decode(&buf[..len]) {
+                Ok(Packet::Command(c)) => {
+                    if link.imp.command_lost() {
+                        continue;
                     }
-                    Ok(Packet::Release(r)) => {
-                        let k = r.agent as usize;
-                        if k < na {
-                            rig.release(k);
-                            log(&format!(
-                                "emulator: the hand releases agent `{}`",
-                                cfg.setup.agents[k].name
-                            ));
-                        }
+                    if c.header.seq <= applied_seq || c.n_coils != n {
+                        sum.commands_rejected += 1;
+                        continue;
                     }
-                    _ => sum.commands_rejected += 1,
-                },
-                Err(_) => break,
+                    if t0_ns.is_none() {
+                        t0_ns = Some(now);
+                        log(&format!(
+                            "emulator: first command from {from} (t = 0 of the fault schedule)"
+                        ));
+                    }
+                    peer = Some(from);
+                    applied_seq = c.header.seq;
+                    last_cmd_ns = Some(now);
+                    cmd_timeout_ms = cfg.driver_timeout_ms.min(c.timeout_ms.max(1));
+                    if faults & fault::TIMEOUT != 0 {
+                        faults &= !fault::TIMEOUT;
+                        log("emulator: commands again after a timeout");
+                    }
+                    faults &= !fault::CLAMPED;
+                    let off = !c.enable || latched != 0;
+                    for k in 0..n {
+                        let v = f64::from(c.currents_a[k]);
+                        let v = if v.is_finite() { v } else { 0.0 };
+                        if v.abs() > limits[k] {
+                            faults |= fault::CLAMPED;
+                        }
+                        target[k] = if off {
+                            0.0
+                        } else {
+                            v.clamp(-limits[k], limits[k])
+                        };
+                    }
+                    sum.commands += 1;
+                    heartbeat = heartbeat.wrapping_add(1);
+                    let st = status(
+                        &rig,
+                        n,
+                        applied_seq,
+                        heartbeat,
+                        faults | latched,
+                        !off,
+                        &temps,
+                        unix_now(),
+                    );
+                    send_status(&mut link, &mut out, from, &st, now, t_run);
+                    last_status_ns = now;
+                }
+                Ok(Packet::Release(r)) => {
+                    let k = r.agent as usize;
+                    if k < na {
+                        rig.release(k);
+                        log(&format!(
+                            "emulator: the hand releases agent `{}`",
+                            cfg.setup.agents[k].name
+                        ));
+                    }
+                }
+                _ => sum.commands_rejected += 1,
             }
         }
         // the driver's command timeout
@@ -294,12 +309,18 @@ pub fn run(
             if cfg.faults.driver_fault_s.is_some_and(|f| t >= f) && latched & fault::DRIVER == 0 {
                 latched |= fault::DRIVER;
                 target.fill(0.0);
-                log(&format!("emulator: injected driver fault at t = {t:.3} s: outputs off"));
+                log(&format!(
+                    "emulator: injected driver fault at t = {t:.3} s: outputs off"
+                ));
             }
-            if cfg.faults.overtemp_s.is_some_and(|f| t >= f) && latched & fault::OVER_TEMPERATURE == 0 {
+            if cfg.faults.overtemp_s.is_some_and(|f| t >= f)
+                && latched & fault::OVER_TEMPERATURE == 0
+            {
                 latched |= fault::OVER_TEMPERATURE;
                 target.fill(0.0);
-                log(&format!("emulator: injected over-temperature of coil 0 at t = {t:.3} s: outputs off"));
+                log(&format!(
+                    "emulator: injected over-temperature of coil 0 at t = {t:.3} s: outputs off"
+                ));
             }
         }
         // physics
@@ -330,7 +351,9 @@ pub fn run(
         if now >= next_frame_ns {
             next_frame_ns += frame_every_ns;
             frame_no += 1;
-            let in_window = |w: Option<super::faults::Window>| t_run.is_some_and(|t| w.is_some_and(|w| w.contains(t)));
+            let in_window = |w: Option<super::faults::Window>| {
+                t_run.is_some_and(|t| w.is_some_and(|w| w.contains(t)))
+            };
             if in_window(cfg.faults.dropout) {
                 // nothing this frame
             } else if in_window(cfg.faults.freeze) && last_frame.is_some() {
@@ -352,11 +375,17 @@ pub fn run(
                     let np = dipole_axis(m[2], m[3]);
                     let pivot = rig.pivot(k);
                     let tip = pivot + na_ * a.agent.magnet_lever_m;
-                    for (j, (id, n_, p)) in [(a.mocap_bodies[0], na_, pivot), (a.mocap_bodies[1], np, tip)]
-                        .into_iter()
-                        .enumerate()
+                    for (j, (id, n_, p)) in [
+                        (a.mocap_bodies[0], na_, pivot),
+                        (a.mocap_bodies[1], np, tip),
+                    ]
+                    .into_iter()
+                    .enumerate()
                     {
-                        let lost = cfg.faults.body_lost.is_some_and(|(b, w)| b == id && t_run.is_some_and(|t| w.contains(t)));
+                        let lost = cfg
+                            .faults
+                            .body_lost
+                            .is_some_and(|(b, w)| b == id && t_run.is_some_and(|t| w.contains(t)));
                         f.bodies[2 * k + j] = Body {
                             id,
                             valid: !lost,
@@ -379,8 +408,17 @@ pub fn run(
             if now - last_status_ns > 10_000_000 {
                 heartbeat = heartbeat.wrapping_add(1);
                 let on = target.iter().any(|&v| v != 0.0);
-                let st = status(&rig, n, applied_seq, heartbeat, faults | latched, on, &temps, unix_now());
-                send_status(&mut link, &mut out, to, &st, now);
+                let st = status(
+                    &rig,
+                    n,
+                    applied_seq,
+                    heartbeat,
+                    faults | latched,
+                    on,
+                    &temps,
+                    unix_now(),
+                );
+                send_status(&mut link, &mut out, to, &st, now, t_run);
                 last_status_ns = now;
             }
         }

@@ -9,7 +9,8 @@
 //! - scheduled: `freeze=T+D` (frames repeated unchanged), `dropout=T+D` (no frames),
 //!   `body_lost=ID@T[+D]` (a rigid body reported invalid), `driver_fault=T`,
 //!   `overtemp=T` (coil 0 over its temperature limit); the driver faults latch and zero
-//!   the outputs, as a driver does.
+//!   the outputs, as a driver does; `driver_silent=T` (no more statuses, commands still
+//!   applied: a broken report path).
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -59,6 +60,9 @@ pub struct FaultSpec {
     pub driver_fault_s: Option<f64>,
     /// Coil 0 over temperature at this time (latched).
     pub overtemp_s: Option<f64>,
+    /// From this time the driver sends no more statuses (its report path is broken; it
+    /// still applies commands).
+    pub driver_silent_s: Option<f64>,
 }
 
 fn prob(k: &str, v: &str) -> Result<f64, String> {
@@ -124,9 +128,10 @@ impl FaultSpec {
                 }
                 "driver_fault" => f.driver_fault_s = Some(secs(k, v)?),
                 "overtemp" => f.overtemp_s = Some(secs(k, v)?),
+                "driver_silent" => f.driver_silent_s = Some(secs(k, v)?),
                 _ => {
                     return Err(format!(
-                        "--faults: unknown fault `{k}` — known: loss, delay_ms, jitter_ms, reorder, dup, corrupt, bad_version, truncate, freeze, dropout, body_lost, driver_fault, overtemp"
+                        "--faults: unknown fault `{k}` — known: loss, delay_ms, jitter_ms, reorder, dup, corrupt, bad_version, truncate, freeze, dropout, body_lost, driver_fault, overtemp, driver_silent"
                     ))
                 }
             }
@@ -174,7 +179,7 @@ impl Impairment {
 
     /// The fate of the next outgoing packet (always the same number of draws, so one
     /// probability does not shift the others' sequence).
-    pub fn next(&mut self) -> Fate {
+    pub fn draw(&mut self) -> Fate {
         let s = &self.spec;
         let d: [f64; 7] = std::array::from_fn(|_| self.rng.gen::<f64>());
         let at = self.rng.gen::<u32>() as usize;
@@ -232,11 +237,23 @@ mod tests {
             .expect("parses");
         assert_eq!(f.loss, 0.05);
         assert!((f.delay_s - 0.01).abs() < 1e-12 && (f.jitter_s - 0.005).abs() < 1e-12);
-        assert_eq!(f.freeze, Some(Window { from_s: 3.0, for_s: 0.5 }));
+        assert_eq!(
+            f.freeze,
+            Some(Window {
+                from_s: 3.0,
+                for_s: 0.5
+            })
+        );
         assert_eq!(f.body_lost.map(|b| b.0), Some(2));
-        assert!(FaultSpec::parse("loss=2").unwrap_err().contains("between 0 and 1"));
-        assert!(FaultSpec::parse("dropout=5").unwrap_err().contains("START+DURATION"));
-        assert!(FaultSpec::parse("los=0.1").unwrap_err().contains("known: loss"));
+        assert!(FaultSpec::parse("loss=2")
+            .unwrap_err()
+            .contains("between 0 and 1"));
+        assert!(FaultSpec::parse("dropout=5")
+            .unwrap_err()
+            .contains("START+DURATION"));
+        assert!(FaultSpec::parse("los=0.1")
+            .unwrap_err()
+            .contains("known: loss"));
     }
 
     #[test]
@@ -247,7 +264,7 @@ mod tests {
         let n = 20_000;
         let mut lost = 0;
         for _ in 0..n {
-            let (fa, fb) = (a.next(), b.next());
+            let (fa, fb) = (a.draw(), b.draw());
             assert_eq!(fa, fb);
             lost += usize::from(fa.lost);
         }

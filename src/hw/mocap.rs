@@ -78,10 +78,19 @@ mod tests {
 
     #[test]
     fn the_emulators_quaternions_invert_the_simulators_axis() {
-        for &(a, b) in &[(0.0, 0.0), (0.1, -0.05), (-0.3, 0.2), (0.7, 0.6), (-1.2, -0.4)] {
+        for &(a, b) in &[
+            (0.0, 0.0),
+            (0.1, -0.05),
+            (-0.3, 0.2),
+            (0.7, 0.6),
+            (-1.2, -0.4),
+        ] {
             let n = dipole_axis(a, b);
             let (ra, rb) = angles_of_quat(quat_for_axis(&n)).expect("unit");
-            assert!((ra - a).abs() < 1e-12 && (rb - b).abs() < 1e-12, "{a} {b}: {ra} {rb}");
+            assert!(
+                (ra - a).abs() < 1e-12 && (rb - b).abs() < 1e-12,
+                "{a} {b}: {ra} {rb}"
+            );
         }
         let (ra, _) = angles_of_quat(quat_for_axis(&-Vector3::z())).expect("unit");
         assert!((ra.abs() - std::f64::consts::PI).abs() < 1e-9);

@@ -10,7 +10,7 @@ pub mod mocap;
 pub mod protocol;
 pub mod udp;
 
-use crate::runtime::backend::Backend;
+use crate::runtime::backend::Connected;
 use crate::runtime::safety::SafetyConfig;
 use crate::sim::setup::Setup;
 
@@ -52,7 +52,7 @@ impl RigSpec {
 
     /// Connect a hardware rig: the backend and the safety settings for it (the staleness
     /// budget of the link). `None` for the simulated rig.
-    pub fn connect(&self, setup: &Setup) -> Result<Option<(Box<dyn Backend>, SafetyConfig)>, String> {
+    pub fn connect(&self, setup: &Setup) -> Result<Option<Connected>, String> {
         match self {
             RigSpec::Sim => Ok(None),
             RigSpec::Udp(cfg) => {

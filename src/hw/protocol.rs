@@ -208,7 +208,9 @@ pub struct Release {
     pub agent: u8,
 }
 
-/// A decoded packet.
+/// A decoded packet. Frames are large (≈ 1 KB) and kept inline on purpose: decoding runs
+/// on the tick, where nothing is boxed.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Packet {
     /// A coil command.
@@ -424,7 +426,9 @@ pub fn decode(d: &[u8]) -> Result<Packet, DecodeError> {
             let flags = r.u8()?;
             let timeout_ms = r.u16()?;
             if n > MAX_COILS {
-                return Err(DecodeError::BadPayload("more coils than the protocol allows"));
+                return Err(DecodeError::BadPayload(
+                    "more coils than the protocol allows",
+                ));
             }
             let mut currents_a = [0f32; MAX_COILS];
             for c in currents_a.iter_mut().take(n) {
@@ -446,7 +450,9 @@ pub fn decode(d: &[u8]) -> Result<Packet, DecodeError> {
             let flags = r.u8()?;
             let _ = r.u16()?;
             if n > MAX_COILS {
-                return Err(DecodeError::BadPayload("more coils than the protocol allows"));
+                return Err(DecodeError::BadPayload(
+                    "more coils than the protocol allows",
+                ));
             }
             let mut currents_a = [0f32; MAX_COILS];
             for c in currents_a.iter_mut().take(n) {

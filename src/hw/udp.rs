@@ -307,8 +307,13 @@ impl UdpBackend {
             stamp_ns: now,
             sent_ns: now,
         };
-        let n =
-            protocol::encode_command(&mut self.out, &h, enable, self.cfg.driver_timeout_ms, currents_a);
+        let n = protocol::encode_command(
+            &mut self.out,
+            &h,
+            enable,
+            self.cfg.driver_timeout_ms,
+            currents_a,
+        );
         match self.driver.send(&self.out[..n]) {
             Ok(_) => self.counters.commands += 1,
             Err(_) => self.counters.send_errors += 1,
@@ -383,18 +388,13 @@ impl UdpBackend {
                 }
             }
         }
-        loop {
-            match self.driver.recv(&mut self.buf) {
-                Ok(n) => {
-                    let arr_s = self.now_s();
-                    match protocol::decode(&self.buf[..n]) {
-                        Ok(Packet::Status(s)) => self.on_status(&s, arr_s),
-                        _ => self.counters.rejected += 1,
-                    }
-                }
-                // nothing waiting; or the driver's port is closed (ICMP port unreachable):
-                // the status timeout judges the link
-                Err(_) => break,
+        // until nothing is waiting, or the driver's port is closed (ICMP port unreachable):
+        // the status timeout judges the link
+        while let Ok(n) = self.driver.recv(&mut self.buf) {
+            let arr_s = self.now_s();
+            match protocol::decode(&self.buf[..n]) {
+                Ok(Packet::Status(s)) => self.on_status(&s, arr_s),
+                _ => self.counters.rejected += 1,
             }
         }
     }
@@ -441,8 +441,7 @@ impl Backend for UdpBackend {
         self.last_cmd.copy_from_slice(currents_a);
         let enable = currents_a.iter().any(|&i| i != 0.0);
         self.send(currents_a, enable);
-        self.latency_s = if self.frame_capture_ns != self.frame_used_ns && !self.clocks_unsynced
-        {
+        self.latency_s = if self.frame_capture_ns != self.frame_used_ns && !self.clocks_unsynced {
             self.frame_used_ns = self.frame_capture_ns;
             (self.unix_now_ns() as f64 - self.frame_capture_ns as f64) * 1e-9
         } else {

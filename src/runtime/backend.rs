@@ -6,6 +6,9 @@
 use crate::sim::rig::Rig;
 use nalgebra::Vector3;
 
+/// A connected hardware backend with the safety settings for its link.
+pub type Connected = (Box<dyn Backend>, crate::runtime::safety::SafetyConfig);
+
 /// Which kind of backend.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum BackendKind {

@@ -122,7 +122,8 @@ pub fn enter(cfg: &RtConfig) -> RtReport {
         if ok {
             r.cpu = Some(cpu);
         } else {
-            r.refused.push(format!("pin to CPU {cpu}: {}", errno_text()));
+            r.refused
+                .push(format!("pin to CPU {cpu}: {}", errno_text()));
         }
     }
     if let Some(p) = cfg.fifo_priority {

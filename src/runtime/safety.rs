@@ -50,7 +50,9 @@ impl std::fmt::Display for StopReason {
             }
             StopReason::NonFinite(w) => write!(f, "non-finite value in {w}"),
             StopReason::Thermal(c) => write!(f, "coil {c} reached 100 % of its I²t thermal budget"),
-            StopReason::AllTripped => write!(f, "every agent tripped (angle limit or tracking lost)"),
+            StopReason::AllTripped => {
+                write!(f, "every agent tripped (angle limit or tracking lost)")
+            }
             StopReason::Backend(m) => write!(f, "hardware: {m}"),
         }
     }

@@ -23,13 +23,8 @@ pub struct BackendFactory(
     pub  Arc<
         dyn Fn(
                 &crate::sim::setup::Setup,
-            ) -> Result<
-                Option<(
-                    Box<dyn crate::runtime::backend::Backend>,
-                    crate::runtime::safety::SafetyConfig,
-                )>,
-                String,
-            > + Send
+            ) -> Result<Option<crate::runtime::backend::Connected>, String>
+            + Send
             + Sync,
     >,
 );
@@ -114,10 +109,15 @@ fn realtime_loop(
     use std::sync::atomic::Ordering;
     let report = enter(rt);
     s.timing.rt_report = Some(report.summary());
-    s.log_line("info", "runtime", &format!("real-time loop: {}", report.summary()));
+    s.log_line(
+        "info",
+        "runtime",
+        &format!("real-time loop: {}", report.summary()),
+    );
     snap.publish_start(s.rt.time_s(), s.rt.period_s());
     let mut pacer = Pacer::new(s.rt.period_s(), rt.spin_s);
     let mut last_wake: Option<u64> = None;
+    let mut overran = false;
     loop {
         let lateness = pacer.wait();
         let wake = mono_ns();
@@ -127,7 +127,9 @@ fn realtime_loop(
         if let Some(l) = last_wake {
             s.timing.period_sum_s += (wake - l) as f64 * 1e-9;
         }
+        let period_s = last_wake.map_or(s.rt.period_s(), |l| (wake - l) as f64 * 1e-9);
         last_wake = Some(wake);
+        s.rt.note_loop_timing(period_s, lateness, overran);
         s.timing.ticks += 1;
         let ticked = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
             if s.stopped.is_none() {
@@ -159,7 +161,8 @@ fn realtime_loop(
             snap.publish_stop(why);
         }
         drain_jobs(rx, &mut s);
-        if pacer.overran() {
+        overran = pacer.overran();
+        if overran {
             s.timing.overruns += 1;
         }
         if s.rt.safety.state() == crate::runtime::safety::SafetyState::Off {
@@ -409,9 +412,8 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
         }
     };
     ast.set_source(name);
-    let hardware = session.with(|g| {
-        g.rt.backend().kind() != crate::runtime::backend::BackendKind::Sim
-    })?;
+    let hardware =
+        session.with(|g| g.rt.backend().kind() != crate::runtime::backend::BackendKind::Sim)?;
     if opts.auto_release {
         session.set_operator(Box::new(AutoOperator));
     }

@@ -1,0 +1,611 @@
+//! The hardware path end to end over real loopback sockets: `emns script --rig udp:…`
+//! against `emns rig-emulator` in its own process, with the faults of issue 11 injected by
+//! the emulator (per packet, seeded) or on a schedule (seconds from emns's first command),
+//! and the processes killed with SIGKILL. Each test asserts the outcome (keeps balancing /
+//! holds / ramps down / zero within N periods), that the event is in the recording, that
+//! the recording is finalized, and the exit code. One more test drives emns from the Python
+//! driver bridge written from docs/protocol.md alone.
+//!
+//! The tests run one at a time (a lock): both processes are real-time loops and the
+//! machine has two cores. Every child has a time bound and is killed on drop.
+
+use emns::record::reader::Log;
+use std::io::Read;
+use std::net::UdpSocket;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+static SERIAL: Mutex<()> = Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("emns-hw-{}", std::process::id()));
+    std::fs::create_dir_all(&d).expect("tmp");
+    d.join(name)
+}
+
+fn free_port() -> u16 {
+    UdpSocket::bind("127.0.0.1:0")
+        .and_then(|s| s.local_addr())
+        .map(|a| a.port())
+        .expect("a free loopback port")
+}
+
+/// A child process killed when dropped.
+struct Proc {
+    child: Child,
+    out: PathBuf,
+}
+
+impl Proc {
+    fn log(&self) -> String {
+        std::fs::read_to_string(&self.out).unwrap_or_default()
+    }
+    fn kill(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+impl Drop for Proc {
+    fn drop(&mut self) {
+        self.kill();
+    }
+}
+
+fn spawn(args: &[&str], out: &Path) -> Proc {
+    let f = std::fs::File::create(out).expect("log file");
+    let e = f.try_clone().expect("clone");
+    let child = Command::new(env!("CARGO_BIN_EXE_emns"))
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(f)
+        .stderr(e)
+        .spawn()
+        .expect("spawn emns");
+    Proc {
+        child,
+        out: out.to_path_buf(),
+    }
+}
+
+/// An emulator for `setup` with `faults`, listening on a fresh port and sending frames to
+/// another; returns it with (driver port, mocap port).
+fn emulator(name: &str, setup: &str, faults: &str) -> (Proc, u16, u16) {
+    let (dp, mp) = (free_port(), free_port());
+    let p = spawn(
+        &[
+            "rig-emulator",
+            "--setup",
+            setup,
+            "--driver-port",
+            &dp.to_string(),
+            "--mocap-to",
+            &format!("127.0.0.1:{mp}"),
+            "--faults",
+            faults,
+            "--duration",
+            "90",
+        ],
+        &tmp(&format!("{name}.emulator.log")),
+    );
+    let t0 = Instant::now();
+    while !p.log().contains("emulator:") {
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "emulator did not start: {}",
+            p.log()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    (p, dp, mp)
+}
+
+/// The result of an emns run.
+struct Run {
+    code: i32,
+    out: String,
+    recording: PathBuf,
+}
+
+impl Run {
+    fn log(&self) -> Log {
+        Log::read(&self.recording).expect("the recording is finalized and readable")
+    }
+    fn end(&self) -> std::collections::BTreeMap<String, String> {
+        self.log()
+            .meta("emns.end")
+            .cloned()
+            .expect("emns.end metadata: the recording was finalized")
+    }
+    fn safety_events(&self) -> Vec<String> {
+        self.log()
+            .json("/events")
+            .expect("events")
+            .iter()
+            .filter(|e| e["kind"] == "safety")
+            .map(|e| e["label"].as_str().unwrap_or("").to_string())
+            .collect()
+    }
+}
+
+fn emns_script(name: &str, src: &str, dp: u16, mp: u16, rig_extra: &str, bound_s: u64) -> Run {
+    let script = tmp(&format!("{name}.rhai"));
+    std::fs::write(&script, src).expect("script");
+    let rec = tmp(&format!("{name}.mcap"));
+    let rig = format!("udp:driver=127.0.0.1:{dp},mocap=127.0.0.1:{mp}{rig_extra}");
+    let args = vec![
+        "script",
+        script.to_str().expect("utf8"),
+        "--rig",
+        &rig,
+        "--operator",
+        "auto",
+        "--record",
+        rec.to_str().expect("utf8"),
+    ];
+    let mut p = spawn(&args, &tmp(&format!("{name}.emns.log")));
+    let t0 = Instant::now();
+    let code = loop {
+        if let Some(st) = p.child.try_wait().expect("wait") {
+            break st.code().unwrap_or(-1);
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(bound_s),
+            "emns did not end within {bound_s} s: {}",
+            p.log()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    Run {
+        code,
+        out: p.log(),
+        recording: rec,
+    }
+}
+
+/// One pendulum, released, balancing for `run_s`; the expectation is that it stays up.
+fn one(run_s: f64) -> String {
+    format!(
+        "// setup: octomag-1x3d\n\
+         let a = rig().agent(\"a\");\n\
+         a.release();\n\
+         wait({run_s});\n\
+         let s = a.stats(2.0);\n\
+         print(`phi_max ${{to_deg(s.phi_max)}} current_max ${{s.current_max_a}}`);\n\
+         expect_lt(s.phi_max, deg(3.0), \"upright\");\n"
+    )
+}
+
+/// The common checks of every run: coils at zero at the end, recording finalized with the
+/// exit code, the UDP backend named.
+fn finalized(r: &Run) {
+    assert!(r.out.contains("coils at zero: yes"), "{}", r.out);
+    let end = r.end();
+    assert_eq!(
+        end.get("exit_code").map(String::as_str),
+        Some(r.code.to_string().as_str())
+    );
+    assert!(
+        end.get("backend").is_some_and(|b| b.starts_with("udp")),
+        "{end:?}"
+    );
+    let log = r.log();
+    let cmds = log.json("/coils/command").expect("commands");
+    let last = cmds.last().expect("a command");
+    let currents = emns::record::reader::numbers(last, "currents_a").expect("currents");
+    assert!(
+        currents.iter().all(|&i| i == 0.0),
+        "last command {currents:?}"
+    );
+}
+
+/// The staleness budget of the keep-balancing tests: this CI machine is a VM that stalls a
+/// process for up to ~20 ms now and then (measured: lateness maxima of 5–26 ms of a
+/// SCHED_FIFO loop), which the default 20 ms budget would turn into a ramp-down whatever
+/// the fault. 40 ms keeps the tests about the fault, not the VM.
+const VM_STALE: &str = ",stale_ms=40";
+
+/// Keeps balancing through the fault: exit 0, no stop other than the end of the script.
+fn keeps_balancing(name: &str, faults: &str) -> Run {
+    let _g = serial();
+    let (emu, dp, mp) = emulator(name, "octomag-1x3d", faults);
+    let r = emns_script(name, &one(5.0), dp, mp, VM_STALE, 60);
+    drop(emu);
+    assert_eq!(r.code, 0, "{}", r.out);
+    assert!(
+        r.out.contains("pass") && !r.out.contains("FAIL"),
+        "{}",
+        r.out
+    );
+    let stops: Vec<String> = r
+        .safety_events()
+        .into_iter()
+        .filter(|e| e.contains("stopping"))
+        .collect();
+    assert_eq!(stops.len(), 1, "{stops:?}");
+    assert!(stops[0].contains("completed"), "{stops:?}");
+    finalized(&r);
+    r
+}
+
+/// Stops because of the fault: exit 1, the stop's reason in the recording, the coils at
+/// zero within `max_periods` of `fault_at_s` (run time of the fault ≈ schedule time).
+fn stops(name: &str, setup_src: &str, faults: &str, reason: &str, max_periods: f64) -> Run {
+    let _g = serial();
+    let setup = emns::script::runner::setup_directive(setup_src).expect("setup line");
+    let (emu, dp, mp) = emulator(name, &setup, faults);
+    let r = emns_script(name, setup_src, dp, mp, "", 60);
+    drop(emu);
+    assert_eq!(r.code, 1, "{}", r.out);
+    let ev = r.safety_events();
+    let stop = ev
+        .iter()
+        .find(|e| e.contains("stopping"))
+        .unwrap_or_else(|| panic!("no stop event: {ev:?}"));
+    assert!(
+        stop.contains(reason),
+        "stop `{stop}` is not `{reason}`: {ev:?}"
+    );
+    let t_of = |e: &str| -> f64 {
+        e.trim_start_matches("t = ")
+            .split(' ')
+            .next()
+            .and_then(|v| v.parse().ok())
+            .expect("t = … s")
+    };
+    let off = ev
+        .iter()
+        .find(|e| e.contains("coils at zero"))
+        .expect("off event");
+    let first = ev
+        .iter()
+        .find(|e| !e.contains("clamped"))
+        .expect("first event");
+    let periods = (t_of(off) - t_of(first)) / 0.005;
+    assert!(
+        periods <= max_periods,
+        "zero {periods:.0} periods after the first event: {ev:?}"
+    );
+    finalized(&r);
+    r
+}
+
+#[test]
+fn five_percent_packet_loss_keeps_balancing() {
+    keeps_balancing("loss5", "loss=0.05");
+}
+
+#[test]
+fn thirty_percent_packet_loss_ramps_down_on_staleness() {
+    // four frames in a row lost (p = 0.3⁴ per tick) exceed the 20 ms budget within a second
+    let r = stops("loss30", &one(8.0), "loss=0.3", "stale", 60.0);
+    assert!(r.out.contains("measurement"), "{}", r.out);
+}
+
+#[test]
+fn delay_and_jitter_up_to_three_periods_keep_balancing() {
+    // 5 ms capture latency + 5–15 ms link delay: up to 20 ms capture → arrival
+    let r = keeps_balancing("delay", "delay_ms=5,jitter_ms=10");
+    let end = r.end();
+    let p99: f64 = end["latency_p99_s"].parse().expect("latency");
+    assert!(p99 > 0.012 && p99 < 0.03, "latency p99 {p99}");
+}
+
+#[test]
+fn reordered_and_duplicated_frames_are_dropped_and_it_keeps_balancing() {
+    let r = keeps_balancing("reorder", "reorder=0.2,dup=0.2");
+    let link = r.end()["link"].clone();
+    let old: u64 = link
+        .split(" old or duplicate")
+        .next()
+        .and_then(|s| s.rsplit('(').next())
+        .and_then(|s| s.trim().parse().ok())
+        .expect("old count");
+    assert!(old > 100, "{link}");
+}
+
+#[test]
+fn corrupt_packets_are_rejected_and_it_keeps_balancing() {
+    let r = keeps_balancing("corrupt", "corrupt=0.03,bad_version=0.03,truncate=0.03");
+    let link = r.end()["link"].clone();
+    let rejected: u64 = link
+        .split(" rejected")
+        .next()
+        .and_then(|s| s.rsplit(", ").next())
+        .and_then(|s| s.trim().parse().ok())
+        .expect("rejected count");
+    assert!(rejected > 50, "{link}");
+}
+
+#[test]
+fn frozen_motion_capture_holds_then_ramps_down() {
+    let r = stops("freeze", &one(6.0), "freeze=2+2", "stale", 60.0);
+    assert!(r
+        .safety_events()
+        .iter()
+        .any(|e| e.contains("holding the last command")));
+}
+
+#[test]
+fn a_motion_capture_dropout_of_a_tenth_of_a_second_ramps_down() {
+    stops("dropout01", &one(6.0), "dropout=2+0.1", "stale", 60.0);
+}
+
+#[test]
+fn a_motion_capture_dropout_of_two_seconds_ramps_down() {
+    stops("dropout2", &one(6.0), "dropout=2+2", "stale", 60.0);
+}
+
+#[test]
+fn a_lost_rigid_body_drops_its_agent_and_the_other_keeps_balancing() {
+    let _g = serial();
+    // body 2 is the left agent's pendulum (default ids: agent k → 2k+1, 2k+2)
+    let (emu, dp, mp) = emulator("body", "octomag-2x3d", "body_lost=2@3");
+    let src = "// setup: octomag-2x3d\n\
+        let l = rig().agent(\"left\");\n\
+        let r = rig().agent(\"right\");\n\
+        l.release();\n\
+        r.release();\n\
+        wait(6.0);\n\
+        let s = r.stats(2.0);\n\
+        expect_lt(s.phi_max, deg(3.0), \"right upright\");\n";
+    let run = emns_script("body", src, dp, mp, VM_STALE, 60);
+    drop(emu);
+    let ev = run.safety_events();
+    assert!(
+        ev.iter().any(|e| e.contains("agent left not tracked")),
+        "{ev:?}\n{}",
+        run.out
+    );
+    assert!(
+        !ev.iter().any(|e| e.contains("right not tracked")),
+        "{ev:?}"
+    );
+    assert_eq!(run.code, 0, "{}", run.out);
+    finalized(&run);
+}
+
+#[test]
+fn a_driver_fault_ramps_down() {
+    stops(
+        "driverfault",
+        &one(6.0),
+        "driver_fault=2",
+        "driver fault",
+        60.0,
+    );
+}
+
+#[test]
+fn driver_over_temperature_ramps_down() {
+    stops(
+        "overtemp",
+        &one(6.0),
+        "overtemp=2",
+        "over-temperature",
+        60.0,
+    );
+}
+
+#[test]
+fn a_silent_driver_is_a_lost_link_and_emns_ramps_down() {
+    // statuses stop at 2 s (commands still applied): lost after 100 ms, then the ramp
+    let r = stops(
+        "silent",
+        &one(6.0),
+        "driver_silent=2",
+        "link lost: no status from the driver",
+        80.0,
+    );
+    assert!(r.out.contains("link lost"), "{}", r.out);
+}
+
+#[test]
+fn a_killed_emulator_stops_the_run_and_emns_ramps_down() {
+    let _g = serial();
+    let (mut emu, dp, mp) = emulator("emukill", "octomag-1x3d", "");
+    let killer = std::thread::spawn(move || {
+        std::thread::sleep(Duration::from_secs(3));
+        emu.kill();
+        emu
+    });
+    let r = emns_script("emukill", &one(8.0), dp, mp, "", 60);
+    drop(killer.join());
+    assert_eq!(r.code, 1, "{}", r.out);
+    // frames and statuses stop together: the frames' 20 ms budget runs out first
+    let ev = r.safety_events();
+    let stop = ev.iter().find(|e| e.contains("stopping")).expect("a stop");
+    assert!(
+        stop.contains("stale") || stop.contains("link lost"),
+        "{ev:?}"
+    );
+    let t = |e: &String| -> f64 {
+        e.trim_start_matches("t = ")
+            .split(' ')
+            .next()
+            .and_then(|v| v.parse().ok())
+            .expect("t")
+    };
+    let off = ev
+        .iter()
+        .find(|e| e.contains("coils at zero"))
+        .expect("off");
+    assert!(t(off) - t(stop) <= 0.26, "{ev:?}");
+    assert!(t(stop) > 2.5 && t(stop) < 3.5, "{ev:?}");
+    finalized(&r);
+}
+
+#[test]
+fn emns_killed_with_sigkill_leaves_the_coils_off_within_the_driver_timeout() {
+    let _g = serial();
+    let (emu, dp, mp) = emulator("sigkill", "octomag-1x3d", "");
+    let script = tmp("sigkill.rhai");
+    std::fs::write(&script, one(30.0)).expect("script");
+    let rig = format!("udp:driver=127.0.0.1:{dp},mocap=127.0.0.1:{mp}");
+    let mut p = spawn(
+        &[
+            "script",
+            script.to_str().expect("utf8"),
+            "--rig",
+            &rig,
+            "--operator",
+            "auto",
+        ],
+        &tmp("sigkill.emns.log"),
+    );
+    std::thread::sleep(Duration::from_secs(3));
+    p.kill(); // SIGKILL: no handler, no ramp, no last command
+    let t0 = Instant::now();
+    let line = loop {
+        if let Some(l) = emu
+            .log()
+            .lines()
+            .find(|l| l.contains("command timeout") && !l.contains("|i|max 0.000 A"))
+        {
+            break l.to_string();
+        }
+        assert!(t0.elapsed() < Duration::from_secs(5), "{}", emu.log());
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    // "outputs zeroed 51.0 ms after the last valid command (timeout 50 ms)"
+    let gap_ms: f64 = line
+        .split("zeroed ")
+        .nth(1)
+        .and_then(|s| s.split(" ms").next())
+        .and_then(|s| s.parse().ok())
+        .expect("gap");
+    assert!((50.0..=53.0).contains(&gap_ms), "{line}");
+    // and the currents follow the zeroing down within a few driver time constants
+    std::thread::sleep(Duration::from_millis(300));
+    let log = emu.log();
+    let below = log
+        .lines()
+        .skip_while(|l| !l.contains(&line))
+        .find(|l| l.contains("below 1 %"))
+        .unwrap_or_else(|| panic!("{log}"));
+    let ms: f64 = below
+        .split(") ")
+        .nth(1)
+        .and_then(|s| s.split(" ms").next())
+        .and_then(|s| s.parse().ok())
+        .expect("decay time");
+    assert!(ms < 60.0, "{below}");
+    eprintln!("SIGKILL: {line}\n{below}");
+}
+
+#[test]
+fn the_two_agent_circles_experiment_passes_on_the_emulator_as_on_the_simulated_rig() {
+    let _g = serial();
+    let (emu, dp, mp) = emulator("circles", "octomag-2x3d", "");
+    let src = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/octomag_2x3d_circles.rhai"),
+    )
+    .expect("experiment");
+    let r = emns_script("circles", &src, dp, mp, VM_STALE, 90);
+    drop(emu);
+    assert_eq!(r.code, 0, "{}", r.out);
+    assert!(
+        r.out.contains("expectations: 4 passed, 0 failed"),
+        "{}",
+        r.out
+    );
+    finalized(&r);
+    // the loop kept its period: the jitter recorded at the end of the run
+    let end = r.end();
+    assert!(
+        end.contains_key("jitter_p99_s") && end.contains_key("latency_p50_s"),
+        "{end:?}"
+    );
+}
+
+#[test]
+fn a_missing_driver_is_refused_before_anything_is_energised() {
+    let _g = serial();
+    let (dp, mp) = (free_port(), free_port());
+    let r = emns_script("nodriver", &one(1.0), dp, mp, ",connect_s=0.5", 20);
+    assert_eq!(r.code, 2, "{}", r.out);
+    assert!(r.out.contains("no status from the driver"), "{}", r.out);
+    assert!(r.out.contains("rig-emulator"), "{}", r.out);
+}
+
+#[test]
+fn the_python_bridge_written_from_the_protocol_document_drives_emns() {
+    let _g = serial();
+    let mp = free_port();
+    let port_file = tmp("py.port");
+    let report = tmp("py.json");
+    let _ = std::fs::remove_file(&port_file);
+    let mut py = Command::new("python3")
+        .arg(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/udp_driver.py"))
+        .args(["--port", "0", "--port-file"])
+        .arg(&port_file)
+        .args(["--mocap-to", &format!("127.0.0.1:{mp}")])
+        .args(["--coils", "8", "--bodies", "1,2", "--tilt-deg", "1.0"])
+        .args(["--duration", "8", "--report"])
+        .arg(&report)
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("python3");
+    let t0 = Instant::now();
+    let dp: u16 = loop {
+        if let Some(p) = std::fs::read_to_string(&port_file)
+            .ok()
+            .and_then(|s| s.trim().parse().ok())
+        {
+            break p;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(10),
+            "python bridge did not start"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    // a fixed pose 1° off upright: the controller asks for currents; no physics answers
+    let src = "// setup: octomag-1x3d\n\
+        let a = rig().agent(\"a\");\n\
+        a.release();\n\
+        wait(2.0);\n\
+        let m = a.angles();\n\
+        print(`alpha ${to_deg(m.alpha)}`);\n\
+        expect(abs(to_deg(m.alpha) - 1.0) < 1e-6, \"the bridge's pose reads as α = 1°\");\n";
+    let r = emns_script("py", src, dp, mp, "", 30);
+    let st = py.wait().expect("python ends");
+    let mut err = String::new();
+    if let Some(mut e) = py.stderr.take() {
+        let _ = e.read_to_string(&mut err);
+    }
+    assert!(st.success(), "python bridge failed: {err}");
+    assert_eq!(r.code, 0, "{}", r.out);
+    finalized(&r);
+    let rep: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).expect("report")).expect("json");
+    assert_eq!(rep["rejected"], 0, "{rep}");
+    assert!(rep["commands"].as_u64().unwrap_or(0) > 300, "{rep}");
+    assert!(
+        rep["max_abs_current_a"].as_f64().unwrap_or(0.0) > 0.01,
+        "{rep}"
+    );
+    assert_eq!(rep["releases"], serde_json::json!([0]), "{rep}");
+    assert_eq!(rep["last_enable"], false, "{rep}");
+    assert_eq!(rep["timeout_ms_seen"], 50, "{rep}");
+    assert!(
+        rep["last_currents"]
+            .as_array()
+            .is_some_and(|v| v.iter().all(|i| i.as_f64() == Some(0.0))),
+        "{rep}"
+    );
+    // emns read the bridge's statuses: the measured currents in the recording are the
+    // applied set-points the bridge echoed
+    let log = r.log();
+    let meas = log.json("/coils/measured").expect("measured");
+    assert!(meas
+        .iter()
+        .any(|m| emns::record::reader::numbers(m, "currents_a")
+            .is_some_and(|v| v.iter().any(|i| i.abs() > 0.01))));
+}
