@@ -22,6 +22,15 @@ pub struct BenchArgs {
     /// present, else the nominal octomag system).
     #[arg(long)]
     calibration: Option<PathBuf>,
+    /// Instead: the real-time loop against a bare SCHED_FIFO + spin reference loop, idle and
+    /// with one CPU hog per core (wake-up lateness p50/p99/max, overruns, recorder drops).
+    #[arg(long)]
+    realtime: bool,
+    /// Seconds per loop and condition for `--realtime`.
+    #[arg(long, default_value_t = 20.0)]
+    seconds: f64,
+    #[command(flatten)]
+    rt: super::script::RtArgs,
 }
 
 fn median_ns(iters: u64, mut f: impl FnMut()) -> f64 {
@@ -42,6 +51,9 @@ fn median_ns(iters: u64, mut f: impl FnMut()) -> f64 {
 }
 
 pub fn run(a: BenchArgs) -> Result<(), CliError> {
+    if a.realtime {
+        return super::bench_rt::run(a.seconds.clamp(1.0, 3600.0), &a.rt.config());
+    }
     let (model, source): (FieldModel, String) = match &a.calibration {
         Some(c) => (load_mpem_yaml(c)?, c.display().to_string()),
         None => {

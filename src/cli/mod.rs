@@ -4,6 +4,7 @@
 
 mod allocate;
 mod bench;
+mod bench_rt;
 mod emulator;
 mod field;
 mod figure;
