@@ -231,6 +231,13 @@ fn keeps_balancing(name: &str, faults: &str) -> Run {
     assert_eq!(stops.len(), 1, "{stops:?}");
     assert!(stops[0].contains("completed"), "{stops:?}");
     finalized(&r);
+    let phi = r
+        .out
+        .lines()
+        .find(|l| l.contains("phi_max"))
+        .unwrap_or("")
+        .to_string();
+    eprintln!("MEASURED {name}: {phi} · {}", r.end()["link"]);
     r
 }
 
@@ -268,6 +275,10 @@ fn stops(name: &str, setup_src: &str, faults: &str, reason: &str, max_periods: f
         .find(|e| !e.contains("clamped"))
         .expect("first event");
     let periods = (t_of(off) - t_of(first)) / 0.005;
+    eprintln!(
+        "MEASURED {name}: first event → coils at zero {periods:.0} periods ({:.0} ms); stop: {stop}",
+        (t_of(off) - t_of(first)) * 1e3
+    );
     assert!(
         periods <= max_periods,
         "zero {periods:.0} periods after the first event: {ev:?}"
@@ -608,4 +619,92 @@ fn the_python_bridge_written_from_the_protocol_document_drives_emns() {
         .iter()
         .any(|m| emns::record::reader::numbers(m, "currents_a")
             .is_some_and(|v| v.iter().any(|i| i.abs() > 0.01))));
+}
+
+#[test]
+fn on_hardware_an_infeasible_configuration_is_refused_before_it_is_applied() {
+    let _g = serial();
+    // the paper's 2×2D field alignment at 65 mT needs a coil beyond 16 A: the preflight
+    // that only warns on the simulated rig refuses on the UDP backend (without --force)
+    let (emu, dp, mp) = emulator("refuse", "octomag-2x2d", "");
+    let src = "// setup: octomag-2x2d\n\
+        let rig = rig();\n\
+        let l = rig.agent(\"left\");\n\
+        rig.control(#{ paradigm: \"field\", field_t: 0.065, allocation: \"field_alignment\" });\n\
+        l.release();\n\
+        wait(1.0);\n";
+    let r = emns_script("refuse", src, dp, mp, "", 30);
+    drop(emu);
+    assert_eq!(r.code, 2, "{}", r.out);
+    assert!(r.out.contains("refusing to energise"), "{}", r.out);
+    assert!(r.out.contains("--force"), "{}", r.out);
+    finalized(&r);
+    // the torque controller of the start ran (the operator holds the pendulums), the
+    // field configuration was never applied: no coil came near its 16.7 A
+    let log = r.log();
+    let cmds = log.json("/coils/command").expect("commands");
+    let peak = cmds
+        .iter()
+        .filter_map(|c| emns::record::reader::numbers(c, "currents_a"))
+        .flatten()
+        .fold(0.0f64, |m, i| m.max(i.abs()));
+    assert!(peak < 4.0, "peak command {peak} A");
+}
+
+#[test]
+fn the_setups_rig_table_selects_the_udp_backend_without_a_flag() {
+    let _g = serial();
+    let (dp, mp) = (free_port(), free_port());
+    let setup = tmp("rigsetup.toml");
+    std::fs::write(
+        &setup,
+        format!(
+            "name = \"lab-octomag\"\nsystem = \"octomag\"\n\
+             rig = \"udp:driver=127.0.0.1:{dp},mocap=127.0.0.1:{mp},connect_s=0.5\"\n\
+             [[agents]]\nname = \"a\"\nagent = \"octomag_pendulum\"\npivot_m = [0.0, 0.0, -0.033]\n\
+             mocap_bodies = [7, 8]\n"
+        ),
+    )
+    .expect("setup");
+    let script = tmp("rigsetup.rhai");
+    std::fs::write(
+        &script,
+        "let a = rig().agent(\"a\");\na.release();\nwait(1.0);\n",
+    )
+    .expect("script");
+    let out = Command::new(env!("CARGO_BIN_EXE_emns"))
+        .args(["script", script.to_str().expect("utf8"), "--setup"])
+        .arg(&setup)
+        .stdin(Stdio::null())
+        .output()
+        .expect("emns");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(out.status.code(), Some(2), "{text}");
+    // nothing listens there: the setup's rig was used, and the error names the fix
+    assert!(text.contains(&format!("127.0.0.1:{dp}")), "{text}");
+    assert!(text.contains("no status from the driver"), "{text}");
+    assert!(text.contains("`a` (bodies 7 and 8)"), "{text}");
+    // --rig sim overrides the setup
+    let out = Command::new(env!("CARGO_BIN_EXE_emns"))
+        .args([
+            "script",
+            script.to_str().expect("utf8"),
+            "--rig",
+            "sim",
+            "--setup",
+        ])
+        .arg(&setup)
+        .stdin(Stdio::null())
+        .output()
+        .expect("emns");
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
 }

@@ -113,7 +113,9 @@ pub fn run(seconds: f64, rt: &RtConfig) -> Result<(), CliError> {
                     std::thread::spawn(move || {
                         let mut x = 0u64;
                         while !s.load(Ordering::Relaxed) {
-                            x = std::hint::black_box(x.wrapping_mul(6364136223846793005).wrapping_add(1));
+                            x = std::hint::black_box(
+                                x.wrapping_mul(6364136223846793005).wrapping_add(1),
+                            );
                         }
                     })
                 })
@@ -127,15 +129,25 @@ pub fn run(seconds: f64, rt: &RtConfig) -> Result<(), CliError> {
             let _ = h.join();
         }
         let l = l?;
-        let cond = if loaded { "one CPU hog per core" } else { "idle" };
+        let cond = if loaded {
+            "one CPU hog per core"
+        } else {
+            "idle"
+        };
         text.push_str(&row(
             &format!("plain thread: normal priority, sleep only (emns before), {cond}"),
             &l.plain,
         ));
         text.push('\n');
-        text.push_str(&row(&format!("reference: SCHED_FIFO + spin, {cond}"), &l.reference));
+        text.push_str(&row(
+            &format!("reference: SCHED_FIFO + spin, {cond}"),
+            &l.reference,
+        ));
         text.push('\n');
-        text.push_str(&row(&format!("emns runtime (recorder on), {cond}"), &l.runtime));
+        text.push_str(&row(
+            &format!("emns runtime (recorder on), {cond}"),
+            &l.runtime,
+        ));
         text.push('\n');
         let (_, r99, _) = lateness_stats(&l.reference);
         let (_, e99, _) = lateness_stats(&l.runtime);
