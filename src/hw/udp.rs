@@ -502,3 +502,45 @@ impl Drop for UdpBackend {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rig_specs_parse_with_defaults_and_bad_ones_say_the_fix() {
+        let c = UdpConfig::parse("driver=127.0.0.1:9870,mocap=9871", 0.005).expect("parses");
+        assert_eq!(c.driver, SocketAddr::from(([127, 0, 0, 1], 9870)));
+        assert_eq!(c.mocap_bind, SocketAddr::from(([0, 0, 0, 0], 9871)));
+        assert_eq!(c.driver_timeout_ms, 50);
+        assert!((c.stale_s - 0.02).abs() < 1e-12 && (c.max_latency_s - 0.02).abs() < 1e-12);
+        let c = UdpConfig::parse(
+            "driver=127.0.0.1:1,mocap=127.0.0.1:2,timeout_ms=20,stale_ms=40,connect_s=0.5",
+            0.005,
+        )
+        .expect("parses");
+        assert_eq!(c.mocap_bind, SocketAddr::from(([127, 0, 0, 1], 2)));
+        assert_eq!(c.driver_timeout_ms, 20);
+        assert!((c.stale_s - 0.04).abs() < 1e-12 && (c.connect_timeout_s - 0.5).abs() < 1e-12);
+        assert!(UdpConfig::parse("mocap=1", 0.005)
+            .unwrap_err()
+            .contains("driver=HOST:PORT is missing"));
+        assert!(
+            UdpConfig::parse("driver=127.0.0.1:1,mocap=2,timeout_ms=5000", 0.005)
+                .unwrap_err()
+                .contains("at most 1000 ms")
+        );
+        assert!(
+            UdpConfig::parse("driver=127.0.0.1:1,mocap=2,bogus=1", 0.005)
+                .unwrap_err()
+                .contains("known: driver")
+        );
+        assert!(crate::hw::RigSpec::parse("tcp:x", 0.005)
+            .unwrap_err()
+            .contains("udp:driver=HOST:PORT"));
+        assert_eq!(
+            crate::hw::RigSpec::parse("sim", 0.005),
+            Ok(crate::hw::RigSpec::Sim)
+        );
+    }
+}
