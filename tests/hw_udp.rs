@@ -708,3 +708,65 @@ fn the_setups_rig_table_selects_the_udp_backend_without_a_flag() {
         String::from_utf8_lossy(&out.stdout)
     );
 }
+
+#[test]
+fn without_privileges_the_real_time_loop_runs_on_and_says_what_was_refused() {
+    // as an unprivileged user (setpriv to nobody; this test needs root to drop to it)
+    let root = Command::new("id")
+        .arg("-u")
+        .output()
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
+        .unwrap_or(false);
+    let setpriv = Path::new("/usr/bin/setpriv").exists();
+    if !(root && setpriv) {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI runs as root with util-linux's setpriv"
+        );
+        eprintln!("skipping: needs root and setpriv to drop privileges");
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("emns-hw-nopriv-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let script = dir.join("rt.rhai");
+    std::fs::write(
+        &script,
+        "let a = rig().agent(\"a\");\na.release();\nwait(1.0);\n",
+    )
+    .expect("script");
+    for p in [&dir, &script] {
+        let mode = if p.is_dir() { 0o755 } else { 0o644 };
+        std::fs::set_permissions(p, std::os::unix::fs::PermissionsExt::from_mode(mode))
+            .expect("chmod");
+    }
+    let out = Command::new("setpriv")
+        .args(["--reuid", "65534", "--regid", "65534", "--clear-groups"])
+        .arg(env!("CARGO_BIN_EXE_emns"))
+        .args(["script", script.to_str().expect("utf8"), "--realtime"])
+        .current_dir(&dir)
+        .stdin(Stdio::null())
+        .output()
+        .expect("setpriv");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let line = text
+        .lines()
+        .find(|l| l.contains("real-time loop:"))
+        .unwrap_or_else(|| panic!("{text}"));
+    assert!(
+        line.contains("refused") && line.contains("SCHED_FIFO 80"),
+        "{line}"
+    );
+    assert!(line.contains("running on without"), "{line}");
+    assert_eq!(
+        text.matches("real-time loop:").count(),
+        1,
+        "said once: {text}"
+    );
+    assert!(text.contains("coils at zero: yes"), "{text}");
+}

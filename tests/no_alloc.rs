@@ -230,3 +230,108 @@ fn the_tick_with_a_live_recorder_does_not_allocate() {
     assert_eq!(sum.ticks + sum.dropped, 420);
     let _ = std::fs::remove_file(&path);
 }
+
+/// The UDP backend's half of the tick (drain both sockets, decode, angles from quaternions,
+/// encode and send the command) allocates nothing: a thread here plays the driver (a
+/// status per command) and the motion capture (a frame per period).
+#[test]
+fn the_udp_backend_tick_is_heap_free() {
+    use emns::hw::protocol::{self, Body, Frame, Header, Packet, Status, MAX_COILS, MAX_PACKET};
+    use emns::hw::udp::{UdpBackend, UdpConfig};
+    use emns::runtime::controller::{Controller, LoopConfig, RunParadigm};
+    use emns::runtime::engine::{Runtime, TickStatus};
+    use emns::runtime::safety::SafetyConfig;
+    use emns::sim::setup::find_setup;
+    use std::net::UdpSocket;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+    let setup = find_setup("octomag-2x3d").expect("ships");
+    let driver = UdpSocket::bind("127.0.0.1:0").expect("bind");
+    let mocap_port = UdpSocket::bind("127.0.0.1:0")
+        .and_then(|s| s.local_addr())
+        .expect("port")
+        .port();
+    let cfg = UdpConfig::parse(
+        &format!(
+            "driver={},mocap=127.0.0.1:{mocap_port},stale_ms=100,link_ms=500",
+            driver.local_addr().expect("addr")
+        ),
+        0.005,
+    )
+    .expect("spec");
+    let stop = Arc::new(AtomicBool::new(false));
+    let s2 = stop.clone();
+    let peer = std::thread::spawn(move || {
+        driver
+            .set_read_timeout(Some(std::time::Duration::from_millis(2)))
+            .expect("timeout");
+        let mocap = UdpSocket::bind("127.0.0.1:0").expect("bind");
+        let mut buf = [0u8; 2048];
+        let mut out = [0u8; MAX_PACKET];
+        let mut frame = 0u64;
+        let upright = emns::hw::mocap::quat_for_axis(&Vector3::z());
+        while !s2.load(Ordering::Relaxed) {
+            if let Ok((n, from)) = driver.recv_from(&mut buf) {
+                if let Ok(Packet::Command(c)) = protocol::decode(&buf[..n]) {
+                    let mut st = Status {
+                        header: Header::default(),
+                        applied_seq: c.header.seq,
+                        heartbeat: c.header.seq as u32,
+                        faults: 0,
+                        enabled: c.enable,
+                        n_coils: 8,
+                        currents_a: [0.0; MAX_COILS],
+                        temperatures_c: None,
+                    };
+                    st.currents_a[..8].copy_from_slice(&c.currents_a[..8]);
+                    let len = protocol::encode_status(&mut out, &st);
+                    let _ = driver.send_to(&out[..len], from);
+                }
+            }
+            frame += 1;
+            let mut f = Frame::empty();
+            f.header.seq = frame;
+            f.header.stamp_ns = protocol::unix_ns();
+            f.n_bodies = 4;
+            for (j, b) in f.bodies.iter_mut().take(4).enumerate() {
+                *b = Body {
+                    id: j as u16 + 1,
+                    valid: true,
+                    position_m: [0.0; 3],
+                    quat_wxyz: upright,
+                };
+            }
+            let len = protocol::encode_frame(&mut out, &f);
+            let _ = mocap.send_to(&out[..len], ("127.0.0.1", mocap_port));
+        }
+    });
+    let backend = UdpBackend::connect(cfg, &setup).expect("connects to the peer");
+    let lc = LoopConfig::new(RunParadigm::Torque, 2);
+    let controller = Controller::new(&setup, setup.system.field.clone(), &lc).expect("controller");
+    let mut rt = Runtime::new(
+        &setup,
+        Box::new(backend),
+        controller,
+        SafetyConfig {
+            stale_budget_periods: 20.0,
+            ..SafetyConfig::default()
+        },
+    );
+    for _ in 0..20 {
+        assert_eq!(rt.tick(), TickStatus::Running);
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    let mut counted = 0;
+    for _ in 0..300 {
+        let before = allocs();
+        let st = rt.tick();
+        counted += allocs() - before;
+        assert_eq!(st, TickStatus::Running, "{:?}", rt.last_error);
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    stop.store(true, Ordering::Relaxed);
+    let _ = peer.join();
+    assert_eq!(counted, 0, "heap allocations in the UDP tick");
+    rt.shutdown(emns::runtime::safety::StopReason::Completed);
+    assert!(rt.last_command().iter().all(|&i| i == 0.0));
+}
