@@ -41,7 +41,58 @@ struct SetupSpec {
     #[serde(default)]
     control: ControlEntry,
     #[serde(default)]
-    rig: Option<String>,
+    rig: Option<RigEntry>,
+}
+
+/// `rig = "udp:driver=…,mocap=…"` or a `[rig]` table (`kind = "udp"`, then the same keys).
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+enum RigEntry {
+    Spec(String),
+    Table(std::collections::BTreeMap<String, toml::Value>),
+}
+
+impl RigEntry {
+    /// The `--rig` syntax of this entry.
+    fn spec(&self, path: &Path) -> Result<String, CalibrationError> {
+        match self {
+            RigEntry::Spec(s) => Ok(s.clone()),
+            RigEntry::Table(t) => {
+                let kind = t.get("kind").and_then(|v| v.as_str()).ok_or_else(|| {
+                    CalibrationError::invalid(
+                        path,
+                        None,
+                        "rig.kind",
+                        "missing",
+                        "write kind = \"udp\" (or kind = \"sim\")",
+                    )
+                })?;
+                let mut parts = Vec::new();
+                for (k, v) in t.iter().filter(|(k, _)| k.as_str() != "kind") {
+                    let v = match v {
+                        toml::Value::String(s) => s.clone(),
+                        toml::Value::Integer(i) => i.to_string(),
+                        toml::Value::Float(f) => f.to_string(),
+                        other => {
+                            return Err(CalibrationError::invalid(
+                                path,
+                                None,
+                                format!("rig.{k}"),
+                                format!("{other} is not a string or a number"),
+                                "write e.g. driver = \"192.168.1.20:9870\", mocap = 9871",
+                            ))
+                        }
+                    };
+                    parts.push(format!("{k}={v}"));
+                }
+                Ok(if parts.is_empty() {
+                    kind.to_string()
+                } else {
+                    format!("{kind}:{}", parts.join(","))
+                })
+            }
+        }
+    }
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -117,8 +168,9 @@ pub struct Setup {
     pub agents: Vec<PlacedAgent>,
     /// The `[control]` table (weights, preflight τ̄).
     pub control: SetupControl,
-    /// The hardware this setup is wired to (`rig = "udp:driver=…,mocap=…"`, the `--rig`
-    /// syntax); `None`: the simulated rig unless `--rig` says otherwise.
+    /// The hardware this setup is wired to, in the `--rig` syntax (from `rig =
+    /// "udp:driver=…,mocap=…"` or a `[rig]` table with `kind = "udp"` and the same keys);
+    /// `None`: the simulated rig unless `--rig` says otherwise.
     pub rig: Option<String>,
     /// The file.
     pub path: PathBuf,
@@ -227,8 +279,9 @@ impl Setup {
             weights: WeightOverride { q: c.q, r: c.r },
             tau_max_nm: c.tau_max_nm.unwrap_or(DEFAULT_TAU_MAX_NM),
         };
+        let rig = spec.rig.as_ref().map(|r| r.spec(path)).transpose()?;
         Ok(Setup {
-            rig: spec.rig,
+            rig,
             control,
             name: spec.name,
             description: spec.description,
