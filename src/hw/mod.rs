@@ -8,6 +8,8 @@ pub mod emulator;
 pub mod faults;
 pub mod mocap;
 pub mod protocol;
+#[cfg(feature = "ros")]
+pub mod ros;
 pub mod udp;
 
 use crate::runtime::backend::Connected;
@@ -21,6 +23,9 @@ pub enum RigSpec {
     Sim,
     /// Drivers and motion capture over UDP.
     Udp(udp::UdpConfig),
+    /// The lab's ROS 1 stack.
+    #[cfg(feature = "ros")]
+    Ros(ros::RosConfig),
 }
 
 impl RigSpec {
@@ -32,8 +37,12 @@ impl RigSpec {
         }
         match spec.split_once(':') {
             Some(("udp", rest)) => Ok(RigSpec::Udp(udp::UdpConfig::parse(rest, period_s)?)),
+            #[cfg(feature = "ros")]
+            Some(("ros1", rest)) => Ok(RigSpec::Ros(ros::RosConfig::parse(rest, period_s)?)),
+            #[cfg(not(feature = "ros"))]
+            Some(("ros1", _)) => Err("rig `ros1:…`: this emns was built without the `ros` feature — rebuild with default features".into()),
             _ => Err(format!(
-                "rig `{spec}`: write `sim` or `udp:driver=HOST:PORT,mocap=PORT` (see docs/protocol.md)"
+                "rig `{spec}`: write `sim`, `udp:driver=HOST:PORT,mocap=PORT` (see docs/protocol.md) or `ros1:master=http://HOST:11311`"
             )),
         }
     }
@@ -62,6 +71,16 @@ impl RigSpec {
                     ..SafetyConfig::default()
                 };
                 let b = udp::UdpBackend::connect(cfg.clone(), setup)?;
+                Ok(Some((Box::new(b), safety)))
+            }
+            #[cfg(feature = "ros")]
+            RigSpec::Ros(cfg) => {
+                let period = 1.0 / setup.system.control_rate_hz;
+                let safety = SafetyConfig {
+                    stale_budget_periods: cfg.stale_s / period,
+                    ..SafetyConfig::default()
+                };
+                let b = ros::RosBackend::connect(cfg.clone(), setup)?;
                 Ok(Some((Box::new(b), safety)))
             }
         }

@@ -85,6 +85,8 @@ struct SystemSpec {
     workspace: WorkspaceSpec,
     coils: toml::Spanned<Vec<CoilSpec>>,
     field_model: toml::Spanned<FieldModelSpec>,
+    #[serde(default)]
+    driver_channels: Option<toml::Spanned<Vec<usize>>>,
 }
 
 fn default_gravity() -> [f64; 3] {
@@ -128,6 +130,9 @@ pub struct System {
     pub field_source: FieldSource,
     /// The system file.
     pub path: PathBuf,
+    /// Per coil, the channel of the current driver it is wired to (default `0..n`; the
+    /// OctoMag's 9-channel ECB: `[0,1,2,3,4,5,7,8]`, channel 6 unused).
+    pub driver_channels: Vec<usize>,
 }
 
 impl System {
@@ -254,7 +259,26 @@ impl System {
                 ))
             }
         };
+        let driver_channels = match &spec.driver_channels {
+            None => (0..coils.len()).collect::<Vec<usize>>(),
+            Some(ch) => {
+                let v = ch.get_ref().clone();
+                let mut sorted = v.clone();
+                sorted.sort_unstable();
+                sorted.dedup();
+                if v.len() != coils.len() || sorted.len() != v.len() {
+                    return Err(err(
+                        line_at(text, ch.span().start),
+                        "driver_channels",
+                        format!("{v:?}: {} channels for {} coils", v.len(), coils.len()),
+                        "give one distinct driver channel per coil, in coil order",
+                    ));
+                }
+                v
+            }
+        };
         let system = System {
+            driver_channels,
             name: spec.name,
             description: spec.description,
             mpem_names: spec.mpem_names,

@@ -16,6 +16,8 @@ pub enum BackendKind {
     Sim,
     /// Hardware over UDP.
     Udp,
+    /// Hardware through ROS 1.
+    Ros,
     /// A recorded log.
     Replay,
 }
@@ -105,6 +107,7 @@ pub trait Backend: Send {
         match self.kind() {
             BackendKind::Sim => "simulated rig".into(),
             BackendKind::Udp => "udp".into(),
+            BackendKind::Ros => "ros1".into(),
             BackendKind::Replay => "replay".into(),
         }
     }

@@ -22,6 +22,8 @@ struct AgentEntry {
     initial_deg: [f64; 4],
     #[serde(default)]
     mocap_bodies: Option<[u16; 2]>,
+    #[serde(default)]
+    vicon: Option<[String; 2]>,
 }
 
 fn one() -> f64 {
@@ -42,6 +44,35 @@ struct SetupSpec {
     control: ControlEntry,
     #[serde(default)]
     rig: Option<RigEntry>,
+    #[serde(default)]
+    ros: RosEntry,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RosEntry {
+    node_name: Option<String>,
+    currents_topic: Option<String>,
+    ecb_topic: Option<String>,
+    measured_topic: Option<String>,
+    frame_id: Option<String>,
+}
+
+/// The setup's `[ros]` table: what the ROS 1 backend publishes and reads (plain data; the
+/// backend lives in `hw`). An empty topic name turns that output off.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RosTopics {
+    /// Node name (default `emns`).
+    pub node_name: String,
+    /// `mag_msgs/CurrentsStamped` out, currents in A in coil order (default `/emns/currents`).
+    pub currents_topic: String,
+    /// `ecb_msgs/CurrentsBlockStamped` out, mA on the system's driver channels (default
+    /// `/ECB/desired_currents_block`, the ECB node's input).
+    pub ecb_topic: String,
+    /// `mag_msgs/CurrentsStamped` in: the drivers' measured currents (default: none).
+    pub measured_topic: String,
+    /// `header.frame_id` of what emns publishes (default `mns`).
+    pub frame_id: String,
 }
 
 /// `rig = "udp:driver=…,mocap=…"` or a `[rig]` table (`kind = "udp"`, then the same keys).
@@ -144,6 +175,10 @@ pub struct PlacedAgent {
     /// Motion-capture rigid-body ids of the actuator and the pendulum (default agent k:
     /// `2k+1`, `2k+2`).
     pub mocap_bodies: [u16; 2],
+    /// ROS: the `vicon_bridge` topics (`geometry_msgs/TransformStamped`) of the actuator and
+    /// the pendulum (setup `vicon = [a, p]`: a subject name `s` means `/vicon/s/s`, a name
+    /// starting with `/` is the topic; default `<name>_actuator`, `<name>_pendulum`).
+    pub vicon_topics: [String; 2],
 }
 
 impl PlacedAgent {
@@ -168,6 +203,8 @@ pub struct Setup {
     pub agents: Vec<PlacedAgent>,
     /// The `[control]` table (weights, preflight τ̄).
     pub control: SetupControl,
+    /// The `[ros]` table.
+    pub ros: RosTopics,
     /// The hardware this setup is wired to, in the `--rig` syntax (from `rig =
     /// "udp:driver=…,mocap=…"` or a `[rig]` table with `kind = "udp"` and the same keys);
     /// `None`: the simulated rig unless `--rig` says otherwise.
@@ -249,7 +286,22 @@ impl Setup {
                     "give every actuator and pendulum its own rigid-body id",
                 ));
             }
+            let topic = |s: &str| {
+                if s.starts_with('/') {
+                    s.to_string()
+                } else {
+                    format!("/vicon/{s}/{s}")
+                }
+            };
+            let vicon_topics = match &a.vicon {
+                Some([x, y]) => [topic(x), topic(y)],
+                None => [
+                    topic(&format!("{}_actuator", a.name)),
+                    topic(&format!("{}_pendulum", a.name)),
+                ],
+            };
             agents.push(PlacedAgent {
+                vicon_topics,
                 mocap_bodies,
                 name: a.name.clone(),
                 agent,
@@ -280,7 +332,31 @@ impl Setup {
             tau_max_nm: c.tau_max_nm.unwrap_or(DEFAULT_TAU_MAX_NM),
         };
         let rig = spec.rig.as_ref().map(|r| r.spec(path)).transpose()?;
+        let r = &spec.ros;
+        let ros = RosTopics {
+            node_name: r.node_name.clone().unwrap_or_else(|| "emns".into()),
+            currents_topic: r
+                .currents_topic
+                .clone()
+                .unwrap_or_else(|| "/emns/currents".into()),
+            ecb_topic: r
+                .ecb_topic
+                .clone()
+                .unwrap_or_else(|| "/ECB/desired_currents_block".into()),
+            measured_topic: r.measured_topic.clone().unwrap_or_default(),
+            frame_id: r.frame_id.clone().unwrap_or_else(|| "mns".into()),
+        };
+        if ros.currents_topic.is_empty() && ros.ecb_topic.is_empty() {
+            return Err(CalibrationError::invalid(
+                path,
+                None,
+                "ros",
+                "both currents_topic and ecb_topic are empty: the currents would go nowhere",
+                "keep at least one (default ecb_topic = \"/ECB/desired_currents_block\")",
+            ));
+        }
         Ok(Setup {
+            ros,
             rig,
             control,
             name: spec.name,

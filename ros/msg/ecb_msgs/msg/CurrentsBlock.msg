@@ -1,0 +1,2 @@
+int32[320] currents_mA
+bool direct

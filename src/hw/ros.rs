@@ -1,0 +1,579 @@
+//! The ROS 1 backend (`--rig ros1:master=http://HOST:11311`): emns as a node beside the
+//! lab's Tesla stack. It reads `vicon_bridge`'s `geometry_msgs/TransformStamped` per rigid
+//! body, publishes the currents as `mag_msgs/CurrentsStamped` (A, coil order) and/or
+//! `ecb_msgs/CurrentsBlockStamped` (mA on the system's driver channels, the ECB node's
+//! input), and optionally reads measured currents. TCPROS and XML-RPC come from `rosrust`
+//! (pure Rust); the message definitions ship in `ros/msg/`, so no ROS installation is needed
+//! to build.
+//!
+//! Invariants: the tick never blocks or allocates on ROS I/O — subscriber threads hand the
+//! newest pose to the tick through lock-free seqlock [`Slot`]s, and the tick hands its
+//! command to a publisher thread the same way (then `unpark`s it); every way out publishes
+//! zero currents (all 320 ECB channels 0) and waits for it to go out before the node shuts
+//! down; a dead Vicon bridge or a lost master that stops the data is a staleness fault (the
+//! usual ladder); the master itself is watched and its loss reported.
+
+use super::mocap::angles_of_quat;
+use crate::runtime::backend::{Backend, BackendError, BackendKind, Measurement, SimBackend};
+use crate::runtime::realtime::mono_ns;
+use crate::sim::setup::Setup;
+use nalgebra::Vector3;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
+
+/// The generated message types (from `ros/msg/`).
+#[allow(missing_docs, clippy::all)]
+pub mod msg {
+    rosrust::rosmsg_include!(
+        geometry_msgs / TransformStamped,
+        mag_msgs / CurrentsStamped,
+        ecb_msgs / CurrentsBlockStamped,
+        std_msgs / String
+    );
+}
+
+/// ECB block size (`int32[320] currents_mA`).
+pub const ECB_CHANNELS: usize = 320;
+
+/// A latest-value slot for `N` numbers: one writer, any number of readers, no locks (a
+/// sequence lock: odd while writing; a reader retries until it saw an even, unchanged one).
+pub struct Slot<const N: usize> {
+    seq: AtomicU64,
+    data: [AtomicU64; N],
+}
+
+impl<const N: usize> Default for Slot<N> {
+    fn default() -> Self {
+        Slot {
+            seq: AtomicU64::new(0),
+            data: std::array::from_fn(|_| AtomicU64::new(0)),
+        }
+    }
+}
+
+impl<const N: usize> Slot<N> {
+    /// Publish a new value (single writer).
+    pub fn write(&self, v: &[f64; N]) {
+        let s = self.seq.load(Ordering::Relaxed);
+        self.seq.store(s + 1, Ordering::Release);
+        std::sync::atomic::fence(Ordering::Release);
+        for (d, x) in self.data.iter().zip(v) {
+            d.store(x.to_bits(), Ordering::Relaxed);
+        }
+        self.seq.store(s + 2, Ordering::Release);
+    }
+
+    /// The newest value and its version (0: never written).
+    pub fn read(&self) -> ([f64; N], u64) {
+        loop {
+            let s1 = self.seq.load(Ordering::Acquire);
+            if s1 % 2 == 1 {
+                std::hint::spin_loop();
+                continue;
+            }
+            let v: [f64; N] = std::array::from_fn(|i| f64::from_bits(self.data[i].load(Ordering::Relaxed)));
+            std::sync::atomic::fence(Ordering::Acquire);
+            if self.seq.load(Ordering::Relaxed) == s1 {
+                return (v, s1 / 2);
+            }
+        }
+    }
+}
+
+/// A pose slot: `[stamp_unix_s, arrival_mono_s, qw, qx, qy, qz]`.
+pub type PoseSlot = Slot<6>;
+/// A currents slot: `[n, i_0 … i_15]`.
+pub type CurrentsSlot = Slot<17>;
+
+/// Settings of the ROS backend (`--rig ros1:master=URI[,stale_ms=…][,max_latency_ms=…]
+/// [,connect_s=…]`); topics come from the setup's `[ros]` table and agents' `vicon`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RosConfig {
+    /// The master (`http://HOST:11311`).
+    pub master: String,
+    /// Staleness budget of the safety monitor (s).
+    pub stale_s: f64,
+    /// Poses older than this on arrival (header stamp → arrival) are dropped (s).
+    pub max_latency_s: f64,
+    /// How long to wait at the start for every pose topic (s).
+    pub connect_timeout_s: f64,
+}
+
+impl RosConfig {
+    /// Parse the part after `ros1:`.
+    pub fn parse(spec: &str, period_s: f64) -> Result<RosConfig, String> {
+        let mut c = RosConfig {
+            master: String::new(),
+            stale_s: 4.0 * period_s,
+            max_latency_s: 4.0 * period_s,
+            connect_timeout_s: 5.0,
+        };
+        let num = |k: &str, v: &str| -> Result<f64, String> {
+            v.parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite() && *x > 0.0)
+                .ok_or_else(|| format!("ros1 rig: {k}={v} is not a positive number"))
+        };
+        for part in spec.split(',').filter(|p| !p.trim().is_empty()) {
+            let (k, v) = part.split_once('=').ok_or_else(|| {
+                format!("ros1 rig: `{part}` — write key=value (master=http://HOST:11311)")
+            })?;
+            match (k.trim(), v.trim()) {
+                ("master", v) => {
+                    if !v.starts_with("http://") {
+                        return Err(format!(
+                            "ros1 rig: master={v} — write the ROS_MASTER_URI form http://HOST:11311"
+                        ));
+                    }
+                    c.master = v.to_string();
+                }
+                ("stale_ms", v) => c.stale_s = 1e-3 * num("stale_ms", v)?,
+                ("max_latency_ms", v) => c.max_latency_s = 1e-3 * num("max_latency_ms", v)?,
+                ("connect_s", v) => c.connect_timeout_s = num("connect_s", v)?,
+                (k, _) => {
+                    return Err(format!(
+                        "ros1 rig: unknown key `{k}` — known: master, stale_ms, max_latency_ms, connect_s"
+                    ))
+                }
+            }
+        }
+        if c.master.is_empty() {
+            c.master = std::env::var("ROS_MASTER_URI").map_err(|_| {
+                "ros1 rig: master=http://HOST:11311 is missing (and ROS_MASTER_URI is not set)"
+                    .to_string()
+            })?;
+        }
+        Ok(c)
+    }
+}
+
+/// Join the ROS graph as `name` at `master` (once per process). On a loopback master the
+/// node advertises 127.0.0.1 unless ROS_IP/ROS_HOSTNAME say otherwise. SIGINT stays emns's.
+pub fn init_node(master: &str, name: &str) -> Result<(), String> {
+    if rosrust::is_initialized() {
+        return Ok(());
+    }
+    std::env::set_var("ROS_MASTER_URI", master);
+    let loopback = master.contains("://127.") || master.contains("://localhost");
+    if loopback && std::env::var_os("ROS_IP").is_none() && std::env::var_os("ROS_HOSTNAME").is_none()
+    {
+        std::env::set_var("ROS_IP", "127.0.0.1");
+    }
+    rosrust::try_init_with_options(name, false).map_err(|e| {
+        format!("ros1 rig: cannot join the ROS graph at {master} as `{name}`: {e} — is roscore running there?")
+    })
+}
+
+/// Watches the master (every 0.5 s): false once it stops answering.
+fn watch_master(alive: Arc<AtomicBool>, stop: Arc<AtomicBool>) {
+    while !stop.load(Ordering::Relaxed) {
+        let ok = rosrust::state().is_ok();
+        alive.store(ok, Ordering::Relaxed);
+        for _ in 0..5 {
+            if stop.load(Ordering::Relaxed) {
+                return;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(100));
+        }
+    }
+}
+
+fn unix_s() -> f64 {
+    super::protocol::unix_ns() as f64 * 1e-9
+}
+
+/// Subscribe to a pose topic; the callback (a rosrust thread) writes the newest pose,
+/// dropping poses whose stamp is older than `max_latency_s` on arrival.
+pub fn subscribe_pose(
+    topic: &str,
+    slot: Arc<PoseSlot>,
+    mono0_ns: u64,
+    max_latency_s: f64,
+) -> Result<rosrust::Subscriber, String> {
+    rosrust::subscribe(topic, 2, move |m: msg::geometry_msgs::TransformStamped| {
+        let stamp = m.header.stamp.nanos() as f64 * 1e-9;
+        let now = unix_s();
+        let lat = now - stamp;
+        // clocks plainly unsynchronised (or a zero stamp): judge by arrival only
+        if (-1e-3..=5.0).contains(&lat) && lat > max_latency_s {
+            return;
+        }
+        let q = m.transform.rotation;
+        let arrival = (mono_ns().saturating_sub(mono0_ns)) as f64 * 1e-9;
+        slot.write(&[stamp, arrival, q.w, q.x, q.y, q.z]);
+    })
+    .map_err(|e| format!("ros1 rig: cannot subscribe to {topic}: {e}"))
+}
+
+/// The publisher half: a thread that publishes what the tick left in `cmd` (woken by
+/// `unpark`), and zero currents when told to stop, before it returns.
+struct CurrentsOut {
+    cmd: Arc<CurrentsSlot>,
+    stop: Arc<AtomicBool>,
+    thread: Option<std::thread::JoinHandle<u64>>,
+}
+
+fn ecb_block(frame_id: &str, currents_a: &[f64], channels: &[usize]) -> msg::ecb_msgs::CurrentsBlockStamped {
+    let mut m = msg::ecb_msgs::CurrentsBlockStamped::default();
+    m.header.frame_id = frame_id.to_string();
+    m.header.stamp = rosrust::Time::from_nanos(super::protocol::unix_ns() as i64);
+    for (i, &ch) in currents_a.iter().zip(channels) {
+        if ch < ECB_CHANNELS {
+            m.block.currents_mA[ch] = (i * 1000.0).round() as i32;
+        }
+    }
+    m.block.direct = false;
+    m
+}
+
+fn currents_msg(frame_id: &str, currents_a: &[f64]) -> msg::mag_msgs::CurrentsStamped {
+    let mut m = msg::mag_msgs::CurrentsStamped::default();
+    m.header.frame_id = frame_id.to_string();
+    m.header.stamp = rosrust::Time::from_nanos(super::protocol::unix_ns() as i64);
+    m.currents = currents_a.to_vec();
+    m
+}
+
+impl CurrentsOut {
+    fn start(setup: &Setup) -> Result<CurrentsOut, String> {
+        let ros = &setup.ros;
+        let mag = if ros.currents_topic.is_empty() {
+            None
+        } else {
+            Some(
+                rosrust::publish::<msg::mag_msgs::CurrentsStamped>(&ros.currents_topic, 4)
+                    .map_err(|e| format!("ros1 rig: cannot advertise {}: {e}", ros.currents_topic))?,
+            )
+        };
+        let ecb = if ros.ecb_topic.is_empty() {
+            None
+        } else {
+            Some(
+                rosrust::publish::<msg::ecb_msgs::CurrentsBlockStamped>(&ros.ecb_topic, 4)
+                    .map_err(|e| format!("ros1 rig: cannot advertise {}: {e}", ros.ecb_topic))?,
+            )
+        };
+        let cmd = Arc::new(CurrentsSlot::default());
+        let stop = Arc::new(AtomicBool::new(false));
+        let (c2, s2) = (cmd.clone(), stop.clone());
+        let frame = ros.frame_id.clone();
+        let channels = setup.system.driver_channels.clone();
+        let n = setup.system.coils.len();
+        let thread = std::thread::Builder::new()
+            .name("emns-ros-publish".into())
+            .spawn(move || {
+                let mut last = 0u64;
+                let mut sent = 0u64;
+                let publish = |currents: &[f64]| {
+                    if let Some(p) = &mag {
+                        let _ = p.send(currents_msg(&frame, currents));
+                    }
+                    if let Some(p) = &ecb {
+                        let _ = p.send(ecb_block(&frame, currents, &channels));
+                    }
+                };
+                while !s2.load(Ordering::Acquire) {
+                    std::thread::park_timeout(std::time::Duration::from_millis(20));
+                    let (v, version) = c2.read();
+                    if version != last {
+                        last = version;
+                        let k = (v[0] as usize).min(16);
+                        publish(&v[1..1 + k]);
+                        sent += 1;
+                    }
+                }
+                // the way out: zero, published, and time for TCPROS to deliver it
+                let zero = vec![0.0; n];
+                for _ in 0..3 {
+                    publish(&zero);
+                    std::thread::sleep(std::time::Duration::from_millis(20));
+                }
+                std::thread::sleep(std::time::Duration::from_millis(100));
+                sent + 3
+            })
+            .map_err(|e| format!("ros1 rig: cannot start the publisher thread: {e}"))?;
+        Ok(CurrentsOut {
+            cmd,
+            stop,
+            thread: Some(thread),
+        })
+    }
+
+    fn send(&self, currents_a: &[f64]) {
+        let mut v = [0.0; 17];
+        let k = currents_a.len().min(16);
+        v[0] = k as f64;
+        v[1..1 + k].copy_from_slice(&currents_a[..k]);
+        self.cmd.write(&v);
+        if let Some(t) = &self.thread {
+            t.thread().unpark();
+        }
+    }
+
+    fn finish(&mut self) -> u64 {
+        self.stop.store(true, Ordering::Release);
+        match self.thread.take() {
+            Some(t) => {
+                t.thread().unpark();
+                t.join().unwrap_or(0)
+            }
+            None => 0,
+        }
+    }
+}
+
+/// The ROS 1 backend.
+pub struct RosBackend {
+    cfg: RosConfig,
+    period_s: f64,
+    mono0_ns: u64,
+    poses: Vec<[Arc<PoseSlot>; 2]>,
+    topics: Vec<[String; 2]>,
+    pivots: Vec<Vector3<f64>>,
+    released: Vec<bool>,
+    angles: Vec<[f64; 4]>,
+    agent_stamp_s: Vec<f64>,
+    versions: Vec<[u64; 2]>,
+    newest_arrival_s: f64,
+    newest_stamp_unix_s: f64,
+    used_stamp_unix_s: f64,
+    latency_s: f64,
+    seq: u64,
+    last_cmd: Vec<f64>,
+    measured: Vec<f64>,
+    measured_slot: Option<Arc<CurrentsSlot>>,
+    out: CurrentsOut,
+    release_pub: Option<rosrust::Publisher<msg::std_msgs::String>>,
+    master_alive: Arc<AtomicBool>,
+    master_lost_seen: bool,
+    stop_watch: Arc<AtomicBool>,
+    names: Vec<String>,
+    _subs: Vec<rosrust::Subscriber>,
+}
+
+impl RosBackend {
+    /// Join the graph, subscribe to every agent's two pose topics (and the measured
+    /// currents), advertise the currents, and wait until every pose topic has delivered.
+    pub fn connect(cfg: RosConfig, setup: &Setup) -> Result<RosBackend, String> {
+        init_node(&cfg.master, &setup.ros.node_name)?;
+        let mono0_ns = mono_ns();
+        let mut subs = Vec::new();
+        let mut poses = Vec::new();
+        let mut topics = Vec::new();
+        for a in &setup.agents {
+            let pair = [Arc::new(PoseSlot::default()), Arc::new(PoseSlot::default())];
+            for (slot, topic) in pair.iter().zip(&a.vicon_topics) {
+                subs.push(subscribe_pose(topic, slot.clone(), mono0_ns, cfg.max_latency_s)?);
+            }
+            poses.push(pair);
+            topics.push(a.vicon_topics.clone());
+        }
+        let measured_slot = if setup.ros.measured_topic.is_empty() {
+            None
+        } else {
+            let slot = Arc::new(CurrentsSlot::default());
+            let s2 = slot.clone();
+            subs.push(
+                rosrust::subscribe(&setup.ros.measured_topic, 2, move |m: msg::mag_msgs::CurrentsStamped| {
+                    let mut v = [0.0; 17];
+                    let k = m.currents.len().min(16);
+                    v[0] = k as f64;
+                    v[1..1 + k].copy_from_slice(&m.currents[..k]);
+                    s2.write(&v);
+                })
+                .map_err(|e| format!("ros1 rig: cannot subscribe to {}: {e}", setup.ros.measured_topic))?,
+            );
+            Some(slot)
+        };
+        let out = CurrentsOut::start(setup)?;
+        let release_pub = rosrust::publish::<msg::std_msgs::String>("/emns/release", 4).ok();
+        let master_alive = Arc::new(AtomicBool::new(true));
+        let stop_watch = Arc::new(AtomicBool::new(false));
+        {
+            let (a, s) = (master_alive.clone(), stop_watch.clone());
+            let _ = std::thread::Builder::new()
+                .name("emns-ros-master".into())
+                .spawn(move || watch_master(a, s));
+        }
+        let n = setup.system.coils.len();
+        let na = setup.agents.len();
+        let mut b = RosBackend {
+            period_s: 1.0 / setup.system.control_rate_hz,
+            mono0_ns,
+            poses,
+            topics,
+            pivots: setup.agents.iter().map(|a| a.pivot_m).collect(),
+            released: vec![false; na],
+            angles: vec![[0.0; 4]; na],
+            agent_stamp_s: vec![f64::NEG_INFINITY; na],
+            versions: vec![[0; 2]; na],
+            newest_arrival_s: f64::NEG_INFINITY,
+            newest_stamp_unix_s: 0.0,
+            used_stamp_unix_s: 0.0,
+            latency_s: f64::NAN,
+            seq: 0,
+            last_cmd: vec![0.0; n],
+            measured: vec![0.0; n],
+            measured_slot,
+            out,
+            release_pub,
+            master_alive,
+            master_lost_seen: false,
+            stop_watch,
+            names: setup.agents.iter().map(|a| a.name.clone()).collect(),
+            _subs: subs,
+            cfg,
+        };
+        let end = std::time::Instant::now() + std::time::Duration::from_secs_f64(b.cfg.connect_timeout_s);
+        loop {
+            b.out.send(&vec![0.0; n]);
+            std::thread::sleep(std::time::Duration::from_millis(20));
+            let missing: Vec<&str> = b
+                .poses
+                .iter()
+                .zip(&b.topics)
+                .flat_map(|(p, t)| p.iter().zip(t.iter()))
+                .filter(|(slot, _)| slot.read().1 == 0)
+                .map(|(_, t)| t.as_str())
+                .collect();
+            if missing.is_empty() {
+                break;
+            }
+            if std::time::Instant::now() > end {
+                let m = missing.join(", ");
+                b.finish();
+                return Err(format!(
+                    "ros1 rig: no pose on {m} within {:.1} s — is vicon_bridge (or `emns rig-emulator --ros`) publishing? check `rostopic list` and the setup's `vicon = [actuator, pendulum]`",
+                    b.cfg.connect_timeout_s
+                ));
+            }
+        }
+        Ok(b)
+    }
+
+    fn now_s(&self) -> f64 {
+        (mono_ns() - self.mono0_ns) as f64 * 1e-9
+    }
+
+    fn finish(&mut self) -> u64 {
+        self.stop_watch.store(true, Ordering::Relaxed);
+        self.out.finish()
+    }
+}
+
+impl Backend for RosBackend {
+    fn kind(&self) -> BackendKind {
+        BackendKind::Ros
+    }
+    fn period_s(&self) -> f64 {
+        self.period_s
+    }
+    fn time_s(&self) -> f64 {
+        self.now_s()
+    }
+    fn read(&mut self, out: &mut Measurement) -> Result<(), BackendError> {
+        for k in 0..self.poses.len() {
+            let (a, va) = self.poses[k][0].read();
+            let (p, vp) = self.poses[k][1].read();
+            if va != self.versions[k][0] || vp != self.versions[k][1] {
+                self.versions[k] = [va, vp];
+                if let (Some((al, be)), Some((ph, th))) = (
+                    angles_of_quat([a[2], a[3], a[4], a[5]]),
+                    angles_of_quat([p[2], p[3], p[4], p[5]]),
+                ) {
+                    self.angles[k] = [al, be, ph, th];
+                    // the agent is as fresh as the older of its two bodies
+                    self.agent_stamp_s[k] = a[1].min(p[1]);
+                    let newest = a[1].max(p[1]);
+                    if newest > self.newest_arrival_s {
+                        self.newest_arrival_s = newest;
+                        self.newest_stamp_unix_s = a[0].max(p[0]);
+                    }
+                }
+            }
+            out.angles_rad[k] = self.angles[k];
+            out.pivots_m[k] = self.pivots[k];
+            out.released[k] = self.released[k];
+            out.agent_stamp_s[k] = self.agent_stamp_s[k];
+        }
+        out.stamp_s = self.newest_arrival_s;
+        out.seq = self.versions.iter().map(|v| v[0] + v[1]).sum();
+        if let Some(slot) = &self.measured_slot {
+            let (v, version) = slot.read();
+            if version > 0 {
+                let k = (v[0] as usize).min(self.measured.len());
+                self.measured[..k].copy_from_slice(&v[1..1 + k]);
+            }
+        }
+        if !self.master_alive.load(Ordering::Relaxed) {
+            self.master_lost_seen = true;
+        }
+        Ok(())
+    }
+    fn write(&mut self, currents_a: &[f64]) -> Result<(), BackendError> {
+        self.last_cmd.copy_from_slice(currents_a);
+        self.seq += 1;
+        self.out.send(currents_a);
+        if self.measured_slot.is_none() {
+            self.measured.copy_from_slice(currents_a);
+        }
+        self.latency_s = if self.newest_stamp_unix_s != self.used_stamp_unix_s {
+            self.used_stamp_unix_s = self.newest_stamp_unix_s;
+            let l = unix_s() - self.newest_stamp_unix_s;
+            if (0.0..5.0).contains(&l) {
+                l
+            } else {
+                f64::NAN
+            }
+        } else {
+            f64::NAN
+        };
+        Ok(())
+    }
+    fn last_command(&self) -> &[f64] {
+        &self.last_cmd
+    }
+    fn measured_currents_a(&self) -> &[f64] {
+        &self.measured
+    }
+    fn release(&mut self, k: usize) {
+        self.released[k] = true;
+        if let Some(p) = &self.release_pub {
+            let _ = p.send(msg::std_msgs::String {
+                data: self.names[k].clone(),
+            });
+        }
+    }
+    fn sim(&mut self) -> Option<&mut SimBackend> {
+        None
+    }
+    fn latency_s(&self) -> f64 {
+        self.latency_s
+    }
+    fn describe(&self) -> String {
+        format!("ros1: master {}", self.cfg.master)
+    }
+    fn link_report(&self) -> Option<String> {
+        let mut s = format!(
+            "ros1 link: {} commands published; pose topics {}",
+            self.seq,
+            self.topics
+                .iter()
+                .flatten()
+                .map(String::as_str)
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        if self.master_lost_seen {
+            s.push_str("; the ROS master stopped answering during the run (connections between nodes stayed up)");
+        }
+        Some(s)
+    }
+}
+
+impl Drop for RosBackend {
+    fn drop(&mut self) {
+        // zero published (ECB: all channels) before the node goes
+        self.finish();
+    }
+}
