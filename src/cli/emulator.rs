@@ -52,6 +52,13 @@ pub struct EmulatorArgs {
     /// Stop after this many seconds (default: until Ctrl-C or SIGTERM).
     #[arg(long)]
     duration: Option<f64>,
+    /// Serve the lab's ROS 1 topics instead of the UDP protocol (Vicon poses out, currents
+    /// in, per the setup's `[ros]` table), through the master at `--master`.
+    #[arg(long)]
+    ros: bool,
+    /// The ROS master for `--ros` (default: $ROS_MASTER_URI).
+    #[arg(long, value_name = "http://HOST:11311")]
+    master: Option<String>,
     #[command(flatten)]
     rt: super::script::RtArgs,
 }
@@ -108,10 +115,47 @@ pub fn run_cmd(a: EmulatorArgs) -> Result<(), CliError> {
     let s2 = stop.clone();
     let _ = ctrlc::set_handler(move || s2.store(true, Ordering::SeqCst));
     let mut out = std::io::stdout();
-    run(&cfg, &stop, &mut |line| {
+    let mut log = |line: &str| {
         let _ = writeln!(out, "{line}");
         let _ = out.flush();
-    })
-    .map_err(CliError::input)?;
+    };
+    if a.ros {
+        run_ros(&cfg, a.master.as_deref(), &stop, &mut log)
+    } else {
+        run(&cfg, &stop, &mut log).map_err(CliError::input)?;
+        Ok(())
+    }
+}
+
+#[cfg(feature = "ros")]
+fn run_ros(
+    cfg: &EmulatorConfig,
+    master: Option<&str>,
+    stop: &AtomicBool,
+    log: &mut dyn FnMut(&str),
+) -> Result<(), CliError> {
+    let master = match master {
+        Some(m) => m.to_string(),
+        None => std::env::var("ROS_MASTER_URI").map_err(|_| {
+            CliError::input("--ros: pass --master http://HOST:11311 (ROS_MASTER_URI is not set)")
+        })?,
+    };
+    let mut io =
+        crate::hw::ros::RosEmulatorIo::connect(&master, &cfg.setup).map_err(CliError::input)?;
+    crate::hw::emulator::run_with(cfg, &mut io, stop, log).map_err(CliError::input)?;
+    // let the last messages go out before the node ends
+    std::thread::sleep(std::time::Duration::from_millis(100));
     Ok(())
+}
+
+#[cfg(not(feature = "ros"))]
+fn run_ros(
+    _cfg: &EmulatorConfig,
+    _master: Option<&str>,
+    _stop: &AtomicBool,
+    _log: &mut dyn FnMut(&str),
+) -> Result<(), CliError> {
+    Err(CliError::input(
+        "--ros: this emns was built without the `ros` feature — rebuild with default features",
+    ))
 }

@@ -131,23 +131,136 @@ impl Link {
     }
 }
 
-/// Run the emulator until `stop` is set or the duration has passed.
+/// What the emulator's driver side receives.
+pub enum Incoming {
+    /// A coil command (the UDP protocol's, or one made from a ROS message).
+    Command(protocol::Command),
+    /// The operator released agent k.
+    Release(u8),
+    /// A datagram or message that was not a valid command.
+    Rejected,
+}
+
+/// The emulator's two links, so the same rig serves the UDP protocol and ROS.
+pub trait EmulatorIo {
+    /// The next thing received, if any (never blocks).
+    fn recv(&mut self) -> Option<Incoming>;
+    /// An incoming command is lost (link impairment).
+    fn command_lost(&mut self) -> bool {
+        false
+    }
+    /// Send a driver status to whoever commands.
+    fn status(&mut self, st: &Status, now_ns: u64);
+    /// Publish a motion-capture frame.
+    fn frame(&mut self, f: &Frame, now_ns: u64);
+    /// Publish the previous frame again, unchanged (frozen motion capture).
+    fn repeat_frame(&mut self, now_ns: u64);
+    /// Send what is due (delayed packets).
+    fn flush(&mut self, _now_ns: u64) {}
+    /// Where the links go, for the first log line.
+    fn describe(&self) -> String;
+}
+
+/// The UDP protocol's side of the emulator.
+pub struct UdpIo {
+    sock: UdpSocket,
+    link: Link,
+    peer: Option<SocketAddr>,
+    mocap_to: SocketAddr,
+    driver_bind: SocketAddr,
+    last_frame: Option<([u8; MAX_PACKET], usize)>,
+    buf: [u8; 2048],
+    out: [u8; MAX_PACKET],
+}
+
+impl UdpIo {
+    /// Listen on `cfg.driver_bind`, send frames to `cfg.mocap_to`, impair per `cfg.faults`.
+    pub fn bind(cfg: &EmulatorConfig) -> Result<UdpIo, String> {
+        let sock = UdpSocket::bind(cfg.driver_bind)
+            .map_err(|e| format!("rig-emulator: cannot listen on {}: {e}", cfg.driver_bind))?;
+        sock.set_nonblocking(true)
+            .map_err(|e| format!("rig-emulator: {e}"))?;
+        let out_sock = sock.try_clone().map_err(|e| format!("rig-emulator: {e}"))?;
+        Ok(UdpIo {
+            sock,
+            link: Link {
+                sock: out_sock,
+                imp: Impairment::new(cfg.faults.clone(), cfg.seed),
+                queue: Vec::with_capacity(256),
+                held: None,
+            },
+            peer: None,
+            mocap_to: cfg.mocap_to,
+            driver_bind: cfg.driver_bind,
+            last_frame: None,
+            buf: [0; 2048],
+            out: [0; MAX_PACKET],
+        })
+    }
+}
+
+impl EmulatorIo for UdpIo {
+    fn recv(&mut self) -> Option<Incoming> {
+        let (len, from) = self.sock.recv_from(&mut self.buf).ok()?;
+        Some(match protocol::decode(&self.buf[..len]) {
+            Ok(Packet::Command(c)) => {
+                self.peer = Some(from);
+                Incoming::Command(c)
+            }
+            Ok(Packet::Release(r)) => Incoming::Release(r.agent),
+            _ => Incoming::Rejected,
+        })
+    }
+    fn command_lost(&mut self) -> bool {
+        self.link.imp.command_lost()
+    }
+    fn status(&mut self, st: &Status, now_ns: u64) {
+        if let Some(to) = self.peer {
+            let len = protocol::encode_status(&mut self.out, st);
+            self.link.send(to, &self.out[..len], now_ns, false);
+        }
+    }
+    fn frame(&mut self, f: &Frame, now_ns: u64) {
+        let len = protocol::encode_frame(&mut self.out, f);
+        let mut keep = [0u8; MAX_PACKET];
+        keep[..len].copy_from_slice(&self.out[..len]);
+        self.last_frame = Some((keep, len));
+        self.link
+            .send(self.mocap_to, &self.out[..len], now_ns, true);
+    }
+    fn repeat_frame(&mut self, now_ns: u64) {
+        if let Some((b, len)) = &self.last_frame {
+            self.link.send(self.mocap_to, &b[..*len], now_ns, true);
+        }
+    }
+    fn flush(&mut self, now_ns: u64) {
+        self.link.flush(now_ns);
+    }
+    fn describe(&self) -> String {
+        format!(
+            "driver on {} · frames to {}",
+            self.driver_bind, self.mocap_to
+        )
+    }
+}
+
+/// Run the emulator behind the UDP protocol until `stop` is set or the duration has passed.
 pub fn run(
     cfg: &EmulatorConfig,
     stop: &AtomicBool,
     log: &mut dyn FnMut(&str),
 ) -> Result<EmulatorSummary, String> {
-    let sock = UdpSocket::bind(cfg.driver_bind)
-        .map_err(|e| format!("rig-emulator: cannot listen on {}: {e}", cfg.driver_bind))?;
-    sock.set_nonblocking(true)
-        .map_err(|e| format!("rig-emulator: {e}"))?;
-    let out_sock = sock.try_clone().map_err(|e| format!("rig-emulator: {e}"))?;
-    let mut link = Link {
-        sock: out_sock,
-        imp: Impairment::new(cfg.faults.clone(), cfg.seed),
-        queue: Vec::with_capacity(256),
-        held: None,
-    };
+    let mut io = UdpIo::bind(cfg)?;
+    run_with(cfg, &mut io, stop, log)
+}
+
+/// Run the emulator over any links.
+pub fn run_with(
+    cfg: &EmulatorConfig,
+    io: &mut dyn EmulatorIo,
+    stop: &AtomicBool,
+    log: &mut dyn FnMut(&str),
+) -> Result<EmulatorSummary, String> {
     let mut fast = cfg.setup.clone();
     fast.system.control_rate_hz = cfg.physics_hz;
     let na = fast.agents.len();
@@ -168,12 +281,11 @@ pub fn run(
     let step_s = 1.0 / cfg.physics_hz;
     let report = enter(&cfg.rt);
     log(&format!(
-        "emulator: {} ({} coils, {} agents) · driver on {} · frames to {} at {} Hz · physics {} Hz · {}",
+        "emulator: {} ({} coils, {} agents) · {} · frames at {} Hz · physics {} Hz · {}",
         cfg.setup.name,
         n,
         na,
-        cfg.driver_bind,
-        cfg.mocap_to,
+        io.describe(),
         cfg.mocap_hz,
         cfg.physics_hz,
         report.summary()
@@ -184,7 +296,7 @@ pub fn run(
     let mut pacer = Pacer::new(step_s, cfg.rt.spin_s);
     let mut sum = EmulatorSummary::default();
     let mut target = vec![0.0f64; n];
-    let mut peer: Option<SocketAddr> = None;
+    let mut peer = false;
     let mut applied_seq = 0u64;
     let mut last_cmd_ns: Option<u64> = None;
     let mut cmd_timeout_ms = cfg.driver_timeout_ms;
@@ -196,34 +308,26 @@ pub fn run(
     let mut frame_no = 0u64;
     let frame_every_ns = (1e9 / cfg.mocap_hz) as u64;
     let mut next_frame_ns = mono_ns();
-    let mut last_frame: Option<([u8; MAX_PACKET], usize)> = None;
+    let mut have_frame = false;
     let mut thermal = vec![0.0f64; n];
     let mut temps = [25.0f32; MAX_COILS];
     let mut zeroing: Option<(u64, f64)> = None; // (zeroed at, |i|max then)
-    let mut buf = [0u8; 2048];
-    let mut out = [0u8; MAX_PACKET];
     let end_ns = cfg.duration_s.map(|d| mono0 + (d * 1e9) as u64);
     let silent_from = cfg.faults.driver_silent_s;
-    let send_status = |link: &mut Link,
-                       out: &mut [u8; MAX_PACKET],
-                       to: SocketAddr,
-                       st: &Status,
-                       now: u64,
-                       t_run: Option<f64>| {
+    let send_status = |io: &mut dyn EmulatorIo, st: &Status, now: u64, t_run: Option<f64>| {
         if silent_from.is_some_and(|s| t_run.is_some_and(|t| t >= s)) {
             return;
         }
-        let len = protocol::encode_status(out, st);
-        link.send(to, &out[..len], now, false);
+        io.status(st, now);
     };
     while !stop.load(Ordering::Relaxed) && end_ns.map_or(true, |e| mono_ns() < e) {
         let now = mono_ns();
         let t_run = t0_ns.map(|t0| (now - t0) as f64 * 1e-9);
         // the driver link
-        while let Ok((len, from)) = sock.recv_from(&mut buf) {
-            match protocol::decode(&buf[..len]) {
-                Ok(Packet::Command(c)) => {
-                    if link.imp.command_lost() {
+        while let Some(incoming) = io.recv() {
+            match incoming {
+                Incoming::Command(c) => {
+                    if io.command_lost() {
                         continue;
                     }
                     if c.header.seq <= applied_seq || c.n_coils != n {
@@ -232,11 +336,9 @@ pub fn run(
                     }
                     if t0_ns.is_none() {
                         t0_ns = Some(now);
-                        log(&format!(
-                            "emulator: first command from {from} (t = 0 of the fault schedule)"
-                        ));
+                        log("emulator: first command (t = 0 of the fault schedule)");
                     }
-                    peer = Some(from);
+                    peer = true;
                     applied_seq = c.header.seq;
                     last_cmd_ns = Some(now);
                     cmd_timeout_ms = cfg.driver_timeout_ms.min(c.timeout_ms.max(1));
@@ -270,11 +372,11 @@ pub fn run(
                         &temps,
                         unix_now(),
                     );
-                    send_status(&mut link, &mut out, from, &st, now, t_run);
+                    send_status(io, &st, now, t_run);
                     last_status_ns = now;
                 }
-                Ok(Packet::Release(r)) => {
-                    let k = r.agent as usize;
+                Incoming::Release(agent) => {
+                    let k = agent as usize;
                     if k < na {
                         rig.release(k);
                         log(&format!(
@@ -283,7 +385,7 @@ pub fn run(
                         ));
                     }
                 }
-                _ => sum.commands_rejected += 1,
+                Incoming::Rejected => sum.commands_rejected += 1,
             }
         }
         // the driver's command timeout
@@ -356,10 +458,8 @@ pub fn run(
             };
             if in_window(cfg.faults.dropout) {
                 // nothing this frame
-            } else if in_window(cfg.faults.freeze) && last_frame.is_some() {
-                if let Some((b, len)) = &last_frame {
-                    link.send(cfg.mocap_to, &b[..*len], now, true);
-                }
+            } else if in_window(cfg.faults.freeze) && have_frame {
+                io.repeat_frame(now);
             } else {
                 let mut f = Frame::empty();
                 f.header = Header {
@@ -395,34 +495,29 @@ pub fn run(
                     }
                 }
                 f.n_bodies = 2 * na;
-                let len = protocol::encode_frame(&mut out, &f);
-                let mut keep = [0u8; MAX_PACKET];
-                keep[..len].copy_from_slice(&out[..len]);
-                last_frame = Some((keep, len));
-                link.send(cfg.mocap_to, &out[..len], now, true);
+                io.frame(&f, now);
+                have_frame = true;
                 sum.frames += 1;
             }
         }
         // heartbeat
-        if let Some(to) = peer {
-            if now - last_status_ns > 10_000_000 {
-                heartbeat = heartbeat.wrapping_add(1);
-                let on = target.iter().any(|&v| v != 0.0);
-                let st = status(
-                    &rig,
-                    n,
-                    applied_seq,
-                    heartbeat,
-                    faults | latched,
-                    on,
-                    &temps,
-                    unix_now(),
-                );
-                send_status(&mut link, &mut out, to, &st, now, t_run);
-                last_status_ns = now;
-            }
+        if peer && now - last_status_ns > 10_000_000 {
+            heartbeat = heartbeat.wrapping_add(1);
+            let on = target.iter().any(|&v| v != 0.0);
+            let st = status(
+                &rig,
+                n,
+                applied_seq,
+                heartbeat,
+                faults | latched,
+                on,
+                &temps,
+                unix_now(),
+            );
+            send_status(io, &st, now, t_run);
+            last_status_ns = now;
         }
-        link.flush(mono_ns());
+        io.flush(mono_ns());
         if pacer.wait() > step_s {
             sum.late_steps += 1;
         }

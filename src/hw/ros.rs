@@ -71,7 +71,8 @@ impl<const N: usize> Slot<N> {
                 std::hint::spin_loop();
                 continue;
             }
-            let v: [f64; N] = std::array::from_fn(|i| f64::from_bits(self.data[i].load(Ordering::Relaxed)));
+            let v: [f64; N] =
+                std::array::from_fn(|i| f64::from_bits(self.data[i].load(Ordering::Relaxed)));
             std::sync::atomic::fence(Ordering::Acquire);
             if self.seq.load(Ordering::Relaxed) == s1 {
                 return (v, s1 / 2);
@@ -80,8 +81,9 @@ impl<const N: usize> Slot<N> {
     }
 }
 
-/// A pose slot: `[stamp_unix_s, arrival_mono_s, qw, qx, qy, qz]`.
-pub type PoseSlot = Slot<6>;
+/// A pose slot: the newest and the previous sample, each `[stamp_unix_s, arrival_mono_s,
+/// qw, qx, qy, qz]` (the tick pairs an agent's two bodies by capture stamp).
+pub type PoseSlot = Slot<12>;
 /// A currents slot: `[n, i_0 … i_15]`.
 pub type CurrentsSlot = Slot<17>;
 
@@ -155,7 +157,9 @@ pub fn init_node(master: &str, name: &str) -> Result<(), String> {
     }
     std::env::set_var("ROS_MASTER_URI", master);
     let loopback = master.contains("://127.") || master.contains("://localhost");
-    if loopback && std::env::var_os("ROS_IP").is_none() && std::env::var_os("ROS_HOSTNAME").is_none()
+    if loopback
+        && std::env::var_os("ROS_IP").is_none()
+        && std::env::var_os("ROS_HOSTNAME").is_none()
     {
         std::env::set_var("ROS_IP", "127.0.0.1");
     }
@@ -200,7 +204,11 @@ pub fn subscribe_pose(
         }
         let q = m.transform.rotation;
         let arrival = (mono_ns().saturating_sub(mono0_ns)) as f64 * 1e-9;
-        slot.write(&[stamp, arrival, q.w, q.x, q.y, q.z]);
+        // single writer: the previous sample is the newest of the slot
+        let (old, _) = slot.read();
+        slot.write(&[
+            stamp, arrival, q.w, q.x, q.y, q.z, old[0], old[1], old[2], old[3], old[4], old[5],
+        ]);
     })
     .map_err(|e| format!("ros1 rig: cannot subscribe to {topic}: {e}"))
 }
@@ -213,7 +221,11 @@ struct CurrentsOut {
     thread: Option<std::thread::JoinHandle<u64>>,
 }
 
-fn ecb_block(frame_id: &str, currents_a: &[f64], channels: &[usize]) -> msg::ecb_msgs::CurrentsBlockStamped {
+fn ecb_block(
+    frame_id: &str,
+    currents_a: &[f64],
+    channels: &[usize],
+) -> msg::ecb_msgs::CurrentsBlockStamped {
     let mut m = msg::ecb_msgs::CurrentsBlockStamped::default();
     m.header.frame_id = frame_id.to_string();
     m.header.stamp = rosrust::Time::from_nanos(super::protocol::unix_ns() as i64);
@@ -242,7 +254,9 @@ impl CurrentsOut {
         } else {
             Some(
                 rosrust::publish::<msg::mag_msgs::CurrentsStamped>(&ros.currents_topic, 4)
-                    .map_err(|e| format!("ros1 rig: cannot advertise {}: {e}", ros.currents_topic))?,
+                    .map_err(|e| {
+                        format!("ros1 rig: cannot advertise {}: {e}", ros.currents_topic)
+                    })?,
             )
         };
         let ecb = if ros.ecb_topic.is_empty() {
@@ -363,7 +377,12 @@ impl RosBackend {
         for a in &setup.agents {
             let pair = [Arc::new(PoseSlot::default()), Arc::new(PoseSlot::default())];
             for (slot, topic) in pair.iter().zip(&a.vicon_topics) {
-                subs.push(subscribe_pose(topic, slot.clone(), mono0_ns, cfg.max_latency_s)?);
+                subs.push(subscribe_pose(
+                    topic,
+                    slot.clone(),
+                    mono0_ns,
+                    cfg.max_latency_s,
+                )?);
             }
             poses.push(pair);
             topics.push(a.vicon_topics.clone());
@@ -374,14 +393,23 @@ impl RosBackend {
             let slot = Arc::new(CurrentsSlot::default());
             let s2 = slot.clone();
             subs.push(
-                rosrust::subscribe(&setup.ros.measured_topic, 2, move |m: msg::mag_msgs::CurrentsStamped| {
-                    let mut v = [0.0; 17];
-                    let k = m.currents.len().min(16);
-                    v[0] = k as f64;
-                    v[1..1 + k].copy_from_slice(&m.currents[..k]);
-                    s2.write(&v);
-                })
-                .map_err(|e| format!("ros1 rig: cannot subscribe to {}: {e}", setup.ros.measured_topic))?,
+                rosrust::subscribe(
+                    &setup.ros.measured_topic,
+                    2,
+                    move |m: msg::mag_msgs::CurrentsStamped| {
+                        let mut v = [0.0; 17];
+                        let k = m.currents.len().min(16);
+                        v[0] = k as f64;
+                        v[1..1 + k].copy_from_slice(&m.currents[..k]);
+                        s2.write(&v);
+                    },
+                )
+                .map_err(|e| {
+                    format!(
+                        "ros1 rig: cannot subscribe to {}: {e}",
+                        setup.ros.measured_topic
+                    )
+                })?,
             );
             Some(slot)
         };
@@ -424,7 +452,8 @@ impl RosBackend {
             _subs: subs,
             cfg,
         };
-        let end = std::time::Instant::now() + std::time::Duration::from_secs_f64(b.cfg.connect_timeout_s);
+        let end =
+            std::time::Instant::now() + std::time::Duration::from_secs_f64(b.cfg.connect_timeout_s);
         loop {
             b.out.send(&vec![0.0; n]);
             std::thread::sleep(std::time::Duration::from_millis(20));
@@ -475,8 +504,21 @@ impl Backend for RosBackend {
         for k in 0..self.poses.len() {
             let (a, va) = self.poses[k][0].read();
             let (p, vp) = self.poses[k][1].read();
+            // a consistent pair: the newest capture both bodies have (vicon_bridge stamps
+            // every subject of a frame with the frame's time); when the tick falls between
+            // the two messages of a frame, the earlier frame of the one ahead is used
             if va != self.versions[k][0] || vp != self.versions[k][1] {
                 self.versions[k] = [va, vp];
+                let same = |x: f64, y: f64| (x - y).abs() < 5e-4;
+                let (a, p): (&[f64], &[f64]) = if same(a[0], p[0]) {
+                    (&a[..6], &p[..6])
+                } else if same(a[6], p[0]) {
+                    (&a[6..], &p[..6])
+                } else if same(a[0], p[6]) {
+                    (&a[..6], &p[6..])
+                } else {
+                    (&a[..6], &p[..6])
+                };
                 if let (Some((al, be)), Some((ph, th))) = (
                     angles_of_quat([a[2], a[3], a[4], a[5]]),
                     angles_of_quat([p[2], p[3], p[4], p[5]]),
@@ -575,5 +617,216 @@ impl Drop for RosBackend {
     fn drop(&mut self) {
         // zero published (ECB: all channels) before the node goes
         self.finish();
+    }
+}
+
+/// The ROS side of `emns rig-emulator --ros`: publishes one `TransformStamped` per rigid
+/// body on the agents' Vicon topics, listens to the currents topic (the ECB block when the
+/// setup has one, else `mag_msgs/CurrentsStamped`) and to `/emns/release`, and publishes
+/// the measured currents when the setup names a topic for them.
+pub struct RosEmulatorIo {
+    queue: Arc<std::sync::Mutex<std::collections::VecDeque<super::emulator::Incoming>>>,
+    bodies: Vec<(
+        u16,
+        String,
+        rosrust::Publisher<msg::geometry_msgs::TransformStamped>,
+    )>,
+    measured: Option<rosrust::Publisher<msg::mag_msgs::CurrentsStamped>>,
+    last_frame: Option<super::protocol::Frame>,
+    master: String,
+    listening: String,
+    _subs: Vec<rosrust::Subscriber>,
+}
+
+fn command_from(seq: u32, currents_a: &[f64]) -> super::emulator::Incoming {
+    let mut c = super::protocol::Command {
+        header: super::protocol::Header {
+            kind: 1,
+            // ROS sequence numbers start at 0; the driver side applies only newer ones
+            seq: u64::from(seq) + 1,
+            stamp_ns: 0,
+            sent_ns: 0,
+        },
+        enable: true,
+        timeout_ms: u16::MAX,
+        n_coils: currents_a.len().min(super::protocol::MAX_COILS),
+        currents_a: [0.0; super::protocol::MAX_COILS],
+    };
+    for (o, i) in c.currents_a.iter_mut().zip(currents_a) {
+        *o = *i as f32;
+    }
+    super::emulator::Incoming::Command(c)
+}
+
+impl RosEmulatorIo {
+    /// Join the graph at `master` as `emns_rig_emulator` and set up the topics of `setup`.
+    pub fn connect(master: &str, setup: &Setup) -> Result<RosEmulatorIo, String> {
+        init_node(master, "emns_rig_emulator")?;
+        type Queue = std::collections::VecDeque<super::emulator::Incoming>;
+        let queue: Arc<std::sync::Mutex<Queue>> = Arc::default();
+        let push = |q: &Arc<std::sync::Mutex<Queue>>, item| {
+            let mut g = q.lock().unwrap_or_else(|e| e.into_inner());
+            if g.len() < 1024 {
+                g.push_back(item);
+            }
+        };
+        let mut subs = Vec::new();
+        let n = setup.system.coils.len();
+        let listening = if !setup.ros.ecb_topic.is_empty() {
+            let q = queue.clone();
+            let channels = setup.system.driver_channels.clone();
+            subs.push(
+                rosrust::subscribe(
+                    &setup.ros.ecb_topic,
+                    4,
+                    move |m: msg::ecb_msgs::CurrentsBlockStamped| {
+                        let currents: Vec<f64> = channels
+                            .iter()
+                            .map(|&ch| {
+                                m.block
+                                    .currents_mA
+                                    .get(ch)
+                                    .map_or(0.0, |ma| f64::from(*ma) * 1e-3)
+                            })
+                            .collect();
+                        push(&q, command_from(m.header.seq, &currents));
+                    },
+                )
+                .map_err(|e| {
+                    format!(
+                        "rig-emulator: cannot subscribe to {}: {e}",
+                        setup.ros.ecb_topic
+                    )
+                })?,
+            );
+            format!("{} (ecb_msgs/CurrentsBlockStamped)", setup.ros.ecb_topic)
+        } else {
+            let q = queue.clone();
+            subs.push(
+                rosrust::subscribe(
+                    &setup.ros.currents_topic,
+                    4,
+                    move |m: msg::mag_msgs::CurrentsStamped| {
+                        if m.currents.len() == n {
+                            push(&q, command_from(m.header.seq, &m.currents));
+                        } else {
+                            push(&q, super::emulator::Incoming::Rejected);
+                        }
+                    },
+                )
+                .map_err(|e| {
+                    format!(
+                        "rig-emulator: cannot subscribe to {}: {e}",
+                        setup.ros.currents_topic
+                    )
+                })?,
+            );
+            format!("{} (mag_msgs/CurrentsStamped)", setup.ros.currents_topic)
+        };
+        {
+            let q = queue.clone();
+            let names: Vec<String> = setup.agents.iter().map(|a| a.name.clone()).collect();
+            subs.push(
+                rosrust::subscribe("/emns/release", 4, move |m: msg::std_msgs::String| {
+                    if let Some(k) = names.iter().position(|n| *n == m.data) {
+                        push(&q, super::emulator::Incoming::Release(k as u8));
+                    }
+                })
+                .map_err(|e| format!("rig-emulator: cannot subscribe to /emns/release: {e}"))?,
+            );
+        }
+        let mut bodies = Vec::new();
+        for a in &setup.agents {
+            for (id, topic) in a.mocap_bodies.iter().zip(&a.vicon_topics) {
+                let p = rosrust::publish::<msg::geometry_msgs::TransformStamped>(topic, 4)
+                    .map_err(|e| format!("rig-emulator: cannot advertise {topic}: {e}"))?;
+                let child = topic.trim_start_matches('/').to_string();
+                bodies.push((*id, child, p));
+            }
+        }
+        let measured = if setup.ros.measured_topic.is_empty() {
+            None
+        } else {
+            Some(
+                rosrust::publish::<msg::mag_msgs::CurrentsStamped>(&setup.ros.measured_topic, 4)
+                    .map_err(|e| {
+                        format!(
+                            "rig-emulator: cannot advertise {}: {e}",
+                            setup.ros.measured_topic
+                        )
+                    })?,
+            )
+        };
+        Ok(RosEmulatorIo {
+            queue,
+            bodies,
+            measured,
+            last_frame: None,
+            master: master.to_string(),
+            listening,
+            _subs: subs,
+        })
+    }
+
+    fn publish(&self, f: &super::protocol::Frame) {
+        for (id, child, p) in &self.bodies {
+            let Some(b) = f.body(*id) else { continue };
+            if !b.valid {
+                // vicon_bridge publishes nothing for an occluded subject
+                continue;
+            }
+            let mut m = msg::geometry_msgs::TransformStamped::default();
+            m.header.stamp = rosrust::Time::from_nanos(f.header.stamp_ns as i64);
+            m.header.frame_id = "world".into();
+            m.child_frame_id = child.clone();
+            m.transform.translation.x = b.position_m[0];
+            m.transform.translation.y = b.position_m[1];
+            m.transform.translation.z = b.position_m[2];
+            let [w, x, y, z] = b.quat_wxyz;
+            m.transform.rotation.w = w;
+            m.transform.rotation.x = x;
+            m.transform.rotation.y = y;
+            m.transform.rotation.z = z;
+            let _ = p.send(m);
+        }
+    }
+}
+
+impl super::emulator::EmulatorIo for RosEmulatorIo {
+    fn recv(&mut self) -> Option<super::emulator::Incoming> {
+        self.queue
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .pop_front()
+    }
+    fn status(&mut self, st: &super::protocol::Status, _now_ns: u64) {
+        if let Some(p) = &self.measured {
+            let currents: Vec<f64> = st.currents_a[..st.n_coils]
+                .iter()
+                .map(|&i| f64::from(i))
+                .collect();
+            let _ = p.send(currents_msg("mns", &currents));
+        }
+    }
+    fn frame(&mut self, f: &super::protocol::Frame, _now_ns: u64) {
+        self.publish(f);
+        self.last_frame = Some(*f);
+    }
+    fn repeat_frame(&mut self, _now_ns: u64) {
+        if let Some(f) = self.last_frame {
+            self.publish(&f);
+        }
+    }
+    fn describe(&self) -> String {
+        format!(
+            "ROS master {} · currents from {} · poses on {}",
+            self.master,
+            self.listening,
+            self.bodies
+                .iter()
+                .map(|(_, c, _)| format!("/{c}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
     }
 }
