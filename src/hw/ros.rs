@@ -830,3 +830,51 @@ impl super::emulator::EmulatorIo for RosEmulatorIo {
         )
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_slot_never_hands_out_a_torn_value() {
+        let slot = Arc::new(Slot::<12>::default());
+        assert_eq!(slot.read().1, 0);
+        let w = slot.clone();
+        let writer = std::thread::spawn(move || {
+            for k in 1..=200_000u32 {
+                w.write(&[f64::from(k); 12]);
+            }
+        });
+        let mut last = 0u64;
+        while last < 200_000 {
+            let (v, version) = slot.read();
+            assert!(v.iter().all(|x| *x == v[0]), "torn: {v:?}");
+            assert!(version >= last);
+            last = version;
+        }
+        writer.join().expect("writer");
+        assert_eq!(slot.read().0[0], 200_000.0);
+    }
+
+    #[test]
+    fn ros_rig_specs_parse_and_bad_ones_say_the_fix() {
+        let c =
+            RosConfig::parse("master=http://127.0.0.1:11311,stale_ms=40", 0.005).expect("parses");
+        assert_eq!(c.master, "http://127.0.0.1:11311");
+        assert!((c.stale_s - 0.04).abs() < 1e-12 && (c.max_latency_s - 0.02).abs() < 1e-12);
+        assert!(RosConfig::parse("master=127.0.0.1:11311", 0.005)
+            .unwrap_err()
+            .contains("http://HOST:11311"));
+        assert!(RosConfig::parse("master=http://x:1,bogus=2", 0.005)
+            .unwrap_err()
+            .contains("known: master"));
+        // the ECB block: mA, rounded, on the channel map, the rest 0
+        let b = ecb_block("mns", &[1.2345, -0.0004, 2.0], &[0, 1, 7]);
+        assert_eq!(
+            &b.block.currents_mA[..9],
+            &[1235, 0, 0, 0, 0, 0, 0, 2000, 0]
+        );
+        assert!(b.block.currents_mA[9..].iter().all(|&v| v == 0));
+        assert_eq!(b.header.frame_id, "mns");
+    }
+}
