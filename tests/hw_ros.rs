@@ -664,3 +664,21 @@ fn emns_killed_over_ros_the_emulators_driver_timeout_zeroes_the_coils() {
     assert!((50.0..=53.0).contains(&gap_ms), "{line}");
     eprintln!("MEASURED ros sigkill: {line}");
 }
+
+#[test]
+fn without_a_master_emns_refuses_before_anything_is_energised_and_says_why() {
+    let _g = serial();
+    let port = free_tcp_port();
+    let s = script("nomaster", &one(1.0));
+    let out = Command::new(env!("CARGO_BIN_EXE_emns"))
+        .args(["script", s.to_str().expect("utf8"), "--rig"])
+        .arg(format!("ros1:master=http://127.0.0.1:{port}"))
+        .stdin(Stdio::null())
+        .output()
+        .expect("emns");
+    let text =
+        String::from_utf8_lossy(&out.stderr).to_string() + &String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(2), "{text}");
+    assert!(text.contains(&format!("http://127.0.0.1:{port}")), "{text}");
+    assert!(text.contains("is roscore running there?"), "{text}");
+}
