@@ -312,6 +312,18 @@ fn message_md5_sums_match_what_ros_computes_and_what_emns_declares() {
     // the well-known sums, as a second source
     assert_eq!(ours[2].1, "b5764a33bfeb3588febc2682852579b0");
     assert_eq!(ours[3].1, "992ce8a1687cec8c8bd883ec73ca41d1");
+    // and `rosmsg md5` (from the generated classes Debian ships) agrees for the standard types
+    for (t, m) in &ours[2..] {
+        let out = Command::new("rosmsg")
+            .args(["md5", t])
+            .output()
+            .expect("rosmsg");
+        assert_eq!(
+            String::from_utf8_lossy(&out.stdout).trim(),
+            m.as_str(),
+            "rosmsg md5 {t}"
+        );
+    }
     // our copies of ROS's definitions compute the same sums as ROS's own files
     let out = Command::new("/usr/bin/python3")
         .arg(root().join("tests/ros/md5.py"))
@@ -676,8 +688,11 @@ fn without_a_master_emns_refuses_before_anything_is_energised_and_says_why() {
         .stdin(Stdio::null())
         .output()
         .expect("emns");
-    let text =
-        String::from_utf8_lossy(&out.stderr).to_string() + &String::from_utf8_lossy(&out.stdout);
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stderr),
+        String::from_utf8_lossy(&out.stdout)
+    );
     assert_eq!(out.status.code(), Some(2), "{text}");
     assert!(text.contains(&format!("http://127.0.0.1:{port}")), "{text}");
     assert!(text.contains("is roscore running there?"), "{text}");
