@@ -216,8 +216,16 @@ pub fn tick_records(
         states,
         controls,
     } = streams;
-    let arr = |v: &serde_json::Value, k: &str| numbers(v, k).unwrap_or_default();
-    let n_coils = cmd.first().map(|m| arr(m, "currents_a").len()).unwrap_or(0);
+    let n_coils = cmd
+        .first()
+        .and_then(|m| numbers(m, "currents_a"))
+        .map_or(0, |v| v.len());
+    // every row has n_coils entries whatever a (damaged) message holds: missing ones are NaN
+    let arr = |v: &serde_json::Value, k: &str| {
+        let mut x = numbers(v, k).unwrap_or_default();
+        x.resize(n_coils, f64::NAN);
+        x
+    };
     let field_paradigm = controls
         .first()
         .and_then(|c| c.get(len.saturating_sub(1)))
@@ -234,11 +242,12 @@ pub fn tick_records(
     };
     let mut rows = Vec::with_capacity(len);
     for i in 0..len {
-        let sat: Vec<bool> = alloc[i]
+        let mut sat: Vec<bool> = alloc[i]
             .get("saturated")
             .and_then(|a| a.as_array())
             .map(|a| a.iter().map(|b| b.as_bool().unwrap_or(false)).collect())
             .unwrap_or_else(|| vec![false; n_coils]);
+        sat.resize(n_coils, false);
         rows.push(TickRecord {
             t_s: field(&cmd[i], "t_s").unwrap_or(f64::NAN),
             true_rad: states.iter().map(|s| ang(&s[i], "true_rad")).collect(),

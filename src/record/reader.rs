@@ -4,7 +4,6 @@
 //! Errors name the file and what to do: not an MCAP file, an MCAP without emns channels,
 //! a channel that is not in the recording (with the ones that are).
 
-use mcap::read::{ChunkFlattener, Options};
 use mcap::records::Record;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -122,11 +121,7 @@ impl Log {
             ..Log::default()
         };
         let mut schemas: BTreeMap<u16, (String, String, Vec<u8>)> = BTreeMap::new();
-        let reader = ChunkFlattener::new_with_options(&bytes, Options::IgnoreEndMagic.into())
-            .map_err(|e| ReadError::Content {
-                path: path.to_path_buf(),
-                msg: e.to_string(),
-            })?;
+        let reader = BoundedRecords::new(&bytes);
         for r in reader {
             match r {
                 Ok(Record::Schema { header, data }) => {
@@ -328,6 +323,55 @@ pub fn numbers(v: &serde_json::Value, key: &str) -> Option<Vec<f64>> {
     v.get(key)?
         .as_array()
         .map(|a| a.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect())
+}
+
+/// The largest record (and decompressed chunk) a reader accepts: a damaged header's length
+/// is not trusted beyond it. emns's own chunks are about one second of data (< 1 MB for
+/// every shipped setup); attachments are calibration files.
+pub const RECORD_LENGTH_LIMIT: usize = 64 << 20;
+
+/// Every record of an MCAP file in order, chunks unpacked, with the `mcap` crate's reader
+/// bounded by [`RECORD_LENGTH_LIMIT`] and chunk CRCs checked before a chunk is unpacked (so
+/// a corrupt chunk header can neither make it allocate what it says nor feed garbage on).
+struct BoundedRecords<'a> {
+    buf: &'a [u8],
+    reader: mcap::sans_io::LinearReader,
+}
+
+impl<'a> BoundedRecords<'a> {
+    fn new(buf: &'a [u8]) -> BoundedRecords<'a> {
+        BoundedRecords {
+            buf,
+            reader: mcap::sans_io::LinearReader::new_with_options(
+                mcap::sans_io::LinearReaderOptions::default()
+                    .with_skip_end_magic(true)
+                    .with_prevalidate_chunk_crcs(true)
+                    .with_record_length_limit(RECORD_LENGTH_LIMIT),
+            ),
+        }
+    }
+}
+
+impl<'a> Iterator for BoundedRecords<'a> {
+    type Item = mcap::McapResult<Record<'static>>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        while let Some(event) = self.reader.next_event() {
+            match event {
+                Ok(mcap::sans_io::LinearReadEvent::ReadRequest(need)) => {
+                    let len = self.buf.len().min(need);
+                    self.reader.insert(len).copy_from_slice(&self.buf[..len]);
+                    self.reader.notify_read(len);
+                    self.buf = &self.buf[len..];
+                }
+                Ok(mcap::sans_io::LinearReadEvent::Record { data, opcode }) => {
+                    return Some(mcap::parse_record(opcode, data).map(|r| r.into_owned()))
+                }
+                Err(e) => return Some(Err(e)),
+            }
+        }
+        None
+    }
 }
 
 /// Copy every readable record of `broken` into a new, properly closed file `fixed`.
