@@ -56,6 +56,9 @@ pub struct ScriptArgs {
     /// (no prompt: the rig emulator, or a rig whose release is mechanical).
     #[arg(long, default_value = "terminal", value_parser = ["terminal", "auto"])]
     operator: String,
+    /// Maximum duration of the run (s): a `wait` that would pass it is a script error.
+    #[arg(long, default_value_t = crate::script::session::DEFAULT_MAX_DURATION_S)]
+    max_duration: f64,
     #[command(flatten)]
     rt: RtArgs,
 }
@@ -145,7 +148,14 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
         backend: Some(backend_factory(a.rig.clone())),
         auto_release: a.operator == "auto",
         rt: Some(a.rt.config()),
+        max_duration_s: Some(a.max_duration),
     };
+    if !(a.max_duration.is_finite() && a.max_duration > 0.0) {
+        return Err(CliError::input(format!(
+            "--max-duration {}: a positive number of seconds",
+            a.max_duration
+        )));
+    }
     let out = run_script(&a.file, &opts).map_err(CliError::input)?;
     let failed = out
         .session

@@ -159,6 +159,7 @@ pub struct UdpBackend {
     last_status_s: f64,
     applied_seq: u64,
     clocks_unsynced: bool,
+    prev_drain_unix_ns: u64,
     counters: LinkCounters,
     buf: [u8; 2048],
     out: [u8; MAX_PACKET],
@@ -213,6 +214,7 @@ impl UdpBackend {
             last_status_s: f64::NEG_INFINITY,
             applied_seq: 0,
             clocks_unsynced: false,
+            prev_drain_unix_ns: 0,
             counters: LinkCounters::default(),
             buf: [0; 2048],
             out: [0; MAX_PACKET],
@@ -326,10 +328,14 @@ impl UdpBackend {
             return;
         }
         let lat_s = (arrival_unix_ns as f64 - f.header.stamp_ns as f64) * 1e-9;
+        // the datagram arrived at some time after the previous drain: judge its lateness by
+        // that lower bound, not by when this tick happened to read it
+        let lat_lower_s =
+            (self.prev_drain_unix_ns as f64 - f.header.stamp_ns as f64).max(0.0) * 1e-9;
         if !(-1e-3..=5.0).contains(&lat_s) {
             // the sender's clock is not this machine's: judge by arrival only
             self.clocks_unsynced = true;
-        } else if lat_s > self.cfg.max_latency_s {
+        } else if lat_lower_s > self.cfg.max_latency_s {
             self.counters.frames_late += 1;
             return;
         }
@@ -372,6 +378,7 @@ impl UdpBackend {
 
     /// Read every datagram waiting on both sockets.
     fn drain(&mut self) {
+        let started = self.unix_now_ns();
         loop {
             match self.mocap.recv(&mut self.buf) {
                 Ok(n) => {
@@ -388,6 +395,7 @@ impl UdpBackend {
                 }
             }
         }
+        self.prev_drain_unix_ns = started;
         // until nothing is waiting, or the driver's port is closed (ICMP port unreachable):
         // the status timeout judges the link
         while let Ok(n) = self.driver.recv(&mut self.buf) {

@@ -85,6 +85,8 @@ pub struct RunOptions {
     /// Confirm operator releases without asking (`--operator auto`: the rig emulator, or a
     /// rig whose release is mechanical).
     pub auto_release: bool,
+    /// The run's maximum duration (s; `None`: a day): no `wait` may run past it.
+    pub max_duration_s: Option<f64>,
     /// Real-time settings of the runtime thread (default: SCHED_FIFO 80, memory locked,
     /// 300 µs spin tail).
     pub rt: Option<crate::runtime::realtime::RtConfig>,
@@ -244,6 +246,7 @@ fn finish_recording(
             (g.expects.len() - passed).to_string(),
         );
         m.insert("exit_code".into(), exit_code.to_string());
+        m.insert("max_duration_s".into(), g.max_duration_s.to_string());
         m.insert("end_time_s".into(), g.rt.time_s().to_string());
         m.insert(
             "stop_reason".into(),
@@ -333,6 +336,9 @@ pub fn new_session(src: &str, opts: &RunOptions) -> Result<Shared, String> {
     };
     s.echo = opts.echo;
     s.force = opts.force;
+    if let Some(m) = opts.max_duration_s {
+        s.max_duration_s = m;
+    }
     if let Some((a, h)) = &opts.interrupt {
         s.abort = a.clone();
         s.hard_abort = h.clone();

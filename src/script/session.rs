@@ -207,7 +207,13 @@ pub struct Session {
     pub preflights: Vec<Preflight>,
     /// Per coil the peak I²t level of the run (fraction of the budget).
     pub peak_thermal: Vec<f64>,
+    /// The run may not last longer than this (s, `--max-duration`): a `wait` past it is a
+    /// script error at the call.
+    pub max_duration_s: f64,
 }
+
+/// The default maximum duration of a run (s): a day.
+pub const DEFAULT_MAX_DURATION_S: f64 = 86_400.0;
 
 impl Session {
     /// A lockstep session on the simulated rig. Every agent starts in the hand (released by
@@ -269,6 +275,7 @@ impl Session {
             force: false,
             preflights: Vec::new(),
             peak_thermal: vec![0.0; setup.system.coils.len()],
+            max_duration_s: DEFAULT_MAX_DURATION_S,
         }
     }
 
@@ -490,6 +497,14 @@ impl Session {
 
     /// Run `duration_s` of ticks (lockstep). Errors when the run stops (safety) or is aborted.
     pub fn run_for(&mut self, duration_s: f64) -> Result<(), String> {
+        if !(duration_s.is_finite() && duration_s >= 0.0)
+            || self.rt.time_s() + duration_s > self.max_duration_s
+        {
+            return Err(format!(
+                "running {duration_s} s more would pass the run's maximum duration of {} s",
+                self.max_duration_s
+            ));
+        }
         let n = (duration_s / self.rt.period_s()).round() as usize;
         for _ in 0..n {
             self.step()?;

@@ -101,6 +101,9 @@ pub fn register(engine: &mut Engine) {
         "stats",
         |a: &mut AgentHandle, window: Dynamic| -> Result<Map, Box<EvalAltResult>> {
             let w = num(&window, "stats(window_s)")?;
+            if w <= 0.0 {
+                return Err(format!("stats({w}): the window must be a positive number of seconds (the last w seconds are summarised)").into());
+            }
             let k = a.k;
             let ((rms, mx, imax, ip98), (n2, sh, frac)) = a.s.with(move |g| {
                 let n = (w / g.rt.period_s()).round().max(1.0) as usize;
@@ -221,11 +224,23 @@ pub fn register(engine: &mut Engine) {
                 "integrator.set_value: beta",
             )?;
             let k = h.k;
-            h.s.with(move |g| {
+            h.s.with(move |g| -> Result<(), Box<EvalAltResult>> {
                 let c = &mut g.rt.controller.controllers[k];
+                for (plane, v, lim) in [
+                    ("alpha", a, c.alpha.integrator_limit),
+                    ("beta", b, c.beta.integrator_limit),
+                ] {
+                    if v.abs() > lim {
+                        return Err(format!(
+                            "integrator.set_value: {plane} = {v:e} is beyond the anti-windup bound ±{lim:e} (units of the controller output: N·m in torque control, rad in field alignment)"
+                        )
+                        .into());
+                    }
+                }
                 c.alpha.set_integrator_value(a);
                 c.beta.set_integrator_value(b);
-            })?;
+                Ok(())
+            })??;
             Ok(())
         },
     );

@@ -16,6 +16,11 @@ use rhai::{Dynamic, Engine, EvalAltResult, NativeCallContext, Position};
 /// A number from an integer or a float.
 pub fn num(d: &Dynamic, what: &str) -> Result<f64, Box<EvalAltResult>> {
     if let Ok(f) = d.as_float() {
+        // every number the host API takes is finite: a NaN or ±inf is an error here, at the
+        // call, not later in the allocation
+        if !f.is_finite() {
+            return Err(format!("{what} = {f} is not a finite number").into());
+        }
         return Ok(f);
     }
     if let Ok(i) = d.as_int() {

@@ -135,6 +135,25 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         // preflight before the new configuration is applied (computed here, like the
         // design; only logging and the swap run in the session): refused = nothing changes
         let (poses, label, limits) = r.s.with(|g| g.preflight_inputs())?;
+        // a field magnitude no current within the limits can produce is an error here: the
+        // triangle bound |b| ≤ Σ_k |b_k(p)| I_max,k at each agent's magnet
+        if let RunParadigm::Field(b) = cfg.paradigm {
+            for (k, (pose, a)) in poses.iter().zip(&setup.agents).enumerate() {
+                let p = crate::plant::kinematics::magnet_position(&pose.pivot_m, a.agent.magnet_lever_m, pose.alpha, pose.beta);
+                let am = c_model.actuation_matrix(&[p.x, p.y, p.z]);
+                let bound: f64 = (0..limits.len())
+                    .map(|j| (am[(0, j)].powi(2) + am[(1, j)].powi(2) + am[(2, j)].powi(2)).sqrt() * limits[j])
+                    .sum();
+                if b > bound {
+                    return Err(format!(
+                        "rig.control: field_t {b} T is more than the coils can produce at {}'s magnet ({label} pose): at most {:.1} mT with every coil at its limit — field alignment in the paper uses 25–65 mT",
+                        setup.agents[k].name,
+                        1e3 * bound
+                    )
+                    .into());
+                }
+            }
+        }
         let pre = crate::runtime::preflight::preflight(&setup, &c_model, &cfg, &limits, &poses, label)
             .map_err(|e| format!("rig.control: preflight: {e}"))?;
         r.s.with(move |g| -> Result<(), String> {

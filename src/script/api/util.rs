@@ -63,6 +63,18 @@ pub fn register(engine: &mut Engine, session: &Shared) {
                 )
                 .into());
             }
+            let (now, max) = s.with(|g| (g.rt.time_s(), g.max_duration_s))?;
+            if now + secs > max {
+                let shown = if secs < 1e6 {
+                    format!("{secs}")
+                } else {
+                    format!("{secs:e}")
+                };
+                return Err(format!(
+                    "wait({shown}): the run would pass its maximum duration of {max} s (at t = {now:.3} s; raise it with --max-duration S)"
+                )
+                .into());
+            }
             crate::script::session::wait_for(&s, secs).map_err(|e| e.into())
         },
     );
@@ -74,7 +86,13 @@ pub fn register(engine: &mut Engine, session: &Shared) {
               timeout: Dynamic|
               -> Result<bool, Box<EvalAltResult>> {
             let t = num(&timeout, "wait_until(condition, timeout_s)")?;
-            let (t0, dt) = s.with(|g| (g.rt.time_s(), g.rt.period_s()))?;
+            let (t0, dt, max) = s.with(|g| (g.rt.time_s(), g.rt.period_s(), g.max_duration_s))?;
+            if t < 0.0 || t0 + t > max {
+                return Err(format!(
+                    "wait_until(…, {t}): the timeout must be ≥ 0 and end within the run's maximum duration of {max} s (raise it with --max-duration S)"
+                )
+                .into());
+            }
             loop {
                 let ok: bool =
                     f.call_within_context(&ctx, ())
