@@ -5,6 +5,7 @@
 //! master. Every process has a time bound and is killed on drop; the tests run one at a time.
 #![cfg(feature = "ros")]
 
+mod common;
 use emns::record::reader::Log;
 use std::net::TcpListener;
 use std::os::unix::process::CommandExt;
@@ -655,24 +656,7 @@ fn emns_killed_over_ros_the_emulators_driver_timeout_zeroes_the_coils() {
     );
     std::thread::sleep(Duration::from_secs(4));
     run.signal(libc::SIGKILL);
-    let t0 = Instant::now();
-    let line = loop {
-        if let Some(l) = emu
-            .log()
-            .lines()
-            .find(|l| l.contains("command timeout") && !l.contains("|i|max 0.000 A"))
-        {
-            break l.to_string();
-        }
-        assert!(t0.elapsed() < Duration::from_secs(5), "{}", emu.log());
-        std::thread::sleep(Duration::from_millis(10));
-    };
-    let gap_ms: f64 = line
-        .split("zeroed ")
-        .nth(1)
-        .and_then(|s| s.split(" ms").next())
-        .and_then(|s| s.parse().ok())
-        .expect("gap");
+    let (line, gap_ms) = common::emulator_timeout(|| emu.log());
     assert!((50.0..=53.0).contains(&gap_ms), "{line}");
     eprintln!("MEASURED ros sigkill: {line}");
 }

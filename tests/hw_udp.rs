@@ -9,6 +9,7 @@
 //! The tests run one at a time (a lock): both processes are real-time loops and the
 //! machine has two cores. Every child has a time bound and is killed on drop.
 
+mod common;
 use emns::record::reader::Log;
 use std::io::Read;
 use std::net::UdpSocket;
@@ -472,25 +473,7 @@ fn emns_killed_with_sigkill_leaves_the_coils_off_within_the_driver_timeout() {
     );
     std::thread::sleep(Duration::from_secs(3));
     p.kill(); // SIGKILL: no handler, no ramp, no last command
-    let t0 = Instant::now();
-    let line = loop {
-        if let Some(l) = emu
-            .log()
-            .lines()
-            .find(|l| l.contains("command timeout") && !l.contains("|i|max 0.000 A"))
-        {
-            break l.to_string();
-        }
-        assert!(t0.elapsed() < Duration::from_secs(5), "{}", emu.log());
-        std::thread::sleep(Duration::from_millis(10));
-    };
-    // "outputs zeroed 51.0 ms after the last valid command (timeout 50 ms)"
-    let gap_ms: f64 = line
-        .split("zeroed ")
-        .nth(1)
-        .and_then(|s| s.split(" ms").next())
-        .and_then(|s| s.parse().ok())
-        .expect("gap");
+    let (line, gap_ms) = common::emulator_timeout(|| emu.log());
     assert!((50.0..=53.0).contains(&gap_ms), "{line}");
     // and the currents follow the zeroing down within a few driver time constants
     std::thread::sleep(Duration::from_millis(300));

@@ -63,3 +63,31 @@ pub fn emns(args: &[&str]) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
 }
+
+/// Wait (at most 5 s) for the rig emulator's first command-timeout line that zeroed live
+/// currents (`log` re-reads its output); returns the line and its gap in ms ("outputs zeroed
+/// 51.0 ms after the last valid command").
+pub fn emulator_timeout(log: impl Fn() -> String) -> (String, f64) {
+    let t0 = std::time::Instant::now();
+    let line = loop {
+        if let Some(l) = log()
+            .lines()
+            .find(|l| l.contains("command timeout") && !l.contains("|i|max 0.000 A"))
+        {
+            break l.to_string();
+        }
+        assert!(
+            t0.elapsed() < std::time::Duration::from_secs(5),
+            "{}",
+            log()
+        );
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    };
+    let gap_ms = line
+        .split("zeroed ")
+        .nth(1)
+        .and_then(|s| s.split(" ms").next())
+        .and_then(|s| s.parse().ok())
+        .expect("the gap in ms");
+    (line, gap_ms)
+}
