@@ -558,6 +558,16 @@ pub fn run(a: PlotArgs) -> Result<(), CliError> {
             )
         }
     };
+    if panels
+        .iter()
+        .all(|p| p.series.iter().all(|s| s.pts.is_empty()))
+    {
+        return Err(CliError::input(format!(
+            "{}: no samples of the plotted channels in the recording (check `emns inspect {}`)",
+            a.log.display(),
+            a.log.display()
+        )));
+    }
     render(&a.out, &title, &panels)?;
     println!("{}", a.out.display());
     Ok(())

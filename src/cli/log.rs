@@ -315,11 +315,20 @@ pub fn run_replay(
     ),
     CliError,
 > {
+    // every error names the recording (a replay that cannot run says which file)
+    let at = |e: String| {
+        let file = log.path.display().to_string();
+        if e.contains(&file) {
+            CliError::input(e)
+        } else {
+            CliError::input(format!("{file}: {e}"))
+        }
+    };
     for s in strategies {
         replay::check_strategy(s).map_err(CliError::input)?;
     }
-    let model = replay::controller_model(log, calibration).map_err(CliError::input)?;
-    let ticks = replay::recorded_ticks(log).map_err(|e| CliError::input(e.to_string()))?;
+    let model = replay::controller_model(log, calibration).map_err(at)?;
+    let ticks = replay::recorded_ticks(log).map_err(|e| at(e.to_string()))?;
     if ticks.is_empty() {
         return Err(CliError::input(format!(
             "{}: no controlling ticks to replay",
@@ -327,10 +336,10 @@ pub fn run_replay(
         )));
     }
     let recorded = ticks[0].strategy.clone();
-    let base = replay::replay(&ticks, &model, &recorded).map_err(CliError::input)?;
+    let base = replay::replay(&ticks, &model, &recorded).map_err(at)?;
     let mut out = Vec::new();
     for s in strategies {
-        out.push(replay::replay(&ticks, &model, s).map_err(CliError::input)?);
+        out.push(replay::replay(&ticks, &model, s).map_err(at)?);
     }
     Ok((ticks, base, out))
 }

@@ -107,7 +107,30 @@ pub fn main() -> i32 {
             return code;
         }
     };
-    let r = match cli.command {
+    match dispatch(cli) {
+        Ok(()) => 0,
+        Err(e) => {
+            let m = e.message.strip_prefix("error: ").unwrap_or(&e.message);
+            eprintln!("error: {m}");
+            e.code
+        }
+    }
+}
+
+/// Run one command line in this process (`args[0]` is the program name) and return its
+/// error instead of printing it: the fuzz targets drive the commands through this, exactly
+/// as a user's arguments would.
+pub fn run_args<I, T>(args: I) -> Result<(), CliError>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let cli = Cli::try_parse_from(args).map_err(|e| CliError::input(e.to_string()))?;
+    dispatch(cli)
+}
+
+fn dispatch(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
         Command::Field(a) => field::run(a),
         Command::Allocate(a) => allocate::run(a),
         Command::Workspace(a) => workspace::run(a),
@@ -124,13 +147,5 @@ pub fn main() -> i32 {
         Command::Recover(a) => log::recover(a),
         Command::Reproduce(a) => reproduce::run(a),
         Command::RigEmulator(a) => emulator::run_cmd(a),
-    };
-    match r {
-        Ok(()) => 0,
-        Err(e) => {
-            let m = e.message.strip_prefix("error: ").unwrap_or(&e.message);
-            eprintln!("error: {m}");
-            e.code
-        }
     }
 }

@@ -13,6 +13,8 @@
 //! down; a dead Vicon bridge or a lost master that stops the data is a staleness fault (the
 //! usual ladder); the master itself is watched and its loss reported.
 
+pub use rosrust;
+
 use super::mocap::angles_of_quat;
 use crate::runtime::backend::{Backend, BackendError, BackendKind, Measurement, SimBackend};
 use crate::runtime::realtime::mono_ns;
@@ -34,6 +36,117 @@ pub mod msg {
 
 /// ECB block size (`int32[320] currents_mA`).
 pub const ECB_CHANNELS: usize = 320;
+
+/// The most currents a `mag_msgs/CurrentsStamped` may carry (an eMNS has at most 16 coils;
+/// the bound keeps a damaged or hostile message from sizing an allocation).
+pub const MAX_ROS_CURRENTS: usize = 64;
+
+/// `mag_msgs/CurrentsStamped` as emns receives it: the same message on the wire (same type
+/// name, definition and md5), decoded with [`MAX_ROS_CURRENTS`] as the bound on the array.
+/// rosrust's generated decoder reserves whatever count the message claims (`float64[]`:
+/// 4·10⁹ entries is a 32 GB allocation, an abort; tests/fuzz_regressions.rs).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CurrentsIn(pub msg::mag_msgs::CurrentsStamped);
+
+impl rosrust::RosMsg for CurrentsIn {
+    fn encode<W: std::io::Write>(&self, w: W) -> std::io::Result<()> {
+        self.0.encode(w)
+    }
+    fn decode<R: std::io::Read>(mut r: R) -> std::io::Result<Self> {
+        let header = msg::std_msgs::Header::decode(&mut r)?;
+        let n = u32::decode(&mut r)? as usize;
+        if n > MAX_ROS_CURRENTS {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!("mag_msgs/CurrentsStamped with {n} currents (at most {MAX_ROS_CURRENTS})"),
+            ));
+        }
+        let mut currents = Vec::with_capacity(n);
+        for _ in 0..n {
+            currents.push(f64::decode(&mut r)?);
+        }
+        Ok(CurrentsIn(msg::mag_msgs::CurrentsStamped {
+            header,
+            currents,
+        }))
+    }
+}
+
+impl rosrust::Message for CurrentsIn {
+    fn msg_definition() -> String {
+        msg::mag_msgs::CurrentsStamped::msg_definition()
+    }
+    fn md5sum() -> String {
+        msg::mag_msgs::CurrentsStamped::md5sum()
+    }
+    fn msg_type() -> String {
+        msg::mag_msgs::CurrentsStamped::msg_type()
+    }
+}
+
+/// The pose handler: what a `geometry_msgs/TransformStamped` makes of a pose slot (stamp,
+/// arrival, quaternion w x y z, then the previous sample's six), or `None` when the pose is
+/// dropped: older than `max_latency_s` on arrival (judged only when the clocks plausibly
+/// agree), or a quaternion that is not a finite, non-zero rotation.
+pub fn pose_sample(
+    m: &msg::geometry_msgs::TransformStamped,
+    now_unix_s: f64,
+    arrival_s: f64,
+    max_latency_s: f64,
+    previous: &[f64; 12],
+) -> Option<[f64; 12]> {
+    let stamp = m.header.stamp.nanos() as f64 * 1e-9;
+    let lat = now_unix_s - stamp;
+    // clocks plainly unsynchronised (or a zero stamp): judge by arrival only
+    if (-1e-3..=5.0).contains(&lat) && lat > max_latency_s {
+        return None;
+    }
+    let q = &m.transform.rotation;
+    angles_of_quat([q.w, q.x, q.y, q.z])?;
+    let o = previous;
+    Some([
+        stamp, arrival_s, q.w, q.x, q.y, q.z, o[0], o[1], o[2], o[3], o[4], o[5],
+    ])
+}
+
+/// The measured-currents handler: a slot value (count, then up to 16 currents), or `None`
+/// when the message holds a non-finite current (ignored: it would poison I²t and the log).
+pub fn measured_sample(m: &msg::mag_msgs::CurrentsStamped) -> Option<[f64; 17]> {
+    if m.currents.iter().any(|i| !i.is_finite()) {
+        return None;
+    }
+    let mut v = [0.0; 17];
+    let k = m.currents.len().min(16);
+    v[0] = k as f64;
+    v[1..1 + k].copy_from_slice(&m.currents[..k]);
+    Some(v)
+}
+
+/// One agent's angles `[α, β, φ, θ]` from its actuator and pendulum pose slots: the newest
+/// capture both bodies have (vicon_bridge stamps every subject of a frame with the frame's
+/// time; when the tick falls between the two messages of a frame, the earlier frame of the
+/// one ahead is used). Returns the angles, the agent's freshness (the older arrival), the
+/// newer arrival and its stamp; `None` when a quaternion is unusable.
+pub fn agent_angles(a: &[f64; 12], p: &[f64; 12]) -> Option<([f64; 4], f64, f64, f64)> {
+    let same = |x: f64, y: f64| (x - y).abs() < 5e-4;
+    let (a, p): (&[f64], &[f64]) = if same(a[0], p[0]) {
+        (&a[..6], &p[..6])
+    } else if same(a[6], p[0]) {
+        (&a[6..], &p[..6])
+    } else if same(a[0], p[6]) {
+        (&a[..6], &p[6..])
+    } else {
+        (&a[..6], &p[..6])
+    };
+    let (al, be) = angles_of_quat([a[2], a[3], a[4], a[5]])?;
+    let (ph, th) = angles_of_quat([p[2], p[3], p[4], p[5]])?;
+    Some((
+        [al, be, ph, th],
+        a[1].min(p[1]),
+        a[1].max(p[1]),
+        a[0].max(p[0]),
+    ))
+}
 
 /// A latest-value slot for `N` numbers: one writer, any number of readers, no locks (a
 /// sequence lock: odd while writing; a reader retries until it saw an even, unchanged one).
@@ -195,20 +308,12 @@ pub fn subscribe_pose(
     max_latency_s: f64,
 ) -> Result<rosrust::Subscriber, String> {
     rosrust::subscribe(topic, 2, move |m: msg::geometry_msgs::TransformStamped| {
-        let stamp = m.header.stamp.nanos() as f64 * 1e-9;
-        let now = unix_s();
-        let lat = now - stamp;
-        // clocks plainly unsynchronised (or a zero stamp): judge by arrival only
-        if (-1e-3..=5.0).contains(&lat) && lat > max_latency_s {
-            return;
-        }
-        let q = m.transform.rotation;
         let arrival = (mono_ns().saturating_sub(mono0_ns)) as f64 * 1e-9;
         // single writer: the previous sample is the newest of the slot
         let (old, _) = slot.read();
-        slot.write(&[
-            stamp, arrival, q.w, q.x, q.y, q.z, old[0], old[1], old[2], old[3], old[4], old[5],
-        ]);
+        if let Some(v) = pose_sample(&m, unix_s(), arrival, max_latency_s, &old) {
+            slot.write(&v);
+        }
     })
     .map_err(|e| format!("ros1 rig: cannot subscribe to {topic}: {e}"))
 }
@@ -393,17 +498,11 @@ impl RosBackend {
             let slot = Arc::new(CurrentsSlot::default());
             let s2 = slot.clone();
             subs.push(
-                rosrust::subscribe(
-                    &setup.ros.measured_topic,
-                    2,
-                    move |m: msg::mag_msgs::CurrentsStamped| {
-                        let mut v = [0.0; 17];
-                        let k = m.currents.len().min(16);
-                        v[0] = k as f64;
-                        v[1..1 + k].copy_from_slice(&m.currents[..k]);
+                rosrust::subscribe(&setup.ros.measured_topic, 2, move |m: CurrentsIn| {
+                    if let Some(v) = measured_sample(&m.0) {
                         s2.write(&v);
-                    },
-                )
+                    }
+                })
                 .map_err(|e| {
                     format!(
                         "ros1 rig: cannot subscribe to {}: {e}",
@@ -509,27 +608,13 @@ impl Backend for RosBackend {
             // the two messages of a frame, the earlier frame of the one ahead is used
             if va != self.versions[k][0] || vp != self.versions[k][1] {
                 self.versions[k] = [va, vp];
-                let same = |x: f64, y: f64| (x - y).abs() < 5e-4;
-                let (a, p): (&[f64], &[f64]) = if same(a[0], p[0]) {
-                    (&a[..6], &p[..6])
-                } else if same(a[6], p[0]) {
-                    (&a[6..], &p[..6])
-                } else if same(a[0], p[6]) {
-                    (&a[..6], &p[6..])
-                } else {
-                    (&a[..6], &p[..6])
-                };
-                if let (Some((al, be)), Some((ph, th))) = (
-                    angles_of_quat([a[2], a[3], a[4], a[5]]),
-                    angles_of_quat([p[2], p[3], p[4], p[5]]),
-                ) {
-                    self.angles[k] = [al, be, ph, th];
+                if let Some((angles, fresh_s, newest, stamp)) = agent_angles(&a, &p) {
+                    self.angles[k] = angles;
                     // the agent is as fresh as the older of its two bodies
-                    self.agent_stamp_s[k] = a[1].min(p[1]);
-                    let newest = a[1].max(p[1]);
+                    self.agent_stamp_s[k] = fresh_s;
                     if newest > self.newest_arrival_s {
                         self.newest_arrival_s = newest;
-                        self.newest_stamp_unix_s = a[0].max(p[0]);
+                        self.newest_stamp_unix_s = stamp;
                     }
                 }
             }
@@ -638,6 +723,37 @@ pub struct RosEmulatorIo {
     _subs: Vec<rosrust::Subscriber>,
 }
 
+/// The emulator's ECB handler: the block's mA on the system's driver channels as a coil
+/// command in A (a channel beyond the block reads 0).
+pub fn command_of_ecb(
+    m: &msg::ecb_msgs::CurrentsBlockStamped,
+    channels: &[usize],
+) -> super::emulator::Incoming {
+    let currents: Vec<f64> = channels
+        .iter()
+        .map(|&ch| {
+            m.block
+                .currents_mA
+                .get(ch)
+                .map_or(0.0, |ma| f64::from(*ma) * 1e-3)
+        })
+        .collect();
+    command_from(m.header.seq, &currents)
+}
+
+/// The emulator's currents handler: a command when the message has one finite current per
+/// coil, else a rejection (the driver side's duty: never apply a malformed command).
+pub fn command_of_currents(
+    m: &msg::mag_msgs::CurrentsStamped,
+    n_coils: usize,
+) -> super::emulator::Incoming {
+    if m.currents.len() == n_coils && m.currents.iter().all(|i| i.is_finite()) {
+        command_from(m.header.seq, &m.currents)
+    } else {
+        super::emulator::Incoming::Rejected
+    }
+}
+
 fn command_from(seq: u32, currents_a: &[f64]) -> super::emulator::Incoming {
     let mut c = super::protocol::Command {
         header: super::protocol::Header {
@@ -680,16 +796,7 @@ impl RosEmulatorIo {
                     &setup.ros.ecb_topic,
                     4,
                     move |m: msg::ecb_msgs::CurrentsBlockStamped| {
-                        let currents: Vec<f64> = channels
-                            .iter()
-                            .map(|&ch| {
-                                m.block
-                                    .currents_mA
-                                    .get(ch)
-                                    .map_or(0.0, |ma| f64::from(*ma) * 1e-3)
-                            })
-                            .collect();
-                        push(&q, command_from(m.header.seq, &currents));
+                        push(&q, command_of_ecb(&m, &channels));
                     },
                 )
                 .map_err(|e| {
@@ -703,17 +810,9 @@ impl RosEmulatorIo {
         } else {
             let q = queue.clone();
             subs.push(
-                rosrust::subscribe(
-                    &setup.ros.currents_topic,
-                    4,
-                    move |m: msg::mag_msgs::CurrentsStamped| {
-                        if m.currents.len() == n {
-                            push(&q, command_from(m.header.seq, &m.currents));
-                        } else {
-                            push(&q, super::emulator::Incoming::Rejected);
-                        }
-                    },
-                )
+                rosrust::subscribe(&setup.ros.currents_topic, 4, move |m: CurrentsIn| {
+                    push(&q, command_of_currents(&m.0, n));
+                })
                 .map_err(|e| {
                     format!(
                         "rig-emulator: cannot subscribe to {}: {e}",
@@ -854,6 +953,54 @@ mod tests {
         }
         writer.join().expect("writer");
         assert_eq!(slot.read().0[0], 200_000.0);
+    }
+
+    #[test]
+    fn currents_decode_is_bounded_and_agrees_with_the_generated_decoder() {
+        use rosrust::RosMsg;
+        let mut m = msg::mag_msgs::CurrentsStamped::default();
+        m.header.seq = 7;
+        m.header.frame_id = "emns".into();
+        m.currents = vec![1.5, -2.0, 0.25];
+        let bytes = m.encode_vec().expect("encode");
+        let ours = CurrentsIn::decode_slice(&bytes).expect("decode");
+        assert_eq!(
+            ours.0,
+            msg::mag_msgs::CurrentsStamped::decode_slice(&bytes).expect("gen")
+        );
+        assert_eq!(ours.encode_vec().expect("re-encode"), bytes);
+        assert_eq!(
+            <CurrentsIn as rosrust::Message>::md5sum(),
+            <msg::mag_msgs::CurrentsStamped as rosrust::Message>::md5sum()
+        );
+        // a count of 4·10⁹ (the generated decoder would reserve 32 GB and abort)
+        let mut bad = msg::mag_msgs::CurrentsStamped::default();
+        bad.header.frame_id = "x".into();
+        let mut b = bad.encode_vec().expect("encode");
+        let n = b.len();
+        b[n - 4..].copy_from_slice(&u32::MAX.to_le_bytes());
+        let e = CurrentsIn::decode_slice(&b).expect_err("refused");
+        assert!(e.to_string().contains("at most 64"), "{e}");
+    }
+
+    #[test]
+    fn handlers_drop_unusable_samples() {
+        let mut m = msg::mag_msgs::CurrentsStamped::default();
+        m.currents = vec![1.0, f64::NAN];
+        assert!(measured_sample(&m).is_none());
+        m.currents = vec![1.0; 40];
+        let v = measured_sample(&m).expect("finite");
+        assert_eq!(v[0], 16.0);
+        let mut t = msg::geometry_msgs::TransformStamped::default();
+        t.transform.rotation.w = f64::NAN;
+        assert!(pose_sample(&t, 0.0, 0.0, 0.05, &[0.0; 12]).is_none());
+        t.transform.rotation.w = 1.0;
+        let s = pose_sample(&t, 0.0, 0.5, 0.05, &[0.0; 12]).expect("a zero stamp is accepted");
+        assert_eq!(s[1], 0.5);
+        assert!(matches!(
+            command_of_currents(&m, 8),
+            super::super::emulator::Incoming::Rejected
+        ));
     }
 
     #[test]

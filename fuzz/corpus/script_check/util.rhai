@@ -1,0 +1,10 @@
+//! Small helpers shared by the stdlib modules.
+
+/// `opts[key]` if present, else `fallback`.
+/// ```rhai
+/// import "emns/util" as util;
+/// let t = util::get(#{ a: 1 }, "b", 2.0);   // 2.0
+/// ```
+fn get(opts, key, fallback) {
+    if key in opts { opts[key] } else { fallback }
+}

@@ -1,0 +1,24 @@
+//! Integrator warm starts stored in calibrations/state/warmstart-<name>.toml with date, setup
+//! and calibration hash; loading a warm start recorded on another setup or calibration is
+//! refused unless `force` is true.
+//!
+//! ```rhai
+//! import "emns/warmstart" as warmstart;
+//! warmstart::save([left, right], "octomag-2x3d");
+//! let warm = warmstart::load("octomag-2x3d", false);   // #{ left: [a, b], right: [a, b] }
+//! ```
+
+/// Store the agents' integrator values under `name`; returns the file path.
+fn save(agents, name) {
+    let values = #{};
+    for a in agents {
+        let v = a.integrator.value();
+        values[a.name] = [v.alpha, v.beta];
+    }
+    store_save("warmstart", name, values)
+}
+
+/// Load a warm start (see `release::simultaneous`).
+fn load(name, force) {
+    store_load("warmstart", name, force)
+}

@@ -1,0 +1,220 @@
+//! The fuzz targets' contracts without a fuzzer (issue 15): every input of every corpus
+//! (`fuzz/corpus/TARGET/`) and every minimized crash (`fuzz/regressions/TARGET/`) goes
+//! through the same contract function the fuzzer runs (fuzz/src/contracts.rs, included
+//! here), and each crash the fuzzers found has its own test named after what it broke.
+
+#[allow(dead_code)]
+#[path = "../fuzz/src/contracts.rs"]
+mod contracts;
+
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn inputs(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map(|r| r.filter_map(|e| e.ok()).map(|e| e.path()).collect())
+        .unwrap_or_default();
+    v.retain(|p| p.is_file());
+    v.sort();
+    v
+}
+
+/// Run `f` on every corpus and regression input of `target`; returns how many.
+fn replay(target: &str, f: fn(&[u8])) -> usize {
+    let mut n = 0;
+    for sub in ["corpus", "regressions"] {
+        for p in inputs(&root().join("fuzz").join(sub).join(target)) {
+            let data = std::fs::read(&p).expect("input");
+            let r = std::panic::catch_unwind(|| f(&data));
+            assert!(r.is_ok(), "{target}: the contract fails on {}", p.display());
+            n += 1;
+        }
+    }
+    n
+}
+
+/// One minimized crash input.
+fn regression(target: &str, name: &str) -> Vec<u8> {
+    let p = root().join("fuzz/regressions").join(target).join(name);
+    std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn corpus_mpem_yaml() {
+    assert!(replay("mpem_yaml", contracts::mpem_yaml) >= 3);
+}
+
+#[test]
+fn corpus_config_toml() {
+    assert!(replay("config_toml", contracts::config_toml) >= 3);
+}
+
+#[test]
+fn corpus_allocate_json() {
+    assert!(replay("allocate_json", contracts::allocate_json) >= 1);
+}
+
+#[test]
+fn corpus_mcap_reader() {
+    assert!(replay("mcap_reader", contracts::mcap_reader) >= 3);
+}
+
+#[test]
+fn corpus_script_check() {
+    assert!(replay("script_check", contracts::script_check) >= 3);
+}
+
+#[test]
+fn corpus_host_api() {
+    assert!(replay("host_api", contracts::host_api) >= 1);
+}
+
+#[test]
+fn corpus_udp_decode() {
+    assert!(replay("udp_decode", contracts::udp_decode) >= 4);
+}
+
+#[test]
+fn corpus_ros_handlers() {
+    assert!(replay("ros_handlers", contracts::ros_handlers) >= 4);
+}
+
+/// The host-API generator makes scripts that run: the seed "release, wait, setpoint, wait"
+/// balances and ends with the coils at zero (the contract is not vacuous).
+#[test]
+fn host_api_seed_is_a_real_run() {
+    let src = contracts::host_api_script(&[0, 1, 1, 3, 0, 3, 1, 1]);
+    assert!(src.contains("a.release();"), "{src}");
+    assert!(src.contains("wait(1.0);"), "{src}");
+    assert!(src.contains("a.setpoint(0.0, 0.05);"), "{src}");
+    contracts::host_api(&[0, 1, 1, 3, 0, 3, 1, 1]);
+}
+
+// ---- the crashes found, on their minimized inputs ----
+
+/// rosrust's generated decoder reserves the count a `float64[]` claims: a
+/// `mag_msgs/CurrentsStamped` whose array says 4·10⁹ entries was a 32 GB allocation and an
+/// abort of emns (the measured-currents subscription) and of the rig emulator. Found by
+/// reading the decoder while writing the ros_handlers target; the input is the smallest
+/// message that shows it (the header, then the count).
+#[test]
+fn ros_currents_array_count_does_not_size_an_allocation() {
+    contracts::ros_handlers(&regression("ros_handlers", "currents_count_4e9"));
+}
+
+/// Writes the protocol seeds (run once: `cargo test --test fuzz_regressions -- --ignored`):
+/// one packet of each UDP kind, and one ROS message of each handled type.
+#[test]
+#[ignore]
+fn write_protocol_seeds() {
+    use emns::hw::protocol as p;
+    use emns::hw::ros::msg;
+    use emns::hw::ros::rosrust::RosMsg;
+    let dir = root().join("fuzz/corpus/udp_decode");
+    std::fs::create_dir_all(&dir).expect("dir");
+    let h = |kind: u8| p::Header {
+        kind,
+        seq: 42,
+        stamp_ns: 1_700_000_000_000_000_000,
+        sent_ns: 1_700_000_000_000_100_000,
+    };
+    let mut buf = [0u8; p::MAX_PACKET];
+    let n = p::encode_command(
+        &mut buf,
+        &h(1),
+        true,
+        50,
+        &[0.1, -0.2, 0.3, 0.0, 1.5, -1.5, 2.0, 0.05],
+    );
+    std::fs::write(dir.join("command_8"), &buf[..n]).expect("seed");
+    let st = p::Status {
+        header: h(2),
+        applied_seq: 41,
+        heartbeat: 9,
+        faults: p::fault::CLAMPED,
+        enabled: true,
+        n_coils: 8,
+        currents_a: [0.25; p::MAX_COILS],
+        temperatures_c: Some([31.0; p::MAX_COILS]),
+    };
+    let n = p::encode_status(&mut buf, &st);
+    std::fs::write(dir.join("status_8_temps"), &buf[..n]).expect("seed");
+    let mut f = p::Frame::empty();
+    f.header = h(3);
+    f.n_bodies = 2;
+    f.bodies[0] = p::Body {
+        id: 1,
+        valid: true,
+        position_m: [0.0, 0.0, -0.03],
+        quat_wxyz: [0.0, 1.0, 0.0, 0.0],
+    };
+    f.bodies[1] = p::Body {
+        id: 2,
+        valid: true,
+        position_m: [0.0, 0.0, 0.01],
+        quat_wxyz: [0.0, 0.999, 0.0436, 0.0],
+    };
+    let n = p::encode_frame(&mut buf, &f);
+    std::fs::write(dir.join("frame_2_bodies"), &buf[..n]).expect("seed");
+    let n = p::encode_release(&mut buf, &h(4), 1);
+    std::fs::write(dir.join("release"), &buf[..n]).expect("seed");
+
+    let dir = root().join("fuzz/corpus/ros_handlers");
+    std::fs::create_dir_all(&dir).expect("dir");
+    let tagged = |kind: u8, bytes: Vec<u8>| [vec![kind], bytes].concat();
+    let mut t = msg::geometry_msgs::TransformStamped::default();
+    t.header.frame_id = "vicon/world".into();
+    t.child_frame_id = "vicon/pendulum/pendulum".into();
+    t.header.stamp =
+        emns::hw::ros::rosrust::Time::from_nanos(1_000_000_000 * 1_000_000_000 - 2_000_000);
+    t.transform.rotation.x = 1.0;
+    std::fs::write(dir.join("pose"), tagged(0, t.encode_vec().expect("enc"))).expect("seed");
+    let mut c = msg::mag_msgs::CurrentsStamped::default();
+    c.header.frame_id = "emns".into();
+    c.currents = vec![0.1, 0.2, -0.3, 0.0, 0.5, 0.6, 0.7, 0.8];
+    std::fs::write(
+        dir.join("currents_8"),
+        tagged(1, c.encode_vec().expect("enc")),
+    )
+    .expect("seed");
+    let mut e = msg::ecb_msgs::CurrentsBlockStamped::default();
+    e.block.currents_mA[0] = 1500;
+    e.block.currents_mA[8] = -250;
+    std::fs::write(
+        dir.join("ecb_block"),
+        tagged(2, e.encode_vec().expect("enc")),
+    )
+    .expect("seed");
+    let s = msg::std_msgs::String {
+        data: "left".into(),
+    };
+    std::fs::write(
+        dir.join("release_left"),
+        tagged(3, s.encode_vec().expect("enc")),
+    )
+    .expect("seed");
+
+    // the crash: a CurrentsStamped whose float64[] count says u32::MAX
+    let reg = root().join("fuzz/regressions/ros_handlers");
+    std::fs::create_dir_all(&reg).expect("dir");
+    let mut bad = msg::mag_msgs::CurrentsStamped::default()
+        .encode_vec()
+        .expect("enc");
+    let n = bad.len();
+    bad[n - 4..].copy_from_slice(&u32::MAX.to_le_bytes());
+    std::fs::write(reg.join("currents_count_4e9"), tagged(1, bad)).expect("seed");
+
+    let dir = root().join("fuzz/corpus/host_api");
+    std::fs::create_dir_all(&dir).expect("dir");
+    // release, wait 1 s, setpoint, wait; then a sequence with odd values
+    std::fs::write(
+        dir.join("release_wait_setpoint"),
+        [0u8, 1, 1, 3, 0, 3, 1, 1],
+    )
+    .expect("seed");
+    std::fs::write(dir.join("odd_values"), [0u8, 9, 10, 11, 5, 12, 16, 8, 1, 1]).expect("seed");
+    std::fs::write(dir.join("trajectories"), [0u8, 20, 3, 4, 21, 5, 5, 2, 1, 2]).expect("seed");
+}
