@@ -105,6 +105,53 @@ fn ros_currents_array_count_does_not_size_an_allocation() {
     contracts::ros_handlers(&regression("ros_handlers", "currents_count_4e9"));
 }
 
+/// A setup naming a system that does not exist ("controloctomag", a fuzzer's splice) was
+/// refused as "--system: no system named …": the message named neither the setup file nor
+/// its `system` key. Now: the setup file, the key, the system's own message and the fix.
+#[test]
+fn setup_with_an_unknown_system_names_the_setup_file() {
+    let data = regression("config_toml", "setup_unknown_system");
+    contracts::config_toml(&data);
+    let d = std::env::temp_dir().join(format!("emns-fr-{}", std::process::id()));
+    std::fs::create_dir_all(&d).expect("tmp");
+    let p = d.join("lab_setup.toml");
+    std::fs::write(&p, &data[1..]).expect("setup");
+    let e = emns::sim::setup::Setup::load(&p).expect_err("unknown system").to_string();
+    assert!(e.contains("lab_setup.toml") && e.contains("system"), "{e}");
+    assert!(e.contains("controloctomag") && e.contains("calibrations/systems"), "{e}");
+}
+
+/// A metadata record whose string field claims 1.6 GB inside a 70 KB recording: the mcap
+/// crate (binrw) reserved the claimed length before reading it — an allocation sized by
+/// the file, past the reader's record bound (which limits records, not the fields inside
+/// them). Found by fuzz/mcap_reader under AddressSanitizer's malloc limit; now the record is
+/// refused as damage and every log command ends with a message.
+#[test]
+fn mcap_field_longer_than_its_record_is_refused_not_allocated() {
+    let data = regression("mcap_reader", "metadata_string_claims_1_6_gb");
+    contracts::mcap_reader(&data);
+    let d = std::env::temp_dir().join(format!("emns-fr-mcap-{}", std::process::id()));
+    std::fs::create_dir_all(&d).expect("tmp");
+    let p = d.join("damaged.mcap");
+    std::fs::write(&p, &data).expect("file");
+    let log = emns::record::reader::Log::read_any(&p).expect("readable as far as it goes");
+    let damage = log.damage.unwrap_or_default();
+    assert!(damage.contains("longer than the record"), "{damage}");
+    // minimized (35 bytes): a header record whose library string claims 2.4 GB
+    contracts::mcap_reader(&regression("mcap_reader", "header_string_claims_2_4_gb"));
+}
+
+/// The aborts issue 15 reported (`memory allocation of … bytes failed` in the mcap crate's
+/// linear reader): reproduced by fuzz/repro (emns's reader before the bound, mcap's
+/// ChunkFlattener without limits), which asked for 8·10¹⁸ bytes after 29 executions from
+/// the seed corpus; minimized to 17 bytes it is a record whose length says 2⁶⁴ − 2. Today's
+/// reader refuses both.
+#[test]
+fn mcap_sizes_from_a_damaged_file_are_not_allocated() {
+    contracts::mcap_reader(&regression("mcap_reader", "prebound_allocation_8e18"));
+    contracts::mcap_reader(&regression("mcap_reader", "prebound_record_length_2e19"));
+}
+
 /// Writes the protocol seeds (run once: `cargo test --test fuzz_regressions -- --ignored`):
 /// one packet of each UDP kind, and one ROS message of each handled type.
 #[test]

@@ -86,10 +86,12 @@ pub fn config_toml(data: &[u8]) {
         }
     };
     if let Err(e) = r {
-        // an error about a file the setup names (its system, agent or calibration) names
-        // that file instead; every error names some .toml or .yaml file or the key
-        let named = e.contains(name) || e.contains(".toml") || e.contains(".yaml");
-        assert!(named, "config toml: the error names no file: {e}");
+        // the file the user gave, or the calibration it names when the problem is inside
+        // that calibration (a path that cannot be read is the naming file's mistake)
+        let in_calibration = e.contains(".yaml") && !e.contains("cannot read");
+        if !in_calibration {
+            names_file(&e, Path::new(name), "config toml");
+        }
     }
 }
 
@@ -112,6 +114,41 @@ pub fn allocate_json(data: &[u8]) {
 /// The MCAP reader behind every log command: `inspect`, `export`, `replay`, `plot` and
 /// `recover` on the same bytes: output, or an error naming the file.
 pub fn mcap_reader(data: &[u8]) {
+    mcap_reader_one(data);
+    // the same bytes with every chunk's CRC zeroed ("not computed"), so that mutations
+    // inside chunks reach the record and message decoding behind the CRC check
+    let mut unchecked = data.to_vec();
+    if zero_chunk_crcs(&mut unchecked) {
+        mcap_reader_one(&unchecked);
+    }
+}
+
+/// Zero the `uncompressed_crc` of every chunk record that lies within the bytes; returns
+/// whether any was changed.
+fn zero_chunk_crcs(d: &mut [u8]) -> bool {
+    const CHUNK: u8 = 0x06;
+    let mut changed = false;
+    let mut pos = 8usize;
+    while pos + 9 <= d.len() {
+        let mut len = [0u8; 8];
+        len.copy_from_slice(&d[pos + 1..pos + 9]);
+        let Ok(len) = usize::try_from(u64::from_le_bytes(len)) else {
+            break;
+        };
+        let body = pos + 9;
+        if d[pos] == CHUNK && body + 28 <= d.len() && d[body + 24..body + 28] != [0; 4] {
+            d[body + 24..body + 28].fill(0);
+            changed = true;
+        }
+        match body.checked_add(len) {
+            Some(next) if next <= d.len() => pos = next,
+            _ => break,
+        }
+    }
+    changed
+}
+
+fn mcap_reader_one(data: &[u8]) {
     let p = input_file("fuzz_log.mcap", data);
     let d = scratch();
     let log = p.to_string_lossy().to_string();
@@ -299,6 +336,20 @@ pub fn host_api(data: &[u8]) {
 /// re-encodes to a packet that decodes to the same bytes again (no state the wire cannot
 /// carry), and a frame's poses give finite angles or none.
 pub fn udp_decode(data: &[u8]) {
+    udp_decode_one(data);
+    // the same bytes with the length and CRC made right, so that mutations reach the body
+    // (a random CRC matches once in 4·10⁹)
+    let n = data.len();
+    if (emns::hw::protocol::HEADER_LEN + 4..=usize::from(u16::MAX)).contains(&n) {
+        let mut fixed = data.to_vec();
+        fixed[6..8].copy_from_slice(&(n as u16).to_le_bytes());
+        let crc = emns::hw::protocol::crc32c(&fixed[..n - 4]);
+        fixed[n - 4..].copy_from_slice(&crc.to_le_bytes());
+        udp_decode_one(&fixed);
+    }
+}
+
+fn udp_decode_one(data: &[u8]) {
     use emns::hw::protocol::{self as p, Packet};
     let Ok(packet) = p::decode(data) else {
         return;

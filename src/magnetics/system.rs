@@ -234,7 +234,18 @@ impl System {
                 } else {
                     lexical_join(path.parent().unwrap_or(Path::new(".")), &rel)
                 };
-                (load_mpem_yaml(&resolved)?, FieldSource::File(resolved))
+                // a calibration that cannot be read is this file's mistake (its path)
+                let field = load_mpem_yaml(&resolved).map_err(|e| match e {
+                    CalibrationError::Io { file, source } => CalibrationError::invalid(
+                        path,
+                        Some(fm_line),
+                        "field_model.mpem_file",
+                        format!("cannot read {}: {source}", file.display()),
+                        "give the calibration's path, relative to this file or absolute",
+                    ),
+                    other => other,
+                })?;
+                (field, FieldSource::File(resolved))
             }
             (None, false) => (
                 inline_model(&spec.name, &coils, &fm.sources, text, path)?,

@@ -155,7 +155,7 @@ impl Log {
                 Ok(Record::Footer(_)) => log.complete = true,
                 Ok(_) => {}
                 Err(e) => {
-                    log.damage = Some(e.to_string());
+                    log.damage = Some(e);
                     break;
                 }
             }
@@ -352,8 +352,19 @@ impl<'a> BoundedRecords<'a> {
     }
 }
 
+/// The records [`Log::read_any`] keeps; the others (indexes, statistics, the summary) are
+/// skipped unparsed.
+const KEPT_RECORDS: [u8; 6] = [
+    mcap::records::op::FOOTER,
+    mcap::records::op::SCHEMA,
+    mcap::records::op::CHANNEL,
+    mcap::records::op::MESSAGE,
+    mcap::records::op::ATTACHMENT,
+    mcap::records::op::METADATA,
+];
+
 impl<'a> Iterator for BoundedRecords<'a> {
-    type Item = mcap::McapResult<Record<'static>>;
+    type Item = Result<Record<'static>, String>;
 
     fn next(&mut self) -> Option<Self::Item> {
         while let Some(event) = self.reader.next_event() {
@@ -365,9 +376,22 @@ impl<'a> Iterator for BoundedRecords<'a> {
                     self.buf = &self.buf[len..];
                 }
                 Ok(mcap::sans_io::LinearReadEvent::Record { data, opcode }) => {
-                    return Some(mcap::parse_record(opcode, data).map(|r| r.into_owned()))
+                    if !KEPT_RECORDS.contains(&opcode) {
+                        continue;
+                    }
+                    if !super::fields::prefixes_fit(opcode, data) {
+                        return Some(Err(format!(
+                            "a record (opcode {opcode:#04x}, {} bytes) has a field longer than the record",
+                            data.len()
+                        )));
+                    }
+                    return Some(
+                        mcap::parse_record(opcode, data)
+                            .map(|r| r.into_owned())
+                            .map_err(|e| e.to_string()),
+                    );
                 }
-                Err(e) => return Some(Err(e)),
+                Err(e) => return Some(Err(e.to_string())),
             }
         }
         None

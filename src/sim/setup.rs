@@ -218,7 +218,16 @@ impl Setup {
     pub fn load(path: &Path) -> Result<Setup, CalibrationError> {
         let text = read_text(path)?;
         let spec: SetupSpec = parse_toml(&text, path)?;
-        let system = find_system(&spec.system)?;
+        // the error names the setup (the file the user gave) and the system's own problem
+        let system = find_system(&spec.system).map_err(|e| {
+            CalibrationError::invalid(
+                path,
+                None,
+                "system",
+                e.to_string(),
+                "name a system in calibrations/systems/ or give a path to a system TOML",
+            )
+        })?;
         if spec.agents.is_empty() {
             return Err(CalibrationError::invalid(
                 path,
