@@ -116,9 +116,14 @@ fn setup_with_an_unknown_system_names_the_setup_file() {
     std::fs::create_dir_all(&d).expect("tmp");
     let p = d.join("lab_setup.toml");
     std::fs::write(&p, &data[1..]).expect("setup");
-    let e = emns::sim::setup::Setup::load(&p).expect_err("unknown system").to_string();
+    let e = emns::sim::setup::Setup::load(&p)
+        .expect_err("unknown system")
+        .to_string();
     assert!(e.contains("lab_setup.toml") && e.contains("system"), "{e}");
-    assert!(e.contains("controloctomag") && e.contains("calibrations/systems"), "{e}");
+    assert!(
+        e.contains("controloctomag") && e.contains("calibrations/systems"),
+        "{e}"
+    );
 }
 
 /// A metadata record whose string field claims 1.6 GB inside a 70 KB recording: the mcap

@@ -985,8 +985,10 @@ mod tests {
 
     #[test]
     fn handlers_drop_unusable_samples() {
-        let mut m = msg::mag_msgs::CurrentsStamped::default();
-        m.currents = vec![1.0, f64::NAN];
+        let mut m = msg::mag_msgs::CurrentsStamped {
+            currents: vec![1.0, f64::NAN],
+            ..Default::default()
+        };
         assert!(measured_sample(&m).is_none());
         m.currents = vec![1.0; 40];
         let v = measured_sample(&m).expect("finite");

@@ -68,7 +68,11 @@ mod tests {
     use super::*;
 
     fn s(v: &str) -> Vec<u8> {
-        [(v.len() as u32).to_le_bytes().to_vec(), v.as_bytes().to_vec()].concat()
+        [
+            (v.len() as u32).to_le_bytes().to_vec(),
+            v.as_bytes().to_vec(),
+        ]
+        .concat()
     }
 
     #[test]
