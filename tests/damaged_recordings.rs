@@ -135,7 +135,7 @@ fn a_command_message_with_fewer_currents_than_coils_exports_nan_instead_of_panic
             ids.insert(*id, (cid, c.topic.clone()));
         }
         let mut shortened = false;
-        for m in &log.messages {
+        for m in log.messages().expect("messages") {
             let (cid, topic) = &ids[&m.channel];
             let mut data = m.data.clone();
             if topic == "/coils/command" && !shortened && m.sequence > 100 {
@@ -200,7 +200,7 @@ fn a_record_inside_a_chunk_claiming_an_enormous_length_is_refused_not_allocated(
                 .expect("channel");
             ids.insert(*id, cid);
         }
-        for m in &log.messages {
+        for m in log.messages().expect("messages") {
             w.write_to_known_channel(
                 &mcap::records::MessageHeader {
                     channel_id: ids[&m.channel],

@@ -136,8 +136,8 @@ fn lockstep_recordings_are_deterministic_for_a_seed() {
         ]);
         assert_eq!(code, 0, "{o}{e}");
         let log = Log::read(&out).expect("reads");
-        log.messages
-            .iter()
+        log.messages()
+            .expect("messages")
             .map(|m| {
                 (
                     log.channels[&m.channel].topic.clone(),

@@ -36,32 +36,59 @@ fn deg(v: f64) -> f64 {
     v.to_degrees()
 }
 
-/// Per-agent summary lines.
+/// Per-agent summary lines: two streaming passes (allocation and commands, then the agents'
+/// states judged by the allocation's `controlling` of the same tick).
 fn agent_summary(log: &Log, out: &mut String) -> Result<(), CliError> {
     let e = |e: crate::record::reader::ReadError| CliError::input(e.to_string());
     // statistics while balancing: released and under control (not during the stop ramp)
-    let alloc = log.json(sch::ALLOCATION).map_err(e)?;
-    let controlling: Vec<bool> = alloc
-        .iter()
-        .map(|m| m.get("controlling").and_then(|v| v.as_bool()) == Some(true))
-        .collect();
-    for n in log.agent_names() {
-        let st = log.json(&sch::agent_state(&n)).map_err(e)?;
-        let (mut phi, mut theta, mut sa, mut sb, mut cnt) = (0.0f64, 0.0f64, 0.0, 0.0, 0usize);
-        for (i, m) in st.iter().enumerate() {
-            if m.get("released").and_then(|v| v.as_bool()) != Some(true)
-                || m.get("active").and_then(|v| v.as_bool()) != Some(true)
-                || !controlling.get(i).copied().unwrap_or(false)
-            {
-                continue;
+    let mut controlling: Vec<bool> = Vec::with_capacity(log.count_of(sch::ALLOCATION));
+    let (mut ctl, mut sat) = (0usize, 0usize);
+    let mut strategies = std::collections::BTreeSet::new();
+    let mut maxes: Vec<f64> = Vec::with_capacity(log.count_of(sch::COILS_COMMAND));
+    log.scan(
+        &[sch::ALLOCATION.to_string(), sch::COILS_COMMAND.to_string()],
+        |k, m| {
+            if k == 0 {
+                let c = m.get("controlling").and_then(|v| v.as_bool()) == Some(true);
+                controlling.push(c);
+                ctl += usize::from(c);
+                sat += usize::from(m.get("any_saturated").and_then(|v| v.as_bool()) == Some(true));
+                if let Some(s) = m.get("strategy").and_then(|s| s.as_str()) {
+                    if !strategies.contains(s) {
+                        strategies.insert(s.to_string());
+                    }
+                }
+            } else if let Some(a) = numbers(&m, "currents_a") {
+                maxes.push(a.iter().map(|x| x.abs()).fold(0.0, f64::max));
             }
-            let g = |p: &str| field(m, p).unwrap_or(f64::NAN);
-            phi = phi.max(g("measured_rad.phi").abs());
-            theta = theta.max(g("measured_rad.theta").abs());
-            sa += g("measured_rad.alpha").powi(2);
-            sb += g("measured_rad.beta").powi(2);
-            cnt += 1;
+            Ok(())
+        },
+    )
+    .map_err(e)?;
+    let names = log.agent_names();
+    let topics: Vec<String> = names.iter().map(|n| sch::agent_state(n)).collect();
+    // per agent: max |φ|, max |θ|, Σα², Σβ², samples, messages seen
+    let mut acc = vec![(0.0f64, 0.0f64, 0.0f64, 0.0f64, 0usize, 0usize); names.len()];
+    log.scan(&topics, |k, m| {
+        let (phi, theta, sa, sb, cnt, i) = &mut acc[k];
+        let tick = *i;
+        *i += 1;
+        if m.get("released").and_then(|v| v.as_bool()) != Some(true)
+            || m.get("active").and_then(|v| v.as_bool()) != Some(true)
+            || !controlling.get(tick).copied().unwrap_or(false)
+        {
+            return Ok(());
         }
+        let g = |p: &str| field(&m, p).unwrap_or(f64::NAN);
+        *phi = phi.max(g("measured_rad.phi").abs());
+        *theta = theta.max(g("measured_rad.theta").abs());
+        *sa += g("measured_rad.alpha").powi(2);
+        *sb += g("measured_rad.beta").powi(2);
+        *cnt += 1;
+        Ok(())
+    })
+    .map_err(e)?;
+    for (n, (phi, theta, sa, sb, cnt, _)) in names.iter().zip(acc) {
         let c = cnt.max(1) as f64;
         let _ = writeln!(
             out,
@@ -72,12 +99,6 @@ fn agent_summary(log: &Log, out: &mut String) -> Result<(), CliError> {
             deg((sb / c).sqrt())
         );
     }
-    let cmd = log.json(sch::COILS_COMMAND).map_err(e)?;
-    let mut maxes: Vec<f64> = cmd
-        .iter()
-        .filter_map(|m| numbers(m, "currents_a"))
-        .map(|a| a.iter().map(|x| x.abs()).fold(0.0, f64::max))
-        .collect();
     maxes.sort_by(|a, b| a.total_cmp(b));
     if let Some(mx) = maxes.last() {
         let p98 = maxes[((maxes.len() as f64 * 0.98) as usize).min(maxes.len() - 1)];
@@ -86,22 +107,6 @@ fn agent_summary(log: &Log, out: &mut String) -> Result<(), CliError> {
             "  coils: largest |i| {mx:.3} A, p98 of the largest coil current {p98:.3} A"
         );
     }
-    let ctl = alloc
-        .iter()
-        .filter(|m| m.get("controlling").and_then(|v| v.as_bool()) == Some(true))
-        .count();
-    let sat = alloc
-        .iter()
-        .filter(|m| m.get("any_saturated").and_then(|v| v.as_bool()) == Some(true))
-        .count();
-    let strategies: std::collections::BTreeSet<String> = alloc
-        .iter()
-        .filter_map(|m| {
-            m.get("strategy")
-                .and_then(|s| s.as_str())
-                .map(str::to_string)
-        })
-        .collect();
     let _ = writeln!(
         out,
         "  allocation: {} · {ctl} controlling ticks, {sat} with a saturated coil",
@@ -126,7 +131,7 @@ pub fn inspect(a: InspectArgs) -> Result<(), CliError> {
                 log.damage.clone().unwrap_or_default()
             )
         },
-        log.messages.len(),
+        log.message_total,
         t1 - t0
     );
     let counts = log.counts();
@@ -155,32 +160,38 @@ pub fn inspect(a: InspectArgs) -> Result<(), CliError> {
     }
     let _ = writeln!(out, "safety events:");
     let mut any = false;
-    if let Ok(s) = log.json(sch::SAFETY) {
-        for m in s {
-            if let Some(ev) = m.get("event").and_then(|v| v.as_str()) {
-                if !ev.is_empty() {
-                    let _ = writeln!(out, "  {ev}");
-                    any = true;
-                }
+    // (a channel with an unreadable message is left out, as before the reader streamed)
+    let mut events: Vec<String> = Vec::new();
+    let safety = log.scan(&[sch::SAFETY.to_string()], |_, m| {
+        if let Some(ev) = m.get("event").and_then(|v| v.as_str()) {
+            if !ev.is_empty() {
+                events.push(format!("  {ev}"));
             }
+        }
+        Ok(())
+    });
+    if safety.is_ok() {
+        for l in &events {
+            let _ = writeln!(out, "{l}");
+            any = true;
         }
     }
     if !any {
         let _ = writeln!(out, "  none");
     }
-    if let Ok(ev) = log.json(sch::EVENTS) {
-        let marks: Vec<String> = ev
-            .iter()
-            .filter(|m| m.get("kind").and_then(|k| k.as_str()) != Some("safety"))
-            .map(|m| {
-                format!(
-                    "  t = {:.3} s {}: {}",
-                    field(m, "t_s").unwrap_or(f64::NAN),
-                    m.get("kind").and_then(|k| k.as_str()).unwrap_or(""),
-                    m.get("label").and_then(|k| k.as_str()).unwrap_or("")
-                )
-            })
-            .collect();
+    let mut marks: Vec<String> = Vec::new();
+    let scanned = log.scan(&[sch::EVENTS.to_string()], |_, m| {
+        if m.get("kind").and_then(|k| k.as_str()) != Some("safety") {
+            marks.push(format!(
+                "  t = {:.3} s {}: {}",
+                field(&m, "t_s").unwrap_or(f64::NAN),
+                m.get("kind").and_then(|k| k.as_str()).unwrap_or(""),
+                m.get("label").and_then(|k| k.as_str()).unwrap_or("")
+            ));
+        }
+        Ok(())
+    });
+    if scanned.is_ok() {
         let _ = writeln!(out, "events: {}", marks.len());
         for l in marks {
             let _ = writeln!(out, "{l}");
@@ -201,87 +212,175 @@ pub struct ExportArgs {
     csv: PathBuf,
 }
 
-/// The ticks of a recording as `TickRecord`s (the CSV rows) and the paradigm.
-pub fn tick_records(
-    log: &Log,
-) -> Result<(Vec<String>, usize, RunParadigm, Vec<TickRecord>), CliError> {
+/// What a recording's ticks are: agent names, coils, paradigm, and the number of ticks
+/// every per-tick channel has.
+pub struct TickShape {
+    /// Agent names (setup order).
+    pub names: Vec<String>,
+    /// Coils (entries of the first command).
+    pub n_coils: usize,
+    /// The paradigm of the last tick (its CSV columns).
+    pub paradigm: RunParadigm,
+    /// Ticks (the shortest per-tick channel).
+    pub ticks: usize,
+}
+
+/// The ticks of a recording as `TickRecord`s (the CSV rows), streamed: a short pass for the
+/// shape (coils from the first command, paradigm from the last aligned control), then one
+/// aligned pass that hands each row to `row`. Memory does not grow with the recording.
+fn tick_topics(names: &[String]) -> Vec<String> {
+    let mut topics = vec![
+        sch::COILS_COMMAND.to_string(),
+        sch::COILS_MEASURED.to_string(),
+        sch::ALLOCATION.to_string(),
+    ];
+    for n in names {
+        topics.push(sch::agent_state(n));
+    }
+    for n in names {
+        topics.push(sch::agent_control(n));
+    }
+    topics
+}
+
+/// The shape of a recording's ticks: a short pass over the commands and the first agent's
+/// controls (coils from the first command, paradigm from the last aligned control).
+pub fn tick_shape(log: &Log) -> Result<TickShape, CliError> {
     let e = |e: crate::record::reader::ReadError| CliError::input(e.to_string());
-    let cmd = log.json(sch::COILS_COMMAND).map_err(e)?;
-    let meas = log.json(sch::COILS_MEASURED).map_err(e)?;
-    let alloc = log.json(sch::ALLOCATION).map_err(e)?;
-    let streams = log.agent_streams().map_err(e)?;
-    let len = streams.aligned_len(&[cmd.len(), meas.len(), alloc.len()]);
-    let crate::record::reader::AgentStreams {
+    let names = log.agent_names();
+    let topics = tick_topics(&names);
+    for t in &topics {
+        log.require(t).map_err(e)?;
+    }
+    let ticks = topics.iter().map(|t| log.count_of(t)).min().unwrap_or(0);
+    // the shape: the first command's coils and the last aligned control's paradigm
+    let mut n_coils = None;
+    let mut field_paradigm = false;
+    let mut shape_topics = vec![sch::COILS_COMMAND.to_string()];
+    if let Some(n) = names.first() {
+        shape_topics.push(sch::agent_control(n));
+    }
+    let mut controls_seen = 0usize;
+    log.scan(&shape_topics, |k, m| {
+        if k == 0 {
+            if n_coils.is_none() {
+                n_coils = Some(numbers(&m, "currents_a").map_or(0, |v| v.len()));
+            }
+        } else {
+            if controls_seen + 1 == ticks {
+                field_paradigm = m.get("paradigm").and_then(|p| p.as_str()) == Some("field");
+            }
+            controls_seen += 1;
+        }
+        Ok(())
+    })
+    .map_err(e)?;
+    let n_coils = n_coils.unwrap_or(0);
+    let paradigm = if field_paradigm {
+        RunParadigm::Field(0.0)
+    } else {
+        RunParadigm::Torque
+    };
+    Ok(TickShape {
         names,
-        states,
-        controls,
-    } = streams;
-    let n_coils = cmd
-        .first()
-        .and_then(|m| numbers(m, "currents_a"))
-        .map_or(0, |v| v.len());
+        n_coils,
+        paradigm,
+        ticks,
+    })
+}
+
+/// The ticks of a recording as `TickRecord`s (the CSV rows), streamed: one aligned pass
+/// that hands each row to `row`. Memory does not grow with the recording.
+pub fn for_each_tick(
+    log: &Log,
+    shape: &TickShape,
+    mut row: impl FnMut(TickRecord) -> Result<(), CliError>,
+) -> Result<(), CliError> {
+    let e = |e: crate::record::reader::ReadError| CliError::input(e.to_string());
+    let (n_coils, ticks) = (shape.n_coils, shape.ticks);
+    let topics = tick_topics(&shape.names);
     // every row has n_coils entries whatever a (damaged) message holds: missing ones are NaN
     let arr = |v: &serde_json::Value, k: &str| {
         let mut x = numbers(v, k).unwrap_or_default();
         x.resize(n_coils, f64::NAN);
         x
     };
-    let field_paradigm = controls
-        .first()
-        .and_then(|c| c.get(len.saturating_sub(1)))
-        .and_then(|m| m.get("paradigm"))
-        .and_then(|p| p.as_str())
-        == Some("field");
-    let paradigm = if field_paradigm {
-        RunParadigm::Field(0.0)
-    } else {
-        RunParadigm::Torque
-    };
     let ang = |m: &serde_json::Value, k: &str| -> [f64; 4] {
         ["alpha", "beta", "phi", "theta"].map(|a| field(m, &format!("{k}.{a}")).unwrap_or(f64::NAN))
     };
-    let mut rows = Vec::with_capacity(len);
-    for i in 0..len {
-        let mut sat: Vec<bool> = alloc[i]
+    let na = shape.names.len();
+    let mut failed: Option<CliError> = None;
+    log.aligned(&topics, |i, r| {
+        if i >= ticks {
+            return Ok(());
+        }
+        let (cmd, meas, alloc) = (&r[0], &r[1], &r[2]);
+        let (states, controls) = (&r[3..3 + na], &r[3 + na..3 + 2 * na]);
+        let mut sat: Vec<bool> = alloc
             .get("saturated")
             .and_then(|a| a.as_array())
             .map(|a| a.iter().map(|b| b.as_bool().unwrap_or(false)).collect())
             .unwrap_or_else(|| vec![false; n_coils]);
         sat.resize(n_coils, false);
-        rows.push(TickRecord {
-            t_s: field(&cmd[i], "t_s").unwrap_or(f64::NAN),
-            true_rad: states.iter().map(|s| ang(&s[i], "true_rad")).collect(),
-            meas_rad: states.iter().map(|s| ang(&s[i], "measured_rad")).collect(),
+        let rec = TickRecord {
+            t_s: field(cmd, "t_s").unwrap_or(f64::NAN),
+            true_rad: states.iter().map(|s| ang(s, "true_rad")).collect(),
+            meas_rad: states.iter().map(|s| ang(s, "measured_rad")).collect(),
             output: controls
                 .iter()
                 .map(|c| {
                     [
-                        field(&c[i], "u_alpha").unwrap_or(f64::NAN),
-                        field(&c[i], "u_beta").unwrap_or(f64::NAN),
+                        field(c, "u_alpha").unwrap_or(f64::NAN),
+                        field(c, "u_beta").unwrap_or(f64::NAN),
                     ]
                 })
                 .collect(),
-            i_cmd_a: arr(&cmd[i], "currents_a"),
-            i_a: arr(&meas[i], "currents_a"),
+            i_cmd_a: arr(cmd, "currents_a"),
+            i_a: arr(meas, "currents_a"),
             sat,
-            norm2_a: field(&alloc[i], "norm2_a").unwrap_or(f64::NAN),
-            shadow_norm2_a: field(&alloc[i], "shadow_norm2_a").unwrap_or(f64::NAN),
-        });
+            norm2_a: field(alloc, "norm2_a").unwrap_or(f64::NAN),
+            shadow_norm2_a: field(alloc, "shadow_norm2_a").unwrap_or(f64::NAN),
+        };
+        if failed.is_none() {
+            if let Err(err) = row(rec) {
+                failed = Some(err);
+            }
+        }
+        Ok(())
+    })
+    .map_err(e)?;
+    match failed {
+        Some(err) => Err(err),
+        None => Ok(()),
     }
-    Ok((names, n_coils, paradigm, rows))
 }
 
 pub fn export(a: ExportArgs) -> Result<(), CliError> {
+    use std::io::Write as _;
     let log = read(&a.log)?;
-    let (names, n_coils, paradigm, rows) = tick_records(&log)?;
-    let text = super::simulate::csv_text_named(&names, n_coils, paradigm, &rows);
-    std::fs::write(&a.csv, text)
-        .map_err(|e| CliError::input(format!("{}: cannot write: {e}", a.csv.display())))?;
+    let werr =
+        |e: std::io::Error| CliError::input(format!("{}: cannot write: {e}", a.csv.display()));
+    let file = std::fs::File::create(&a.csv).map_err(werr)?;
+    let mut w = std::io::BufWriter::with_capacity(1 << 20, file);
+    let shape = tick_shape(&log)?;
+    let (na, nc, paradigm) = (shape.names.len(), shape.n_coils, shape.paradigm);
+    w.write_all(super::simulate::csv_header(&shape.names, nc, paradigm).as_bytes())
+        .map_err(werr)?;
+    let mut line = String::new();
+    let mut n_rows = 0usize;
+    for_each_tick(&log, &shape, |r| {
+        line.clear();
+        super::simulate::csv_row(&mut line, &r, na, nc, paradigm);
+        n_rows += 1;
+        w.write_all(line.as_bytes()).map_err(werr)
+    })?;
+    w.flush().map_err(werr)?;
     println!(
-        "{}: {} ticks, {} agents, {n_coils} coils",
+        "{}: {} ticks, {} agents, {} coils",
         a.csv.display(),
-        rows.len(),
-        names.len()
+        n_rows,
+        shape.names.len(),
+        shape.n_coils
     );
     Ok(())
 }

@@ -405,6 +405,15 @@ pub fn csv_text_named(
     paradigm: RunParadigm,
     rows: &[TickRecord],
 ) -> String {
+    let mut s = csv_header(agents, n_coils, paradigm);
+    for r in rows {
+        csv_row(&mut s, r, agents.len(), n_coils, paradigm);
+    }
+    s
+}
+
+/// The CSV's header line (with its newline).
+pub fn csv_header(agents: &[String], n_coils: usize, paradigm: RunParadigm) -> String {
     let mut s = String::from("t");
     let outs = if paradigm == RunParadigm::Torque {
         ["tau_x", "tau_y"]
@@ -422,32 +431,39 @@ pub fn csv_text_named(
             let _ = write!(s, ",{a}.{c}");
         }
     }
-    let n = n_coils;
-    for k in 0..n {
+    for k in 0..n_coils {
         let _ = write!(s, ",coil{k}.i_cmd,coil{k}.i,coil{k}.sat");
     }
     s.push('\n');
-    for r in rows {
-        let _ = write!(s, "{}", r.t_s);
-        for k in 0..agents.len() {
-            for v in r.true_rad[k].iter().chain(&r.meas_rad[k]) {
-                let _ = write!(s, ",{v}");
-            }
-            // torque: (τx, τy) = (u_β, u_α); field: (u_α, u_β)
-            let o = r.output[k];
-            let (x, y) = if paradigm == RunParadigm::Torque {
-                (o[1], o[0])
-            } else {
-                (o[0], o[1])
-            };
-            let _ = write!(s, ",{x},{y}");
-        }
-        for c in 0..n {
-            let _ = write!(s, ",{},{},{}", r.i_cmd_a[c], r.i_a[c], u8::from(r.sat[c]));
-        }
-        s.push('\n');
-    }
     s
+}
+
+/// Append one tick's CSV line to `s`.
+pub fn csv_row(
+    s: &mut String,
+    r: &TickRecord,
+    n_agents: usize,
+    n_coils: usize,
+    paradigm: RunParadigm,
+) {
+    let _ = write!(s, "{}", r.t_s);
+    for k in 0..n_agents {
+        for v in r.true_rad[k].iter().chain(&r.meas_rad[k]) {
+            let _ = write!(s, ",{v}");
+        }
+        // torque: (τx, τy) = (u_β, u_α); field: (u_α, u_β)
+        let o = r.output[k];
+        let (x, y) = if paradigm == RunParadigm::Torque {
+            (o[1], o[0])
+        } else {
+            (o[0], o[1])
+        };
+        let _ = write!(s, ",{x},{y}");
+    }
+    for c in 0..n_coils {
+        let _ = write!(s, ",{},{},{}", r.i_cmd_a[c], r.i_a[c], u8::from(r.sat[c]));
+    }
+    s.push('\n');
 }
 
 /// Summary statistics of a run from `judge_from_s` on.

@@ -1,11 +1,15 @@
-//! Reading recordings back (inspect, plot, export, replay, recover). The reader walks the
-//! file from the start, decompressing chunks, and keeps every record it can parse; a file
-//! cut short (a crash) yields everything before the damage and says where it stopped.
-//! Errors name the file and what to do: not an MCAP file, an MCAP without emns channels,
-//! a channel that is not in the recording (with the ones that are).
+//! Reading recordings back (inspect, plot, export, replay, recover) in bounded memory. A
+//! first pass over the file ([`Log::read_any`]) keeps what is small — channels, metadata,
+//! attachments, per-channel counts and the time span — and never the messages; the commands
+//! then stream the messages they need ([`Log::messages`], [`Log::scan`], [`Log::aligned`]),
+//! chunk by chunk, straight from the file. A file cut short (a crash) yields everything
+//! before the damage, and every pass stops at the same place. Errors name the file and what
+//! to do: not an MCAP file, an MCAP without emns channels, a channel that is not in the
+//! recording (with the ones that are).
 
 use mcap::records::Record;
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, VecDeque};
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 /// Errors reading a recording.
@@ -85,7 +89,8 @@ impl AgentStreams {
     }
 }
 
-/// A recording read into memory.
+/// A recording's header: everything but the messages, which are streamed from the file on
+/// demand (so memory does not grow with the recording's length).
 #[derive(Clone, Debug, Default)]
 pub struct Log {
     /// The file.
@@ -96,33 +101,107 @@ pub struct Log {
     pub attachments: Vec<(String, String, Vec<u8>)>,
     /// Channels by id.
     pub channels: BTreeMap<u16, ChannelInfo>,
-    /// Messages in file order.
-    pub messages: Vec<Msg>,
+    /// Messages per channel id (readable ones, up to the damage).
+    pub message_counts: BTreeMap<u16, usize>,
+    /// Messages in all.
+    pub message_total: usize,
+    /// Earliest and latest message log time (ns), if any message.
+    pub log_time_ns: Option<(u64, u64)>,
     /// Why reading stopped before the end of a well-formed file (truncated, damaged).
     pub damage: Option<String>,
     /// The file had a footer and end magic (it was closed properly).
     pub complete: bool,
 }
 
-impl Log {
-    /// Read any MCAP file, as far as it is readable.
-    pub fn read_any(path: &Path) -> Result<Log, ReadError> {
-        let bytes = std::fs::read(path).map_err(|e| ReadError::Io {
-            path: path.to_path_buf(),
-            msg: e.to_string(),
-        })?;
-        if !bytes.starts_with(mcap::MAGIC) {
-            return Err(ReadError::NotMcap {
-                path: path.to_path_buf(),
-            });
+/// The largest number of messages one topic may run ahead of another in
+/// [`Log::aligned`] (emns writes every topic of a tick together; a file that does not is
+/// refused rather than buffered without bound).
+pub const MAX_ALIGN_SKEW: usize = 100_000;
+
+/// The messages of a recording in file order, streamed from the file.
+pub struct Messages {
+    records: BoundedRecords<std::io::BufReader<std::fs::File>>,
+    done: bool,
+}
+
+impl Iterator for Messages {
+    type Item = Msg;
+
+    fn next(&mut self) -> Option<Msg> {
+        if self.done {
+            return None;
         }
+        for r in self.records.by_ref() {
+            match r {
+                Ok(Record::Message { header, data }) => {
+                    return Some(Msg {
+                        channel: header.channel_id,
+                        sequence: header.sequence,
+                        log_time_ns: header.log_time,
+                        publish_time_ns: header.publish_time,
+                        data: data.into_owned(),
+                    })
+                }
+                Ok(_) => {}
+                // the header pass recorded the damage; every pass ends at the same place
+                Err(_) => break,
+            }
+        }
+        self.done = true;
+        None
+    }
+}
+
+/// Open a recording for reading, checking the magic.
+fn open_mcap(path: &Path) -> Result<std::io::BufReader<std::fs::File>, ReadError> {
+    let io = |e: std::io::Error| ReadError::Io {
+        path: path.to_path_buf(),
+        msg: e.to_string(),
+    };
+    let f = std::fs::File::open(path).map_err(io)?;
+    let mut r = std::io::BufReader::with_capacity(1 << 20, f);
+    let mut magic = [0u8; 8];
+    let mut got = 0;
+    while got < magic.len() {
+        match r.read(&mut magic[got..]).map_err(io)? {
+            0 => break,
+            n => got += n,
+        }
+    }
+    if got < magic.len() || magic != *mcap::MAGIC {
+        return Err(ReadError::NotMcap {
+            path: path.to_path_buf(),
+        });
+    }
+    Ok(r)
+}
+
+/// Whether the file ends with the MCAP magic.
+fn ends_with_magic(path: &Path) -> bool {
+    use std::io::{Seek, SeekFrom};
+    let Ok(mut f) = std::fs::File::open(path) else {
+        return false;
+    };
+    let n = mcap::MAGIC.len() as i64;
+    if f.seek(SeekFrom::End(-n)).is_err() {
+        return false;
+    }
+    let mut tail = [0u8; 8];
+    f.read_exact(&mut tail).is_ok() && tail == *mcap::MAGIC
+}
+
+impl Log {
+    /// Read any MCAP file's header pass, as far as it is readable: channels, metadata,
+    /// attachments, counts and time span (the messages stay in the file).
+    pub fn read_any(path: &Path) -> Result<Log, ReadError> {
+        let src = open_mcap(path)?;
         let mut log = Log {
             path: path.to_path_buf(),
             ..Log::default()
         };
         let mut schemas: BTreeMap<u16, (String, String, Vec<u8>)> = BTreeMap::new();
-        let reader = BoundedRecords::new(&bytes);
-        for r in reader {
+        let (mut lo, mut hi) = (u64::MAX, 0u64);
+        for r in BoundedRecords::new(src) {
             match r {
                 Ok(Record::Schema { header, data }) => {
                     schemas.insert(header.id, (header.name, header.encoding, data.into_owned()));
@@ -140,13 +219,12 @@ impl Log {
                         },
                     );
                 }
-                Ok(Record::Message { header, data }) => log.messages.push(Msg {
-                    channel: header.channel_id,
-                    sequence: header.sequence,
-                    log_time_ns: header.log_time,
-                    publish_time_ns: header.publish_time,
-                    data: data.into_owned(),
-                }),
+                Ok(Record::Message { header, .. }) => {
+                    *log.message_counts.entry(header.channel_id).or_insert(0) += 1;
+                    log.message_total += 1;
+                    lo = lo.min(header.log_time);
+                    hi = hi.max(header.log_time);
+                }
                 Ok(Record::Metadata(m)) => log.metadata.push((m.name, m.metadata)),
                 Ok(Record::Attachment { header, data, .. }) => {
                     log.attachments
@@ -160,13 +238,86 @@ impl Log {
                 }
             }
         }
-        if log.complete && !bytes.ends_with(mcap::MAGIC) {
+        if lo <= hi {
+            log.log_time_ns = Some((lo, hi));
+        }
+        if log.complete && !ends_with_magic(path) {
             log.complete = false;
         }
         if !log.complete && log.damage.is_none() {
             log.damage = Some("the file ends before its footer (not closed)".into());
         }
         Ok(log)
+    }
+
+    /// The messages, in file order, streamed from the file.
+    pub fn messages(&self) -> Result<Messages, ReadError> {
+        Ok(Messages {
+            records: BoundedRecords::new(open_mcap(&self.path)?),
+            done: false,
+        })
+    }
+
+    /// One pass over the messages of `topics` (each must be recorded), parsed: `f(k, msg)`
+    /// with `k` the index in `topics`. Only those channels' messages are decoded.
+    pub fn scan(
+        &self,
+        topics: &[String],
+        mut f: impl FnMut(usize, serde_json::Value) -> Result<(), ReadError>,
+    ) -> Result<(), ReadError> {
+        let ids = topics
+            .iter()
+            .map(|t| self.require(t))
+            .collect::<Result<Vec<u16>, _>>()?;
+        for m in self.messages()? {
+            for (k, id) in ids.iter().enumerate() {
+                if m.channel == *id {
+                    f(k, self.parse(&topics[k], &m)?)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// One pass that joins `topics` tick by tick: the i-th message of every topic together
+    /// (emns writes one message per topic per tick), `f(i, row)`. Stops at the shortest
+    /// topic; returns the number of rows.
+    pub fn aligned(
+        &self,
+        topics: &[String],
+        mut f: impl FnMut(usize, &[serde_json::Value]) -> Result<(), ReadError>,
+    ) -> Result<usize, ReadError> {
+        let mut queues: Vec<VecDeque<serde_json::Value>> = vec![VecDeque::new(); topics.len()];
+        let mut rows = 0usize;
+        let mut row = Vec::with_capacity(topics.len());
+        self.scan(topics, |k, v| {
+            queues[k].push_back(v);
+            if queues[k].len() > MAX_ALIGN_SKEW {
+                return Err(self.content_error(format!(
+                    "{} runs more than {MAX_ALIGN_SKEW} messages ahead of the other channels (not one message per tick)",
+                    topics[k]
+                )));
+            }
+            while queues.iter().all(|q| !q.is_empty()) {
+                row.clear();
+                for q in queues.iter_mut() {
+                    if let Some(v) = q.pop_front() {
+                        row.push(v);
+                    }
+                }
+                f(rows, &row)?;
+                rows += 1;
+            }
+            Ok(())
+        })?;
+        Ok(rows)
+    }
+
+    fn parse(&self, topic: &str, m: &Msg) -> Result<serde_json::Value, ReadError> {
+        serde_json::from_slice(&m.data).map_err(|e| ReadError::Content {
+            path: self.path.clone(),
+            msg: format!("{topic}: message {} is not JSON: {e}", m.sequence),
+        })
     }
 
     /// Read an emns recording (errors if it has no emns channels).
@@ -211,17 +362,12 @@ impl Log {
 
     /// The messages of a topic, parsed.
     pub fn json(&self, topic: &str) -> Result<Vec<serde_json::Value>, ReadError> {
-        let id = self.require(topic)?;
-        self.messages
-            .iter()
-            .filter(|m| m.channel == id)
-            .map(|m| {
-                serde_json::from_slice(&m.data).map_err(|e| ReadError::Content {
-                    path: self.path.clone(),
-                    msg: format!("{topic}: message {} is not JSON: {e}", m.sequence),
-                })
-            })
-            .collect()
+        let mut out = Vec::new();
+        self.scan(&[topic.to_string()], |_, v| {
+            out.push(v);
+            Ok(())
+        })?;
+        Ok(out)
     }
 
     /// Per agent (setup order) the parsed `/agent/<name>/state` and `/agent/<name>/control`
@@ -243,11 +389,14 @@ impl Log {
 
     /// Messages per channel id.
     pub fn counts(&self) -> BTreeMap<u16, usize> {
-        let mut c = BTreeMap::new();
-        for m in &self.messages {
-            *c.entry(m.channel).or_insert(0) += 1;
-        }
-        c
+        self.message_counts.clone()
+    }
+
+    /// Messages of a topic (0 when not recorded).
+    pub fn count_of(&self, topic: &str) -> usize {
+        self.topic_id(topic)
+            .and_then(|id| self.message_counts.get(&id).copied())
+            .unwrap_or(0)
     }
 
     /// A metadata record by name.
@@ -280,16 +429,9 @@ impl Log {
 
     /// (first, last) log time (s).
     pub fn time_span_s(&self) -> (f64, f64) {
-        let mut lo = u64::MAX;
-        let mut hi = 0;
-        for m in &self.messages {
-            lo = lo.min(m.log_time_ns);
-            hi = hi.max(m.log_time_ns);
-        }
-        if lo == u64::MAX {
-            (0.0, 0.0)
-        } else {
-            (lo as f64 * 1e-9, hi as f64 * 1e-9)
+        match self.log_time_ns {
+            Some((lo, hi)) => (lo as f64 * 1e-9, hi as f64 * 1e-9),
+            None => (0.0, 0.0),
         }
     }
 
@@ -330,20 +472,23 @@ pub fn numbers(v: &serde_json::Value, key: &str) -> Option<Vec<f64>> {
 /// every shipped setup); attachments are calibration files.
 pub const RECORD_LENGTH_LIMIT: usize = 64 << 20;
 
-/// Every record of an MCAP file in order, chunks unpacked, with the `mcap` crate's reader
-/// bounded by [`RECORD_LENGTH_LIMIT`] and chunk CRCs checked before a chunk is unpacked (so
-/// a corrupt chunk header can neither make it allocate what it says nor feed garbage on).
-struct BoundedRecords<'a> {
-    buf: &'a [u8],
+/// Every record of an MCAP file in order, chunks unpacked, read from `src` as the `mcap`
+/// crate's sans-io reader asks (one chunk in memory at a time), bounded by
+/// [`RECORD_LENGTH_LIMIT`] and with chunk CRCs checked before a chunk is unpacked (so a
+/// corrupt chunk header can neither make it allocate what it says nor feed garbage on).
+struct BoundedRecords<R: Read> {
+    src: R,
     reader: mcap::sans_io::LinearReader,
 }
 
-impl<'a> BoundedRecords<'a> {
-    fn new(buf: &'a [u8]) -> BoundedRecords<'a> {
+impl<R: Read> BoundedRecords<R> {
+    /// `src` is positioned after the magic (the reader is told to skip it).
+    fn new(src: R) -> BoundedRecords<R> {
         BoundedRecords {
-            buf,
+            src,
             reader: mcap::sans_io::LinearReader::new_with_options(
                 mcap::sans_io::LinearReaderOptions::default()
+                    .with_skip_start_magic(true)
                     .with_skip_end_magic(true)
                     .with_prevalidate_chunk_crcs(true)
                     .with_record_length_limit(RECORD_LENGTH_LIMIT),
@@ -363,17 +508,25 @@ const KEPT_RECORDS: [u8; 6] = [
     mcap::records::op::METADATA,
 ];
 
-impl<'a> Iterator for BoundedRecords<'a> {
+impl<R: Read> Iterator for BoundedRecords<R> {
     type Item = Result<Record<'static>, String>;
 
     fn next(&mut self) -> Option<Self::Item> {
         while let Some(event) = self.reader.next_event() {
             match event {
                 Ok(mcap::sans_io::LinearReadEvent::ReadRequest(need)) => {
-                    let len = self.buf.len().min(need);
-                    self.reader.insert(len).copy_from_slice(&self.buf[..len]);
-                    self.reader.notify_read(len);
-                    self.buf = &self.buf[len..];
+                    let buf = self.reader.insert(need);
+                    // fill as much of the request as the file has (0 at its end)
+                    let mut got = 0;
+                    while got < buf.len() {
+                        match self.src.read(&mut buf[got..]) {
+                            Ok(0) => break,
+                            Ok(n) => got += n,
+                            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                            Err(e) => return Some(Err(format!("cannot read: {e}"))),
+                        }
+                    }
+                    self.reader.notify_read(got);
                 }
                 Ok(mcap::sans_io::LinearReadEvent::Record { data, opcode }) => {
                     if !KEPT_RECORDS.contains(&opcode) {
@@ -432,7 +585,7 @@ pub fn recover(broken: &Path, fixed: &Path) -> Result<(usize, Option<String>), R
         ids.insert(*id, new);
     }
     let mut n = 0;
-    for m in &log.messages {
+    for m in log.messages()? {
         let Some(&cid) = ids.get(&m.channel) else {
             continue;
         };
