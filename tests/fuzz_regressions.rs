@@ -157,6 +157,28 @@ fn mcap_sizes_from_a_damaged_file_are_not_allocated() {
     contracts::mcap_reader(&regression("mcap_reader", "prebound_record_length_2e19"));
 }
 
+/// A script whose `// setup:` line names no shipped setup (a fuzzer's splice:
+/// `// setup: octo// setup: octomag-1x3d`) was refused as "key `--setup`: no setup named …"
+/// — naming a flag the user never gave, and neither the script nor its line. Now the error
+/// is at the script's `file:line` with the directive and the setups there are.
+#[test]
+fn unknown_setup_directive_is_an_error_at_the_scripts_line() {
+    let data = regression("script_check", "setup_directive_unknown_name");
+    contracts::script_check(&data);
+    let d = std::env::temp_dir().join(format!("emns-fr-setup-{}", std::process::id()));
+    std::fs::create_dir_all(&d).expect("tmp");
+    let p = d.join("experiment.rhai");
+    std::fs::write(&p, "// a comment\n// setup: octomag-9x3d\nwait(1.0);\n").expect("script");
+    let e = emns::cli::run_args(["emns", "check", p.to_str().expect("utf-8")])
+        .expect_err("unknown setup")
+        .message;
+    assert!(
+        e.contains("experiment.rhai:2: `// setup: octomag-9x3d`"),
+        "{e}"
+    );
+    assert!(e.contains("octomag-2x3d"), "the setups there are: {e}");
+}
+
 /// Writes the protocol seeds (run once: `cargo test --test fuzz_regressions -- --ignored`):
 /// one packet of each UDP kind, and one ROS message of each handled type.
 #[test]

@@ -150,7 +150,12 @@ fn the_closed_loop_tick_is_heap_free() {
 fn a_scripted_session_ticks_without_heap_allocation() {
     use emns::script::runner::{new_session, RunOptions};
     use emns::script::trajectory::Trajectory;
-    let s = new_session("// setup: octomag-2x3d\n", &RunOptions::default()).expect("session");
+    let s = new_session(
+        "// setup: octomag-2x3d\n",
+        std::path::Path::new("no_alloc.rhai"),
+        &RunOptions::default(),
+    )
+    .expect("session");
     s.local(|g| {
         g.rt.backend().release(0);
         g.rt.backend().release(1);

@@ -220,6 +220,8 @@ fn read(path: &Path) -> Result<Log, CliError> {
     Log::read(path).map_err(|e| CliError::input(e.to_string()))
 }
 
+/// One numeric field of a channel over time, streamed and decimated
+/// ([`Decimator`](crate::record::decimate::Decimator)).
 fn series_of(
     log: &Log,
     topic: &str,
@@ -228,29 +230,33 @@ fn series_of(
     label: String,
     colour: usize,
 ) -> Result<Series, CliError> {
-    let msgs = log
-        .json(topic)
-        .map_err(|e| CliError::input(e.to_string()))?;
-    let mut pts = Vec::with_capacity(msgs.len());
-    for m in &msgs {
-        let Some(y) = field(m, path) else {
+    let mut d = crate::record::decimate::Decimator::default();
+    let mut missing: Option<String> = None;
+    let r = log.scan(&[topic.to_string()], |_, m| {
+        let Some(y) = field(&m, path) else {
             let keys = m
                 .as_object()
                 .map(|o| o.keys().cloned().collect::<Vec<_>>().join(", "))
                 .unwrap_or_default();
-            return Err(CliError::input(format!(
+            missing = Some(format!(
                 "{}: channel {topic} has no numeric field `{path}` — its fields: {keys} (nest with dots, index arrays with numbers: currents_a.0)",
                 log.path.display()
-            )));
+            ));
+            return Err(log.content_error("stop"));
         };
-        let t = field(m, "t_s")
-            .or_else(|| Some(field(m, "timestamp.sec")? + 1e-9 * field(m, "timestamp.nsec")?))
+        let t = field(&m, "t_s")
+            .or_else(|| Some(field(&m, "timestamp.sec")? + 1e-9 * field(&m, "timestamp.nsec")?))
             .unwrap_or(f64::NAN);
-        pts.push((t, y * scale));
+        d.push(t, y * scale);
+        Ok(())
+    });
+    if let Some(m) = missing {
+        return Err(CliError::input(m));
     }
+    r.map_err(|e| CliError::input(e.to_string()))?;
     Ok(Series {
         label,
-        pts,
+        pts: d.points(),
         dashed: false,
         colour,
     })
@@ -332,17 +338,19 @@ fn currents_panel(log: &Log) -> Result<Panel, CliError> {
 
 /// ‖i‖∞ and ‖i‖₂ of the command over time, with the limit when it is in range.
 fn norms_panel(log: &Log) -> Result<Panel, CliError> {
-    let msgs = log
-        .json(sch::COILS_COMMAND)
-        .map_err(|e| CliError::input(e.to_string()))?;
-    let mut inf = Vec::with_capacity(msgs.len());
-    let mut two = Vec::with_capacity(msgs.len());
-    for m in &msgs {
-        let t = field(m, "t_s").unwrap_or(f64::NAN);
-        let v = numbers(m, "currents_a").unwrap_or_default();
-        inf.push((t, v.iter().fold(0.0, |a: f64, b| a.max(b.abs()))));
-        two.push((t, v.iter().map(|x| x * x).sum::<f64>().sqrt()));
-    }
+    let (mut inf, mut two) = (
+        crate::record::decimate::Decimator::default(),
+        crate::record::decimate::Decimator::default(),
+    );
+    log.scan(&[sch::COILS_COMMAND.to_string()], |_, m| {
+        let t = field(&m, "t_s").unwrap_or(f64::NAN);
+        let v = numbers(&m, "currents_a").unwrap_or_default();
+        inf.push(t, v.iter().fold(0.0, |a: f64, b| a.max(b.abs())));
+        two.push(t, v.iter().map(|x| x * x).sum::<f64>().sqrt());
+        Ok(())
+    })
+    .map_err(|e| CliError::input(e.to_string()))?;
+    let (inf, two) = (inf.points(), two.points());
     let max = two.iter().fold(0.0, |a: f64, (_, b)| a.max(*b));
     let mut series = vec![
         Series {
@@ -382,12 +390,17 @@ fn norms_panel(log: &Log) -> Result<Panel, CliError> {
 
 /// Run time at which the run's stop began (the ramp-down), if it stopped.
 fn stop_time(log: &Log) -> Option<f64> {
-    log.json(sch::SAFETY).ok()?.iter().find_map(|m| {
-        let ev = m.get("event")?.as_str()?;
-        (ev.contains("stopping (") || ev.contains("second stop request"))
-            .then(|| field(m, "t_s"))
-            .flatten()
-    })
+    let mut at = None;
+    let _ = log.scan(&[sch::SAFETY.to_string()], |_, m| {
+        if at.is_none() {
+            let ev = m.get("event").and_then(|e| e.as_str()).unwrap_or("");
+            if ev.contains("stopping (") || ev.contains("second stop request") {
+                at = field(&m, "t_s");
+            }
+        }
+        Ok(())
+    });
+    at
 }
 
 /// Angles while the loop controls: after the stop the coils ramp to zero and the pendulums

@@ -443,66 +443,133 @@ pub fn run_replay(
     Ok((ticks, base, out))
 }
 
+/// `emns replay`, streamed: every controlling tick is replayed with the recorded strategy
+/// and each requested one as it is read; statistics accumulate and the CSV is written row by
+/// row, so memory does not grow with the recording.
 pub fn replay_cmd(a: ReplayArgs) -> Result<(), CliError> {
+    use std::io::Write as _;
     let log = read(&a.log)?;
-    let (ticks, base, reps) = run_replay(&log, a.calibration.as_deref(), &a.allocation)?;
-    let dev = replay::max_deviation_a(&ticks, &base);
+    let file = log.path.display().to_string();
+    let at = |e: String| {
+        if e.contains(&file) {
+            CliError::input(e)
+        } else {
+            CliError::input(format!("{file}: {e}"))
+        }
+    };
+    for s in &a.allocation {
+        replay::check_strategy(s).map_err(CliError::input)?;
+    }
+    let model = replay::controller_model(&log, a.calibration.as_deref()).map_err(at)?;
+    let mut reps = a
+        .allocation
+        .iter()
+        .map(|s| replay::Replayer::new(s).map(|r| (r, replay::ReplayStats::default())))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(at)?;
+    let mut base: Option<(replay::Replayer, replay::ReplayStats)> = None;
+    let mut csv: Option<std::io::BufWriter<std::fs::File>> = None;
+    let (mut cur, mut base_cur, mut line) = (Vec::new(), Vec::new(), String::new());
+    let io = |p: &std::path::Path, e: std::io::Error| format!("{}: cannot write: {e}", p.display());
+    let result = replay::for_each_recorded_tick(&log, |t| {
+        let fail = |m: String| log.content_error(m);
+        if base.is_none() {
+            base = Some((
+                replay::Replayer::new(&t.strategy).map_err(fail)?,
+                replay::ReplayStats::default(),
+            ));
+            if let Some(p) = &a.csv {
+                let f = std::fs::File::create(p).map_err(|e| fail(io(p, e)))?;
+                let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
+                let mut h = format!("t,{}.norm2", t.strategy);
+                for (r, _) in &reps {
+                    let _ = write!(h, ",{}.norm2", r.strategy());
+                }
+                for (r, _) in &reps {
+                    for c in 0..t.currents_a.len() {
+                        let _ = write!(h, ",{}.i{c}", r.strategy());
+                    }
+                }
+                h.push('\n');
+                w.write_all(h.as_bytes()).map_err(|e| fail(io(p, e)))?;
+                csv = Some(w);
+            }
+        }
+        let Some((b, bs)) = base.as_mut() else {
+            return Ok(());
+        };
+        let (nb, rb) = b.step(&model, &t, &mut base_cur).map_err(fail)?;
+        bs.add(nb, &base_cur, rb);
+        let dev = t
+            .currents_a
+            .iter()
+            .zip(&base_cur)
+            .map(|(x, y)| (x - y).abs())
+            .fold(bs.max_deviation_a, f64::max);
+        bs.max_deviation_a = dev;
+        line.clear();
+        let _ = write!(line, "{},{}", t.t_s, nb);
+        let mut currents_line = String::new();
+        for (r, st) in reps.iter_mut() {
+            let (n, res) = r.step(&model, &t, &mut cur).map_err(fail)?;
+            st.add(n, &cur, res);
+            if n.is_finite() && nb.is_finite() && n >= nb * (1.0 - 1e-9) {
+                st.ge_recorded += 1;
+            }
+            let _ = write!(line, ",{n}");
+            for v in &cur {
+                let _ = write!(currents_line, ",{v}");
+            }
+        }
+        if let (Some(w), Some(p)) = (csv.as_mut(), &a.csv) {
+            line.push_str(&currents_line);
+            line.push('\n');
+            w.write_all(line.as_bytes()).map_err(|e| fail(io(p, e)))?;
+        }
+        Ok(())
+    });
+    let finish = match (result, csv.take(), &a.csv) {
+        (Ok(()), Some(mut w), Some(p)) => w.flush().map_err(|e| at(io(p, e))),
+        (Ok(()), _, _) => Ok(()),
+        (Err(e), _, p) => {
+            // no half-written table is left behind
+            if let Some(p) = p {
+                let _ = std::fs::remove_file(p);
+            }
+            Err(at(e.to_string()))
+        }
+    };
+    finish?;
+    let Some((b, bs)) = base else {
+        return Err(CliError::input(format!(
+            "{}: no controlling ticks to replay",
+            log.path.display()
+        )));
+    };
     println!(
-        "{}: {} controlling ticks; recorded strategy {} recomputed: max |Δi| = {dev:.3e} A",
+        "{}: {} controlling ticks; recorded strategy {} recomputed: max |Δi| = {:.3e} A",
         a.log.display(),
-        ticks.len(),
-        base.strategy
+        bs.ticks,
+        b.strategy(),
+        bs.max_deviation_a
     );
     println!(
         "  {:<22} RMS ‖i‖₂ {:.4} A · max |i| {:.4} A",
-        format!("{} (recorded)", base.strategy),
-        base.rms_norm2_a(),
-        base.max_abs_a()
+        format!("{} (recorded)", b.strategy()),
+        bs.rms_norm2_a(),
+        bs.max_abs_a
     );
-    for r in &reps {
-        let ge = r
-            .norm2_a
-            .iter()
-            .zip(&base.norm2_a)
-            .filter(|(x, b)| x.is_finite() && b.is_finite())
-            .filter(|(x, b)| **x >= **b * (1.0 - 1e-9))
-            .count();
+    for (r, st) in &reps {
         println!(
-            "  {:<22} RMS ‖i‖₂ {:.4} A · max |i| {:.4} A · ‖i‖₂ ≥ recorded at {ge} of {} ticks · ratio of RMS {:.2} · largest relative task error {:.1e}",
-            r.strategy,
-            r.rms_norm2_a(),
-            r.max_abs_a(),
-            ticks.len(),
-            r.rms_norm2_a() / base.rms_norm2_a(),
-            r.residual_relative_max
+            "  {:<22} RMS ‖i‖₂ {:.4} A · max |i| {:.4} A · ‖i‖₂ ≥ recorded at {} of {} ticks · ratio of RMS {:.2} · largest relative task error {:.1e}",
+            r.strategy(),
+            st.rms_norm2_a(),
+            st.max_abs_a,
+            st.ge_recorded,
+            bs.ticks,
+            st.rms_norm2_a() / bs.rms_norm2_a(),
+            st.residual_relative_max
         );
-    }
-    if let Some(p) = &a.csv {
-        let mut s = format!("t,{}.norm2", base.strategy);
-        for r in &reps {
-            let _ = write!(s, ",{}.norm2", r.strategy);
-        }
-        let n = ticks.first().map(|t| t.currents_a.len()).unwrap_or(0);
-        for r in &reps {
-            for c in 0..n {
-                let _ = write!(s, ",{}.i{c}", r.strategy);
-            }
-        }
-        s.push('\n');
-        for (i, t) in ticks.iter().enumerate() {
-            let _ = write!(s, "{},{}", t.t_s, base.norm2_a[i]);
-            for r in &reps {
-                let _ = write!(s, ",{}", r.norm2_a[i]);
-            }
-            for r in &reps {
-                for v in &r.currents_a[i] {
-                    let _ = write!(s, ",{v}");
-                }
-            }
-            s.push('\n');
-        }
-        std::fs::write(p, s)
-            .map_err(|e| CliError::input(format!("{}: cannot write: {e}", p.display())))?;
     }
     Ok(())
 }

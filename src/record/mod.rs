@@ -4,6 +4,7 @@
 //! inspect`, `plot`, `export`, `replay` and `recover`; [`meta`] collects the run's
 //! provenance.
 
+pub mod decimate;
 pub mod fields;
 pub mod json;
 pub mod meta;

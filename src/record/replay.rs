@@ -76,21 +76,25 @@ fn nums(log: &Log, v: &serde_json::Value, topic: &str, key: &str) -> Result<Vec<
         .ok_or_else(|| log.content_error(format!("{topic}: no array `{key}`")))
 }
 
-/// The controlling ticks of a recording with their tasks.
-pub fn recorded_ticks(log: &Log) -> Result<Vec<RecordedTick>, ReadError> {
-    let alloc = log.json(sch::ALLOCATION)?;
-    let streams = log.agent_streams()?;
-    let len = streams.aligned_len(&[alloc.len()]);
-    let (names, states, controls) = (&streams.names, &streams.states, &streams.controls);
-    let mut out = Vec::new();
-    for i in 0..len {
-        let a = &alloc[i];
+/// The controlling ticks of a recording with their tasks, streamed: one aligned pass over
+/// the allocation and every agent's state and control, `f` per controlling tick.
+pub fn for_each_recorded_tick(
+    log: &Log,
+    mut f: impl FnMut(RecordedTick) -> Result<(), ReadError>,
+) -> Result<(), ReadError> {
+    let names = log.agent_names();
+    let na = names.len();
+    let mut topics = vec![sch::ALLOCATION.to_string()];
+    topics.extend(names.iter().map(|n| sch::agent_state(n)));
+    topics.extend(names.iter().map(|n| sch::agent_control(n)));
+    log.aligned(&topics, |_, row| {
+        let a = &row[0];
         if a.get("controlling").and_then(|v| v.as_bool()) != Some(true) {
-            continue;
+            return Ok(());
         }
         let mut tasks = Vec::new();
         for k in 0..names.len() {
-            let (st, c) = (&states[k][i], &controls[k][i]);
+            let (st, c) = (&row[1 + k], &row[1 + na + k]);
             let topic = sch::agent_state(&names[k]);
             if st.get("active").and_then(|v| v.as_bool()) != Some(true) {
                 continue;
@@ -129,7 +133,7 @@ pub fn recorded_ticks(log: &Log) -> Result<Vec<RecordedTick>, ReadError> {
             .and_then(|p| p.as_str())
             .and_then(SaturationPolicy::from_name)
             .unwrap_or(SaturationPolicy::Report);
-        out.push(RecordedTick {
+        f(RecordedTick {
             t_s: num(log, a, sch::ALLOCATION, "t_s")?,
             tasks,
             strategy: a
@@ -140,9 +144,118 @@ pub fn recorded_ticks(log: &Log) -> Result<Vec<RecordedTick>, ReadError> {
             policy,
             limits_a: nums(log, a, sch::ALLOCATION, "limits_a")?,
             currents_a: nums(log, a, sch::ALLOCATION, "currents_a")?,
-        });
-    }
+        })
+    })?;
+    Ok(())
+}
+
+/// The controlling ticks of a recording with their tasks, in memory (short recordings;
+/// `emns replay` streams with [`for_each_recorded_tick`]).
+pub fn recorded_ticks(log: &Log) -> Result<Vec<RecordedTick>, ReadError> {
+    let mut out = Vec::new();
+    for_each_recorded_tick(log, |t| {
+        out.push(t);
+        Ok(())
+    })?;
     Ok(out)
+}
+
+/// One strategy, tick by tick.
+pub struct Replayer {
+    strategy: String,
+    alloc: Allocator,
+    out: Allocation,
+}
+
+impl Replayer {
+    /// A replayer of `strategy`.
+    pub fn new(strategy: &str) -> Result<Replayer, String> {
+        Ok(Replayer {
+            strategy: strategy.to_string(),
+            alloc: Allocator::by_name(strategy).map_err(|e| e.to_string())?,
+            out: Allocation::default(),
+        })
+    }
+
+    /// The strategy's name.
+    pub fn strategy(&self) -> &str {
+        &self.strategy
+    }
+
+    /// Allocate tick `t` into `currents_a`; returns ‖i‖₂ (NaN where the allocation failed)
+    /// and the relative task error (NaN when not computed). A strategy that does not fit the
+    /// recorded paradigm is an error.
+    pub fn step(
+        &mut self,
+        model: &FieldModel,
+        t: &RecordedTick,
+        currents_a: &mut Vec<f64>,
+    ) -> Result<(f64, f64), String> {
+        currents_a.clear();
+        if t.tasks.is_empty() {
+            currents_a.resize(t.currents_a.len(), 0.0);
+            return Ok((0.0, f64::NAN));
+        }
+        match self
+            .alloc
+            .allocate(model, &t.tasks, &t.limits_a, t.policy, &mut self.out)
+        {
+            Ok(()) => {
+                currents_a.extend_from_slice(self.out.currents());
+                Ok((self.out.norm2_a, self.out.residual_relative))
+            }
+            Err(e) => {
+                if e.to_string().contains("needs") {
+                    return Err(format!(
+                        "strategy `{}` does not fit the recorded paradigm: {e}",
+                        self.strategy
+                    ));
+                }
+                currents_a.resize(t.currents_a.len(), f64::NAN);
+                Ok((f64::NAN, f64::NAN))
+            }
+        }
+    }
+}
+
+/// Running statistics of one strategy's replay (what `emns replay` prints), in constant
+/// memory.
+#[derive(Clone, Debug, Default)]
+pub struct ReplayStats {
+    /// Ticks replayed.
+    pub ticks: usize,
+    sum_sq_norm2: f64,
+    finite: usize,
+    /// Largest |i| of any coil (A).
+    pub max_abs_a: f64,
+    /// Largest relative task error.
+    pub residual_relative_max: f64,
+    /// Ticks where ‖i‖₂ ≥ the recorded strategy's (both finite).
+    pub ge_recorded: usize,
+    /// Largest |recomputed − recorded| current (A; for the recorded strategy).
+    pub max_deviation_a: f64,
+}
+
+impl ReplayStats {
+    /// Add one tick.
+    pub fn add(&mut self, norm2_a: f64, currents_a: &[f64], residual_relative: f64) {
+        self.ticks += 1;
+        if norm2_a.is_finite() {
+            self.sum_sq_norm2 += norm2_a * norm2_a;
+            self.finite += 1;
+        }
+        self.max_abs_a = currents_a
+            .iter()
+            .fold(self.max_abs_a, |m, v| m.max(v.abs()));
+        if residual_relative.is_finite() {
+            self.residual_relative_max = self.residual_relative_max.max(residual_relative);
+        }
+    }
+
+    /// RMS of ‖i‖₂ (A) over the finite ticks.
+    pub fn rms_norm2_a(&self) -> f64 {
+        (self.sum_sq_norm2 / self.finite.max(1) as f64).sqrt()
+    }
 }
 
 /// Run `strategy` on every recorded tick.
@@ -151,38 +264,21 @@ pub fn replay(
     model: &FieldModel,
     strategy: &str,
 ) -> Result<StrategyReplay, String> {
-    let mut alloc = Allocator::by_name(strategy).map_err(|e| e.to_string())?;
-    let mut out = Allocation::default();
+    let mut rep = Replayer::new(strategy)?;
     let mut r = StrategyReplay {
         strategy: strategy.to_string(),
         norm2_a: Vec::with_capacity(ticks.len()),
         currents_a: Vec::with_capacity(ticks.len()),
         residual_relative_max: 0.0,
     };
+    let mut cur = Vec::new();
     for t in ticks {
-        if t.tasks.is_empty() {
-            r.norm2_a.push(0.0);
-            r.currents_a.push(vec![0.0; t.currents_a.len()]);
-            continue;
+        let (norm2, residual) = rep.step(model, t, &mut cur)?;
+        if residual.is_finite() {
+            r.residual_relative_max = r.residual_relative_max.max(residual);
         }
-        match alloc.allocate(model, &t.tasks, &t.limits_a, t.policy, &mut out) {
-            Ok(()) => {
-                if out.residual_relative.is_finite() {
-                    r.residual_relative_max = r.residual_relative_max.max(out.residual_relative);
-                }
-                r.norm2_a.push(out.norm2_a);
-                r.currents_a.push(out.currents().to_vec());
-            }
-            Err(e) => {
-                if e.to_string().contains("needs") {
-                    return Err(format!(
-                        "strategy `{strategy}` does not fit the recorded paradigm: {e}"
-                    ));
-                }
-                r.norm2_a.push(f64::NAN);
-                r.currents_a.push(vec![f64::NAN; t.currents_a.len()]);
-            }
-        }
+        r.norm2_a.push(norm2);
+        r.currents_a.push(cur.clone());
     }
     Ok(r)
 }

@@ -283,20 +283,33 @@ fn finish_recording(
 
 /// The setup a script names in a `// setup: NAME` line.
 pub fn setup_directive(src: &str) -> Option<String> {
-    src.lines().take(30).find_map(|l| {
+    setup_directive_at(src).map(|(_, n)| n)
+}
+
+/// The `// setup: NAME` line: its number (1-based) and the name.
+fn setup_directive_at(src: &str) -> Option<(usize, String)> {
+    src.lines().take(30).enumerate().find_map(|(i, l)| {
         let t = l.trim_start_matches(['/', '!', ' ']);
-        t.strip_prefix("setup:").map(|s| s.trim().to_string())
+        t.strip_prefix("setup:")
+            .map(|s| (i + 1, s.trim().to_string()))
     })
 }
 
-/// Build a fresh session for a script source.
-pub fn new_session(src: &str, opts: &RunOptions) -> Result<Shared, String> {
+/// Build a fresh session for the script `path` with source `src`.
+pub fn new_session(src: &str, path: &Path, opts: &RunOptions) -> Result<Shared, String> {
+    let directive = setup_directive_at(src);
     let name = opts
         .setup
         .clone()
-        .or_else(|| setup_directive(src))
+        .or_else(|| directive.as_ref().map(|(_, n)| n.clone()))
         .unwrap_or_else(|| "octomag-1x3d".into());
-    let setup = find_setup(&name).map_err(|e| e.to_string())?;
+    let setup = find_setup(&name).map_err(|e| match (&opts.setup, &directive) {
+        // the script's own line chose it: the error points there
+        (None, Some((line, n))) => {
+            format!("{}:{line}: `// setup: {n}`: {e}", path.display())
+        }
+        _ => e.to_string(),
+    })?;
     let ctrl = match &opts.calibration {
         Some(c) => load_mpem_yaml(c).map_err(|e| e.to_string())?,
         None => setup.system.field.clone(),
@@ -379,7 +392,7 @@ fn ended_before_start(
 pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> {
     let src = std::fs::read_to_string(path)
         .map_err(|e| format!("{}: cannot read the script: {e}", path.display()))?;
-    let session = new_session(&src, opts)?;
+    let session = new_session(&src, path, opts)?;
     let recording = match &opts.record {
         Some(out) => {
             let mut o = opts.clone();
@@ -523,7 +536,7 @@ pub fn run_test_file(path: &Path, opts: &RunOptions) -> Result<Vec<TestResult>, 
         .unwrap_or_else(|| PathBuf::from("."));
     let name = path.display().to_string();
     // discover the tests with a throw-away session
-    let probe = new_session(&src, opts)?;
+    let probe = new_session(&src, path, opts)?;
     let probe_engine = build(&probe, &dir);
     let sources = Sources {
         functions: super::check::callable_names(&probe_engine, &src),
@@ -547,7 +560,7 @@ pub fn run_test_file(path: &Path, opts: &RunOptions) -> Result<Vec<TestResult>, 
     let mut out = Vec::new();
     for t in tests {
         let start = std::time::Instant::now();
-        let session = new_session(&src, opts)?;
+        let session = new_session(&src, path, opts)?;
         let engine = build(&session, &dir);
         let mut ast = engine
             .compile(&src)
@@ -613,7 +626,7 @@ pub fn check_script(path: &Path) -> Result<(), String> {
     let src = std::fs::read_to_string(path)
         .map_err(|e| format!("{}: cannot read the script: {e}", path.display()))?;
     let opts = RunOptions::default();
-    let session = new_session(&src, &opts)?;
+    let session = new_session(&src, path, &opts)?;
     let dir = path
         .parent()
         .map(Path::to_path_buf)
