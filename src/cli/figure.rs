@@ -485,35 +485,34 @@ pub fn run(a: PlotArgs) -> Result<(), CliError> {
             ],
         ),
         (Some("allocation"), true) => {
-            let (ticks, base, reps) = super::log::run_replay(
+            use crate::record::decimate::Decimator;
+            let (mut base_pts, mut rep_pts) = (Decimator::default(), Decimator::default());
+            let run = super::log::stream_replay(
                 &log,
                 a.calibration.as_deref(),
                 std::slice::from_ref(&a.allocation),
+                |r| {
+                    base_pts.push(r.tick.t_s, r.base_norm2_a);
+                    rep_pts.push(r.tick.t_s, r.norm2_a[0]);
+                    Ok(())
+                },
             )?;
             let mut series = vec![Series {
                 label: format!(
                     "{} (recorded), RMS {:.3} A",
-                    base.strategy,
-                    base.rms_norm2_a()
+                    run.base.0,
+                    run.base.1.rms_norm2_a()
                 ),
-                pts: ticks
-                    .iter()
-                    .zip(&base.norm2_a)
-                    .map(|(t, n)| (t.t_s, *n))
-                    .collect(),
+                pts: base_pts.points(),
                 dashed: false,
                 colour: 0,
             }];
-            for (i, r) in reps.iter().enumerate() {
+            for (name, st) in &run.reps {
                 series.push(Series {
-                    label: format!("{} (replayed), RMS {:.3} A", r.strategy, r.rms_norm2_a()),
-                    pts: ticks
-                        .iter()
-                        .zip(&r.norm2_a)
-                        .map(|(t, n)| (t.t_s, *n))
-                        .collect(),
+                    label: format!("{name} (replayed), RMS {:.3} A", st.rms_norm2_a()),
+                    pts: std::mem::take(&mut rep_pts).points(),
                     dashed: false,
-                    colour: i + 1,
+                    colour: 1,
                 });
             }
             (

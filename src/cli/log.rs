@@ -443,12 +443,37 @@ pub fn run_replay(
     Ok((ticks, base, out))
 }
 
-/// `emns replay`, streamed: every controlling tick is replayed with the recorded strategy
-/// and each requested one as it is read; statistics accumulate and the CSV is written row by
-/// row, so memory does not grow with the recording.
-pub fn replay_cmd(a: ReplayArgs) -> Result<(), CliError> {
-    use std::io::Write as _;
-    let log = read(&a.log)?;
+/// The outcome of a streamed replay: the recorded strategy's and each requested one's
+/// running statistics.
+pub struct ReplayRun {
+    /// The recorded strategy (recomputed) and its statistics.
+    pub base: (String, replay::ReplayStats),
+    /// Each requested strategy and its statistics.
+    pub reps: Vec<(String, replay::ReplayStats)>,
+}
+
+/// One replayed tick as [`stream_replay`] hands it on.
+pub struct ReplayedTick<'a> {
+    /// The recorded tick.
+    pub tick: &'a replay::RecordedTick,
+    /// ‖i‖₂ of the recorded strategy, recomputed (A).
+    pub base_norm2_a: f64,
+    /// Per requested strategy: ‖i‖₂ (A).
+    pub norm2_a: &'a [f64],
+    /// Per requested strategy: the currents (A).
+    pub currents_a: &'a [Vec<f64>],
+}
+
+/// Replay a recording streamed: every controlling tick is recomputed with the recorded
+/// strategy and each of `strategies` as it is read, statistics accumulate, and `on_tick`
+/// sees each tick (the CSV, a plot). Memory does not grow with the recording.
+pub fn stream_replay(
+    log: &Log,
+    calibration: Option<&std::path::Path>,
+    strategies: &[String],
+    mut on_tick: impl FnMut(&ReplayedTick) -> Result<(), String>,
+) -> Result<ReplayRun, CliError> {
+    // every error names the recording (a replay that cannot run says which file)
     let file = log.path.display().to_string();
     let at = |e: String| {
         if e.contains(&file) {
@@ -457,112 +482,145 @@ pub fn replay_cmd(a: ReplayArgs) -> Result<(), CliError> {
             CliError::input(format!("{file}: {e}"))
         }
     };
-    for s in &a.allocation {
+    for s in strategies {
         replay::check_strategy(s).map_err(CliError::input)?;
     }
-    let model = replay::controller_model(&log, a.calibration.as_deref()).map_err(at)?;
-    let mut reps = a
-        .allocation
+    let model = replay::controller_model(log, calibration).map_err(at)?;
+    let mut reps = strategies
         .iter()
         .map(|s| replay::Replayer::new(s).map(|r| (r, replay::ReplayStats::default())))
         .collect::<Result<Vec<_>, _>>()
         .map_err(at)?;
     let mut base: Option<(replay::Replayer, replay::ReplayStats)> = None;
-    let mut csv: Option<std::io::BufWriter<std::fs::File>> = None;
-    let (mut cur, mut base_cur, mut line) = (Vec::new(), Vec::new(), String::new());
-    let io = |p: &std::path::Path, e: std::io::Error| format!("{}: cannot write: {e}", p.display());
-    let result = replay::for_each_recorded_tick(&log, |t| {
+    let mut base_cur = Vec::new();
+    let mut norms = vec![0.0; reps.len()];
+    let mut currents = vec![Vec::new(); reps.len()];
+    replay::for_each_recorded_tick(log, |t| {
         let fail = |m: String| log.content_error(m);
         if base.is_none() {
             base = Some((
                 replay::Replayer::new(&t.strategy).map_err(fail)?,
                 replay::ReplayStats::default(),
             ));
-            if let Some(p) = &a.csv {
-                let f = std::fs::File::create(p).map_err(|e| fail(io(p, e)))?;
-                let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
-                let mut h = format!("t,{}.norm2", t.strategy);
-                for (r, _) in &reps {
-                    let _ = write!(h, ",{}.norm2", r.strategy());
-                }
-                for (r, _) in &reps {
-                    for c in 0..t.currents_a.len() {
-                        let _ = write!(h, ",{}.i{c}", r.strategy());
-                    }
-                }
-                h.push('\n');
-                w.write_all(h.as_bytes()).map_err(|e| fail(io(p, e)))?;
-                csv = Some(w);
-            }
         }
         let Some((b, bs)) = base.as_mut() else {
             return Ok(());
         };
         let (nb, rb) = b.step(&model, &t, &mut base_cur).map_err(fail)?;
         bs.add(nb, &base_cur, rb);
-        let dev = t
+        bs.max_deviation_a = t
             .currents_a
             .iter()
             .zip(&base_cur)
             .map(|(x, y)| (x - y).abs())
             .fold(bs.max_deviation_a, f64::max);
-        bs.max_deviation_a = dev;
-        line.clear();
-        let _ = write!(line, "{},{}", t.t_s, nb);
-        let mut currents_line = String::new();
-        for (r, st) in reps.iter_mut() {
-            let (n, res) = r.step(&model, &t, &mut cur).map_err(fail)?;
-            st.add(n, &cur, res);
+        for (k, (r, st)) in reps.iter_mut().enumerate() {
+            let (n, res) = r.step(&model, &t, &mut currents[k]).map_err(fail)?;
+            st.add(n, &currents[k], res);
             if n.is_finite() && nb.is_finite() && n >= nb * (1.0 - 1e-9) {
                 st.ge_recorded += 1;
             }
-            let _ = write!(line, ",{n}");
-            for v in &cur {
-                let _ = write!(currents_line, ",{v}");
-            }
+            norms[k] = n;
         }
-        if let (Some(w), Some(p)) = (csv.as_mut(), &a.csv) {
-            line.push_str(&currents_line);
-            line.push('\n');
-            w.write_all(line.as_bytes()).map_err(|e| fail(io(p, e)))?;
-        }
-        Ok(())
-    });
-    let finish = match (result, csv.take(), &a.csv) {
-        (Ok(()), Some(mut w), Some(p)) => w.flush().map_err(|e| at(io(p, e))),
-        (Ok(()), _, _) => Ok(()),
-        (Err(e), _, p) => {
-            // no half-written table is left behind
-            if let Some(p) = p {
-                let _ = std::fs::remove_file(p);
-            }
-            Err(at(e.to_string()))
-        }
-    };
-    finish?;
+        on_tick(&ReplayedTick {
+            tick: &t,
+            base_norm2_a: nb,
+            norm2_a: &norms,
+            currents_a: &currents,
+        })
+        .map_err(fail)
+    })
+    .map_err(|e| at(e.to_string()))?;
     let Some((b, bs)) = base else {
         return Err(CliError::input(format!(
             "{}: no controlling ticks to replay",
             log.path.display()
         )));
     };
+    Ok(ReplayRun {
+        base: (b.strategy().to_string(), bs),
+        reps: reps
+            .into_iter()
+            .map(|(r, st)| (r.strategy().to_string(), st))
+            .collect(),
+    })
+}
+
+/// `emns replay`: the statistics, and the CSV written row by row.
+pub fn replay_cmd(a: ReplayArgs) -> Result<(), CliError> {
+    use std::io::Write as _;
+    let log = read(&a.log)?;
+    let mut csv: Option<std::io::BufWriter<std::fs::File>> = None;
+    let mut line = String::new();
+    let run = stream_replay(&log, a.calibration.as_deref(), &a.allocation, |r| {
+        let Some(p) = &a.csv else {
+            return Ok(());
+        };
+        let io = |e: std::io::Error| format!("{}: cannot write: {e}", p.display());
+        if csv.is_none() {
+            let f = std::fs::File::create(p).map_err(io)?;
+            let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
+            let mut h = format!("t,{}.norm2", r.tick.strategy);
+            for s in &a.allocation {
+                let _ = write!(h, ",{s}.norm2");
+            }
+            for s in &a.allocation {
+                for c in 0..r.tick.currents_a.len() {
+                    let _ = write!(h, ",{s}.i{c}");
+                }
+            }
+            h.push('\n');
+            w.write_all(h.as_bytes()).map_err(io)?;
+            csv = Some(w);
+        }
+        line.clear();
+        let _ = write!(line, "{},{}", r.tick.t_s, r.base_norm2_a);
+        for n in r.norm2_a {
+            let _ = write!(line, ",{n}");
+        }
+        for c in r.currents_a {
+            for v in c {
+                let _ = write!(line, ",{v}");
+            }
+        }
+        line.push('\n');
+        match csv.as_mut() {
+            Some(w) => w.write_all(line.as_bytes()).map_err(io),
+            None => Ok(()),
+        }
+    });
+    let run = match run {
+        Ok(r) => r,
+        Err(e) => {
+            // no half-written table is left behind
+            if let Some(p) = &a.csv {
+                drop(csv.take());
+                let _ = std::fs::remove_file(p);
+            }
+            return Err(e);
+        }
+    };
+    if let (Some(mut w), Some(p)) = (csv.take(), &a.csv) {
+        w.flush()
+            .map_err(|e| CliError::input(format!("{}: cannot write: {e}", p.display())))?;
+    }
+    let (bname, bs) = &run.base;
     println!(
-        "{}: {} controlling ticks; recorded strategy {} recomputed: max |Δi| = {:.3e} A",
+        "{}: {} controlling ticks; recorded strategy {bname} recomputed: max |Δi| = {:.3e} A",
         a.log.display(),
         bs.ticks,
-        b.strategy(),
         bs.max_deviation_a
     );
     println!(
         "  {:<22} RMS ‖i‖₂ {:.4} A · max |i| {:.4} A",
-        format!("{} (recorded)", b.strategy()),
+        format!("{bname} (recorded)"),
         bs.rms_norm2_a(),
         bs.max_abs_a
     );
-    for (r, st) in &reps {
+    for (name, st) in &run.reps {
         println!(
             "  {:<22} RMS ‖i‖₂ {:.4} A · max |i| {:.4} A · ‖i‖₂ ≥ recorded at {} of {} ticks · ratio of RMS {:.2} · largest relative task error {:.1e}",
-            r.strategy(),
+            name,
             st.rms_norm2_a(),
             st.max_abs_a,
             st.ge_recorded,
