@@ -146,6 +146,14 @@ fn mcap_field_longer_than_its_record_is_refused_not_allocated() {
     contracts::mcap_reader(&regression("mcap_reader", "header_string_claims_2_4_gb"));
 }
 
+/// A recording whose plotted channel kept samples at a single time (a fuzzer's mutation of
+/// the timestamps): `emns plot` failed with "nothing to plot", naming the PNG it was to write
+/// but not the recording. Now the recording is named, with what to check.
+#[test]
+fn plot_of_samples_at_one_time_names_the_recording() {
+    contracts::mcap_reader(&regression("mcap_reader", "plot_single_time_sample"));
+}
+
 /// The aborts issue 15 reported (`memory allocation of … bytes failed` in the mcap crate's
 /// linear reader): reproduced by fuzz/repro (emns's reader before the bound, mcap's
 /// ChunkFlattener without limits), which asked for 8·10¹⁸ bytes after 29 executions from

@@ -570,12 +570,17 @@ pub fn run(a: PlotArgs) -> Result<(), CliError> {
             )
         }
     };
-    if panels
+    // the figure needs a time axis: samples at two different times at least
+    let (t0, t1) = panels
         .iter()
-        .all(|p| p.series.iter().all(|s| s.pts.is_empty()))
-    {
+        .flat_map(|p| &p.series)
+        .flat_map(|s| &s.pts)
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (t, _)| {
+            (lo.min(*t), hi.max(*t))
+        });
+    if !t0.is_finite() || t1 <= t0 {
         return Err(CliError::input(format!(
-            "{}: no samples of the plotted channels in the recording (check `emns inspect {}`)",
+            "{}: the plotted channels hold no samples at two different times (check `emns inspect {}`)",
             a.log.display(),
             a.log.display()
         )));
