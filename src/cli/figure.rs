@@ -230,36 +230,55 @@ fn series_of(
     label: String,
     colour: usize,
 ) -> Result<Series, CliError> {
-    let mut d = crate::record::decimate::Decimator::default();
+    let mut v = series_many(log, topic, &[(path.to_string(), label, colour)], scale)?;
+    v.pop()
+        .ok_or_else(|| CliError::input(format!("{}: no series", log.path.display())))
+}
+
+/// Several numeric fields (path, label, colour) of one channel over time, in one streamed
+/// pass, each decimated.
+fn series_many(
+    log: &Log,
+    topic: &str,
+    fields: &[(String, String, usize)],
+    scale: f64,
+) -> Result<Vec<Series>, CliError> {
+    let mut ds = vec![crate::record::decimate::Decimator::default(); fields.len()];
     let mut missing: Option<String> = None;
     let r = log.scan(&[topic.to_string()], |_, m| {
-        let Some(y) = field(&m, path) else {
-            let keys = m
-                .as_object()
-                .map(|o| o.keys().cloned().collect::<Vec<_>>().join(", "))
-                .unwrap_or_default();
-            missing = Some(format!(
-                "{}: channel {topic} has no numeric field `{path}` — its fields: {keys} (nest with dots, index arrays with numbers: currents_a.0)",
-                log.path.display()
-            ));
-            return Err(log.content_error("stop"));
-        };
         let t = field(&m, "t_s")
             .or_else(|| Some(field(&m, "timestamp.sec")? + 1e-9 * field(&m, "timestamp.nsec")?))
             .unwrap_or(f64::NAN);
-        d.push(t, y * scale);
+        for ((path, _, _), d) in fields.iter().zip(ds.iter_mut()) {
+            let Some(y) = field(&m, path) else {
+                let keys = m
+                    .as_object()
+                    .map(|o| o.keys().cloned().collect::<Vec<_>>().join(", "))
+                    .unwrap_or_default();
+                missing = Some(format!(
+                    "{}: channel {topic} has no numeric field `{path}` — its fields: {keys} (nest with dots, index arrays with numbers: currents_a.0)",
+                    log.path.display()
+                ));
+                return Err(log.content_error("stop"));
+            };
+            d.push(t, y * scale);
+        }
         Ok(())
     });
     if let Some(m) = missing {
         return Err(CliError::input(m));
     }
     r.map_err(|e| CliError::input(e.to_string()))?;
-    Ok(Series {
-        label,
-        pts: d.points(),
-        dashed: false,
-        colour,
-    })
+    Ok(fields
+        .iter()
+        .zip(ds)
+        .map(|((_, label, colour), d)| Series {
+            label: label.clone(),
+            pts: d.points(),
+            dashed: false,
+            colour: *colour,
+        })
+        .collect())
 }
 
 fn limits(log: &Log, t: (f64, f64)) -> Vec<Series> {
@@ -299,19 +318,16 @@ fn currents_panel(log: &Log) -> Result<Panel, CliError> {
         .and_then(|m| m.get("coils"))
         .and_then(|s| s.parse::<usize>().ok())
         .unwrap_or(0);
-    let mut series = Vec::new();
-    for c in 0..n {
-        let mut s = series_of(
-            log,
-            sch::COILS_COMMAND,
-            &format!("currents_a.{c}"),
-            1.0,
-            format!("coil {c}"),
-            if c >= 3 { c + 1 } else { c },
-        )?;
-        s.dashed = false;
-        series.push(s);
-    }
+    let fields: Vec<(String, String, usize)> = (0..n)
+        .map(|c| {
+            (
+                format!("currents_a.{c}"),
+                format!("coil {c}"),
+                if c >= 3 { c + 1 } else { c },
+            )
+        })
+        .collect();
+    let mut series = series_many(log, sch::COILS_COMMAND, &fields, 1.0)?;
     let span = log.time_span_s();
     let max_abs = series
         .iter()
