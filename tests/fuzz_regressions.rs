@@ -154,6 +154,17 @@ fn plot_of_samples_at_one_time_names_the_recording() {
     contracts::mcap_reader(&regression("mcap_reader", "plot_single_time_sample"));
 }
 
+/// An uncompressed chunk (CRC zeroed: "not computed") holding a record that claims more
+/// than the chunk: mcap 0.26's linear reader subtracted the record's length from the chunk's
+/// remainder unchecked — "attempt to subtract with overflow" (linear_reader.rs:745) in every
+/// build with overflow checks (`cargo test`, debug), a wrapped count and garbage records in
+/// release. Now the reader stops before that chunk and says why.
+#[test]
+fn mcap_record_longer_than_its_chunk_stops_the_reader_before_the_chunk() {
+    let data = regression("mcap_reader", "chunk_record_longer_than_chunk");
+    contracts::mcap_reader(&data);
+}
+
 /// The aborts issue 15 reported (`memory allocation of … bytes failed` in the mcap crate's
 /// linear reader): reproduced by fuzz/repro (emns's reader before the bound, mcap's
 /// ChunkFlattener without limits), which asked for 8·10¹⁸ bytes after 29 executions from

@@ -105,3 +105,101 @@ mod tests {
         assert!(prefixes_fit(op::MESSAGE, &[0; 3]));
     }
 }
+
+/// The first uncompressed chunk (file offset) whose records do not fit inside it, if any.
+///
+/// mcap 0.26's linear reader subtracts each record's length from what remains of an
+/// uncompressed chunk without checking it (`sans_io/linear_reader.rs:745`): a record that
+/// claims more than its chunk holds overflows (a panic where overflow checks are on, a
+/// wrapped count and garbage records where they are off; found by `fuzz/mcap_reader`).
+/// This walks the top-level records by their headers (seeking past compressed chunks, which
+/// the reader checks itself) and the records inside uncompressed chunks, so the caller can
+/// stop reading before such a chunk.
+pub fn first_inconsistent_chunk<R: std::io::Read + std::io::Seek>(f: &mut R) -> Option<u64> {
+    use std::io::SeekFrom;
+    let end = f.seek(SeekFrom::End(0)).ok()?;
+    let mut pos = 8u64;
+    let u64_at = |f: &mut R, at: u64| -> Option<u64> {
+        let mut b = [0u8; 8];
+        f.seek(SeekFrom::Start(at)).ok()?;
+        f.read_exact(&mut b).ok()?;
+        Some(u64::from_le_bytes(b))
+    };
+    let u8_at = |f: &mut R, at: u64| -> Option<u8> {
+        let mut b = [0u8; 1];
+        f.seek(SeekFrom::Start(at)).ok()?;
+        f.read_exact(&mut b).ok()?;
+        Some(b[0])
+    };
+    while pos + 9 <= end {
+        let op = u8_at(f, pos)?;
+        let len = u64_at(f, pos + 1)?;
+        let body = pos + 9;
+        let next = body.checked_add(len)?;
+        if next > end {
+            return None; // the reader reports a record cut short
+        }
+        if op == op::CHUNK && len >= 28 + 4 {
+            let mut c = [0u8; 4];
+            f.seek(SeekFrom::Start(body + 28)).ok()?;
+            f.read_exact(&mut c).ok()?;
+            let clen = u64::from(u32::from_le_bytes(c));
+            let records_at = body + 32 + clen + 8;
+            if clen == 0 && records_at <= next {
+                let size = u64_at(f, body + 32)?;
+                let stop = records_at.checked_add(size)?.min(next);
+                let mut at = records_at;
+                while at < stop {
+                    if at + 9 > stop {
+                        return Some(pos);
+                    }
+                    let ilen = u64_at(f, at + 1)?;
+                    match (at + 9).checked_add(ilen) {
+                        Some(n) if n <= stop => at = n,
+                        _ => return Some(pos),
+                    }
+                }
+            }
+        }
+        pos = next;
+    }
+    None
+}
+
+#[cfg(test)]
+mod chunk_tests {
+    use super::*;
+
+    fn chunk(records: &[u8]) -> Vec<u8> {
+        let mut body = Vec::new();
+        body.extend_from_slice(&[0u8; 24]); // start, end, uncompressed size
+        body.extend_from_slice(&0u32.to_le_bytes()); // crc
+        body.extend_from_slice(&0u32.to_le_bytes()); // compression ""
+        body.extend_from_slice(&(records.len() as u64).to_le_bytes());
+        body.extend_from_slice(records);
+        let mut r = vec![op::CHUNK];
+        r.extend_from_slice(&(body.len() as u64).to_le_bytes());
+        r.extend_from_slice(&body);
+        r
+    }
+
+    #[test]
+    fn a_record_longer_than_its_uncompressed_chunk_is_found() {
+        let mut good_inner = vec![op::MESSAGE];
+        good_inner.extend_from_slice(&3u64.to_le_bytes());
+        good_inner.extend_from_slice(&[1, 2, 3]);
+        let file = [mcap::MAGIC.to_vec(), chunk(&good_inner)].concat();
+        assert_eq!(
+            first_inconsistent_chunk(&mut std::io::Cursor::new(&file)),
+            None
+        );
+        let mut bad_inner = good_inner.clone();
+        bad_inner[1..9].copy_from_slice(&300u64.to_le_bytes());
+        let file = [mcap::MAGIC.to_vec(), chunk(&good_inner), chunk(&bad_inner)].concat();
+        let first_len = 8 + chunk(&good_inner).len() as u64;
+        assert_eq!(
+            first_inconsistent_chunk(&mut std::io::Cursor::new(&file)),
+            Some(first_len)
+        );
+    }
+}

@@ -111,6 +111,9 @@ pub struct Log {
     pub damage: Option<String>,
     /// The file had a footer and end magic (it was closed properly).
     pub complete: bool,
+    /// Bytes after the magic that are read (`None`: all): the reader stops before a chunk
+    /// whose records do not fit in it ([`first_inconsistent_chunk`](super::fields::first_inconsistent_chunk)).
+    pub readable_bytes: Option<u64>,
 }
 
 /// The largest number of messages one topic may run ahead of another in
@@ -120,7 +123,7 @@ pub const MAX_ALIGN_SKEW: usize = 100_000;
 
 /// The messages of a recording in file order, streamed from the file.
 pub struct Messages {
-    records: BoundedRecords<std::io::BufReader<std::fs::File>>,
+    records: BoundedRecords<std::io::Take<std::io::BufReader<std::fs::File>>>,
     done: bool,
 }
 
@@ -195,10 +198,16 @@ impl Log {
     /// attachments, counts and time span (the messages stay in the file).
     pub fn read_any(path: &Path) -> Result<Log, ReadError> {
         let src = open_mcap(path)?;
+        let bad_chunk = std::fs::File::open(path)
+            .ok()
+            .map(std::io::BufReader::new)
+            .and_then(|mut f| super::fields::first_inconsistent_chunk(&mut f));
         let mut log = Log {
             path: path.to_path_buf(),
+            readable_bytes: bad_chunk.map(|at| at.saturating_sub(8)),
             ..Log::default()
         };
+        let src = src.take(log.readable_bytes.unwrap_or(u64::MAX));
         let mut schemas: BTreeMap<u16, (String, String, Vec<u8>)> = BTreeMap::new();
         let (mut lo, mut hi) = (u64::MAX, 0u64);
         for r in BoundedRecords::new(src) {
@@ -241,6 +250,12 @@ impl Log {
         if lo <= hi {
             log.log_time_ns = Some((lo, hi));
         }
+        if let Some(at) = bad_chunk {
+            log.complete = false;
+            log.damage = Some(format!(
+                "the chunk at byte {at} holds a record longer than the chunk (read up to it)"
+            ));
+        }
         if log.complete && !ends_with_magic(path) {
             log.complete = false;
         }
@@ -253,7 +268,9 @@ impl Log {
     /// The messages, in file order, streamed from the file.
     pub fn messages(&self) -> Result<Messages, ReadError> {
         Ok(Messages {
-            records: BoundedRecords::new(open_mcap(&self.path)?),
+            records: BoundedRecords::new(
+                open_mcap(&self.path)?.take(self.readable_bytes.unwrap_or(u64::MAX)),
+            ),
             done: false,
         })
     }
