@@ -337,6 +337,12 @@ fn the_udp_backend_tick_is_heap_free() {
     stop.store(true, Ordering::Relaxed);
     let _ = peer.join();
     assert_eq!(counted, 0, "heap allocations in the UDP tick");
-    rt.shutdown(emns::runtime::safety::StopReason::Completed);
-    assert!(rt.last_command().iter().all(|&i| i == 0.0));
+    let n = rt.shutdown(emns::runtime::safety::StopReason::Completed);
+    assert!(
+        rt.last_command().iter().all(|&i| i == 0.0),
+        "after {n} shutdown ticks: {:?}, state {:?}, {:?}",
+        rt.last_command(),
+        rt.safety.state(),
+        rt.last_error
+    );
 }

@@ -333,15 +333,39 @@ impl Runtime {
 
     /// End the run: request a stop for `reason` (unless one is in progress) and tick until
     /// the coils are at zero. Returns the number of ticks it took.
+    ///
+    /// On a wall clock (hardware backends) the ramp takes its time in seconds, so the ticks are paced at the control period (unpaced, a fast
+    /// backend ran out of ticks mid-ramp and left a residue on the coils); should the ramp
+    /// still not end within 10 s, a second stop request sets the coils to zero at once.
     pub fn shutdown(&mut self, reason: StopReason) -> usize {
         if self.safety.state() == SafetyState::Normal
             || matches!(self.safety.state(), SafetyState::Holding { .. })
         {
-            self.request_stop(reason);
+            self.request_stop(reason.clone());
         }
+        // the simulated rig's (and a replay's) clock advances one period per tick, also
+        // under --realtime where the runner paces it; the hardware backends' is the wall clock
+        use crate::runtime::backend::BackendKind;
+        let lockstep = !matches!(self.backend.kind(), BackendKind::Udp | BackendKind::Ros);
+        let period = std::time::Duration::from_secs_f64(self.backend.period_s());
+        let cap = if lockstep {
+            100_000
+        } else {
+            (10.0 / self.backend.period_s()) as usize
+        };
         let mut n = 0;
-        while self.tick() != TickStatus::Off && n < 100_000 {
+        while self.tick() != TickStatus::Off {
             n += 1;
+            if n >= cap {
+                self.request_stop(reason);
+                while self.tick() != TickStatus::Off && n < cap + 10 {
+                    n += 1;
+                }
+                break;
+            }
+            if !lockstep {
+                std::thread::sleep(period);
+            }
         }
         n
     }
