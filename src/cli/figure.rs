@@ -12,8 +12,10 @@ use std::path::{Path, PathBuf};
 
 #[derive(clap::Args, Debug)]
 pub struct PlotArgs {
-    /// The recording (.mcap).
-    log: PathBuf,
+    /// The recording (.mcap), or the parts of a split one (STEM_000.mcap …, or STEM.mcap
+    /// for all of them).
+    #[arg(required = true, num_args = 1..)]
+    log: Vec<PathBuf>,
     /// A ready figure: currents (every coil), angles, paper (angles + current norms with
     /// the limit), allocation (recorded
     /// vs replayed ‖i‖₂, the paper's allocation comparison).
@@ -35,6 +37,8 @@ pub struct PlotArgs {
     /// Output PNG.
     #[arg(long)]
     out: PathBuf,
+    #[command(flatten)]
+    window: super::window::WindowArgs,
 }
 
 const PALETTE: [RGBColor; 10] = [
@@ -214,10 +218,6 @@ pub fn render(out: &Path, title: &str, panels: &[Panel]) -> Result<(), CliError>
     }
     root.present().map_err(err(out))?;
     Ok(())
-}
-
-fn read(path: &Path) -> Result<Log, CliError> {
-    Log::read(path).map_err(|e| CliError::input(e.to_string()))
 }
 
 /// One numeric field of a channel over time, streamed and decimated
@@ -474,7 +474,7 @@ fn run_title(log: &Log, what: &str) -> String {
 }
 
 pub fn run(a: PlotArgs) -> Result<(), CliError> {
-    let log = read(&a.log)?;
+    let log = a.window.open(&a.log)?;
     let (title, panels) = match (a.preset.as_deref(), a.channel.is_empty()) {
         (Some(_), false) => {
             return Err(CliError::input(
@@ -597,8 +597,8 @@ pub fn run(a: PlotArgs) -> Result<(), CliError> {
     if !t0.is_finite() || t1 <= t0 {
         return Err(CliError::input(format!(
             "{}: the plotted channels hold no samples at two different times (check `emns inspect {}`)",
-            a.log.display(),
-            a.log.display()
+            log.name(),
+            log.name()
         )));
     }
     render(&a.out, &title, &panels)?;

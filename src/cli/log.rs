@@ -1,6 +1,7 @@
 //! `emns inspect LOG`, `emns export LOG --csv OUT`, `emns replay LOG --allocation NAME`,
 //! `emns recover BROKEN FIXED`: the recording's readers for people.
 
+use super::window::WindowArgs;
 use super::CliError;
 use crate::record::reader::{field, numbers, Log};
 use crate::record::replay;
@@ -9,14 +10,47 @@ use crate::runtime::controller::{RunParadigm, TickRecord};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-fn read(path: &std::path::Path) -> Result<Log, CliError> {
-    Log::read(path).map_err(|e| CliError::input(e.to_string()))
-}
-
 #[derive(clap::Args, Debug)]
 pub struct InspectArgs {
-    /// The recording (.mcap).
-    log: PathBuf,
+    /// The recording (.mcap), or the parts of a split one (STEM_000.mcap …, or STEM.mcap
+    /// for all of them).
+    #[arg(required = true, num_args = 1..)]
+    log: Vec<PathBuf>,
+    #[command(flatten)]
+    window: WindowArgs,
+    /// Only these channels (comma-separated topics, or prefixes ending in `*`, e.g.
+    /// `/agent/a/*`) in the channel list and the safety and event sections.
+    #[arg(long, value_delimiter = ',')]
+    channels: Vec<String>,
+}
+
+/// Whether `topic` is one of the `--channels` patterns (exact, or a prefix ending in `*`);
+/// no patterns select every topic.
+pub fn selected(patterns: &[String], topic: &str) -> bool {
+    patterns.is_empty()
+        || patterns.iter().any(|p| match p.strip_suffix('*') {
+            Some(prefix) => topic.starts_with(prefix),
+            None => p == topic,
+        })
+}
+
+/// Every `--channels` pattern must match a recorded topic (a typo is an error, not an empty
+/// output).
+fn check_channels(log: &Log, patterns: &[String]) -> Result<(), CliError> {
+    for p in patterns {
+        if !log
+            .channels
+            .values()
+            .any(|c| selected(std::slice::from_ref(p), &c.topic))
+        {
+            return Err(CliError::input(format!(
+                "{}: --channels {p}: no such channel — the recording has: {}",
+                log.path.display(),
+                log.topic_list()
+            )));
+        }
+    }
+    Ok(())
 }
 
 fn short(v: &str) -> String {
@@ -116,10 +150,14 @@ fn agent_summary(log: &Log, out: &mut String) -> Result<(), CliError> {
 }
 
 pub fn inspect(a: InspectArgs) -> Result<(), CliError> {
-    let log = read(&a.log)?;
+    let log = a.window.open(&a.log)?;
+    check_channels(&log, &a.channels)?;
     let mut out = String::new();
     let (t0, t1) = log.time_span_s();
-    let _ = writeln!(out, "{}", a.log.display());
+    let _ = writeln!(out, "{}", log.name());
+    if log.window_ns.is_some() {
+        let _ = writeln!(out, "  {}", a.window.describe());
+    }
     let _ = writeln!(
         out,
         "  {} · {} messages · log time {t0:.3}–{t1:.3} s ({:.3} s)",
@@ -136,7 +174,11 @@ pub fn inspect(a: InspectArgs) -> Result<(), CliError> {
     );
     let counts = log.counts();
     let _ = writeln!(out, "channels:");
-    for (id, c) in &log.channels {
+    for (id, c) in log
+        .channels
+        .iter()
+        .filter(|(_, c)| selected(&a.channels, &c.topic))
+    {
         let _ = writeln!(
             out,
             "  {:<28} {:<20} {:>8} messages",
@@ -162,6 +204,7 @@ pub fn inspect(a: InspectArgs) -> Result<(), CliError> {
     let mut any = false;
     // (a channel with an unreadable message is left out, as before the reader streamed)
     let mut events: Vec<String> = Vec::new();
+    let wanted = |t: &str| selected(&a.channels, t);
     let safety = log.scan(&[sch::SAFETY.to_string()], |_, m| {
         if let Some(ev) = m.get("event").and_then(|v| v.as_str()) {
             if !ev.is_empty() {
@@ -170,7 +213,7 @@ pub fn inspect(a: InspectArgs) -> Result<(), CliError> {
         }
         Ok(())
     });
-    if safety.is_ok() {
+    if safety.is_ok() && wanted(sch::SAFETY) {
         for l in &events {
             let _ = writeln!(out, "{l}");
             any = true;
@@ -191,7 +234,7 @@ pub fn inspect(a: InspectArgs) -> Result<(), CliError> {
         }
         Ok(())
     });
-    if scanned.is_ok() {
+    if scanned.is_ok() && wanted(sch::EVENTS) {
         let _ = writeln!(out, "events: {}", marks.len());
         for l in marks {
             let _ = writeln!(out, "{l}");
@@ -205,11 +248,20 @@ pub fn inspect(a: InspectArgs) -> Result<(), CliError> {
 
 #[derive(clap::Args, Debug)]
 pub struct ExportArgs {
-    /// The recording (.mcap).
-    log: PathBuf,
-    /// Output CSV (the columns of `emns simulate --csv`).
+    /// The recording (.mcap), or the parts of a split one (STEM_000.mcap …, or STEM.mcap
+    /// for all of them).
+    #[arg(required = true, num_args = 1..)]
+    log: Vec<PathBuf>,
+    /// Output CSV (the columns of `emns simulate --csv`; with --channels, every field of
+    /// those channels).
     #[arg(long)]
     csv: PathBuf,
+    #[command(flatten)]
+    window: WindowArgs,
+    /// Export these channels instead (comma-separated topics or prefixes ending in `*`):
+    /// one row per tick, a column per field (`topic:field.path`).
+    #[arg(long, value_delimiter = ',')]
+    channels: Vec<String>,
 }
 
 /// What a recording's ticks are: agent names, coils, paradigm, and the number of ticks
@@ -357,7 +409,11 @@ pub fn for_each_tick(
 
 pub fn export(a: ExportArgs) -> Result<(), CliError> {
     use std::io::Write as _;
-    let log = read(&a.log)?;
+    let log = a.window.open(&a.log)?;
+    if !a.channels.is_empty() {
+        check_channels(&log, &a.channels)?;
+        return super::export_channels::export(&log, &a.channels, &a.csv);
+    }
     let werr =
         |e: std::io::Error| CliError::input(format!("{}: cannot write: {e}", a.csv.display()));
     let file = std::fs::File::create(&a.csv).map_err(werr)?;
@@ -387,8 +443,10 @@ pub fn export(a: ExportArgs) -> Result<(), CliError> {
 
 #[derive(clap::Args, Debug)]
 pub struct ReplayArgs {
-    /// The recording (.mcap).
-    log: PathBuf,
+    /// The recording (.mcap), or the parts of a split one (STEM_000.mcap …, or STEM.mcap
+    /// for all of them).
+    #[arg(required = true, num_args = 1..)]
+    log: Vec<PathBuf>,
     /// Strategies to recompute (comma-separated or repeated), e.g. two_step.
     #[arg(long, value_delimiter = ',', required = true)]
     allocation: Vec<String>,
@@ -399,6 +457,8 @@ pub struct ReplayArgs {
     /// strategy's coil currents.
     #[arg(long)]
     csv: Option<PathBuf>,
+    #[command(flatten)]
+    window: WindowArgs,
 }
 
 /// The recorded ticks, the recorded strategy recomputed, and each requested strategy.
@@ -549,7 +609,7 @@ pub fn stream_replay(
 /// `emns replay`: the statistics, and the CSV written row by row.
 pub fn replay_cmd(a: ReplayArgs) -> Result<(), CliError> {
     use std::io::Write as _;
-    let log = read(&a.log)?;
+    let log = a.window.open(&a.log)?;
     let mut csv: Option<std::io::BufWriter<std::fs::File>> = None;
     let mut line = String::new();
     let run = stream_replay(&log, a.calibration.as_deref(), &a.allocation, |r| {
@@ -607,7 +667,7 @@ pub fn replay_cmd(a: ReplayArgs) -> Result<(), CliError> {
     let (bname, bs) = &run.base;
     println!(
         "{}: {} controlling ticks; recorded strategy {bname} recomputed: max |Δi| = {:.3e} A",
-        a.log.display(),
+        log.name(),
         bs.ticks,
         bs.max_deviation_a
     );

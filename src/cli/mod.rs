@@ -6,15 +6,18 @@ mod allocate;
 mod bench;
 mod bench_rt;
 mod emulator;
+mod export_channels;
 mod field;
 mod figure;
 mod log;
 mod lqr;
 mod parse;
 mod plot;
+mod record_args;
 mod reproduce;
 mod script;
 mod simulate;
+mod window;
 mod workspace;
 
 use clap::{Parser, Subcommand};

@@ -36,6 +36,8 @@ pub struct ScriptArgs {
     /// or `emns inspect|plot|export|replay`).
     #[arg(long, value_name = "OUT.mcap")]
     record: Option<PathBuf>,
+    #[command(flatten)]
+    split: super::record_args::SplitArgs,
     /// Do not echo the run log.
     #[arg(long)]
     quiet: bool,
@@ -144,6 +146,7 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
         realtime: a.realtime,
         interrupt: Some(install_ctrl_c()),
         record: a.record.clone(),
+        record_split: a.split.split(a.record.is_some())?,
         script_path: Some(a.file.clone()),
         backend: Some(backend_factory(a.rig.clone())),
         auto_release: a.operator == "auto",
@@ -215,13 +218,7 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
                 );
             }
             match &out.recording {
-                Some(Ok(r)) => println!(
-                    "recording: {} ({} ticks, {} messages, {} samples dropped)",
-                    r.path.display(),
-                    r.ticks,
-                    r.messages,
-                    r.dropped
-                ),
+                Some(Ok(r)) => println!("{}", super::record_args::report(r)),
                 Some(Err(e)) => println!("recording FAILED: {e}"),
                 None => {}
             }

@@ -86,6 +86,8 @@ pub struct SimulateArgs {
     /// Record the run (MCAP; see `emns inspect`).
     #[arg(long, value_name = "OUT.mcap")]
     record: Option<PathBuf>,
+    #[command(flatten)]
+    split: super::record_args::SplitArgs,
 }
 
 fn agent_index(setup: &Setup, name: &str) -> Result<usize, CliError> {
@@ -109,6 +111,7 @@ fn agent_index(setup: &Setup, name: &str) -> Result<usize, CliError> {
 
 /// Run the simulation; returns the records (used by tests through the CLI only).
 pub fn run(a: SimulateArgs) -> Result<(), CliError> {
+    a.split.split(a.record.is_some())?;
     let setup = find_setup(&a.setup)?;
     let ctrl_model = match &a.calibration {
         Some(c) => {
@@ -297,6 +300,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
                     seed: a.seed,
                     clock: "lockstep",
                 },
+                a.split.split(true)?,
             )
             .map_err(|e| CliError::input(e.to_string()))?;
             rt.set_sink(Box::new(sink));
@@ -343,13 +347,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         let r = rec
             .finish(vec![("emns.end".to_string(), end)])
             .map_err(|e| CliError::input(e.to_string()))?;
-        println!(
-            "recording: {} ({} ticks, {} messages, {} samples dropped)",
-            r.path.display(),
-            r.ticks,
-            r.messages,
-            r.dropped
-        );
+        println!("{}", super::record_args::report(&r));
     }
     if let Some(path) = &a.csv {
         std::fs::write(path, csv_text(&setup, paradigm, &rows)).map_err(|e| {

@@ -6,10 +6,12 @@
 
 pub mod decimate;
 pub mod fields;
+pub mod index;
 pub mod json;
 pub mod meta;
 pub mod reader;
 pub mod replay;
 pub mod ring;
 pub mod schema;
+pub mod split;
 pub mod writer;

@@ -6,6 +6,12 @@
 //! before the damage, and every pass stops at the same place. Errors name the file and what
 //! to do: not an MCAP file, an MCAP without emns channels, a channel that is not in the
 //! recording (with the ones that are).
+//!
+//! A file closed properly is read through its summary section ([`super::index`]): the header
+//! comes from the summary without a pass over the data, and a time window
+//! ([`Log::read_window`]) reads only the chunks whose time range overlaps it. A file without
+//! a usable summary (cut short, damaged) is scanned linearly, with the window applied
+//! message by message.
 
 use mcap::records::Record;
 use std::collections::{BTreeMap, VecDeque};
@@ -114,6 +120,16 @@ pub struct Log {
     /// Bytes after the magic that are read (`None`: all): the reader stops before a chunk
     /// whose records do not fit in it ([`first_inconsistent_chunk`](super::fields::first_inconsistent_chunk)).
     pub readable_bytes: Option<u64>,
+    /// The log-time window (ns, both ends inclusive) every pass keeps to; the counts and the
+    /// time span are those of the window. `None`: the whole recording.
+    pub window_ns: Option<(u64, u64)>,
+    /// The file's summary section when it has a usable one (then passes read only the chunks
+    /// they need).
+    pub index: Option<std::sync::Arc<mcap::Summary>>,
+    /// The later parts of a split recording ([`super::split`]), each read on its own; the
+    /// counts, time span and metadata above are the whole run's, and every pass runs
+    /// through this file and then these in order.
+    pub parts: Vec<Log>,
 }
 
 /// The largest number of messages one topic may run ahead of another in
@@ -121,36 +137,86 @@ pub struct Log {
 /// refused rather than buffered without bound).
 pub const MAX_ALIGN_SKEW: usize = 100_000;
 
-/// The messages of a recording in file order, streamed from the file.
+/// The messages of a recording in file order, streamed from the file (from each part in
+/// turn for a split recording).
 pub struct Messages {
-    records: BoundedRecords<std::io::Take<std::io::BufReader<std::fs::File>>>,
-    done: bool,
+    source: Source,
+    later: VecDeque<Source>,
+}
+
+enum Source {
+    /// A linear scan of every record (damaged files); the window is applied per message.
+    Linear {
+        records: Box<BoundedRecords<std::io::Take<std::io::BufReader<std::fs::File>>>>,
+        window_ns: Option<(u64, u64)>,
+        done: bool,
+    },
+    /// Through the summary's chunk indexes: only the chunks the window and topics need.
+    Indexed(Box<super::index::IndexedMessages>),
+}
+
+impl Messages {
+    /// Why the stream ended before the data did, where the reader could not know it in
+    /// advance (a chunk that the summary indexes but that cannot be read).
+    pub fn damage(&self) -> Option<&str> {
+        match &self.source {
+            Source::Linear { .. } => None,
+            Source::Indexed(m) => m.error(),
+        }
+    }
 }
 
 impl Iterator for Messages {
     type Item = Msg;
 
     fn next(&mut self) -> Option<Msg> {
-        if self.done {
+        loop {
+            if let Some(m) = self.source.next() {
+                return Some(m);
+            }
+            if self.damage().is_some() {
+                return None;
+            }
+            self.source = self.later.pop_front()?;
+        }
+    }
+}
+
+impl Source {
+    fn next(&mut self) -> Option<Msg> {
+        let (records, window_ns, done) = match self {
+            Source::Indexed(m) => return m.next(),
+            Source::Linear {
+                records,
+                window_ns,
+                done,
+            } => (records, *window_ns, done),
+        };
+        if *done {
             return None;
         }
-        for r in self.records.by_ref() {
+        for r in records.by_ref() {
             match r {
                 Ok(Record::Message { header, data }) => {
+                    if let Some((from, to)) = window_ns {
+                        if header.log_time < from || header.log_time > to {
+                            continue;
+                        }
+                    }
                     return Some(Msg {
                         channel: header.channel_id,
                         sequence: header.sequence,
                         log_time_ns: header.log_time,
                         publish_time_ns: header.publish_time,
                         data: data.into_owned(),
-                    })
+                    });
                 }
                 Ok(_) => {}
                 // the header pass recorded the damage; every pass ends at the same place
                 Err(_) => break,
             }
         }
-        self.done = true;
+        *done = true;
         None
     }
 }
@@ -194,9 +260,83 @@ fn ends_with_magic(path: &Path) -> bool {
 }
 
 impl Log {
-    /// Read any MCAP file's header pass, as far as it is readable: channels, metadata,
-    /// attachments, counts and time span (the messages stay in the file).
+    /// Read any MCAP file's header, as far as it is readable: channels, metadata,
+    /// attachments, counts and time span (the messages stay in the file). From the summary
+    /// section when the file has a usable one, else by a linear pass.
     pub fn read_any(path: &Path) -> Result<Log, ReadError> {
+        Log::read_window(path, None)
+    }
+
+    /// [`read_any`](Log::read_any) restricted to a log-time window (ns, inclusive): every
+    /// later pass keeps to it, and the counts and time span are the window's.
+    pub fn read_window(path: &Path, window_ns: Option<(u64, u64)>) -> Result<Log, ReadError> {
+        let src = open_mcap(path)?;
+        drop(src);
+        if let Some(summary) = super::index::read_summary(path) {
+            if let Some(log) = Log::from_summary(path, summary, window_ns)? {
+                return Ok(log);
+            }
+        }
+        Log::read_linear(path, window_ns)
+    }
+
+    /// The header from a usable summary (`None`: its indexed records cannot be read; the
+    /// caller scans linearly).
+    fn from_summary(
+        path: &Path,
+        summary: mcap::Summary,
+        window_ns: Option<(u64, u64)>,
+    ) -> Result<Option<Log>, ReadError> {
+        let Ok((metadata, attachments)) = super::index::records(path, &summary) else {
+            return Ok(None);
+        };
+        let mut log = Log {
+            path: path.to_path_buf(),
+            metadata,
+            attachments,
+            channels: super::index::channels(&summary),
+            complete: true,
+            window_ns,
+            ..Log::default()
+        };
+        let summary = std::sync::Arc::new(summary);
+        match (window_ns, &summary.stats) {
+            (None, Some(st)) => {
+                for (id, n) in &st.channel_message_counts {
+                    let n = usize::try_from(*n).unwrap_or(usize::MAX);
+                    log.message_counts.insert(*id, n);
+                }
+                log.message_total = usize::try_from(st.message_count).unwrap_or(usize::MAX);
+                if st.message_count > 0 {
+                    log.log_time_ns = Some((st.message_start_time, st.message_end_time));
+                }
+            }
+            _ => {
+                // the window's counts: one pass over the chunks that overlap it
+                let mut it = super::index::IndexedMessages::new(path, &summary, window_ns, None)
+                    .map_err(|e| log.content_error(e))?;
+                let (mut lo, mut hi) = (u64::MAX, 0u64);
+                for m in it.by_ref() {
+                    *log.message_counts.entry(m.channel).or_insert(0) += 1;
+                    log.message_total += 1;
+                    lo = lo.min(m.log_time_ns);
+                    hi = hi.max(m.log_time_ns);
+                }
+                if let Some(e) = it.error() {
+                    return Err(log.content_error(damaged(e)));
+                }
+                if lo <= hi {
+                    log.log_time_ns = Some((lo, hi));
+                }
+            }
+        }
+        log.index = Some(summary);
+        Ok(Some(log))
+    }
+
+    /// The header by a linear pass over every record, as far as the file is readable (the
+    /// path for files without a usable summary; `emns recover` always takes it).
+    pub fn read_linear(path: &Path, window_ns: Option<(u64, u64)>) -> Result<Log, ReadError> {
         let src = open_mcap(path)?;
         let bad_chunk = std::fs::File::open(path)
             .ok()
@@ -205,6 +345,7 @@ impl Log {
         let mut log = Log {
             path: path.to_path_buf(),
             readable_bytes: bad_chunk.map(|at| at.saturating_sub(8)),
+            window_ns,
             ..Log::default()
         };
         let src = src.take(log.readable_bytes.unwrap_or(u64::MAX));
@@ -229,6 +370,11 @@ impl Log {
                     );
                 }
                 Ok(Record::Message { header, .. }) => {
+                    if let Some((from, to)) = window_ns {
+                        if header.log_time < from || header.log_time > to {
+                            continue;
+                        }
+                    }
                     *log.message_counts.entry(header.channel_id).or_insert(0) += 1;
                     log.message_total += 1;
                     lo = lo.min(header.log_time);
@@ -265,12 +411,36 @@ impl Log {
         Ok(log)
     }
 
-    /// The messages, in file order, streamed from the file.
+    /// The messages (of the window), in file order, streamed from the file.
     pub fn messages(&self) -> Result<Messages, ReadError> {
+        self.messages_of(None)
+    }
+
+    /// The messages of the window, only of `topics` if given, in file order (through every
+    /// part of a split recording).
+    pub fn messages_of(&self, topics: Option<&[String]>) -> Result<Messages, ReadError> {
+        let mut later = VecDeque::with_capacity(self.parts.len());
+        for p in &self.parts {
+            later.push_back(p.source(topics)?);
+        }
         Ok(Messages {
-            records: BoundedRecords::new(
+            source: self.source(topics)?,
+            later,
+        })
+    }
+
+    /// This file's messages (not its later parts').
+    fn source(&self, topics: Option<&[String]>) -> Result<Source, ReadError> {
+        if let Some(summary) = &self.index {
+            let m = super::index::IndexedMessages::new(&self.path, summary, self.window_ns, topics)
+                .map_err(|e| self.content_error(e))?;
+            return Ok(Source::Indexed(Box::new(m)));
+        }
+        Ok(Source::Linear {
+            records: Box::new(BoundedRecords::new(
                 open_mcap(&self.path)?.take(self.readable_bytes.unwrap_or(u64::MAX)),
-            ),
+            )),
+            window_ns: self.window_ns,
             done: false,
         })
     }
@@ -286,14 +456,18 @@ impl Log {
             .iter()
             .map(|t| self.require(t))
             .collect::<Result<Vec<u16>, _>>()?;
-        for m in self.messages()? {
+        let mut it = self.messages_of(Some(topics))?;
+        for m in it.by_ref() {
             for (k, id) in ids.iter().enumerate() {
                 if m.channel == *id {
                     f(k, self.parse(&topics[k], &m)?)?;
                 }
             }
         }
-        Ok(())
+        match it.damage() {
+            Some(e) => Err(self.content_error(damaged(e))),
+            None => Ok(()),
+        }
     }
 
     /// One pass that joins `topics` tick by tick: the i-th message of every topic together
@@ -339,7 +513,12 @@ impl Log {
 
     /// Read an emns recording (errors if it has no emns channels).
     pub fn read(path: &Path) -> Result<Log, ReadError> {
-        let log = Log::read_any(path)?;
+        Log::read_emns(path, None)
+    }
+
+    /// [`read`](Log::read) restricted to a log-time window (ns, inclusive).
+    pub fn read_emns(path: &Path, window_ns: Option<(u64, u64)>) -> Result<Log, ReadError> {
+        let log = Log::read_window(path, window_ns)?;
         if log.topic_id(super::schema::COILS_COMMAND).is_none() {
             return Err(ReadError::NotEmns {
                 path: path.to_path_buf(),
@@ -347,6 +526,19 @@ impl Log {
             });
         }
         Ok(log)
+    }
+
+    /// The file, or the first and last part and their number for a split recording.
+    pub fn name(&self) -> String {
+        match self.parts.last() {
+            None => self.path.display().to_string(),
+            Some(last) => format!(
+                "{} … {} ({} files)",
+                self.path.display(),
+                last.path.display(),
+                self.parts.len() + 1
+            ),
+        }
     }
 
     /// Comma-separated topics.
@@ -461,6 +653,11 @@ impl Log {
     }
 }
 
+/// The error of a file whose data is damaged behind an intact summary.
+fn damaged(e: &str) -> String {
+    format!("damaged data ({e}) — `emns recover` copies what is readable into a new file")
+}
+
 /// A number field of a JSON message (`null` → NaN), or an error naming the field.
 pub fn field(v: &serde_json::Value, path: &str) -> Option<f64> {
     let mut cur = v;
@@ -571,7 +768,7 @@ impl<R: Read> Iterator for BoundedRecords<R> {
 /// Copy every readable record of `broken` into a new, properly closed file `fixed`.
 /// Returns (messages copied, the damage found).
 pub fn recover(broken: &Path, fixed: &Path) -> Result<(usize, Option<String>), ReadError> {
-    let log = Log::read_any(broken)?;
+    let log = Log::read_linear(broken, None)?;
     let io = |e: &dyn std::fmt::Display| ReadError::Io {
         path: fixed.to_path_buf(),
         msg: e.to_string(),

@@ -64,6 +64,38 @@ pub struct RecordingSpec {
     pub attachments: Vec<(String, String, Vec<u8>)>,
     /// Block the tick when the queue is full (lockstep) instead of dropping (real time).
     pub block_when_full: bool,
+    /// Start a new file when the present one reaches a size or a duration.
+    pub split: Split,
+}
+
+/// When a long recording starts a new file (as rosbag2's size and duration limits do).
+/// With either limit set, the files are `STEM_000.mcap`, `STEM_001.mcap`, … next to the
+/// given path; each is a valid MCAP on its own with the start metadata, the attachments and
+/// an `emns.split` record (run id, part number) repeated; `emns.end` goes in the last one.
+/// A split happens between ticks, at the first tick past a limit (so a file is at most one
+/// tick's messages past the size, plus the chunk the writer has open).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Split {
+    /// Start a new file at this many bytes written.
+    pub max_bytes: Option<u64>,
+    /// Start a new file after this much log time (s) in the present one.
+    pub max_s: Option<f64>,
+}
+
+impl Split {
+    /// Whether any limit is set.
+    pub fn active(&self) -> bool {
+        self.max_bytes.is_some() || self.max_s.is_some()
+    }
+}
+
+/// The file of part `k` of a split recording given as `base` (`long.mcap` → `long_003.mcap`).
+pub fn part_path(base: &Path, k: usize) -> PathBuf {
+    let stem = base
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "recording".into());
+    base.with_file_name(format!("{stem}_{k:03}.mcap"))
 }
 
 enum Item {
@@ -121,8 +153,10 @@ pub struct WriteSummary {
     pub messages: u64,
     /// Samples dropped because the queue was full.
     pub dropped: u64,
-    /// Output file.
+    /// Output file (the first part of a split recording).
     pub path: PathBuf,
+    /// Every file written, in order (one unless the recording was split).
+    pub parts: Vec<PathBuf>,
 }
 
 /// The owner's side of a recording: finish it at the end of the run.
@@ -151,13 +185,18 @@ impl Recording {
                 ),
             });
         }
+        let parts = Parts::new(&spec);
+        let first = parts.path(0);
         let mut w = create_with_provenance(
-            &spec.path,
+            &first,
             &format!("emns {}", env!("CARGO_PKG_VERSION")),
-            &spec.metadata,
+            &parts.metadata(0),
             &spec.attachments,
         )
-        .map_err(|e| io(&e))?;
+        .map_err(|e| RecordError::Io {
+            path: first.clone(),
+            msg: e.to_string(),
+        })?;
         let channels = Channels::add(&mut w, &spec.agent_names).map_err(|e| io(&e))?;
         w.flush().map_err(|e| io(&e))?;
         let (tx, rx) = sync_channel::<Item>(QUEUE_EVENTS);
@@ -169,10 +208,9 @@ impl Recording {
         let dropped = Arc::new(AtomicU64::new(0));
         let d2 = dropped.clone();
         let r2 = ring.clone();
-        let path = spec.path.clone();
         let thread = std::thread::Builder::new()
             .name("emns-recorder".into())
-            .spawn(move || write_loop(w, channels, r2, rx, d2, path))
+            .spawn(move || write_loop(w, channels, r2, rx, d2, parts))
             .map_err(|e| io(&e))?;
         Ok((
             Recording {
@@ -281,6 +319,78 @@ struct Chan {
     seq: u32,
 }
 
+/// The files of a recording: one, or the parts of a split one, with what each repeats.
+struct Parts {
+    base: PathBuf,
+    split: Split,
+    metadata: Vec<(String, BTreeMap<String, String>)>,
+    attachments: Vec<(String, String, Vec<u8>)>,
+    agent_names: Vec<String>,
+    run_id: String,
+}
+
+impl Parts {
+    fn new(spec: &RecordingSpec) -> Parts {
+        let now = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos());
+        let seed = format!("{now}-{}-{}", std::process::id(), spec.path.display());
+        Parts {
+            base: spec.path.clone(),
+            split: spec.split,
+            metadata: spec.metadata.clone(),
+            attachments: spec.attachments.clone(),
+            agent_names: spec.agent_names.clone(),
+            run_id: super::meta::fnv1a64(seed.as_bytes()),
+        }
+    }
+
+    fn path(&self, k: usize) -> PathBuf {
+        if self.split.active() {
+            part_path(&self.base, k)
+        } else {
+            self.base.clone()
+        }
+    }
+
+    /// The start metadata of part `k` (with its `emns.split` record when split).
+    fn metadata(&self, k: usize) -> Vec<(String, BTreeMap<String, String>)> {
+        let mut m = self.metadata.clone();
+        if self.split.active() {
+            let mut rec = BTreeMap::new();
+            rec.insert("run_id".to_string(), self.run_id.clone());
+            rec.insert("part".to_string(), k.to_string());
+            if let Some(b) = self.split.max_bytes {
+                rec.insert("max_bytes".to_string(), b.to_string());
+            }
+            if let Some(t) = self.split.max_s {
+                rec.insert("max_s".to_string(), t.to_string());
+            }
+            m.push((super::split::SPLIT_META.to_string(), rec));
+        }
+        m
+    }
+
+    /// Close `w` and open part `k`, with the same channels (same ids) continuing their
+    /// sequence numbers.
+    fn next(&self, w: McapWriter, ch: &mut Channels, k: usize) -> Result<McapWriter, String> {
+        let mut w = w;
+        w.finish().map_err(|e| e.to_string())?;
+        drop(w);
+        let path = self.path(k);
+        let mut nw = create_with_provenance(
+            &path,
+            &format!("emns {}", env!("CARGO_PKG_VERSION")),
+            &self.metadata(k),
+            &self.attachments,
+        )
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+        let fresh = Channels::add(&mut nw, &self.agent_names).map_err(|e| e.to_string())?;
+        ch.continue_as(fresh);
+        Ok(nw)
+    }
+}
+
 struct Channels {
     state: Vec<Chan>,
     setpoint: Vec<Chan>,
@@ -295,6 +405,44 @@ struct Channels {
 }
 
 impl Channels {
+    /// Take the channel ids of `fresh` (a new file's), keeping the sequence numbers.
+    fn continue_as(&mut self, mut fresh: Channels) {
+        let pairs = self
+            .state
+            .iter()
+            .chain(&self.setpoint)
+            .chain(&self.control)
+            .chain([
+                &self.command,
+                &self.measured,
+                &self.allocation,
+                &self.safety,
+                &self.lp,
+                &self.log,
+                &self.events,
+            ])
+            .map(|c| c.seq)
+            .collect::<Vec<u32>>();
+        let news = fresh
+            .state
+            .iter_mut()
+            .chain(fresh.setpoint.iter_mut())
+            .chain(fresh.control.iter_mut())
+            .chain([
+                &mut fresh.command,
+                &mut fresh.measured,
+                &mut fresh.allocation,
+                &mut fresh.safety,
+                &mut fresh.lp,
+                &mut fresh.log,
+                &mut fresh.events,
+            ]);
+        for (c, seq) in news.zip(pairs) {
+            c.seq = seq;
+        }
+        *self = fresh;
+    }
+
     fn add(w: &mut McapWriter, agents: &[String]) -> mcap::McapResult<Channels> {
         let chan = |w: &mut McapWriter, topic: &str, (name, schema): (&str, serde_json::Value)| {
             let data = serde_json::to_vec(&schema).unwrap_or_default();
@@ -536,13 +684,16 @@ fn write_loop(
     ring: Arc<super::ring::Ring>,
     rx: Receiver<Item>,
     dropped: Arc<AtomicU64>,
-    path: PathBuf,
+    parts: Parts,
 ) -> Result<WriteSummary, String> {
     let mut buf = String::with_capacity(4096);
     let mut sum = WriteSummary {
-        path: path.clone(),
+        path: parts.path(0),
+        parts: vec![parts.path(0)],
         ..WriteSummary::default()
     };
+    let mut part_start_t: Option<f64> = None;
+    let mut ticks_in_part = 0u64;
     let mut last_flush = Instant::now();
     let mut last_state = "normal";
     let mut last_thermal = 0.0;
@@ -569,6 +720,23 @@ fn write_loop(
         let mut busy = false;
         while ring.pop(limit, &mut sample) {
             busy = true;
+            if parts.split.active() && ticks_in_part > 0 {
+                let start = *part_start_t.get_or_insert(sample.t_s);
+                let by_time = parts.split.max_s.is_some_and(|s| sample.t_s - start >= s);
+                // the file's size on disk: checked every 50 ticks (a flush every 500 ms and
+                // every closed chunk reach the disk)
+                let by_size = ticks_in_part % 50 == 0
+                    && parts.split.max_bytes.is_some_and(|b| {
+                        std::fs::metadata(&sum.parts[sum.parts.len() - 1])
+                            .is_ok_and(|m| m.len() >= b)
+                    });
+                if by_time || by_size {
+                    w = parts.next(w, &mut ch, sum.parts.len())?;
+                    sum.parts.push(parts.path(sum.parts.len()));
+                    part_start_t = Some(sample.t_s);
+                    ticks_in_part = 0;
+                }
+            }
             while pending
                 .front()
                 .is_some_and(|(after, _)| *after <= sample.tick)
@@ -579,8 +747,10 @@ fn write_loop(
                             .map_err(err)?;
                 }
             }
+            part_start_t.get_or_insert(sample.t_s);
             sum.messages += write_tick(&mut w, &mut ch, &sample, &mut buf).map_err(err)?;
             sum.ticks += 1;
+            ticks_in_part += 1;
             last_state = SAFETY_STATES[sample.safety_state.min(3) as usize];
             if sample.thermal_max.is_finite() {
                 last_thermal = sample.thermal_max;
@@ -636,6 +806,7 @@ pub fn check_output(path: &Path) -> Result<(), RecordError> {
 pub fn start_run(
     path: &Path,
     info: &super::meta::RunInfo,
+    split: Split,
 ) -> Result<(Recording, Recorder), RecordError> {
     check_output(path)?;
     let (metadata, attachments) = super::meta::start_metadata(info);
@@ -646,5 +817,6 @@ pub fn start_run(
         metadata,
         attachments,
         block_when_full: info.clock != "realtime",
+        split,
     })
 }

@@ -66,6 +66,8 @@ pub struct RunOptions {
     pub keep_rows: bool,
     /// Record the run to this MCAP file.
     pub record: Option<PathBuf>,
+    /// Split the recording into files of a size or duration.
+    pub record_split: crate::record::writer::Split,
     /// Echo the log.
     pub echo: bool,
     /// Energise even when the preflight refuses (non-simulated backends).
@@ -216,6 +218,7 @@ fn start_recording(
                 "lockstep"
             },
         },
+        opts.record_split,
     )
     .map_err(|e| e.to_string())?;
     session.local(move |g| g.rt.set_sink(Box::new(sink)))?;
