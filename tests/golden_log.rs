@@ -2,7 +2,7 @@
 //! files in `tests/fixtures/golden_log/` were written by emns at 7e82e90 — the last
 //! revision whose readers loaded the whole recording — from the committed 1.5-s 2×3D
 //! recording `run.mcap`: `inspect` text, `export` CSV, `replay --allocation two_step` text
-//! and CSV. The streamed, indexed readers must reproduce them byte for byte, and so must the
+//! and CSV, `plot --preset currents` PNG. The streamed, indexed readers must reproduce them byte for byte, and so must the
 //! windowed readers on the rows inside a window.
 
 mod common;
@@ -12,7 +12,9 @@ use std::path::PathBuf;
 const DIR: &str = "tests/fixtures/golden_log";
 
 fn golden(name: &str) -> String {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(DIR).join(name);
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join(DIR)
+        .join(name);
     std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
 
@@ -40,7 +42,14 @@ fn export_writes_the_same_csv_rows() {
     assert_eq!(got, golden("export.csv"));
     // a window: exactly the golden rows whose time is inside it
     let (code, o, e) = emns(&[
-        "export", RUN, "--csv", csv.to_str().expect("utf8"), "--from", "0.5", "--to", "1.0",
+        "export",
+        RUN,
+        "--csv",
+        csv.to_str().expect("utf8"),
+        "--from",
+        "0.5",
+        "--to",
+        "1.0",
     ]);
     assert_eq!(code, 0, "{o}{e}");
     let windowed = std::fs::read_to_string(&csv).expect("csv");
@@ -80,5 +89,33 @@ fn replay_reports_the_same_numbers_and_rows() {
             .join("\n")
     };
     assert_eq!(strip(&o), strip(&golden("replay.txt")));
-    assert_eq!(std::fs::read_to_string(&csv).expect("csv"), golden("replay.csv"));
+    assert_eq!(
+        std::fs::read_to_string(&csv).expect("csv"),
+        golden("replay.csv")
+    );
+}
+
+#[test]
+fn plot_draws_the_same_figure() {
+    // below 2 048 samples per series the decimation keeps every sample: the same pixels
+    let png = out("currents.png");
+    let (code, o, e) = emns(&[
+        "plot",
+        RUN,
+        "--preset",
+        "currents",
+        "--out",
+        png.to_str().expect("utf8"),
+    ]);
+    assert_eq!(code, 0, "{o}{e}");
+    let want = std::fs::read(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join(DIR)
+            .join("currents.png"),
+    )
+    .expect("golden png");
+    assert!(
+        std::fs::read(&png).expect("png") == want,
+        "the figure differs from the golden one"
+    );
 }
