@@ -77,7 +77,50 @@ pub fn read_summary(path: &Path) -> Option<mcap::Summary> {
         )
         .all(|(o, l)| l >= 9 && inside(o, l));
     let messages_indexed = stats.message_count == 0 || !summary.chunk_indexes.is_empty();
-    (chunks_ok && records_ok && messages_indexed).then_some(summary)
+    if !(chunks_ok && records_ok && messages_indexed) {
+        return None;
+    }
+    // the data must agree with its index: a chunk whose own header says otherwise is damage
+    // the linear scan reports (one small read per chunk)
+    let mut f = std::io::BufReader::with_capacity(256, f);
+    summary
+        .chunk_indexes
+        .iter()
+        .all(|c| chunk_header_matches(&mut f, c))
+        .then_some(summary)
+}
+
+/// Whether the chunk record at `c.chunk_start_offset` has the header its index describes
+/// (opcode, record length, time range, sizes, compression).
+fn chunk_header_matches<R: Read + Seek>(f: &mut R, c: &mcap::records::ChunkIndex) -> bool {
+    let mut head = [0u8; 9 + 8 * 3 + 4 + 4];
+    if f.seek(SeekFrom::Start(c.chunk_start_offset)).is_err() || f.read_exact(&mut head).is_err() {
+        return false;
+    }
+    let u64_at = |i: usize| {
+        let mut b = [0u8; 8];
+        b.copy_from_slice(&head[i..i + 8]);
+        u64::from_le_bytes(b)
+    };
+    let mut n = [0u8; 4];
+    n.copy_from_slice(&head[37..41]);
+    let name_len = u32::from_le_bytes(n) as usize;
+    if head[0] != mcap::records::op::CHUNK
+        || Some(u64_at(1)) != c.chunk_length.checked_sub(9)
+        || u64_at(9) != c.message_start_time
+        || u64_at(17) != c.message_end_time
+        || u64_at(25) != c.uncompressed_size
+        || name_len != c.compression.len()
+    {
+        return false;
+    }
+    let mut rest = vec![0u8; name_len + 8];
+    if f.read_exact(&mut rest).is_err() {
+        return false;
+    }
+    let mut size = [0u8; 8];
+    size.copy_from_slice(&rest[name_len..]);
+    rest[..name_len] == *c.compression.as_bytes() && u64::from_le_bytes(size) == c.compressed_size
 }
 
 /// The channels of a summary, by id.
