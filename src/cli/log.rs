@@ -7,6 +7,7 @@ use crate::record::reader::{field, numbers, Log};
 use crate::record::replay;
 use crate::record::schema as sch;
 use crate::runtime::controller::{RunParadigm, TickRecord};
+use std::collections::VecDeque;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -70,67 +71,184 @@ fn deg(v: f64) -> f64 {
     v.to_degrees()
 }
 
-/// Per-agent summary lines: two streaming passes (allocation and commands, then the agents'
-/// states judged by the allocation's `controlling` of the same tick).
-fn agent_summary(log: &Log, out: &mut String) -> Result<(), CliError> {
+/// What inspect reads from the messages, in one streamed pass: the safety events and the
+/// marks (`None` when a message of that channel is unreadable: the section is left out, as
+/// before the reader streamed), and the summary's statistics.
+struct InspectPass {
+    safety: Option<Vec<String>>,
+    marks: Option<Vec<String>>,
+    summary: String,
+}
+
+/// Per agent while balancing: max |φ|, max |θ|, Σα², Σβ², samples.
+#[derive(Clone, Copy, Default)]
+struct AgentAcc {
+    phi: f64,
+    theta: f64,
+    sum_a2: f64,
+    sum_b2: f64,
+    n: usize,
+}
+
+/// One state sample waiting for its tick's allocation (`controlling`), which emns writes
+/// after the agents' states.
+struct PendingState {
+    balancing: bool,
+    angles_rad: [f64; 4],
+}
+
+/// One pass over safety, events, allocation, commands and the agents' states. A state
+/// counts while its agent is released and active and the allocation of the same tick (the
+/// i-th of each) is `controlling` (so the stop ramp is left out).
+fn inspect_pass(log: &Log) -> Result<InspectPass, CliError> {
     let e = |e: crate::record::reader::ReadError| CliError::input(e.to_string());
-    // statistics while balancing: released and under control (not during the stop ramp)
-    let mut controlling: Vec<bool> = Vec::with_capacity(log.count_of(sch::ALLOCATION));
-    let (mut ctl, mut sat) = (0usize, 0usize);
+    let names = log.agent_names();
+    let mut topics = vec![
+        sch::SAFETY.to_string(),
+        sch::EVENTS.to_string(),
+        sch::ALLOCATION.to_string(),
+        sch::COILS_COMMAND.to_string(),
+    ];
+    topics.extend(names.iter().map(|n| sch::agent_state(n)));
+    let ids: Vec<Option<u16>> = topics.iter().map(|t| log.topic_id(t)).collect();
+    for t in &topics[2..] {
+        log.require(t).map_err(e)?;
+    }
+    let mut safety: Option<Vec<String>> = ids[0].map(|_| Vec::new());
+    let mut marks: Option<Vec<String>> = ids[1].map(|_| Vec::new());
+    let (mut ctl, mut sat, mut allocs) = (0usize, 0usize, 0usize);
     let mut strategies = std::collections::BTreeSet::new();
     let mut maxes: Vec<f64> = Vec::with_capacity(log.count_of(sch::COILS_COMMAND));
-    log.scan(
-        &[sch::ALLOCATION.to_string(), sch::COILS_COMMAND.to_string()],
-        |k, m| {
-            if k == 0 {
-                let c = m.get("controlling").and_then(|v| v.as_bool()) == Some(true);
-                controlling.push(c);
-                ctl += usize::from(c);
-                sat += usize::from(m.get("any_saturated").and_then(|v| v.as_bool()) == Some(true));
-                if let Some(s) = m.get("strategy").and_then(|s| s.as_str()) {
-                    if !strategies.contains(s) {
-                        strategies.insert(s.to_string());
+    let mut acc = vec![AgentAcc::default(); names.len()];
+    let mut pending: Vec<VecDeque<PendingState>> =
+        (0..names.len()).map(|_| VecDeque::new()).collect();
+    let mut states_seen = vec![0usize; names.len()];
+    let settle = |acc: &mut AgentAcc, st: PendingState, controlling: bool| {
+        if st.balancing && controlling {
+            let [alpha, beta, phi, theta] = st.angles_rad;
+            acc.phi = acc.phi.max(phi.abs());
+            acc.theta = acc.theta.max(theta.abs());
+            acc.sum_a2 += alpha.powi(2);
+            acc.sum_b2 += beta.powi(2);
+            acc.n += 1;
+        }
+    };
+    let mut it = log.messages_of(Some(&topics)).map_err(e)?;
+    for m in it.by_ref() {
+        let Some(k) = ids.iter().position(|id| *id == Some(m.channel)) else {
+            continue;
+        };
+        let parsed: Result<serde_json::Value, _> = serde_json::from_slice(&m.data);
+        let v = match (k, parsed) {
+            (0, Err(_)) => {
+                safety = None;
+                continue;
+            }
+            (1, Err(_)) => {
+                marks = None;
+                continue;
+            }
+            (_, Err(err)) => {
+                return Err(CliError::input(format!(
+                    "{}: {}: message {} is not JSON: {err}",
+                    log.path.display(),
+                    topics[k],
+                    m.sequence
+                )))
+            }
+            (_, Ok(v)) => v,
+        };
+        match k {
+            0 => {
+                if let (Some(list), Some(ev)) =
+                    (&mut safety, v.get("event").and_then(|x| x.as_str()))
+                {
+                    if !ev.is_empty() {
+                        list.push(format!("  {ev}"));
                     }
                 }
-            } else if let Some(a) = numbers(&m, "currents_a") {
-                maxes.push(a.iter().map(|x| x.abs()).fold(0.0, f64::max));
             }
-            Ok(())
-        },
-    )
-    .map_err(e)?;
-    let names = log.agent_names();
-    let topics: Vec<String> = names.iter().map(|n| sch::agent_state(n)).collect();
-    // per agent: max |φ|, max |θ|, Σα², Σβ², samples, messages seen
-    let mut acc = vec![(0.0f64, 0.0f64, 0.0f64, 0.0f64, 0usize, 0usize); names.len()];
-    log.scan(&topics, |k, m| {
-        let (phi, theta, sa, sb, cnt, i) = &mut acc[k];
-        let tick = *i;
-        *i += 1;
-        if m.get("released").and_then(|v| v.as_bool()) != Some(true)
-            || m.get("active").and_then(|v| v.as_bool()) != Some(true)
-            || !controlling.get(tick).copied().unwrap_or(false)
-        {
-            return Ok(());
+            1 => {
+                if let Some(list) = &mut marks {
+                    if v.get("kind").and_then(|x| x.as_str()) != Some("safety") {
+                        list.push(format!(
+                            "  t = {:.3} s {}: {}",
+                            field(&v, "t_s").unwrap_or(f64::NAN),
+                            v.get("kind").and_then(|x| x.as_str()).unwrap_or(""),
+                            v.get("label").and_then(|x| x.as_str()).unwrap_or("")
+                        ));
+                    }
+                }
+            }
+            2 => {
+                let c = v.get("controlling").and_then(|x| x.as_bool()) == Some(true);
+                ctl += usize::from(c);
+                sat += usize::from(v.get("any_saturated").and_then(|x| x.as_bool()) == Some(true));
+                if let Some(st) = v.get("strategy").and_then(|x| x.as_str()) {
+                    if !strategies.contains(st) {
+                        strategies.insert(st.to_string());
+                    }
+                }
+                // the states of this tick (and any earlier) are settled by it
+                for (a, q) in pending.iter_mut().enumerate() {
+                    let upto = (allocs + 1).saturating_sub(states_seen[a] - q.len());
+                    for _ in 0..upto.min(q.len()) {
+                        if let Some(st) = q.pop_front() {
+                            settle(&mut acc[a], st, c);
+                        }
+                    }
+                }
+                allocs += 1;
+            }
+            3 => {
+                if let Some(a) = numbers(&v, "currents_a") {
+                    maxes.push(a.iter().map(|x| x.abs()).fold(0.0, f64::max));
+                }
+            }
+            _ => {
+                let a = k - 4;
+                let g = |p: &str| field(&v, p).unwrap_or(f64::NAN);
+                let st = PendingState {
+                    balancing: v.get("released").and_then(|x| x.as_bool()) == Some(true)
+                        && v.get("active").and_then(|x| x.as_bool()) == Some(true),
+                    angles_rad: ["alpha", "beta", "phi", "theta"]
+                        .map(|x| g(&format!("measured_rad.{x}"))),
+                };
+                states_seen[a] += 1;
+                if states_seen[a] <= allocs {
+                    // its tick's allocation came first: judged by that one
+                    // (never with emns's write order, but a file may differ)
+                    settle(&mut acc[a], st, false);
+                } else {
+                    pending[a].push_back(st);
+                    if pending[a].len() > crate::record::reader::MAX_ALIGN_SKEW {
+                        return Err(CliError::input(format!(
+                            "{}: {} runs far ahead of /allocation (not one message per tick)",
+                            log.path.display(),
+                            topics[k]
+                        )));
+                    }
+                }
+            }
         }
-        let g = |p: &str| field(&m, p).unwrap_or(f64::NAN);
-        *phi = phi.max(g("measured_rad.phi").abs());
-        *theta = theta.max(g("measured_rad.theta").abs());
-        *sa += g("measured_rad.alpha").powi(2);
-        *sb += g("measured_rad.beta").powi(2);
-        *cnt += 1;
-        Ok(())
-    })
-    .map_err(e)?;
-    for (n, (phi, theta, sa, sb, cnt, _)) in names.iter().zip(acc) {
-        let c = cnt.max(1) as f64;
+    }
+    if let Some(d) = it.damage() {
+        let msg = log.content_error(format!(
+            "damaged data ({d}) — `emns recover` copies what is readable into a new file"
+        ));
+        return Err(e(msg));
+    }
+    let mut out = String::new();
+    for (n, a) in names.iter().zip(&acc) {
+        let c = a.n.max(1) as f64;
         let _ = writeln!(
             out,
-            "  agent {n}: {cnt} balancing samples · max |φ| {:.3}°, max |θ| {:.3}° · RMS α {:.3}°, RMS β {:.3}°",
-            deg(phi),
-            deg(theta),
-            deg((sa / c).sqrt()),
-            deg((sb / c).sqrt())
+            "  agent {n}: {} balancing samples · max |φ| {:.3}°, max |θ| {:.3}° · RMS α {:.3}°, RMS β {:.3}°",
+            a.n,
+            deg(a.phi),
+            deg(a.theta),
+            deg((a.sum_a2 / c).sqrt()),
+            deg((a.sum_b2 / c).sqrt())
         );
     }
     maxes.sort_by(|a, b| a.total_cmp(b));
@@ -146,7 +264,11 @@ fn agent_summary(log: &Log, out: &mut String) -> Result<(), CliError> {
         "  allocation: {} · {ctl} controlling ticks, {sat} with a saturated coil",
         strategies.into_iter().collect::<Vec<_>>().join(", ")
     );
-    Ok(())
+    Ok(InspectPass {
+        safety,
+        marks,
+        summary: out,
+    })
 }
 
 pub fn inspect(a: InspectArgs) -> Result<(), CliError> {
@@ -200,21 +322,12 @@ pub fn inspect(a: InspectArgs) -> Result<(), CliError> {
             let _ = writeln!(out, "  {n} ({media}, {} bytes)", d.len());
         }
     }
+    let pass = inspect_pass(&log)?;
+    let wanted = |t: &str| selected(&a.channels, t);
     let _ = writeln!(out, "safety events:");
     let mut any = false;
-    // (a channel with an unreadable message is left out, as before the reader streamed)
-    let mut events: Vec<String> = Vec::new();
-    let wanted = |t: &str| selected(&a.channels, t);
-    let safety = log.scan(&[sch::SAFETY.to_string()], |_, m| {
-        if let Some(ev) = m.get("event").and_then(|v| v.as_str()) {
-            if !ev.is_empty() {
-                events.push(format!("  {ev}"));
-            }
-        }
-        Ok(())
-    });
-    if safety.is_ok() && wanted(sch::SAFETY) {
-        for l in &events {
+    if let (Some(events), true) = (&pass.safety, wanted(sch::SAFETY)) {
+        for l in events {
             let _ = writeln!(out, "{l}");
             any = true;
         }
@@ -222,26 +335,14 @@ pub fn inspect(a: InspectArgs) -> Result<(), CliError> {
     if !any {
         let _ = writeln!(out, "  none");
     }
-    let mut marks: Vec<String> = Vec::new();
-    let scanned = log.scan(&[sch::EVENTS.to_string()], |_, m| {
-        if m.get("kind").and_then(|k| k.as_str()) != Some("safety") {
-            marks.push(format!(
-                "  t = {:.3} s {}: {}",
-                field(&m, "t_s").unwrap_or(f64::NAN),
-                m.get("kind").and_then(|k| k.as_str()).unwrap_or(""),
-                m.get("label").and_then(|k| k.as_str()).unwrap_or("")
-            ));
-        }
-        Ok(())
-    });
-    if scanned.is_ok() && wanted(sch::EVENTS) {
+    if let (Some(marks), true) = (&pass.marks, wanted(sch::EVENTS)) {
         let _ = writeln!(out, "events: {}", marks.len());
         for l in marks {
             let _ = writeln!(out, "{l}");
         }
     }
     let _ = writeln!(out, "summary:");
-    agent_summary(&log, &mut out)?;
+    out.push_str(&pass.summary);
     print!("{out}");
     Ok(())
 }

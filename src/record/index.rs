@@ -90,6 +90,50 @@ pub fn read_summary(path: &Path) -> Option<mcap::Summary> {
         .then_some(summary)
 }
 
+/// Whether every record inside each uncompressed chunk fits in it (mcap 0.26's linear reader
+/// overflows on one that does not: [`first_inconsistent_chunk`](super::fields::first_inconsistent_chunk)
+/// is the linear path's check). Compressed chunks are checked by the reader itself.
+pub fn uncompressed_chunks_fit(path: &Path, summary: &mcap::Summary) -> bool {
+    let plain: Vec<_> = summary
+        .chunk_indexes
+        .iter()
+        .filter(|c| c.compression.is_empty())
+        .collect();
+    if plain.is_empty() {
+        return true;
+    }
+    let Ok(mut f) = std::fs::File::open(path) else {
+        return false;
+    };
+    let mut buf = Vec::new();
+    plain.into_iter().all(|c| {
+        let Ok(at) = c.compressed_data_offset() else {
+            return false;
+        };
+        // sizes were bounded by read_summary (≤ the record limit, inside the file)
+        buf.resize(c.compressed_size as usize, 0);
+        if f.seek(SeekFrom::Start(at)).is_err() || f.read_exact(&mut buf).is_err() {
+            return false;
+        }
+        let mut pos = 0usize;
+        while pos < buf.len() {
+            let Some(head) = buf.get(pos..pos + 9) else {
+                return false;
+            };
+            let mut l = [0u8; 8];
+            l.copy_from_slice(&head[1..9]);
+            match usize::try_from(u64::from_le_bytes(l))
+                .ok()
+                .and_then(|n| (pos + 9).checked_add(n))
+            {
+                Some(next) if next <= buf.len() => pos = next,
+                _ => return false,
+            }
+        }
+        true
+    })
+}
+
 /// Whether the chunk record at `c.chunk_start_offset` has the header its index describes
 /// (opcode, record length, time range, sizes, compression).
 fn chunk_header_matches<R: Read + Seek>(f: &mut R, c: &mcap::records::ChunkIndex) -> bool {

@@ -304,11 +304,7 @@ impl Log {
         };
         // whole passes scan linearly: a chunk the linear reader cannot take is damage the
         // linear header pass reports
-        let inconsistent = std::fs::File::open(path)
-            .ok()
-            .map(std::io::BufReader::new)
-            .and_then(|mut f| super::fields::first_inconsistent_chunk(&mut f));
-        if inconsistent.is_some() {
+        if !super::index::uncompressed_chunks_fit(path, &summary) {
             return Ok(None);
         }
         let mut log = Log {
