@@ -4,6 +4,7 @@
 usage: check_mcap.py complete RUN.mcap SCRIPT.rhai
        check_mcap.py recovered FIXED.mcap KILLED_AFTER_S
        check_mcap.py validate RUN.mcap [RUN.mcap ...]
+       check_mcap.py protobuf RUN_PROTOBUF.mcap RUN_JSON.mcap
 
 complete:  every emns channel is present with a JSON Schema, /coils/command has one
            message per tick (= /loop, = the recorded tick count), every message is JSON
@@ -12,6 +13,9 @@ complete:  every emns channel is present with a JSON Schema, /coils/command has 
 validate:  every message of every channel validates against that channel's own JSON
            Schema (Python `jsonschema`), and every channel kind and event kind appears in
            at least one of the files.
+protobuf:  the same run recorded with --record-encoding protobuf decodes with the official
+           `mcap-protobuf-support` decoder (schemas from the file's FileDescriptorSets), and
+           every message equals the JSON recording's message field by field (NaN = null).
 recovered: a run killed with SIGKILL and repaired by `emns recover` keeps all but at most
            1.5 s of the run, with no tick missing.
 """
@@ -103,7 +107,51 @@ def validate(paths):
     print(f"jsonschema: {n} messages of {len(seen_topics)} channel kinds and {len(seen_events)} event kinds valid")
 
 
+def same(proto_value, json_value, where):
+    """A protobuf field (python-protobuf) equals the JSON encoding's value."""
+    import math
+    if isinstance(json_value, dict):
+        if set(json_value) == {"sec", "nsec"}:
+            assert (proto_value.seconds, proto_value.nanos) == (json_value["sec"], json_value["nsec"]), where
+            return
+        for k, v in json_value.items():
+            same(getattr(proto_value, k), v, f"{where}.{k}")
+    elif isinstance(json_value, list):
+        assert len(proto_value) == len(json_value), where
+        for i, (p, j) in enumerate(zip(proto_value, json_value)):
+            if isinstance(j, list):  # field_t rows: emns.Vector3
+                p = [p.x, p.y, p.z]
+            same(p, j, f"{where}[{i}]")
+    elif json_value is None:
+        assert isinstance(proto_value, float) and not math.isfinite(proto_value), (where, proto_value)
+    elif isinstance(json_value, bool) or isinstance(json_value, str):
+        assert proto_value == json_value, (where, proto_value, json_value)
+    else:
+        assert float(proto_value) == float(json_value), (where, proto_value, json_value)
+
+
+def protobuf(proto_path, json_path):
+    from mcap_protobuf.decoder import DecoderFactory
+    with open(proto_path, "rb") as f:
+        r = make_reader(f, decoder_factories=[DecoderFactory()])
+        decoded = [(c.topic, s.encoding, c.message_encoding, s.name, p)
+                   for s, c, _, p in r.iter_decoded_messages()]
+    _, msgs, _ = read(json_path)
+    n = 0
+    seen = {}
+    for topic, schema_enc, msg_enc, name, p in decoded:
+        assert (schema_enc, msg_enc) == ("protobuf", "protobuf"), topic
+        assert p.DESCRIPTOR.full_name == name, (topic, name)
+        k = seen.get(topic, 0)
+        seen[topic] = k + 1
+        same(p, msgs[topic][k], f"{topic}[{k}]")
+        n += 1
+    assert seen == {t: len(m) for t, m in msgs.items()}, "the same messages on every channel"
+    print(f"mcap-protobuf-support: {proto_path}: {n} messages on {len(seen)} channels decode "
+          f"and equal the JSON recording's")
+
+
 if __name__ == "__main__" and sys.argv[1] == "validate":
     validate(sys.argv[2:])
 elif __name__ == "__main__":
-    {"complete": complete, "recovered": recovered}[sys.argv[1]](*sys.argv[2:])
+    {"complete": complete, "recovered": recovered, "protobuf": protobuf}[sys.argv[1]](*sys.argv[2:])

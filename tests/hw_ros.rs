@@ -641,7 +641,8 @@ fn emns_killed_over_ros_the_emulators_driver_timeout_zeroes_the_coils() {
     let (_core, uri) = roscore("sigkill");
     let emu = emulator("octomag-1x3d", "", &uri, "sigkill.emulator");
     let s = script("sigkill", &one(30.0));
-    let rig = format!("ros1:master={uri}");
+    // 40 ms staleness as in the circles test: a VM stall must not end the run before the kill
+    let rig = format!("ros1:master={uri},stale_ms=40");
     let run = emns(
         &[
             "script",
@@ -656,7 +657,7 @@ fn emns_killed_over_ros_the_emulators_driver_timeout_zeroes_the_coils() {
     );
     std::thread::sleep(Duration::from_secs(4));
     run.signal(libc::SIGKILL);
-    let (line, gap_ms) = common::emulator_timeout(|| emu.log());
+    let (line, gap_ms) = common::emulator_timeout(|| emu.log(), || run.log());
     assert!((50.0..=53.0).contains(&gap_ms), "{line}");
     eprintln!("MEASURED ros sigkill: {line}");
 }

@@ -459,7 +459,8 @@ fn emns_killed_with_sigkill_leaves_the_coils_off_within_the_driver_timeout() {
     let (emu, dp, mp) = emulator("sigkill", "octomag-1x3d", "");
     let script = tmp("sigkill.rhai");
     std::fs::write(&script, one(30.0)).expect("script");
-    let rig = format!("udp:driver=127.0.0.1:{dp},mocap=127.0.0.1:{mp}");
+    // the VM's stalls must not end the run before the kill (see VM_STALE)
+    let rig = format!("udp:driver=127.0.0.1:{dp},mocap=127.0.0.1:{mp}{VM_STALE}");
     let mut p = spawn(
         &[
             "script",
@@ -473,7 +474,10 @@ fn emns_killed_with_sigkill_leaves_the_coils_off_within_the_driver_timeout() {
     );
     std::thread::sleep(Duration::from_secs(3));
     p.kill(); // SIGKILL: no handler, no ramp, no last command
-    let (line, gap_ms) = common::emulator_timeout(|| emu.log());
+    let (line, gap_ms) = common::emulator_timeout(
+        || emu.log(),
+        || std::fs::read_to_string(tmp("sigkill.emns.log")).unwrap_or_default(),
+    );
     assert!((50.0..=53.0).contains(&gap_ms), "{line}");
     // and the currents follow the zeroing down within a few driver time constants
     std::thread::sleep(Duration::from_millis(300));
@@ -752,4 +756,56 @@ fn without_privileges_the_real_time_loop_runs_on_and_says_what_was_refused() {
         "said once: {text}"
     );
     assert!(text.contains("coils at zero: yes"), "{text}");
+}
+
+/// The emulator process stopped (SIGSTOP) for 15 ms twice a second, as this VM's
+/// hypervisor does now and then: its physics catches up in a burst and the frames of the
+/// burst reach emns together, stamped with their capture times. emns keeps balancing and
+/// its velocity estimate stays what a balancing pendulum does. (Measured: 0.17 rad/s at
+/// most; the fixed-period estimator of before read 0.13 rad/s here — a balanced pendulum
+/// moves too little for the bunching to matter; `control::lqri`'s unit tests show the
+/// estimator itself.)
+#[test]
+fn frames_arriving_in_bursts_after_the_sender_stalls_keep_it_balancing() {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+    let _g = serial();
+    let (emu, dp, mp) = emulator("bursts", "octomag-1x3d", "");
+    let pid = emu.child.id() as i32;
+    let stop = Arc::new(AtomicBool::new(false));
+    let stop2 = stop.clone();
+    let staller = std::thread::spawn(move || {
+        let mut stalls = 0u32;
+        while !stop2.load(Ordering::Relaxed) {
+            std::thread::sleep(Duration::from_millis(485));
+            // SAFETY: signals to our own child process
+            unsafe { libc::kill(pid, libc::SIGSTOP) };
+            std::thread::sleep(Duration::from_millis(15));
+            unsafe { libc::kill(pid, libc::SIGCONT) };
+            stalls += 1;
+        }
+        stalls
+    });
+    let r = emns_script("bursts", &one(6.0), dp, mp, VM_STALE, 60);
+    stop.store(true, Ordering::Relaxed);
+    let stalls = staller.join().expect("staller");
+    drop(emu);
+    assert!(stalls >= 10, "{stalls} stalls");
+    assert_eq!(r.code, 0, "{}", r.out);
+    assert!(
+        r.out.contains("pass") && !r.out.contains("FAIL"),
+        "{}",
+        r.out
+    );
+    finalized(&r);
+    let states = r.log().json("/agent/a/state").expect("states");
+    let rate_max = states
+        .iter()
+        .filter(|s| s["t_s"].as_f64().unwrap_or(0.0) > 2.0)
+        .filter_map(|s| s["rate_rad_s"]["phi"].as_f64())
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    eprintln!(
+        "MEASURED bursts: {stalls} stalls of 15 ms, max |dphi/dt| estimate {rate_max:.3} rad/s"
+    );
+    assert!(rate_max < 0.5, "velocity estimate {rate_max} rad/s");
 }

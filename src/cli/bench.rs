@@ -8,6 +8,8 @@ use crate::allocation::{AgentTask, Allocation, Allocator, SaturationPolicy, Torq
 use crate::magnetics::system::find_system;
 use crate::magnetics::yaml::load_mpem_yaml;
 use crate::magnetics::FieldModel;
+use crate::record::encode::Encoding;
+use crate::record::writer::{encoding_cost, EncodingCost};
 use nalgebra::Vector3;
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -31,6 +33,68 @@ pub struct BenchArgs {
     seconds: f64,
     #[command(flatten)]
     rt: super::script::RtArgs,
+}
+
+/// The writer's cost per tick of each encoding on the same 20 s of a 2×3D run (both agents
+/// released at 0.5 s; ticks captured once): the median of 5 interleaved writes of each.
+fn encoding_costs(
+    setup: &crate::sim::setup::Setup,
+    model: &FieldModel,
+    cfg: &crate::runtime::controller::LoopConfig,
+) -> Result<Vec<(Encoding, EncodingCost)>, CliError> {
+    use crate::runtime::sample::{RecordSink, RunEvent, TickSample};
+    use std::sync::{Arc, Mutex};
+    struct Capture(Arc<Mutex<Vec<TickSample>>>);
+    impl RecordSink for Capture {
+        fn tick(&mut self, s: &TickSample) {
+            if let Ok(mut v) = self.0.lock() {
+                v.push(*s);
+            }
+        }
+        fn event(&mut self, _: RunEvent) {}
+    }
+    let fail = |e: String| CliError {
+        message: format!("bench (recording encodings): {e}"),
+        code: 1,
+    };
+    let opts = crate::sim::rig::SimOptions {
+        release_at_s: vec![0.5; setup.agents.len()],
+        ..Default::default()
+    };
+    let mut rt = crate::runtime::engine::Runtime::new_sim(
+        setup,
+        model.clone(),
+        model.clone(),
+        cfg,
+        opts,
+        crate::runtime::safety::SafetyConfig::default(),
+    )
+    .map_err(|e| fail(e.to_string()))?;
+    let captured = Arc::new(Mutex::new(Vec::new()));
+    rt.set_sink(Box::new(Capture(captured.clone())));
+    for _ in 0..4000 {
+        let _ = rt.tick();
+    }
+    drop(rt.take_sink());
+    let samples = captured.lock().map_err(|e| fail(e.to_string()))?.clone();
+    let names: Vec<String> = setup.agents.iter().map(|a| a.name.clone()).collect();
+    let file = std::env::temp_dir().join(format!("emns-bench-enc-{}.mcap", std::process::id()));
+    let mut runs: Vec<Vec<EncodingCost>> = vec![Vec::new(), Vec::new()];
+    let encodings = [Encoding::Json, Encoding::Protobuf];
+    for _ in 0..5 {
+        for (k, e) in encodings.iter().enumerate() {
+            runs[k].push(encoding_cost(&file, *e, &names, &samples).map_err(fail)?);
+        }
+    }
+    let _ = std::fs::remove_file(&file);
+    Ok(encodings
+        .iter()
+        .zip(runs)
+        .map(|(e, mut r)| {
+            r.sort_by(|a, b| a.ns_per_tick.total_cmp(&b.ns_per_tick));
+            (*e, r[r.len() / 2])
+        })
+        .collect())
 }
 
 fn median_ns(iters: u64, mut f: impl FnMut()) -> f64 {
@@ -64,6 +128,7 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
     };
     let mut results: Vec<(String, f64)> = Vec::new();
     let recorder_drops: u64;
+    let encodings: Vec<(Encoding, EncodingCost)>;
     let p = [0.002, -0.001, 0.003];
     results.push((
         "actuation_matrix_octomag_per_point".into(),
@@ -183,6 +248,7 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
                 let w = 1e-4 * ((k % 17) as f64 - 8.0);
                 meas.stamp_s = t;
                 meas.agent_stamp_s.fill(t);
+                meas.agent_capture_s.fill(t);
                 meas.angles_rad[0] = [w, -w, 0.5 * w, 0.2 * w];
                 meas.angles_rad[1] = [-w, w, 0.3 * w, -0.1 * w];
                 safety.check_measurement(
@@ -257,6 +323,13 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
         drop(recorded.take_sink());
         recorder_drops = rec.finish(Vec::new()).map_err(rec_err)?.dropped;
         let _ = std::fs::remove_file(&file);
+        encodings = encoding_costs(&setup, &model, &cfg)?;
+        for (e, c) in &encodings {
+            results.push((
+                format!("recorder_write_tick_2x3d_{}", e.name()),
+                c.ns_per_tick,
+            ));
+        }
         for (name, setup_name) in [
             ("sim_octomag_1x3d_wall_ns_per_simulated_s", "octomag-1x3d"),
             ("sim_octomag_2x3d_wall_ns_per_simulated_s", "octomag-2x3d"),
@@ -342,6 +415,17 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
         }
         println!("real-time overruns in 2 × 2 s (800 ticks): {overruns}");
         println!("recorder: {recorder_drops} samples dropped during the recording benchmark");
+        println!("recording encodings (2×3D, 20 s of a simulated run, the writer thread's work):");
+        for (e, c) in &encodings {
+            println!(
+                "  {:<9} {:>8.1} µs/tick   {:>6.0} B/tick of messages   {:>6.0} B/tick on disk ({:.1} MB/h)",
+                e.name(),
+                c.ns_per_tick * 1e-3,
+                c.message_bytes_per_tick,
+                c.file_bytes_per_tick,
+                c.file_bytes_per_tick * 200.0 * 3600.0 * 1e-6
+            );
+        }
     }
     Ok(())
 }

@@ -139,9 +139,9 @@ pub fn export(log: &Log, patterns: &[String], csv: &Path) -> Result<(), CliError
         let Some(&k) = ids.get(&m.channel) else {
             continue;
         };
-        let v: serde_json::Value = serde_json::from_slice(&m.data).map_err(|e| {
+        let v = log.decode(&m).map_err(|e| {
             CliError::input(format!(
-                "{}: {}: message {} is not JSON: {e}",
+                "{}: {}: message {}: {e}",
                 log.path.display(),
                 topics[k],
                 m.sequence

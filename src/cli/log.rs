@@ -138,7 +138,7 @@ fn inspect_pass(log: &Log) -> Result<InspectPass, CliError> {
         let Some(k) = ids.iter().position(|id| *id == Some(m.channel)) else {
             continue;
         };
-        let parsed: Result<serde_json::Value, _> = serde_json::from_slice(&m.data);
+        let parsed = log.decode(&m);
         let v = match (k, parsed) {
             (0, Err(_)) => {
                 safety = None;
@@ -150,7 +150,7 @@ fn inspect_pass(log: &Log) -> Result<InspectPass, CliError> {
             }
             (_, Err(err)) => {
                 return Err(CliError::input(format!(
-                    "{}: {}: message {} is not JSON: {err}",
+                    "{}: {}: message {}: {err}",
                     log.path.display(),
                     topics[k],
                     m.sequence
@@ -294,6 +294,17 @@ pub fn inspect(a: InspectArgs) -> Result<(), CliError> {
         log.message_total,
         t1 - t0
     );
+    // JSON is the default and goes unsaid (the output of older recordings is unchanged)
+    let encodings: std::collections::BTreeSet<&str> = log
+        .channels
+        .values()
+        .map(|c| c.message_encoding.as_str())
+        .filter(|e| *e != "json")
+        .collect();
+    if !encodings.is_empty() {
+        let list: Vec<&str> = encodings.into_iter().collect();
+        let _ = writeln!(out, "  encoding: {}", list.join(", "));
+    }
     let counts = log.counts();
     let _ = writeln!(out, "channels:");
     for (id, c) in log

@@ -1,11 +1,13 @@
-//! `--record-split-mb N` / `--record-split-s S`: split a long recording into files of a
-//! size or a duration (`emns script` and `emns simulate`), and the one-line report of what
-//! a recording wrote.
+//! The recording flags next to `--record` (`emns script` and `emns simulate`):
+//! `--record-split-mb N` / `--record-split-s S` split a long recording into files of a size
+//! or a duration, `--record-encoding json|protobuf` chooses the message encoding; and the
+//! one-line report of what a recording wrote.
 
 use super::CliError;
+use crate::record::encode::Encoding;
 use crate::record::writer::{Split, WriteSummary};
 
-/// The split flags next to `--record`.
+/// The split and encoding flags next to `--record`.
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct SplitArgs {
     /// With --record: start a new file every N MB (files STEM_000.mcap, STEM_001.mcap, …;
@@ -15,6 +17,11 @@ pub struct SplitArgs {
     /// With --record: start a new file every S seconds of run time.
     #[arg(long, value_name = "S")]
     pub record_split_s: Option<f64>,
+    /// With --record: the message encoding. json (default) is readable by any MCAP tool and
+    /// by eye; protobuf is about 23 % smaller on disk and 2.4× cheaper to write (README,
+    /// "Recording encodings"); Foxglove reads both, Python with mcap-protobuf-support.
+    #[arg(long, value_name = "ENC", value_enum)]
+    pub record_encoding: Option<Encoding>,
 }
 
 impl SplitArgs {
@@ -37,6 +44,18 @@ impl SplitArgs {
             max_bytes: mb.map(|m| (m * 1e6) as u64),
             max_s: s,
         })
+    }
+}
+
+impl SplitArgs {
+    /// The encoding (JSON unless given), or the error for an encoding without a recording.
+    pub fn encoding(&self, recording: bool) -> Result<Encoding, CliError> {
+        match self.record_encoding {
+            Some(_) if !recording => Err(CliError::input(
+                "--record-encoding chooses how a recording is written — add --record OUT.mcap",
+            )),
+            e => Ok(e.unwrap_or_default()),
+        }
     }
 }
 

@@ -147,6 +147,7 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
         interrupt: Some(install_ctrl_c()),
         record: a.record.clone(),
         record_split: a.split.split(a.record.is_some())?,
+        record_encoding: a.split.encoding(a.record.is_some())?,
         script_path: Some(a.file.clone()),
         backend: Some(backend_factory(a.rig.clone())),
         auto_release: a.operator == "auto",

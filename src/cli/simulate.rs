@@ -112,6 +112,7 @@ fn agent_index(setup: &Setup, name: &str) -> Result<usize, CliError> {
 /// Run the simulation; returns the records (used by tests through the CLI only).
 pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     a.split.split(a.record.is_some())?;
+    a.split.encoding(a.record.is_some())?;
     let setup = find_setup(&a.setup)?;
     let ctrl_model = match &a.calibration {
         Some(c) => {
@@ -301,6 +302,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
                     clock: "lockstep",
                 },
                 a.split.split(true)?,
+                a.split.encoding(true)?,
             )
             .map_err(|e| CliError::input(e.to_string()))?;
             rt.set_sink(Box::new(sink));

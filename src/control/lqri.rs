@@ -4,6 +4,12 @@
 //! velocities (optional first-order filter), gravity-offset correction of measured angles
 //! (notes §10: the per-plane offset is subtracted from actuator and pendulum angle).
 //!
+//! Velocities are differences between motion-capture *frames*, divided by the time between
+//! their capture stamps ([`sample_interval_s`]): a tick that sees no new frame (the frame
+//! arrived late) holds the estimate instead of reading zero, and the tick after it does
+//! not read twice the rate. With one frame per tick (the simulated rig) the divisor is
+//! exactly the loop period, as before.
+//!
 //! `step` does not allocate. Outputs: torque paradigm `(u_α, u_β)` = torques about the
 //! α and β axes (N·m), i.e. `τ_B = (τx, τy) = (u_β, u_α)`; field paradigm: field angles (rad).
 
@@ -20,6 +26,21 @@ pub enum IntegratorMode {
     Held,
 }
 
+/// The time between two frames whose capture stamps are `gap_s` apart, for a loop of period
+/// `period_s`: a whole number of periods when the gap is within a quarter period of one (the
+/// stamps of a fixed-rate motion capture jitter; one frame per tick gives exactly
+/// `period_s`), else the gap itself (a capture rate that is not the loop's) but never less
+/// than half a period (stamps bunched by a sender that stalled would otherwise turn a small
+/// step into a huge rate).
+pub fn sample_interval_s(gap_s: f64, period_s: f64) -> f64 {
+    let n = (gap_s / period_s).round();
+    if n >= 1.0 && (gap_s - n * period_s).abs() <= 0.25 * period_s {
+        n * period_s
+    } else {
+        gap_s.max(0.5 * period_s)
+    }
+}
+
 /// One plane's controller state.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlaneController {
@@ -32,7 +53,8 @@ pub struct PlaneController {
     pub mode: IntegratorMode,
     /// Anti-windup: |k_I ∫| ≤ this (units of u).
     pub integrator_limit: f64,
-    prev: Option<[f64; 2]>,
+    /// Previous frame: offset-corrected (actuator, pendulum) angles and its capture stamp (s).
+    prev: Option<([f64; 2], f64)>,
     vel: [f64; 2],
     /// First-order velocity filter coefficient in (0, 1]; 1 = raw finite differences.
     pub velocity_filter: f64,
@@ -97,24 +119,39 @@ impl PlaneController {
         self.vel = [0.0; 2];
     }
 
-    /// One control step from measured absolute angles (actuator, pendulum) in rad and the
-    /// setpoint (angle, rate); returns u.
+    /// One control step from measured absolute angles (actuator, pendulum) in rad, captured
+    /// at `capture_s` (s, the motion capture's clock: only differences matter), and the
+    /// setpoint (angle, rate); returns u. A frame not newer than the previous one leaves the
+    /// velocity estimate as it was.
     pub fn step(
         &mut self,
         actuator_rad: f64,
         pendulum_rad: f64,
+        capture_s: f64,
         sp_angle: f64,
         sp_rate: f64,
     ) -> f64 {
         let a = actuator_rad - self.offset_rad;
         let p = pendulum_rad - self.offset_rad;
-        if let Some(prev) = self.prev {
-            let raw = [(a - prev[0]) / self.dt_s, (p - prev[1]) / self.dt_s];
-            for k in 0..2 {
-                self.vel[k] += self.velocity_filter * (raw[k] - self.vel[k]);
+        match self.prev {
+            None => self.prev = Some(([a, p], capture_s)),
+            Some((prev, prev_capture_s)) => {
+                let gap_s = capture_s - prev_capture_s;
+                // an unknown stamp counts as one period (the behaviour before stamps)
+                let dt = if gap_s.is_finite() {
+                    (gap_s > 0.0).then(|| sample_interval_s(gap_s, self.dt_s))
+                } else {
+                    Some(self.dt_s)
+                };
+                if let Some(dt) = dt {
+                    let raw = [(a - prev[0]) / dt, (p - prev[1]) / dt];
+                    for k in 0..2 {
+                        self.vel[k] += self.velocity_filter * (raw[k] - self.vel[k]);
+                    }
+                    self.prev = Some(([a, p], capture_s));
+                }
             }
         }
-        self.prev = Some([a, p]);
         let err = [sp_angle - a, -p, sp_rate - self.vel[0], -self.vel[1]];
         let mut u: f64 = (0..4).map(|i| self.k[i] * err[i]).sum();
         if self.mode == IntegratorMode::Enabled {
@@ -141,10 +178,11 @@ pub struct AgentController {
 impl AgentController {
     /// Step both planes from measured `[α, β, φ, θ]` and setpoints `[α_SP, β_SP, α̇_SP, β̇_SP]`;
     /// returns `(u_α, u_β)`.
-    pub fn step(&mut self, meas: &[f64; 4], sp: &[f64; 4]) -> [f64; 2] {
+    /// `capture_s` is the frame's capture stamp (see [`PlaneController::step`]).
+    pub fn step(&mut self, meas: &[f64; 4], capture_s: f64, sp: &[f64; 4]) -> [f64; 2] {
         [
-            self.alpha.step(meas[0], meas[2], sp[0], sp[2]),
-            self.beta.step(meas[1], meas[3], sp[1], sp[3]),
+            self.alpha.step(meas[0], meas[2], capture_s, sp[0], sp[2]),
+            self.beta.step(meas[1], meas[3], capture_s, sp[1], sp[3]),
         ]
     }
 
@@ -152,5 +190,61 @@ impl AgentController {
     pub fn set_integrator_mode(&mut self, mode: IntegratorMode) {
         self.alpha.mode = mode;
         self.beta.mode = mode;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plane(dt_s: f64) -> PlaneController {
+        PlaneController {
+            k: [0.0, 0.0, 0.0, 1.0],
+            k_i: 0.0,
+            dt_s,
+            integral: 0.0,
+            mode: IntegratorMode::Disabled,
+            integrator_limit: 1.0,
+            prev: None,
+            vel: [0.0; 2],
+            velocity_filter: 1.0,
+            offset_rad: 0.0,
+        }
+    }
+
+    #[test]
+    fn the_sample_interval_snaps_to_whole_periods_only_near_them() {
+        assert_eq!(sample_interval_s(0.005 + 1e-12, 0.005), 0.005);
+        assert_eq!(sample_interval_s(0.0101, 0.005), 0.010);
+        assert_eq!(sample_interval_s(0.0061, 0.005), 0.005);
+        // a 300 Hz capture under a 200 Hz loop: the true gaps
+        assert_eq!(sample_interval_s(0.00333, 0.005), 0.00333);
+        assert_eq!(sample_interval_s(0.00667, 0.005), 0.00667);
+        // bunched stamps: at most a 2× overestimate
+        assert_eq!(sample_interval_s(1e-5, 0.005), 0.0025);
+    }
+
+    #[test]
+    fn a_late_frame_neither_zeroes_nor_doubles_the_velocity_estimate() {
+        // the pendulum turns at 0.2 rad/s, frames every 5 ms; the loop sees frames
+        // 0, 1, 1 (frame 2 late), 3, 4, 6 (frame 5 missed)
+        let mut c = plane(0.005);
+        let rate = 0.2;
+        for frame in [0u32, 1, 1, 3, 4, 6] {
+            let t = f64::from(frame) * 0.005;
+            c.step(0.0, rate * t, t, 0.0, 0.0);
+            if frame > 0 {
+                let v = c.velocity_estimate()[1];
+                assert!((v - rate).abs() < 1e-9, "frame {frame}: {v} rad/s");
+            }
+        }
+    }
+
+    #[test]
+    fn one_frame_per_tick_divides_by_exactly_the_period() {
+        let mut c = plane(0.005);
+        c.step(0.0, 0.0, 0.0, 0.0, 0.0);
+        c.step(0.0, 1e-3, 0.005 * 3.0 - 0.005 * 2.0, 0.0, 0.0);
+        assert_eq!(c.velocity_estimate()[1], 1e-3 / 0.005);
     }
 }

@@ -6,7 +6,8 @@
 //! when disabled; release notices let the simulated hand go), enforce the driver-side
 //! command timeout (`min(own, the command's)`: outputs to zero, the TIMEOUT bit set), step
 //! the physics (the simulated rig's nonlinear dynamics and first-order drivers), publish a
-//! motion-capture frame every `1/mocap_hz` with the rig's latency and noise, answer every
+//! motion-capture frame every `1/mocap_hz` of physics time (stamped with that capture time)
+//! with the rig's latency and noise, answer every
 //! command with a status (and send one at least every 10 ms), and inject the faults of
 //! [`super::faults`]. Events go to the log callback as one line each, prefixed `emulator:`;
 //! the command-timeout line carries the measured gap between the last valid command and
@@ -307,7 +308,12 @@ pub fn run_with(
     let mut t0_ns: Option<u64> = None;
     let mut frame_no = 0u64;
     let frame_every_ns = (1e9 / cfg.mocap_hz) as u64;
-    let mut next_frame_ns = mono_ns();
+    // frames are taken on the physics clock: after a stall of this process the physics
+    // catches up in a burst, and the frames of that burst carry the capture times of the
+    // states they show (a camera does not stall; its frames only arrive late)
+    let step_ns = (step_s * 1e9).round() as u64;
+    let mut phys_ns = mono0;
+    let mut next_frame_ns = mono0;
     let mut have_frame = false;
     let mut thermal = vec![0.0f64; n];
     let mut temps = [25.0f32; MAX_COILS];
@@ -427,6 +433,7 @@ pub fn run_with(
         }
         // physics
         rig.advance(&target);
+        phys_ns += step_ns;
         for k in 0..n {
             let i = rig.currents_a()[k];
             sum.peak_current_a = sum.peak_current_a.max(i.abs());
@@ -450,7 +457,7 @@ pub fn run_with(
             }
         }
         // motion capture
-        if now >= next_frame_ns {
+        if phys_ns >= next_frame_ns {
             next_frame_ns += frame_every_ns;
             frame_no += 1;
             let in_window = |w: Option<super::faults::Window>| {
@@ -465,7 +472,7 @@ pub fn run_with(
                 f.header = Header {
                     kind: 0,
                     seq: frame_no,
-                    stamp_ns: unix_now() - (cfg.mocap_latency_s * 1e9) as u64,
+                    stamp_ns: unix0 + (phys_ns - mono0) - (cfg.mocap_latency_s * 1e9) as u64,
                     sent_ns: unix_now(),
                 };
                 for k in 0..na {

@@ -126,8 +126,9 @@ pub fn measured_sample(m: &msg::mag_msgs::CurrentsStamped) -> Option<[f64; 17]> 
 /// capture both bodies have (vicon_bridge stamps every subject of a frame with the frame's
 /// time; when the tick falls between the two messages of a frame, the earlier frame of the
 /// one ahead is used). Returns the angles, the agent's freshness (the older arrival), the
-/// newer arrival and its stamp; `None` when a quaternion is unusable.
-pub fn agent_angles(a: &[f64; 12], p: &[f64; 12]) -> Option<([f64; 4], f64, f64, f64)> {
+/// newer arrival and its stamp, and the capture stamp of the pair (the pendulum's, unix s);
+/// `None` when a quaternion is unusable.
+pub fn agent_angles(a: &[f64; 12], p: &[f64; 12]) -> Option<([f64; 4], f64, f64, f64, f64)> {
     let same = |x: f64, y: f64| (x - y).abs() < 5e-4;
     let (a, p): (&[f64], &[f64]) = if same(a[0], p[0]) {
         (&a[..6], &p[..6])
@@ -145,6 +146,7 @@ pub fn agent_angles(a: &[f64; 12], p: &[f64; 12]) -> Option<([f64; 4], f64, f64,
         a[1].min(p[1]),
         a[1].max(p[1]),
         a[0].max(p[0]),
+        p[0],
     ))
 }
 
@@ -446,12 +448,16 @@ pub struct RosBackend {
     cfg: RosConfig,
     period_s: f64,
     mono0_ns: u64,
+    /// Unix time at start (s): capture stamps are kept relative to it (f64 precision).
+    unix0_s: f64,
     poses: Vec<[Arc<PoseSlot>; 2]>,
     topics: Vec<[String; 2]>,
     pivots: Vec<Vector3<f64>>,
     released: Vec<bool>,
     angles: Vec<[f64; 4]>,
     agent_stamp_s: Vec<f64>,
+    /// Per agent: capture stamp of its pair of poses (s since `unix0_s`).
+    agent_capture_s: Vec<f64>,
     versions: Vec<[u64; 2]>,
     newest_arrival_s: f64,
     newest_stamp_unix_s: f64,
@@ -527,12 +533,14 @@ impl RosBackend {
         let mut b = RosBackend {
             period_s: 1.0 / setup.system.control_rate_hz,
             mono0_ns,
+            unix0_s: unix_s(),
             poses,
             topics,
             pivots: setup.agents.iter().map(|a| a.pivot_m).collect(),
             released: vec![false; na],
             angles: vec![[0.0; 4]; na],
             agent_stamp_s: vec![f64::NEG_INFINITY; na],
+            agent_capture_s: vec![0.0; na],
             versions: vec![[0; 2]; na],
             newest_arrival_s: f64::NEG_INFINITY,
             newest_stamp_unix_s: 0.0,
@@ -608,8 +616,9 @@ impl Backend for RosBackend {
             // the two messages of a frame, the earlier frame of the one ahead is used
             if va != self.versions[k][0] || vp != self.versions[k][1] {
                 self.versions[k] = [va, vp];
-                if let Some((angles, fresh_s, newest, stamp)) = agent_angles(&a, &p) {
+                if let Some((angles, fresh_s, newest, stamp, capture)) = agent_angles(&a, &p) {
                     self.angles[k] = angles;
+                    self.agent_capture_s[k] = capture - self.unix0_s;
                     // the agent is as fresh as the older of its two bodies
                     self.agent_stamp_s[k] = fresh_s;
                     if newest > self.newest_arrival_s {
@@ -622,6 +631,7 @@ impl Backend for RosBackend {
             out.pivots_m[k] = self.pivots[k];
             out.released[k] = self.released[k];
             out.agent_stamp_s[k] = self.agent_stamp_s[k];
+            out.agent_capture_s[k] = self.agent_capture_s[k];
         }
         out.stamp_s = self.newest_arrival_s;
         out.seq = self.versions.iter().map(|v| v[0] + v[1]).sum();

@@ -145,6 +145,8 @@ pub struct UdpBackend {
     released: Vec<bool>,
     angles: Vec<[f64; 4]>,
     agent_stamp_s: Vec<f64>,
+    /// Per agent: capture stamp of its frame (s since `unix0_ns` on the sender's clock).
+    agent_capture_s: Vec<f64>,
     newest_frame: u64,
     frame_arrival_s: f64,
     frame_capture_ns: u64,
@@ -200,6 +202,7 @@ impl UdpBackend {
             released: vec![false; na],
             angles: vec![[0.0; 4]; na],
             agent_stamp_s: vec![f64::NEG_INFINITY; na],
+            agent_capture_s: vec![0.0; na],
             newest_frame: 0,
             frame_arrival_s: f64::NEG_INFINITY,
             frame_capture_ns: 0,
@@ -343,6 +346,7 @@ impl UdpBackend {
         self.counters.frames += 1;
         self.frame_arrival_s = arrival_s;
         self.frame_capture_ns = f.header.stamp_ns;
+        let capture_s = f.header.stamp_ns.wrapping_sub(self.unix0_ns) as i64 as f64 * 1e-9;
         for k in 0..self.bodies.len() {
             let [ia, ip] = self.bodies[k];
             let pose = |id: u16| {
@@ -353,6 +357,7 @@ impl UdpBackend {
             if let (Some((a, b)), Some((p, t))) = (pose(ia), pose(ip)) {
                 self.angles[k] = [a, b, p, t];
                 self.agent_stamp_s[k] = arrival_s;
+                self.agent_capture_s[k] = capture_s;
             }
         }
     }
@@ -427,6 +432,7 @@ impl Backend for UdpBackend {
             out.pivots_m[k] = self.pivots[k];
             out.released[k] = self.released[k];
             out.agent_stamp_s[k] = self.agent_stamp_s[k];
+            out.agent_capture_s[k] = self.agent_capture_s[k];
         }
         if self.faults & fault::STOPPING != 0 {
             return Err(BackendError::Driver(format!(

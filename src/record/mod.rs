@@ -1,14 +1,17 @@
-//! Recording (DESIGN §8): MCAP files with JSON messages and JSON Schemas, readable by
-//! Foxglove and the Python `mcap` package. [`writer`] is the writer thread behind the
+//! Recording (DESIGN §8): MCAP files with JSON messages and JSON Schemas (or, with
+//! `--record-encoding protobuf`, protobuf messages and descriptor schemas: [`encode`],
+//! [`proto`]), readable by Foxglove and the Python `mcap` package. [`writer`] is the writer thread behind the
 //! tick's bounded queue; [`reader`] reads (also truncated) recordings back for `emns
 //! inspect`, `plot`, `export`, `replay` and `recover`; [`meta`] collects the run's
 //! provenance.
 
 pub mod decimate;
+pub mod encode;
 pub mod fields;
 pub mod index;
 pub mod json;
 pub mod meta;
+pub mod proto;
 pub mod reader;
 pub mod replay;
 pub mod ring;

@@ -47,11 +47,11 @@ pub enum ReadError {
 pub struct ChannelInfo {
     /// Topic.
     pub topic: String,
-    /// Message encoding (`json`).
+    /// Message encoding (`json` or `protobuf`).
     pub message_encoding: String,
     /// Schema name (title).
     pub schema_name: String,
-    /// Schema encoding (`jsonschema`).
+    /// Schema encoding (`jsonschema` or `protobuf`).
     pub schema_encoding: String,
     /// Schema bytes.
     pub schema: Vec<u8>,
@@ -526,10 +526,19 @@ impl Log {
     }
 
     fn parse(&self, topic: &str, m: &Msg) -> Result<serde_json::Value, ReadError> {
-        serde_json::from_slice(&m.data).map_err(|e| ReadError::Content {
+        self.decode(m).map_err(|e| ReadError::Content {
             path: self.path.clone(),
-            msg: format!("{topic}: message {} is not JSON: {e}", m.sequence),
+            msg: format!("{topic}: message {}: {e}", m.sequence),
         })
+    }
+
+    /// A message as the JSON value the readers consume, whatever its channel's encoding
+    /// (JSON or emns's protobuf, [`super::encode`]).
+    pub fn decode(&self, m: &Msg) -> Result<serde_json::Value, String> {
+        match self.channels.get(&m.channel) {
+            Some(c) => super::encode::decode(&c.message_encoding, &c.schema_name, &m.data),
+            None => Err(format!("channel {} is not declared", m.channel)),
+        }
     }
 
     /// Read an emns recording (errors if it has no emns channels).

@@ -7,13 +7,15 @@
 //! next tick, and the writer interleaves them with the ticks by that tag — the file's
 //! message order does not depend on thread timing.
 //!
-//! The writer thread turns samples into JSON messages (one per channel per tick), writes
+//! The writer thread turns samples into messages (one per channel per tick; JSON or
+//! protobuf, [`super::encode`]), writes
 //! zstd chunks of about 128 KiB and closes the open chunk at least once per second of
 //! wall time, so a crash loses at most about a second. Metadata and attachments are
 //! written before the first message and after the last one (an MCAP metadata write
 //! closes the open chunk), never in between.
 
-use super::json::Obj;
+use super::encode::{Buffers, Encoding};
+use super::proto;
 use super::schema as sch;
 use crate::runtime::sample::{EventKind, RecordSink, RunEvent, TickSample};
 use std::collections::BTreeMap;
@@ -66,6 +68,8 @@ pub struct RecordingSpec {
     pub block_when_full: bool,
     /// Start a new file when the present one reaches a size or a duration.
     pub split: Split,
+    /// Message encoding of every channel.
+    pub encoding: Encoding,
 }
 
 /// When a long recording starts a new file (as rosbag2's size and duration limits do).
@@ -197,7 +201,8 @@ impl Recording {
             path: first.clone(),
             msg: e.to_string(),
         })?;
-        let channels = Channels::add(&mut w, &spec.agent_names).map_err(|e| io(&e))?;
+        let channels =
+            Channels::add(&mut w, &spec.agent_names, spec.encoding).map_err(|e| io(&e))?;
         w.flush().map_err(|e| io(&e))?;
         let (tx, rx) = sync_channel::<Item>(QUEUE_EVENTS);
         let ring = Arc::new(super::ring::Ring::new(
@@ -327,6 +332,7 @@ struct Parts {
     attachments: Vec<(String, String, Vec<u8>)>,
     agent_names: Vec<String>,
     run_id: String,
+    encoding: Encoding,
 }
 
 impl Parts {
@@ -342,6 +348,7 @@ impl Parts {
             attachments: spec.attachments.clone(),
             agent_names: spec.agent_names.clone(),
             run_id: super::meta::fnv1a64(seed.as_bytes()),
+            encoding: spec.encoding,
         }
     }
 
@@ -385,7 +392,8 @@ impl Parts {
             &self.attachments,
         )
         .map_err(|e| format!("{}: {e}", path.display()))?;
-        let fresh = Channels::add(&mut nw, &self.agent_names).map_err(|e| e.to_string())?;
+        let fresh =
+            Channels::add(&mut nw, &self.agent_names, self.encoding).map_err(|e| e.to_string())?;
         ch.continue_as(fresh);
         Ok(nw)
     }
@@ -443,11 +451,21 @@ impl Channels {
         *self = fresh;
     }
 
-    fn add(w: &mut McapWriter, agents: &[String]) -> mcap::McapResult<Channels> {
+    fn add(w: &mut McapWriter, agents: &[String], enc: Encoding) -> mcap::McapResult<Channels> {
+        let descriptors = match enc {
+            Encoding::Json => Vec::new(),
+            Encoding::Protobuf => proto::descriptor_set(),
+        };
         let chan = |w: &mut McapWriter, topic: &str, (name, schema): (&str, serde_json::Value)| {
-            let data = serde_json::to_vec(&schema).unwrap_or_default();
-            let sid = w.add_schema(name, "jsonschema", &data)?;
-            let id = w.add_channel(sid, topic, "json", &BTreeMap::new())?;
+            let sid = match enc {
+                Encoding::Json => {
+                    let data = serde_json::to_vec(&schema).unwrap_or_default();
+                    w.add_schema(name, enc.schema_encoding(), &data)?
+                }
+                // the JSON schema's title is the protobuf message's full name
+                Encoding::Protobuf => w.add_schema(name, enc.schema_encoding(), &descriptors)?,
+            };
+            let id = w.add_channel(sid, topic, enc.message_encoding(), &BTreeMap::new())?;
             Ok::<Chan, mcap::McapError>(Chan { id, seq: 0 })
         };
         let mut state = Vec::new();
@@ -481,7 +499,7 @@ impl Channels {
     }
 }
 
-fn put(w: &mut McapWriter, c: &mut Chan, t_s: f64, data: &str) -> mcap::McapResult<()> {
+fn put(w: &mut McapWriter, c: &mut Chan, t_s: f64, data: &[u8]) -> mcap::McapResult<()> {
     let ns = (t_s.max(0.0) * 1e9).round() as u64;
     c.seq = c.seq.wrapping_add(1);
     w.write_to_known_channel(
@@ -491,7 +509,7 @@ fn put(w: &mut McapWriter, c: &mut Chan, t_s: f64, data: &str) -> mcap::McapResu
             log_time: ns,
             publish_time: ns,
         },
-        data.as_bytes(),
+        data,
     )
 }
 
@@ -501,14 +519,14 @@ fn write_tick(
     w: &mut McapWriter,
     ch: &mut Channels,
     s: &TickSample,
-    buf: &mut String,
+    buf: &mut Buffers,
 ) -> mcap::McapResult<u64> {
     let t = s.t_s;
     let ang = ["alpha", "beta", "phi", "theta"];
     let paradigm = if s.field_paradigm { "field" } else { "torque" };
     for k in 0..s.n_agents.min(ch.state.len()) {
         let a = &s.agents[k];
-        Obj::new(buf)
+        buf.message(&proto::AGENT_STATE)
             .time("timestamp", t)
             .num("t_s", t)
             .named("true_rad", &ang, &a.true_rad)
@@ -518,8 +536,8 @@ fn write_tick(
             .bool("released", a.released)
             .bool("active", a.active)
             .end();
-        put(w, &mut ch.state[k], t, buf)?;
-        Obj::new(buf)
+        put(w, &mut ch.state[k], t, buf.bytes())?;
+        buf.message(&proto::AGENT_SETPOINT)
             .time("timestamp", t)
             .num("t_s", t)
             .num("alpha", a.setpoint[0])
@@ -527,8 +545,8 @@ fn write_tick(
             .num("alpha_rate", a.setpoint[2])
             .num("beta_rate", a.setpoint[3])
             .end();
-        put(w, &mut ch.setpoint[k], t, buf)?;
-        Obj::new(buf)
+        put(w, &mut ch.setpoint[k], t, buf.bytes())?;
+        buf.message(&proto::AGENT_CONTROL)
             .time("timestamp", t)
             .num("t_s", t)
             .str("paradigm", paradigm)
@@ -541,27 +559,27 @@ fn write_tick(
             .num("moment_am2", a.moment_am2)
             .num("field_cmd_t", a.field_cmd_t)
             .end();
-        put(w, &mut ch.control[k], t, buf)?;
+        put(w, &mut ch.control[k], t, buf.bytes())?;
     }
     let n = s.n_coils;
-    Obj::new(buf)
+    buf.message(&proto::COIL_CURRENTS)
         .time("timestamp", t)
         .num("t_s", t)
         .nums("currents_a", &s.cmd_a[..n])
         .end();
-    put(w, &mut ch.command, t, buf)?;
-    Obj::new(buf)
+    put(w, &mut ch.command, t, buf.bytes())?;
+    buf.message(&proto::COIL_CURRENTS)
         .time("timestamp", t)
         .num("t_s", t)
         .nums("currents_a", &s.meas_a[..n])
         .end();
-    put(w, &mut ch.measured, t, buf)?;
+    put(w, &mut ch.measured, t, buf.bytes())?;
     let mut fields = [[0.0; 3]; crate::runtime::sample::SAMPLE_MAX_AGENTS];
     for (f, a) in fields.iter_mut().zip(&s.agents) {
         *f = a.field_t;
     }
     {
-        let mut o = Obj::new(buf);
+        let mut o = buf.message(&proto::ALLOCATION);
         o.time("timestamp", t)
             .num("t_s", t)
             .str("strategy", s.strategy)
@@ -587,8 +605,8 @@ fn write_tick(
             .rows3("field_t", &fields[..s.n_agents]);
         o.end();
     }
-    put(w, &mut ch.allocation, t, buf)?;
-    Obj::new(buf)
+    put(w, &mut ch.allocation, t, buf.bytes())?;
+    buf.message(&proto::LOOP)
         .time("timestamp", t)
         .num("t_s", t)
         .int("tick", s.tick)
@@ -597,17 +615,17 @@ fn write_tick(
         .bool("overrun", s.overrun)
         .num("latency_s", s.latency_s)
         .end();
-    put(w, &mut ch.lp, t, buf)?;
+    put(w, &mut ch.lp, t, buf.bytes())?;
     let mut written = 4 + 3 * s.n_agents as u64;
     if s.tick % SAFETY_EVERY_TICKS == 0 {
-        Obj::new(buf)
+        buf.message(&proto::SAFETY)
             .time("timestamp", t)
             .num("t_s", t)
             .str("state", SAFETY_STATES[s.safety_state.min(3) as usize])
             .num("thermal_max", s.thermal_max)
             .str("event", "")
             .end();
-        put(w, &mut ch.safety, t, buf)?;
+        put(w, &mut ch.safety, t, buf.bytes())?;
         written += 1;
     }
     Ok(written)
@@ -627,14 +645,14 @@ fn write_event(
     ch: &mut Channels,
     e: &RunEvent,
     last: (&str, f64),
-    buf: &mut String,
+    buf: &mut Buffers,
 ) -> mcap::McapResult<u64> {
     let (last_state, last_thermal) = last;
     let t = e.t_s;
     let mut n = 0;
     let kind = match &e.kind {
         EventKind::Log { level, file, line } => {
-            Obj::new(buf)
+            buf.message(&proto::LOG)
                 .time("timestamp", t)
                 .int("level", log_level(level))
                 .str("message", &e.text)
@@ -642,7 +660,7 @@ fn write_event(
                 .str("file", file)
                 .int("line", u64::from(*line))
                 .end();
-            put(w, &mut ch.log, t, buf)?;
+            put(w, &mut ch.log, t, buf.bytes())?;
             return Ok(1);
         }
         EventKind::Mark => "mark",
@@ -652,7 +670,7 @@ fn write_event(
         EventKind::Preflight => "preflight",
         EventKind::Expect { .. } => "expect",
         EventKind::Safety => {
-            Obj::new(buf)
+            buf.message(&proto::SAFETY)
                 .time("timestamp", t)
                 .num("t_s", t)
                 .str("state", last_state)
@@ -660,12 +678,12 @@ fn write_event(
                 .num("thermal_max", last_thermal)
                 .str("event", &e.text)
                 .end();
-            put(w, &mut ch.safety, t, buf)?;
+            put(w, &mut ch.safety, t, buf.bytes())?;
             n += 1;
             "safety"
         }
     };
-    let mut o = Obj::new(buf);
+    let mut o = buf.message(&proto::EVENT);
     o.time("timestamp", t)
         .num("t_s", t)
         .str("kind", kind)
@@ -674,7 +692,7 @@ fn write_event(
         o.bool("passed", passed);
     }
     o.end();
-    put(w, &mut ch.events, t, buf)?;
+    put(w, &mut ch.events, t, buf.bytes())?;
     Ok(n + 1)
 }
 
@@ -686,7 +704,7 @@ fn write_loop(
     dropped: Arc<AtomicU64>,
     parts: Parts,
 ) -> Result<WriteSummary, String> {
-    let mut buf = String::with_capacity(4096);
+    let mut buf = Buffers::new(parts.encoding);
     let mut sum = WriteSummary {
         path: parts.path(0),
         parts: vec![parts.path(0)],
@@ -807,6 +825,7 @@ pub fn start_run(
     path: &Path,
     info: &super::meta::RunInfo,
     split: Split,
+    encoding: Encoding,
 ) -> Result<(Recording, Recorder), RecordError> {
     check_output(path)?;
     let (metadata, attachments) = super::meta::start_metadata(info);
@@ -818,5 +837,49 @@ pub fn start_run(
         attachments,
         block_when_full: info.clock != "realtime",
         split,
+        encoding,
+    })
+}
+
+/// What an encoding costs the writer thread ([`encoding_cost`], `emns bench`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EncodingCost {
+    /// Wall time per tick of the writer's work: encoding, chunking, zstd, file writes (ns).
+    pub ns_per_tick: f64,
+    /// Message payload per tick before compression (bytes).
+    pub message_bytes_per_tick: f64,
+    /// File size per tick (bytes, zstd chunks and indexes included).
+    pub file_bytes_per_tick: f64,
+}
+
+/// Write `samples` to `path` as the recorder's thread does (same channels, chunk size and
+/// compression) in `encoding`, and measure what it cost.
+pub fn encoding_cost(
+    path: &Path,
+    encoding: Encoding,
+    agent_names: &[String],
+    samples: &[TickSample],
+) -> Result<EncodingCost, String> {
+    let ticks = samples.len().max(1) as f64;
+    let mut w = create_with_provenance(path, "emns bench", &[], &[])?;
+    let mut ch = Channels::add(&mut w, agent_names, encoding).map_err(|e| e.to_string())?;
+    let mut buf = Buffers::new(encoding);
+    let t0 = Instant::now();
+    for s in samples {
+        write_tick(&mut w, &mut ch, s, &mut buf).map_err(|e| e.to_string())?;
+    }
+    w.finish().map_err(|e| e.to_string())?;
+    drop(w);
+    let ns_per_tick = t0.elapsed().as_nanos() as f64 / ticks;
+    let file_bytes = std::fs::metadata(path).map_err(|e| e.to_string())?.len();
+    let log = super::reader::Log::read(path).map_err(|e| e.to_string())?;
+    let mut message_bytes = 0usize;
+    for m in log.messages_of(None).map_err(|e| e.to_string())? {
+        message_bytes += m.data.len();
+    }
+    Ok(EncodingCost {
+        ns_per_tick,
+        message_bytes_per_tick: message_bytes as f64 / ticks,
+        file_bytes_per_tick: file_bytes as f64 / ticks,
     })
 }

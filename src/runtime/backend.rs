@@ -38,6 +38,10 @@ pub struct Measurement {
     /// Per agent: when its rigid bodies were last tracked (s, backend clock; equal to
     /// `stamp_s` while tracked). The safety monitor drops an agent untracked for too long.
     pub agent_stamp_s: Vec<f64>,
+    /// Per agent: capture stamp of the frame its angles come from (s, the motion capture's
+    /// clock, any epoch: only differences matter). The controller's velocity estimate divides
+    /// by the interval between frames, not by the loop period.
+    pub agent_capture_s: Vec<f64>,
 }
 
 impl Measurement {
@@ -50,6 +54,7 @@ impl Measurement {
             pivots_m: vec![Vector3::zeros(); n],
             released: vec![false; n],
             agent_stamp_s: vec![0.0; n],
+            agent_capture_s: vec![0.0; n],
         }
     }
 
@@ -179,6 +184,7 @@ impl Backend for SimBackend {
         out.seq = self.seq;
         for k in 0..self.rig.n_agents() {
             out.agent_stamp_s[k] = t;
+            out.agent_capture_s[k] = t;
             out.angles_rad[k] = self.rig.measure(k);
             out.pivots_m[k] = self.rig.pivot(k);
             out.released[k] = self.rig.released(k);
@@ -256,6 +262,7 @@ impl Backend for SyntheticBackend {
         for (k, a) in out.angles_rad.iter_mut().enumerate() {
             *a = [w, -w, 0.5 * w, 0.2 * w];
             out.agent_stamp_s[k] = self.t_s;
+            out.agent_capture_s[k] = self.t_s;
             out.pivots_m[k] = self.pivots[k];
             out.released[k] = true;
         }

@@ -330,7 +330,7 @@ impl Controller {
                 c.set_integrator_mode(mode);
             }
             let m = meas.angles_rad[k];
-            let u = c.step(&m, &self.setpoints[k]);
+            let u = c.step(&m, meas.agent_capture_s[k], &self.setpoints[k]);
             let a = &self.setup.agents[k];
             let magnet = magnet_position(&meas.pivots_m[k], a.agent.magnet_lever_m, m[0], m[1]);
             self.tasks[k] = match self.paradigm {

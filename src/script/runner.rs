@@ -68,6 +68,8 @@ pub struct RunOptions {
     pub record: Option<PathBuf>,
     /// Split the recording into files of a size or duration.
     pub record_split: crate::record::writer::Split,
+    /// Message encoding of the recording.
+    pub record_encoding: crate::record::encode::Encoding,
     /// Echo the log.
     pub echo: bool,
     /// Energise even when the preflight refuses (non-simulated backends).
@@ -219,6 +221,7 @@ fn start_recording(
             },
         },
         opts.record_split,
+        opts.record_encoding,
     )
     .map_err(|e| e.to_string())?;
     session.local(move |g| g.rt.set_sink(Box::new(sink)))?;

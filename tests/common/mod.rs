@@ -66,8 +66,9 @@ pub fn emns(args: &[&str]) -> (i32, String, String) {
 
 /// Wait (at most 5 s) for the rig emulator's first command-timeout line that zeroed live
 /// currents (`log` re-reads its output); returns the line and its gap in ms ("outputs zeroed
-/// 51.0 ms after the last valid command").
-pub fn emulator_timeout(log: impl Fn() -> String) -> (String, f64) {
+/// 51.0 ms after the last valid command"). On failure both logs are shown (`emns_log`: the
+/// killed run's, which says why there were no live currents to zero).
+pub fn emulator_timeout(log: impl Fn() -> String, emns_log: impl Fn() -> String) -> (String, f64) {
     let t0 = std::time::Instant::now();
     let line = loop {
         if let Some(l) = log()
@@ -78,8 +79,9 @@ pub fn emulator_timeout(log: impl Fn() -> String) -> (String, f64) {
         }
         assert!(
             t0.elapsed() < std::time::Duration::from_secs(5),
-            "{}",
-            log()
+            "no command timeout with live currents\n--- emulator:\n{}\n--- emns:\n{}",
+            log(),
+            emns_log()
         );
         std::thread::sleep(std::time::Duration::from_millis(10));
     };
