@@ -19,3 +19,4 @@ pub mod runtime;
 pub mod script;
 pub mod sim;
 pub mod study;
+pub mod tui;

@@ -17,6 +17,7 @@ mod record_args;
 mod reproduce;
 mod script;
 mod simulate;
+mod tui_run;
 mod window;
 mod workspace;
 

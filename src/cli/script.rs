@@ -61,6 +61,14 @@ pub struct ScriptArgs {
     /// Maximum duration of the run (s): a `wait` that would pass it is a script error.
     #[arg(long, default_value_t = crate::script::session::DEFAULT_MAX_DURATION_S)]
     max_duration: f64,
+    /// The live status view in this terminal: agents, coils, loop and script panels; keys
+    /// q abort (asks once), space pause schedules, r confirm a release, z zero, Tab agent,
+    /// ? help. On the simulated rig the run is paced at --speed × real time.
+    #[arg(long)]
+    tui: bool,
+    /// With --tui on the simulated rig (lockstep): pace the run at F × real time.
+    #[arg(long, value_name = "F", default_value_t = 1.0, requires = "tui")]
+    speed: f64,
     #[command(flatten)]
     rt: RtArgs,
 }
@@ -127,7 +135,32 @@ fn install_ctrl_c() -> (Arc<AtomicBool>, Arc<AtomicBool>) {
 }
 
 pub fn run(a: ScriptArgs) -> Result<(), CliError> {
-    let opts = RunOptions {
+    if !(a.speed.is_finite() && a.speed > 0.0 && a.speed <= 1000.0) {
+        return Err(CliError::input(format!(
+            "--speed {}: a factor of real time in (0, 1000]",
+            a.speed
+        )));
+    }
+    if a.tui {
+        super::tui_run::check_terminal()?;
+    }
+    let interrupt = install_ctrl_c();
+    let view = if a.tui {
+        let clock = if a.realtime {
+            "real time".to_string()
+        } else {
+            format!("lockstep, paced ×{}", a.speed)
+        };
+        Some(super::tui_run::start(
+            &a.file,
+            clock,
+            a.record.as_deref(),
+            &interrupt,
+        )?)
+    } else {
+        None
+    };
+    let mut opts = RunOptions {
         filter: None,
         force: a.force,
         true_perturbation: a
@@ -142,9 +175,9 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
         seed: a.seed,
         sets: parse_sets(&a.sets)?,
         keep_rows: a.csv.is_some(),
-        echo: !a.quiet,
+        echo: !a.quiet && !a.tui,
         realtime: a.realtime,
-        interrupt: Some(install_ctrl_c()),
+        interrupt: Some(interrupt),
         record: a.record.clone(),
         record_split: a.split.split(a.record.is_some())?,
         record_encoding: a.split.encoding(a.record.is_some())?,
@@ -153,6 +186,8 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
         auto_release: a.operator == "auto",
         rt: Some(a.rt.config()),
         max_duration_s: Some(a.max_duration),
+        telemetry: None,
+        pace_speed: None,
     };
     if !(a.max_duration.is_finite() && a.max_duration > 0.0) {
         return Err(CliError::input(format!(
@@ -160,7 +195,26 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
             a.max_duration
         )));
     }
-    let out = run_script(&a.file, &opts).map_err(CliError::input)?;
+    if let Some(v) = &view {
+        opts.telemetry = Some(v.board.clone());
+        opts.pace_speed = Some(a.speed);
+    }
+    let out = run_script(&a.file, &opts);
+    // the view leaves first: the summary goes to the normal screen
+    let view_error = view.map(|v| v.finish()).and_then(Result::err);
+    let out = out.map_err(CliError::input)?;
+    if let Some(e) = view_error {
+        eprintln!("warning: {e}");
+    }
+    if a.tui {
+        // what scrolled by in the view: the end of the run log
+        let _ = out.session.local(|g| {
+            let skip = g.log.len().saturating_sub(12);
+            for l in &g.log[skip..] {
+                println!("{l}");
+            }
+        });
+    }
     let failed = out
         .session
         .local(|g| -> Result<usize, CliError> {
@@ -205,7 +259,12 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
             }
             if !g.timing.jitter_s.is_empty() {
                 let (mean, p99, max) = g.timing.summary();
-                let period = g.rt.period_s();
+                let sim = g.rt.backend().kind() == crate::runtime::backend::BackendKind::Sim;
+                let period = if a.tui && !a.realtime && sim {
+                    g.rt.period_s() / a.speed // paced by the view
+                } else {
+                    g.rt.period_s()
+                };
                 println!(
                     "real time: {} ticks, period mean {:.3} ms (nominal {:.3} ms), \
                      jitter p99 {:.1} µs ({:.1} % of the period), max {:.1} µs, overruns {}",

@@ -239,6 +239,11 @@ impl Recording {
         self.dropped.load(Ordering::Relaxed)
     }
 
+    /// The dropped-sample counter itself (for the live view).
+    pub fn dropped_counter(&self) -> Arc<AtomicU64> {
+        self.dropped.clone()
+    }
+
     /// Write the closing metadata after every queued message, finish the file (summary,
     /// footer) and stop the writer thread.
     pub fn finish(

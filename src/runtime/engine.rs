@@ -45,6 +45,8 @@ pub struct Runtime {
     agent_names: Vec<String>,
     /// (measured period, wake-up lateness, previous tick overran) for the next sample.
     loop_timing: (f64, f64, bool),
+    /// The live view's board (`--tui`), published after each tick.
+    telemetry: Option<super::telemetry::TelemetryWriter>,
 }
 
 impl Runtime {
@@ -78,6 +80,7 @@ impl Runtime {
             last_error: None,
             sink: None,
             sample: TickSample::default(),
+            telemetry: None,
             tick_index: 0,
             safety_events_sent: 0,
             agent_names: setup.agents.iter().map(|a| a.name.clone()).collect(),
@@ -177,21 +180,37 @@ impl Runtime {
         self.loop_timing = (period_s, jitter_s, prev_overrun);
     }
 
-    /// Send an event to the recorder (if any).
+    /// Publish every tick and event to the live view's board as well.
+    pub fn set_telemetry(&mut self, board: std::sync::Arc<super::telemetry::Telemetry>) {
+        self.telemetry = Some(super::telemetry::TelemetryWriter::new(board));
+    }
+
+    /// Someone takes the run's events (a recording or the live view).
+    pub fn wants_events(&self) -> bool {
+        self.sink.is_some() || self.telemetry.is_some()
+    }
+
+    /// Send an event to the recorder and the live view (if any).
     pub fn emit(&mut self, kind: EventKind, text: String) {
+        let e = RunEvent {
+            t_s: self.backend.time_s(),
+            kind,
+            text,
+        };
+        if let Some(t) = &self.telemetry {
+            t.board.event(e.clone());
+        }
         if let Some(sink) = &mut self.sink {
-            sink.event(RunEvent {
-                t_s: self.backend.time_s(),
-                kind,
-                text,
-            });
+            sink.event(e);
         }
     }
 
     /// Fill the preallocated sample from this tick and hand it to the sink; safety events
     /// since the last tick follow as events (they allocate, but only when they happen).
     fn push_sample(&mut self, controlling: bool) {
-        let Some(sink) = &mut self.sink else { return };
+        if self.sink.is_none() && self.telemetry.is_none() {
+            return;
+        }
         let s = &mut self.sample;
         s.tick = self.tick_index;
         s.t_s = self.record.t_s;
@@ -230,18 +249,29 @@ impl Runtime {
             .fold(0.0, |m: f64, v| m.max(*v));
         (s.period_s, s.jitter_s, s.overrun) = self.loop_timing;
         s.latency_s = self.backend.latency_s();
-        sink.tick(s);
+        if let Some(sink) = &mut self.sink {
+            sink.tick(s);
+        }
+        if let Some(t) = &mut self.telemetry {
+            t.publish(s, self.safety.thermal_levels());
+        }
         while self.safety_events_sent < self.safety.events.len() {
             let e = &self.safety.events[self.safety_events_sent];
             let names = &self.agent_names;
             let text = super::safety::describe(e, |k| {
                 names.get(k).cloned().unwrap_or_else(|| k.to_string())
             });
-            sink.event(RunEvent {
+            let e = RunEvent {
                 t_s: e.t_s(),
                 kind: EventKind::Safety,
                 text,
-            });
+            };
+            if let Some(t) = &self.telemetry {
+                t.board.event(e.clone());
+            }
+            if let Some(sink) = &mut self.sink {
+                sink.event(e);
+            }
             self.safety_events_sent += 1;
         }
     }

@@ -9,3 +9,4 @@ pub mod preflight;
 pub mod realtime;
 pub mod safety;
 pub mod sample;
+pub mod telemetry;

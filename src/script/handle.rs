@@ -87,6 +87,26 @@ pub trait Operator: Send {
     fn confirm_release(&mut self, agent: &str, abort: &AtomicBool) -> Result<(), String>;
 }
 
+/// The live view as the release operator (`--tui`): the prompt is shown in the view's
+/// footer and `r` confirms; an abort (q, Ctrl-C) ends the wait.
+pub struct BoardOperator(pub Arc<crate::runtime::telemetry::Telemetry>);
+
+impl Operator for BoardOperator {
+    fn confirm_release(&mut self, agent: &str, abort: &AtomicBool) -> Result<(), String> {
+        self.0.ask(agent);
+        loop {
+            if abort.load(Ordering::Relaxed) {
+                self.0.close_prompt();
+                return Err("aborted (Ctrl-C) while waiting for the operator".into());
+            }
+            if self.0.take_confirmation() {
+                return Ok(());
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+    }
+}
+
 /// The terminal operator: a prompt on stderr, confirmed with Enter on stdin. Ctrl-C aborts
 /// the wait; a closed stdin is an error (nobody there to release the pendulum).
 pub struct TerminalOperator;

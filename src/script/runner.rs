@@ -94,6 +94,12 @@ pub struct RunOptions {
     /// Real-time settings of the runtime thread (default: SCHED_FIFO 80, memory locked,
     /// 300 µs spin tail).
     pub rt: Option<crate::runtime::realtime::RtConfig>,
+    /// The live view's board (`--tui`): the run publishes its ticks and events to it and
+    /// takes its pause and release confirmations (abort and zero use `interrupt`).
+    pub telemetry: Option<Arc<crate::runtime::telemetry::Telemetry>>,
+    /// Pace a lockstep run on the runtime thread at this multiple of real time (`--tui
+    /// --speed F`); `--realtime` and hardware backends follow the real clock instead.
+    pub pace_speed: Option<f64>,
     /// Interrupt flags (first Ctrl-C: abort the script and ramp down; second: zero at once).
     pub interrupt: Option<(
         Arc<std::sync::atomic::AtomicBool>,
@@ -110,6 +116,7 @@ fn realtime_loop(
     rx: &Receiver<Job>,
     snap: &Snapshot,
     rt: &crate::runtime::realtime::RtConfig,
+    speed: f64,
 ) -> Session {
     use crate::runtime::realtime::{enter, mono_ns, Pacer};
     use std::sync::atomic::Ordering;
@@ -121,7 +128,8 @@ fn realtime_loop(
         &format!("real-time loop: {}", report.summary()),
     );
     snap.publish_start(s.rt.time_s(), s.rt.period_s());
-    let mut pacer = Pacer::new(s.rt.period_s(), rt.spin_s);
+    // paced lockstep (`--tui --speed F`): one tick per period / F of wall time
+    let mut pacer = Pacer::new(s.rt.period_s() / speed, rt.spin_s);
     let mut last_wake: Option<u64> = None;
     let mut overran = false;
     loop {
@@ -365,7 +373,14 @@ pub fn new_session(src: &str, path: &Path, opts: &RunOptions) -> Result<Shared, 
     if opts.keep_rows {
         s.rows = Some(Vec::new());
     }
-    Ok(Handle::new(s))
+    if let Some(t) = &opts.telemetry {
+        s.attach_telemetry(t.clone());
+    }
+    let h = Handle::new(s);
+    if let Some(t) = &opts.telemetry {
+        h.set_operator(Box::new(super::handle::BoardOperator(t.clone())));
+    }
+    Ok(h)
 }
 
 fn shutdown(session: &Shared, reason: StopReason) {
@@ -409,6 +424,9 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
         }
         None => None,
     };
+    if let (Some(t), Some(r)) = (&opts.telemetry, &recording) {
+        t.attach_recorder(r.dropped_counter());
+    }
     // the preflight of the start configuration, before any coil is energised
     if let Err(e) = session.with(|g| g.start_preflight())? {
         return Ok(ended_before_start(
@@ -442,13 +460,26 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
     if opts.auto_release {
         session.set_operator(Box::new(AutoOperator));
     }
-    let ticker = if opts.realtime || hardware {
+    let real_clock = opts.realtime || hardware;
+    let paced = !real_clock && opts.pace_speed.is_some();
+    let ticker = if real_clock || paced {
         session.with(move |g| {
             g.timing.jitter_s = Vec::with_capacity(1 << 20);
             g.timing.latency_s = Vec::with_capacity(if hardware { 1 << 20 } else { 0 });
         })?;
-        let rt = opts.rt.clone().unwrap_or_default();
-        Some(session.spawn_runtime(move |s, rx, snap| realtime_loop(s, rx, snap, &rt))?)
+        let (rt, speed) = if paced {
+            // a paced simulation needs no real-time privileges: normal scheduling, no spin
+            let rt = crate::runtime::realtime::RtConfig {
+                fifo_priority: None,
+                lock_memory: false,
+                cpu: None,
+                spin_s: 0.0,
+            };
+            (rt, opts.pace_speed.unwrap_or(1.0).clamp(0.01, 1000.0))
+        } else {
+            (opts.rt.clone().unwrap_or_default(), 1.0)
+        };
+        Some(session.spawn_runtime(move |s, rx, snap| realtime_loop(s, rx, snap, &rt, speed))?)
     } else {
         None
     };

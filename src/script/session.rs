@@ -210,6 +210,8 @@ pub struct Session {
     /// The run may not last longer than this (s, `--max-duration`): a `wait` past it is a
     /// script error at the call.
     pub max_duration_s: f64,
+    /// The live view's board (`--tui`): snapshots, events, pause and operator flags.
+    pub telemetry: Option<Arc<crate::runtime::telemetry::Telemetry>>,
 }
 
 /// The default maximum duration of a run (s): a day.
@@ -276,6 +278,7 @@ impl Session {
             preflights: Vec::new(),
             peak_thermal: vec![0.0; setup.system.coils.len()],
             max_duration_s: DEFAULT_MAX_DURATION_S,
+            telemetry: None,
         }
     }
 
@@ -366,6 +369,38 @@ impl Session {
         );
         self.rt.emit(EventKind::Control, what);
         self.loop_cfg = cfg;
+        self.publish_config();
+    }
+
+    /// Attach the live view's board: ticks, events and the configuration go to it.
+    pub fn attach_telemetry(&mut self, board: Arc<crate::runtime::telemetry::Telemetry>) {
+        self.rt.set_telemetry(board.clone());
+        self.telemetry = Some(board);
+        self.publish_config();
+    }
+
+    /// Give the live view the configuration in force (for its feasibility margin).
+    pub fn publish_config(&mut self) {
+        let Some(t) = self.telemetry.clone() else {
+            return;
+        };
+        let backend = self.rt.backend().describe();
+        let hardware = self.rt.backend().kind() != BackendKind::Sim;
+        t.set_config(crate::runtime::telemetry::LiveConfig {
+            setup: self.setup.clone(),
+            model: self.ctrl_model.clone(),
+            cfg: self.loop_cfg.clone(),
+            limits_a: self.rt.controller.limits().to_vec(),
+            backend,
+            hardware,
+        });
+    }
+
+    /// Note where the script is (`file:line` of a blocking call) for the live view.
+    pub fn note_script_at(&self, at: &str) {
+        if let Some(t) = &self.telemetry {
+            t.set_script_at(at);
+        }
     }
 
     /// The preflight of `cfg` at the agents' present poses (the setup's start poses before
@@ -479,7 +514,7 @@ impl Session {
             println!("{line}");
         }
         self.log.push(line);
-        if self.rt.is_recording() {
+        if self.rt.wants_events() {
             let (file, line) = match at.rsplit_once(':') {
                 Some((f, l)) if l.parse::<u32>().is_ok() => (f, l.parse().unwrap_or(0)),
                 _ => (at, 0),
@@ -528,6 +563,14 @@ impl Session {
             return Err(why.clone());
         }
         let now = self.rt.time_s();
+        if self.telemetry.as_ref().is_some_and(|t| t.paused()) {
+            // paused (the live view): the schedules' clocks stand still, the agents keep
+            // balancing at the setpoints they have now
+            let dt = self.rt.period_s();
+            for (_, t0) in self.schedules.iter_mut().flatten() {
+                *t0 += dt;
+            }
+        }
         for (k, s) in self.schedules.iter().enumerate() {
             if let Some((t, t0)) = s {
                 self.rt.controller.setpoints[k] = t.eval(now - t0);

@@ -180,7 +180,11 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         } else {
             vec![num(v, "rig.limits: max_current_a")?; n]
         };
-        r.s.with(move |g| g.rt.tighten_limits(&lim))?
+        r.s.with(move |g| {
+            let r = g.rt.tighten_limits(&lim);
+            g.publish_config();
+            r
+        })?
             .map_err(|e| format!("rig.limits: {e}").into())
     });
     engine.register_fn(

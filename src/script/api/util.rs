@@ -55,15 +55,19 @@ pub fn register(engine: &mut Engine, session: &Shared) {
     let s = session.clone();
     engine.register_fn(
         "wait",
-        move |d: Dynamic| -> Result<(), Box<EvalAltResult>> {
+        move |ctx: NativeCallContext, d: Dynamic| -> Result<(), Box<EvalAltResult>> {
             let secs = num(&d, "wait(seconds)")?;
+            let here = super::at(&ctx);
             if !(secs.is_finite() && secs >= 0.0) {
                 return Err(format!(
                     "wait({secs}): the duration must be a non-negative number of seconds"
                 )
                 .into());
             }
-            let (now, max) = s.with(|g| (g.rt.time_s(), g.max_duration_s))?;
+            let (now, max) = s.with(move |g| {
+                g.note_script_at(&here);
+                (g.rt.time_s(), g.max_duration_s)
+            })?;
             if now + secs > max {
                 let shown = if secs < 1e6 {
                     format!("{secs}")
@@ -86,7 +90,11 @@ pub fn register(engine: &mut Engine, session: &Shared) {
               timeout: Dynamic|
               -> Result<bool, Box<EvalAltResult>> {
             let t = num(&timeout, "wait_until(condition, timeout_s)")?;
-            let (t0, dt, max) = s.with(|g| (g.rt.time_s(), g.rt.period_s(), g.max_duration_s))?;
+            let here = super::at(&ctx);
+            let (t0, dt, max) = s.with(move |g| {
+                g.note_script_at(&here);
+                (g.rt.time_s(), g.rt.period_s(), g.max_duration_s)
+            })?;
             if t < 0.0 || t0 + t > max {
                 return Err(format!(
                     "wait_until(…, {t}): the timeout must be ≥ 0 and end within the run's maximum duration of {max} s (raise it with --max-duration S)"

@@ -1,0 +1,99 @@
+//! `--tui`: the live status view beside a run. The view runs on its own thread and owns the
+//! terminal; the run publishes to the view's board ([`Telemetry`]) and takes its commands
+//! through the run's Ctrl-C flags and the board's pause and release flags. When the run has
+//! ended (every path: success, script error, safety stop, abort) the view leaves and the
+//! terminal is back in its normal mode before the summary is printed.
+
+use super::CliError;
+use crate::runtime::telemetry::Telemetry;
+use crate::tui::live::{self, Controls};
+use crate::tui::model::RunInfo;
+use std::io::IsTerminal;
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+/// A running view.
+pub struct LiveView {
+    done: Arc<AtomicBool>,
+    thread: Option<std::thread::JoinHandle<Result<(), String>>>,
+    /// The board the run publishes to.
+    pub board: Arc<Telemetry>,
+}
+
+/// Refuse `--tui` when stdout is not a terminal (before anything is energised).
+pub fn check_terminal() -> Result<(), CliError> {
+    if std::io::stdout().is_terminal() {
+        Ok(())
+    } else {
+        Err(CliError::input(
+            "--tui needs a terminal: stdout is not one (run without --tui, or in a terminal or tmux)",
+        ))
+    }
+}
+
+/// Start the view for a run of `script`; `flags` are the run's Ctrl-C flags.
+pub fn start(
+    script: &Path,
+    clock: String,
+    recording: Option<&Path>,
+    flags: &(Arc<AtomicBool>, Arc<AtomicBool>),
+) -> Result<LiveView, CliError> {
+    check_terminal()?;
+    let board = Arc::new(Telemetry::new());
+    let done = Arc::new(AtomicBool::new(false));
+    let info = RunInfo {
+        script: script.display().to_string(),
+        clock,
+        recording: recording.map(|p| p.display().to_string()),
+        ..RunInfo::default()
+    };
+    let controls = Controls {
+        telemetry: board.clone(),
+        abort: flags.0.clone(),
+        hard: flags.1.clone(),
+        done: done.clone(),
+        recording: recording.map(Path::to_path_buf),
+    };
+    let abort = flags.0.clone();
+    let thread = std::thread::Builder::new()
+        .name("emns-tui".into())
+        .spawn(move || {
+            let r = live::run(info, controls);
+            if r.is_err() {
+                // no view, no operator: stop the run (ramp down) rather than run blind
+                abort.store(true, Ordering::SeqCst);
+            }
+            r
+        })
+        .map_err(|e| CliError::input(format!("--tui: cannot start the view: {e}")))?;
+    Ok(LiveView {
+        done,
+        thread: Some(thread),
+        board,
+    })
+}
+
+impl LiveView {
+    /// The run has ended: let the view draw its last frame, leave, and restore the terminal.
+    pub fn finish(mut self) -> Result<(), String> {
+        self.done.store(true, Ordering::Release);
+        match self.thread.take().map(|t| t.join()) {
+            Some(Ok(r)) => r,
+            Some(Err(_)) => {
+                live::restore_terminal();
+                Err("the live view panicked (the run itself ended normally)".into())
+            }
+            None => Ok(()),
+        }
+    }
+}
+
+impl Drop for LiveView {
+    fn drop(&mut self) {
+        self.done.store(true, Ordering::Release);
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+    }
+}

@@ -1,0 +1,209 @@
+//! The live status view in a real terminal: tmux (its own server on a private socket, killed
+//! at the end) runs the real binary with `--tui`; `capture-pane` reads the screen, `send-keys`
+//! presses the keys. Bounded in time; no network.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+/// A tmux server of our own (private socket), killed on drop.
+struct Tmux {
+    socket: String,
+}
+
+impl Tmux {
+    fn new(tag: &str) -> Tmux {
+        let ok = Command::new("tmux").arg("-V").output().is_ok();
+        assert!(
+            ok,
+            "tmux is not installed: .ci/run installs it (apt-get install tmux)"
+        );
+        Tmux {
+            socket: format!("emns-test-{tag}-{}", std::process::id()),
+        }
+    }
+
+    fn run(&self, args: &[&str]) -> String {
+        let out = Command::new("tmux")
+            .arg("-L")
+            .arg(&self.socket)
+            .args(args)
+            .output()
+            .expect("tmux runs");
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    }
+
+    /// The visible screen.
+    fn screen(&self) -> String {
+        self.run(&["capture-pane", "-p", "-t", "emns"])
+    }
+
+    /// Wait until the screen satisfies `ok` (at most `secs`); returns the last screen.
+    fn wait_for(&self, secs: f64, what: &str, ok: impl Fn(&str) -> bool) -> String {
+        let t0 = Instant::now();
+        loop {
+            let s = self.screen();
+            if ok(&s) {
+                return s;
+            }
+            if t0.elapsed().as_secs_f64() > secs {
+                panic!("timed out after {secs} s waiting for {what}; the screen:\n{s}");
+            }
+            std::thread::sleep(Duration::from_millis(200));
+        }
+    }
+}
+
+impl Drop for Tmux {
+    fn drop(&mut self) {
+        let _ = Command::new("tmux")
+            .arg("-L")
+            .arg(&self.socket)
+            .arg("kill-server")
+            .output();
+    }
+}
+
+fn tmp(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("emns-tui-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("tmp dir");
+    d
+}
+
+fn start_in_tmux(t: &Tmux, args: &str, exit_file: &Path, cols: u16, rows: u16) {
+    let bin = env!("CARGO_BIN_EXE_emns");
+    // the shell stays after the run so the screen (summary, modes) can be read
+    let cmd = format!(
+        "cd {} && {bin} {args}; echo EXIT=$? > {}; sleep 120",
+        env!("CARGO_MANIFEST_DIR"),
+        exit_file.display()
+    );
+    t.run(&[
+        "new-session",
+        "-d",
+        "-s",
+        "emns",
+        "-x",
+        &cols.to_string(),
+        "-y",
+        &rows.to_string(),
+        &cmd,
+    ]);
+}
+
+fn wait_exit(exit_file: &Path, secs: f64) -> i32 {
+    let t0 = Instant::now();
+    loop {
+        if let Ok(s) = std::fs::read_to_string(exit_file) {
+            if let Some(code) = s.trim().strip_prefix("EXIT=") {
+                return code.parse().expect("exit code");
+            }
+        }
+        assert!(
+            t0.elapsed().as_secs_f64() < secs,
+            "the run did not end within {secs} s"
+        );
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+#[test]
+fn q_in_the_live_view_of_the_two_agent_circles_ramps_down_and_restores_the_terminal() {
+    let dir = tmp("circles");
+    let rec = dir.join("circles.mcap");
+    let exit_file = dir.join("exit");
+    let t = Tmux::new("circles");
+    start_in_tmux(
+        &t,
+        &format!(
+            "script experiments/octomag_2x3d_circles.rhai --tui --speed 4 --record {}",
+            rec.display()
+        ),
+        &exit_file,
+        100,
+        30,
+    );
+    // both agents released and balancing, eight coil bars, the safety state
+    let s = t.wait_for(60.0, "both agents active", |s| {
+        s.matches(" active ").count() >= 2 && s.contains("coil7")
+    });
+    assert!(s.contains(" left ") && s.contains(" right "), "{s}");
+    for c in 0..8 {
+        assert!(
+            s.contains(&format!("coil{c} ")),
+            "coil{c} bar missing:\n{s}"
+        );
+    }
+    assert!(s.contains("safety normal"), "{s}");
+    assert!(
+        s.contains("octomag-2x3d") && s.contains("simulated rig"),
+        "{s}"
+    );
+    assert!(s.contains("lockstep, paced ×4"), "{s}");
+    // the line the script is at: the experiment's or the stdlib module's it is inside
+    let head = s.lines().next().unwrap_or("");
+    assert!(
+        head.contains("octomag_2x3d_circles.rhai:") || head.contains("release:"),
+        "{head}"
+    );
+    assert!(s.contains("margin +"), "the live margin is shown:\n{s}");
+    assert!(s.contains("period") && s.contains("jitter p99"), "{s}");
+    let alt = t.run(&["display-message", "-p", "-t", "emns", "#{alternate_on}"]);
+    assert_eq!(alt.trim(), "1", "the view runs on the alternate screen");
+    // q asks once, y confirms: the controlled abort (the Ctrl-C path)
+    t.run(&["send-keys", "-t", "emns", "q"]);
+    t.wait_for(10.0, "the confirm dialog", |s| s.contains("Abort the run?"));
+    t.run(&["send-keys", "-t", "emns", "y"]);
+    let code = wait_exit(&exit_file, 60.0);
+    assert_eq!(code, 1, "an aborted run exits with 1");
+    let s = t.wait_for(10.0, "the summary", |s| s.contains("coils at zero:"));
+    assert!(s.contains("coils at zero: yes"), "{s}");
+    assert!(s.contains("aborted (Ctrl-C)"), "{s}");
+    // the terminal is back in its normal mode: main screen, cursor shown
+    let modes = t.run(&[
+        "display-message",
+        "-p",
+        "-t",
+        "emns",
+        "#{alternate_on} #{cursor_flag}",
+    ]);
+    assert_eq!(modes.trim(), "0 1", "alternate screen off, cursor on");
+    // the recording is finalized and says how the run ended
+    let (c, out, err) = common::emns(&["inspect", rec.to_str().expect("utf-8")]);
+    assert_eq!(c, 0, "{out}{err}");
+    assert!(out.contains("interrupt") || out.contains("Ctrl-C"), "{out}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn z_in_the_live_view_zeroes_the_coils_at_once() {
+    let dir = tmp("zero");
+    let exit_file = dir.join("exit");
+    let t = Tmux::new("zero");
+    start_in_tmux(
+        &t,
+        "script experiments/octomag_2x3d_circles.rhai --tui --speed 2",
+        &exit_file,
+        80,
+        24,
+    );
+    t.wait_for(60.0, "the first agent active", |s| s.contains(" active "));
+    t.run(&["send-keys", "-t", "emns", "z"]);
+    let code = wait_exit(&exit_file, 30.0);
+    assert_eq!(code, 1);
+    let s = t.wait_for(10.0, "the summary", |s| s.contains("coils at zero:"));
+    assert!(s.contains("coils at zero: yes"), "{s}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn tui_without_a_terminal_is_a_clear_error_before_anything_runs() {
+    let (code, out, err) =
+        common::emns(&["script", "experiments/octomag_2x3d_circles.rhai", "--tui"]);
+    assert_eq!(code, 2, "{out}{err}");
+    assert!(err.contains("--tui needs a terminal"), "{err}");
+    assert!(!out.contains("coils at zero"), "nothing ran: {out}");
+}
