@@ -207,3 +207,82 @@ fn tui_without_a_terminal_is_a_clear_error_before_anything_runs() {
     assert!(err.contains("--tui needs a terminal"), "{err}");
     assert!(!out.contains("coils at zero"), "nothing ran: {out}");
 }
+
+#[test]
+fn emns_view_plays_a_recording_in_the_same_panels_and_q_leaves_it() {
+    let dir = tmp("view");
+    let rec = dir.join("run.mcap");
+    let rec_s = rec.to_str().expect("utf-8");
+    let (c, out, err) = common::emns(&[
+        "script",
+        "experiments/octomag_2x3d_circles.rhai",
+        "--record",
+        rec_s,
+        "--quiet",
+    ]);
+    assert_eq!(c, 0, "{out}{err}");
+    // the view at one time, as text: the same panels as live
+    let (c, out, err) = common::emns(&["view", rec_s, "--at", "20", "--print", "100x30"]);
+    assert_eq!(c, 0, "{err}");
+    assert!(out.contains("safety normal"), "{out}");
+    assert!(
+        out.contains("t = 19.9") || out.contains("t = 20.0"),
+        "{out}"
+    );
+    assert!(out.contains(" left ") && out.contains(" right "), "{out}");
+    assert_eq!(out.matches(" active ").count(), 2, "{out}");
+    for k in 0..8 {
+        assert!(out.contains(&format!("coil{k} ")), "coil{k}:\n{out}");
+    }
+    assert!(
+        out.contains("margin +"),
+        "the margin from the recorded calibration:\n{out}"
+    );
+    assert!(out.contains("marks tracking @"), "{out}");
+    assert!(
+        out.contains("octomag-2x3d · recording (lockstep) · playback"),
+        "{out}"
+    );
+    assert!(out.contains("space play/pause"), "{out}");
+    // a PNG of the same view
+    let png = dir.join("view.png");
+    let (c, _, err) = common::emns(&[
+        "view",
+        rec_s,
+        "--at",
+        "20",
+        "--png",
+        png.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(c, 0, "{err}");
+    let bytes = std::fs::read(&png).expect("png written");
+    assert_eq!(&bytes[1..4], b"PNG");
+    // interactive in a terminal: plays, space pauses, q leaves with the terminal restored
+    let t = Tmux::new("view");
+    let exit_file = dir.join("exit");
+    start_in_tmux(
+        &t,
+        &format!("view {rec_s} --at 5 --speed 2"),
+        &exit_file,
+        100,
+        30,
+    );
+    let s = t.wait_for(20.0, "the playback view", |s| s.contains("▶ ×2"));
+    assert!(s.contains(" left ") && s.contains("coil7"), "{s}");
+    t.run(&["send-keys", "-t", "emns", " "]);
+    t.wait_for(10.0, "paused", |s| s.contains("⏸ ×2"));
+    t.run(&["send-keys", "-t", "emns", "q"]);
+    assert_eq!(wait_exit(&exit_file, 20.0), 0);
+    let modes = t.run(&[
+        "display-message",
+        "-p",
+        "-t",
+        "emns",
+        "#{alternate_on} #{cursor_flag}",
+    ]);
+    assert_eq!(modes.trim(), "0 1");
+    let (c, _, err) = common::emns(&["view", rec_s]);
+    assert_eq!(c, 2);
+    assert!(err.contains("emns view needs a terminal"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

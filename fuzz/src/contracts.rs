@@ -111,8 +111,9 @@ pub fn allocate_json(data: &[u8]) {
     }
 }
 
-/// The MCAP reader behind every log command: `inspect`, `export`, `replay`, `plot` and
-/// `recover` on the same bytes: output, or an error naming the file.
+/// The MCAP reader behind every log command: `inspect`, `export`, `replay`, `plot`,
+/// `recover` and `view` (its text snapshot) on the same bytes: output, or an error naming
+/// the file.
 pub fn mcap_reader(data: &[u8]) {
     mcap_reader_one(data);
     // the same bytes with every chunk's CRC zeroed ("not computed"), so that mutations
@@ -156,7 +157,7 @@ fn mcap_reader_one(data: &[u8]) {
     let rcsv = d.join("fuzz_replay.csv").to_string_lossy().to_string();
     let png = d.join("fuzz_plot.png").to_string_lossy().to_string();
     let fixed = d.join("fuzz_fixed.mcap").to_string_lossy().to_string();
-    let commands: [Vec<&str>; 5] = [
+    let commands: [Vec<&str>; 6] = [
         vec!["emns", "inspect", &log],
         vec!["emns", "export", &log, "--csv", &csv],
         vec![
@@ -170,10 +171,13 @@ fn mcap_reader_one(data: &[u8]) {
         ],
         vec!["emns", "recover", &log, &fixed],
         vec!["emns", "plot", &log, "--preset", "currents", "--out", &png],
+        vec!["emns", "view", &log, "--at", "1", "--print", "80x24"],
     ];
     for args in commands {
-        // plotting renders a PNG (slow): only for files that read as an emns recording
-        if args[1] == "plot" && emns::record::reader::Log::read(&p).is_err() {
+        // plotting renders a PNG (slow), the view a screen: only for files that read as an
+        // emns recording
+        if (args[1] == "plot" || args[1] == "view") && emns::record::reader::Log::read(&p).is_err()
+        {
             continue;
         }
         if let Err(e) = emns::cli::run_args(args.clone()) {

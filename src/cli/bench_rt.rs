@@ -24,12 +24,18 @@ struct Leg {
     plain: Vec<f64>,
     reference: Vec<f64>,
     runtime: Vec<f64>,
+    /// The runtime again, with the live view drawing beside it.
+    with_view: Vec<f64>,
+    view_overruns: u64,
     overruns: u64,
     dropped: u64,
     granted: String,
 }
 
-fn runtime_leg(seconds: f64, rt: &RtConfig) -> Result<(Vec<f64>, u64, u64), CliError> {
+/// The real-time run; with `view`, the live view runs beside it, fed from the runtime's
+/// board and drawn at 25 Hz into ratatui's test backend (160×48: all the view's work but
+/// the terminal's output).
+fn runtime_leg(seconds: f64, rt: &RtConfig, view: bool) -> Result<(Vec<f64>, u64, u64), CliError> {
     let dir = std::env::temp_dir().join(format!("emns-bench-rt-{}", std::process::id()));
     std::fs::create_dir_all(&dir).map_err(|e| CliError::input(e.to_string()))?;
     let script = dir.join("balance.rhai");
@@ -41,14 +47,42 @@ fn runtime_leg(seconds: f64, rt: &RtConfig) -> Result<(Vec<f64>, u64, u64), CliE
         ),
     )
     .map_err(|e| CliError::input(e.to_string()))?;
+    let board = Arc::new(crate::runtime::telemetry::Telemetry::new());
     let opts = RunOptions {
         realtime: true,
         record: Some(dir.join("bench.mcap")),
         rt: Some(rt.clone()),
         seed: 1,
+        telemetry: view.then(|| board.clone()),
         ..RunOptions::default()
     };
-    let out = run_script(&script, &opts).map_err(CliError::input)?;
+    let done = Arc::new(AtomicBool::new(false));
+    let viewer = view.then(|| {
+        let c = crate::tui::live::Controls {
+            telemetry: board.clone(),
+            abort: Arc::new(AtomicBool::new(false)),
+            hard: Arc::new(AtomicBool::new(false)),
+            done: done.clone(),
+            recording: Some(dir.join("bench.mcap")),
+        };
+        std::thread::spawn(move || {
+            crate::tui::live::run_headless(crate::tui::model::RunInfo::default(), c, 160, 48)
+        })
+    });
+    let out = run_script(&script, &opts);
+    done.store(true, Ordering::Release);
+    if let Some(v) = viewer {
+        let frames = v
+            .join()
+            .map_err(|_| CliError::input("the view panicked"))?
+            .map_err(CliError::input)?;
+        if (frames as f64) < 10.0 * seconds {
+            return Err(CliError::input(format!(
+                "the view drew only {frames} frames in {seconds} s"
+            )));
+        }
+    }
+    let out = out.map_err(CliError::input)?;
     let dropped = match &out.recording {
         Some(Ok(r)) => r.dropped,
         _ => 0,
@@ -69,17 +103,20 @@ fn leg(seconds: f64, rt: &RtConfig) -> Result<Leg, CliError> {
     let cfg = rt.clone();
     let reference = std::thread::spawn(move || reference_loop(&cfg, period, n));
     let plain = std::thread::spawn(move || reference_loop(&RtConfig::plain(), period, n));
-    let (runtime, overruns, dropped) = runtime_leg(seconds, rt)?;
+    let (runtime, overruns, dropped) = runtime_leg(seconds, rt, false)?;
     let (plain, _) = plain
         .join()
         .map_err(|_| CliError::input("the plain loop panicked"))?;
     let (reference, rep) = reference
         .join()
         .map_err(|_| CliError::input("the reference loop panicked"))?;
+    let (with_view, view_overruns, _) = runtime_leg(seconds, rt, true)?;
     Ok(Leg {
         plain,
         reference,
         runtime,
+        with_view,
+        view_overruns,
         overruns,
         dropped,
         granted: rep.summary(),
@@ -149,13 +186,22 @@ pub fn run(seconds: f64, rt: &RtConfig) -> Result<(), CliError> {
             &l.runtime,
         ));
         text.push('\n');
+        text.push_str(&row(
+            &format!("emns runtime (recorder on) + live view drawing at 25 Hz, {cond}"),
+            &l.with_view,
+        ));
+        text.push('\n');
         let (_, r99, _) = lateness_stats(&l.reference);
         let (_, e99, _) = lateness_stats(&l.runtime);
+        let (_, v99, _) = lateness_stats(&l.with_view);
         verdicts.push(format!(
-            "{cond}: p99 ratio emns/reference {:.2} (goal ≤ 1.5), {} overruns, {} recorder drops; granted: {}",
+            "{cond}: p99 ratio emns/reference {:.2} (goal ≤ 1.5), {} overruns, {} recorder drops; with the live view p99 {:.1} µs vs {:.1} µs without, {} overruns; granted: {}",
             e99 / r99.max(1e-9),
             l.overruns,
             l.dropped,
+            1e6 * v99,
+            1e6 * e99,
+            l.view_overruns,
             l.granted
         ));
     }

@@ -18,6 +18,7 @@ mod reproduce;
 mod script;
 mod simulate;
 mod tui_run;
+mod view;
 mod window;
 mod workspace;
 
@@ -95,6 +96,8 @@ enum Command {
     Replay(log::ReplayArgs),
     /// Copy every readable message of a truncated recording into a well-formed file.
     Recover(log::RecoverArgs),
+    /// Play a recording back in the live status view (space play/pause, ←/→ seek, +/- speed); `--print`/`--png` snapshot one time.
+    View(view::ViewArgs),
     /// The simulated rig behind the UDP protocol, in real time (rehearse a lab session; every hardware test runs on it).
     RigEmulator(emulator::EmulatorArgs),
     /// Reproduce the paper's headline results: REPORT.md (paper | emns | within tolerance) and figures.
@@ -149,6 +152,7 @@ fn dispatch(cli: Cli) -> Result<(), CliError> {
         Command::Export(a) => log::export(a),
         Command::Replay(a) => log::replay_cmd(a),
         Command::Recover(a) => log::recover(a),
+        Command::View(a) => view::run(a),
         Command::Reproduce(a) => reproduce::run(a),
         Command::RigEmulator(a) => emulator::run_cmd(a),
     }

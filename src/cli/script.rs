@@ -142,7 +142,7 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
         )));
     }
     if a.tui {
-        super::tui_run::check_terminal()?;
+        super::tui_run::check_terminal("--tui")?;
     }
     let interrupt = install_ctrl_c();
     let view = if a.tui {

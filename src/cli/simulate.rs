@@ -88,6 +88,13 @@ pub struct SimulateArgs {
     record: Option<PathBuf>,
     #[command(flatten)]
     split: super::record_args::SplitArgs,
+    /// The live status view in this terminal, the run paced at --speed × real time (keys as
+    /// for `emns script --tui`: q abort, z zero, Tab agent, ? help).
+    #[arg(long)]
+    tui: bool,
+    /// With --tui: pace the run at F × real time.
+    #[arg(long, value_name = "F", default_value_t = 1.0, requires = "tui")]
+    speed: f64,
 }
 
 fn agent_index(setup: &Setup, name: &str) -> Result<usize, CliError> {
@@ -111,6 +118,15 @@ fn agent_index(setup: &Setup, name: &str) -> Result<usize, CliError> {
 
 /// Run the simulation; returns the records (used by tests through the CLI only).
 pub fn run(a: SimulateArgs) -> Result<(), CliError> {
+    if !(a.speed.is_finite() && a.speed > 0.0 && a.speed <= 1000.0) {
+        return Err(CliError::input(format!(
+            "--speed {}: a factor of real time in (0, 1000]",
+            a.speed
+        )));
+    }
+    if a.tui {
+        super::tui_run::check_terminal("--tui")?;
+    }
     a.split.split(a.record.is_some())?;
     a.split.encoding(a.record.is_some())?;
     let setup = find_setup(&a.setup)?;
@@ -326,7 +342,52 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     };
     let steps = (a.duration / rt.period_s()).round() as usize;
     let mut rows: Vec<TickRecord> = Vec::with_capacity(steps);
+    // --tui: the view beside the run, the ticks paced at --speed × real time; q and z
+    // take the Ctrl-C paths (flags checked between ticks)
+    let flags = (
+        std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false)),
+        std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false)),
+    );
+    let view = if a.tui {
+        let v = super::tui_run::start(
+            std::path::Path::new("simulate"),
+            format!("lockstep, paced ×{}", a.speed),
+            a.record.as_deref(),
+            &flags,
+        )?;
+        rt.set_telemetry(v.board.clone());
+        v.board.set_config(crate::runtime::telemetry::LiveConfig {
+            setup: setup.clone(),
+            model: ctrl_for_hash.clone(),
+            cfg: cfg.clone(),
+            limits_a: setup.system.max_currents_a(),
+            backend: "simulated rig".into(),
+            hardware: false,
+        });
+        Some(v)
+    } else {
+        None
+    };
+    let mut pacer = view
+        .as_ref()
+        .map(|_| crate::runtime::realtime::Pacer::new(rt.period_s() / a.speed, 0.0));
+    let mut stop = StopReason::Completed;
     for _ in 0..steps {
+        if let Some(p) = &mut pacer {
+            p.wait();
+            use std::sync::atomic::Ordering;
+            if flags.1.load(Ordering::SeqCst) {
+                // z: the second-Ctrl-C path, zero at once
+                rt.request_stop(StopReason::Interrupt);
+                rt.request_stop(StopReason::Interrupt);
+                stop = StopReason::Interrupt;
+                break;
+            }
+            if flags.0.load(Ordering::SeqCst) {
+                stop = StopReason::Interrupt;
+                break;
+            }
+        }
         let status = rt.tick();
         rows.push(rt.record().clone());
         if status == TickStatus::Off {
@@ -334,7 +395,12 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         }
     }
     // every path out of a run ends with the coils at zero
-    rt.shutdown(StopReason::Completed);
+    rt.shutdown(stop);
+    if let Some(v) = view {
+        if let Err(e) = v.finish() {
+            eprintln!("warning: {e}");
+        }
+    }
     if let Some(rec) = recording {
         drop(rt.take_sink());
         let mut end = std::collections::BTreeMap::new();

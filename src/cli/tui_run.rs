@@ -21,14 +21,19 @@ pub struct LiveView {
     pub board: Arc<Telemetry>,
 }
 
-/// Refuse `--tui` when stdout is not a terminal (before anything is energised).
-pub fn check_terminal() -> Result<(), CliError> {
+/// Refuse `what` (`--tui`, `emns view`) when stdout is not a terminal (before anything is
+/// energised).
+pub fn check_terminal(what: &str) -> Result<(), CliError> {
     if std::io::stdout().is_terminal() {
         Ok(())
-    } else {
+    } else if what == "--tui" {
         Err(CliError::input(
             "--tui needs a terminal: stdout is not one (run without --tui, or in a terminal or tmux)",
         ))
+    } else {
+        Err(CliError::input(format!(
+            "{what} needs a terminal: stdout is not one (use --print or --png for a snapshot)"
+        )))
     }
 }
 
@@ -39,7 +44,7 @@ pub fn start(
     recording: Option<&Path>,
     flags: &(Arc<AtomicBool>, Arc<AtomicBool>),
 ) -> Result<LiveView, CliError> {
-    check_terminal()?;
+    check_terminal("--tui")?;
     let board = Arc::new(Telemetry::new());
     let done = Arc::new(AtomicBool::new(false));
     let info = RunInfo {

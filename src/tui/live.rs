@@ -271,18 +271,30 @@ fn apply(c: &Controls, cmd: Command) {
     }
 }
 
-/// Run the live view until `controls.done` (the run has ended). The terminal is restored
-/// when this returns, whatever the path.
-pub fn run(info: RunInfo, c: Controls) -> Result<(), String> {
-    let mut guard = TerminalGuard::enter()?;
-    let mut m = ViewModel::new(info);
-    let mut seen = 0u64;
-    let mut last_margin = Instant::now() - Duration::from_secs(1);
-    let mut last_stat = last_margin;
-    loop {
-        let frame_start = Instant::now();
-        if let Some(t) = c.telemetry.latest_after(seen) {
-            seen = t.seq;
+/// Feeds a [`ViewModel`] from the board: the newest tick, the events, the prompt and the
+/// counters every frame; the margin at 4 Hz and the recording's size at 2 Hz.
+pub struct Feed {
+    seen: u64,
+    last_margin: Instant,
+    last_stat: Instant,
+}
+
+impl Default for Feed {
+    fn default() -> Self {
+        let long_ago = Instant::now() - Duration::from_secs(1);
+        Feed {
+            seen: 0,
+            last_margin: long_ago,
+            last_stat: long_ago,
+        }
+    }
+}
+
+impl Feed {
+    /// Bring `m` up to date with the run (the view's side; never touches the tick).
+    pub fn pump(&mut self, c: &Controls, m: &mut ViewModel) {
+        if let Some(t) = c.telemetry.latest_after(self.seen) {
+            self.seen = t.seq;
             m.ingest_tick(&t);
         }
         for e in c.telemetry.drain_events() {
@@ -292,21 +304,33 @@ pub fn run(info: RunInfo, c: Controls) -> Result<(), String> {
         m.prompt = c.telemetry.prompt();
         m.events_dropped = c.telemetry.events_dropped();
         m.recorder_dropped = c.telemetry.recorder_dropped();
-        if last_margin.elapsed().as_secs_f64() >= MARGIN_S {
+        if self.last_margin.elapsed().as_secs_f64() >= MARGIN_S {
             if let Some(cfg) = c.telemetry.config() {
                 m.adopt_config(&cfg);
-                m.margin = live_margin(&cfg, &m);
+                m.margin = live_margin(&cfg, m);
             }
-            last_margin = Instant::now();
+            self.last_margin = Instant::now();
         }
-        if last_stat.elapsed().as_secs_f64() >= 0.5 {
+        if self.last_stat.elapsed().as_secs_f64() >= 0.5 {
             m.recording_bytes = c
                 .recording
                 .as_ref()
                 .and_then(|p| std::fs::metadata(p).ok())
                 .map(|md| md.len());
-            last_stat = Instant::now();
+            self.last_stat = Instant::now();
         }
+    }
+}
+
+/// Run the live view until `controls.done` (the run has ended). The terminal is restored
+/// when this returns, whatever the path.
+pub fn run(info: RunInfo, c: Controls) -> Result<(), String> {
+    let mut guard = TerminalGuard::enter()?;
+    let mut m = ViewModel::new(info);
+    let mut feed = Feed::default();
+    loop {
+        let frame_start = Instant::now();
+        feed.pump(&c, &mut m);
         guard
             .terminal
             .draw(|f| super::panels::draw(f, &m))
@@ -332,6 +356,25 @@ pub fn run(info: RunInfo, c: Controls) -> Result<(), String> {
             }
         }
     }
+}
+
+/// The view without a terminal (benchmarks): feed and draw into ratatui's `TestBackend`
+/// (`cols`×`rows`) every frame until `done`; returns the frames drawn.
+pub fn run_headless(info: RunInfo, c: Controls, cols: u16, rows: u16) -> Result<u64, String> {
+    let mut term =
+        Terminal::new(ratatui::backend::TestBackend::new(cols, rows)).map_err(|e| e.to_string())?;
+    let mut m = ViewModel::new(info);
+    let mut feed = Feed::default();
+    let mut frames = 0;
+    while !c.done.load(Ordering::Acquire) {
+        let t0 = Instant::now();
+        feed.pump(&c, &mut m);
+        term.draw(|f| super::panels::draw(f, &m))
+            .map_err(|e| e.to_string())?;
+        frames += 1;
+        std::thread::sleep(Duration::from_secs_f64(FRAME_S).saturating_sub(t0.elapsed()));
+    }
+    Ok(frames)
 }
 
 #[cfg(test)]

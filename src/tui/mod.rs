@@ -5,11 +5,13 @@
 //!
 //! - [`model`]: what is shown (pure data, built from ticks and events);
 //! - [`panels`]: the widgets that draw it (tested on ratatui's `TestBackend`);
-//! - [`live`]: the terminal, the keys and the render loop of a live run.
+//! - [`live`]: the terminal, the keys and the render loop of a live run;
+//! - [`playback`]: a recording in the same view (`emns view`).
 
 pub mod live;
 pub mod model;
 pub mod panels;
+pub mod playback;
 
 #[cfg(test)]
 mod tests {

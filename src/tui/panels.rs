@@ -414,7 +414,11 @@ pub fn coils(f: &mut Frame, r: Rect, m: &ViewModel) {
             Line::from(vec![
                 Span::styled(format!("{:+6.2} A", s.cmd_a[c]), coil_style(sat, ratio)),
                 Span::styled(format!(" m{:+6.2}", s.meas_a[c]), DIM),
-                Span::raw(format!(" I²t{:3.0}%", 100.0 * thermal)),
+                Span::raw(if thermal.is_finite() {
+                    format!(" I²t{:3.0}%", 100.0 * thermal)
+                } else {
+                    " I²t  —".to_string() // a recording keeps only the highest level
+                }),
                 Span::styled(
                     if sat { " SAT" } else { "" },
                     Style::new().fg(Color::Red).add_modifier(Modifier::BOLD),
@@ -423,38 +427,33 @@ pub fn coils(f: &mut Frame, r: Rect, m: &ViewModel) {
         })
         .collect();
     f.render_widget(Paragraph::new(text), cols[2]);
-    let mut norms = vec![
-        Span::raw(format!(
-            "‖i‖₂ {:.2} A  ‖i‖∞ {:.2} A  κ {:.1}  ",
-            s.norm2_a, s.norm_inf_a, s.condition
-        )),
-        Span::styled(
-            format!("{}/{}", s.strategy, s.policy),
-            Style::new().fg(Color::Cyan),
-        ),
-    ];
+    let norms = Line::from(format!(
+        "‖i‖₂ {:.2} A  ‖i‖∞ {:.2} A  κ {:.1}",
+        s.norm2_a, s.norm_inf_a, s.condition
+    ));
+    let mut more = vec![Span::styled(
+        format!("{}/{}  ", s.strategy, s.policy),
+        Style::new().fg(Color::Cyan),
+    )];
     if !s.shadow.is_empty() {
-        norms.push(Span::raw(format!(
-            "  shadow {} ‖i‖₂ {:.2} A",
+        more.push(Span::raw(format!(
+            "shadow {} ‖i‖₂ {:.2} A  ",
             s.shadow, s.shadow_norm2_a
         )));
     }
     // the run's task (all agents stacked), after the per-agent shares
     if let Some((who, v, _)) = m.margin.as_ref().and_then(|g| g.who.last()) {
         if who.contains('+') {
-            norms.push(Span::raw(format!("  margin all {v:+.1} A")));
+            more.push(Span::raw(format!("margin all {v:+.1} A  ")));
         }
     }
     if s.infeasible {
-        norms.push(Span::styled(
-            "  INFEASIBLE",
+        more.push(Span::styled(
+            "INFEASIBLE",
             Style::new().fg(Color::Red).add_modifier(Modifier::BOLD),
         ));
     }
-    f.render_widget(
-        Paragraph::new(Line::from(norms)).wrap(Wrap { trim: true }),
-        rows[1],
-    );
+    f.render_widget(Paragraph::new(vec![norms, Line::from(more)]), rows[1]);
 }
 
 fn coil_style(saturated: bool, ratio: f64) -> Style {

@@ -1,0 +1,476 @@
+//! `emns view LOG.mcap`: play a recording back in the live status view. One streaming pass
+//! turns the recording's per-tick channels into the view's frames (decimated to at most
+//! [`MAX_FRAMES`], so memory stays bounded for a whole day's file) and collects its events;
+//! `--at S --print` prints the view at one time as text instead (no terminal needed).
+
+use super::window::WindowArgs;
+use super::CliError;
+use crate::record::reader::{field, numbers, Log};
+use crate::record::schema as sch;
+use crate::runtime::sample::{EventKind, RunEvent, TickSample};
+use crate::tui::model::RunInfo;
+use crate::tui::playback::{Frame, Playback, MAX_FRAMES};
+use std::collections::VecDeque;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct ViewArgs {
+    /// The recording (or the files of a split recording).
+    #[arg(required = true)]
+    log: Vec<PathBuf>,
+    #[command(flatten)]
+    window: WindowArgs,
+    /// Start (or, with --print, show) at this run time (s).
+    #[arg(long, value_name = "S")]
+    at: Option<f64>,
+    /// Playback speed (× real time).
+    #[arg(long, value_name = "F", default_value_t = 1.0)]
+    speed: f64,
+    /// Print the view at --at as text (COLSxROWS, default 100x30) and exit.
+    #[arg(long, value_name = "COLSxROWS", num_args = 0..=1, default_missing_value = "100x30")]
+    print: Option<String>,
+    /// Render the view at --at into a PNG (the size of --print, default 100x30) and exit.
+    #[arg(long, value_name = "OUT.png")]
+    png: Option<PathBuf>,
+}
+
+const ANGLES: [&str; 4] = ["alpha", "beta", "phi", "theta"];
+
+fn static_name(name: &str, known: &[&'static str]) -> &'static str {
+    known.iter().find(|k| **k == name).copied().unwrap_or("")
+}
+
+fn policy_name(name: &str) -> &'static str {
+    crate::allocation::SaturationPolicy::from_name(name).map_or("", |p| p.name())
+}
+
+fn safety_code(state: &str) -> u8 {
+    match state {
+        "normal" => 0,
+        "holding" => 1,
+        "ramp_down" => 2,
+        _ => 3,
+    }
+}
+
+fn fill_array(dst: &mut [f64], v: &serde_json::Value, key: &str) {
+    if let Some(xs) = numbers(v, key) {
+        for (d, x) in dst.iter_mut().zip(xs) {
+            *d = x;
+        }
+    }
+}
+
+/// Read a recording into frames and events (one pass over the per-tick channels, one over
+/// the events, log and safety channels).
+pub fn load(log: &Log) -> Result<Playback, CliError> {
+    let e = |e: crate::record::reader::ReadError| CliError::input(e.to_string());
+    let names = log.agent_names();
+    let na = names.len().min(crate::runtime::sample::SAMPLE_MAX_AGENTS);
+    let (t0, t1) = log.time_span_s();
+    let frame_dt = (0.05f64).max((t1 - t0) / MAX_FRAMES as f64);
+    let mut topics = vec![
+        sch::ALLOCATION.to_string(),
+        sch::COILS_COMMAND.to_string(),
+        sch::COILS_MEASURED.to_string(),
+        sch::LOOP.to_string(),
+    ];
+    for n in &names[..na] {
+        topics.push(sch::agent_state(n));
+        topics.push(sch::agent_setpoint(n));
+        topics.push(sch::agent_control(n));
+    }
+    // the safety state is recorded every few ticks and at every event
+    let mut safety: Vec<(f64, u8, f64)> = Vec::new();
+    let mut events: Vec<RunEvent> = Vec::new();
+    let mut side = Vec::new();
+    for t in [sch::SAFETY, sch::EVENTS, sch::SCRIPT_LOG] {
+        if log.topic_id(t).is_some() {
+            side.push(t.to_string());
+        }
+    }
+    log.scan(&side, |k, v| {
+        let t = field(&v, "t_s")
+            .or_else(|| {
+                field(&v, "timestamp.sec")
+                    .map(|s| s + field(&v, "timestamp.nsec").unwrap_or(0.0) * 1e-9)
+            })
+            .unwrap_or(0.0);
+        let s = |key: &str| {
+            v.get(key)
+                .and_then(|x| x.as_str())
+                .unwrap_or("")
+                .to_string()
+        };
+        match side[k].as_str() {
+            sch::SAFETY => {
+                safety.push((
+                    t,
+                    safety_code(&s("state")),
+                    field(&v, "thermal_max").unwrap_or(0.0),
+                ));
+                let text = s("event");
+                if !text.is_empty() {
+                    events.push(RunEvent {
+                        t_s: t,
+                        kind: EventKind::Safety,
+                        text,
+                    });
+                }
+            }
+            sch::EVENTS => {
+                let kind = match s("kind").as_str() {
+                    "mark" => EventKind::Mark,
+                    "release" => EventKind::Release,
+                    "control" => EventKind::Control,
+                    "param" => EventKind::Param,
+                    "preflight" => EventKind::Preflight,
+                    "expect" => EventKind::Expect {
+                        passed: v.get("passed").and_then(|b| b.as_bool()).unwrap_or(false),
+                    },
+                    // safety events come from the safety channel (with the text)
+                    _ => return Ok(()),
+                };
+                events.push(RunEvent {
+                    t_s: t,
+                    kind,
+                    text: s("label"),
+                });
+            }
+            _ => events.push(RunEvent {
+                t_s: t,
+                kind: EventKind::Log {
+                    level: s("name"),
+                    file: s("file"),
+                    line: field(&v, "line").unwrap_or(0.0) as u32,
+                },
+                text: s("message"),
+            }),
+        }
+        Ok(())
+    })
+    .map_err(e)?;
+    events.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+    let mut frames: Vec<Frame> = Vec::new();
+    let mut next_t = f64::NEG_INFINITY;
+    let mut jitter: VecDeque<f64> = VecDeque::with_capacity(201);
+    let mut overruns = 0u64;
+    let mut safety_i = 0usize;
+    log.aligned(&topics, |_, row| {
+        let (alloc, cmd, meas, lp) = (&row[0], &row[1], &row[2], &row[3]);
+        let t = field(alloc, "t_s").unwrap_or(0.0);
+        let jit = field(lp, "jitter_s").unwrap_or(0.0);
+        if jitter.len() == 200 {
+            jitter.pop_front();
+        }
+        jitter.push_back(jit);
+        let overrun = lp.get("overrun").and_then(|b| b.as_bool()).unwrap_or(false);
+        overruns += u64::from(overrun);
+        if t < next_t {
+            return Ok(());
+        }
+        next_t = t + frame_dt;
+        let mut s = TickSample {
+            t_s: t,
+            tick: field(lp, "tick").unwrap_or(0.0) as u64,
+            n_agents: na,
+            ..TickSample::default()
+        };
+        let str_of = |v: &serde_json::Value, k: &str| {
+            v.get(k).and_then(|x| x.as_str()).unwrap_or("").to_string()
+        };
+        s.strategy = static_name(
+            &str_of(alloc, "strategy"),
+            &crate::allocation::STRATEGY_NAMES,
+        );
+        s.shadow = static_name(
+            &str_of(alloc, "shadow_strategy"),
+            &crate::allocation::STRATEGY_NAMES,
+        );
+        s.policy = policy_name(&str_of(alloc, "policy"));
+        s.controlling = alloc
+            .get("controlling")
+            .and_then(|b| b.as_bool())
+            .unwrap_or(false);
+        s.infeasible = alloc
+            .get("infeasible")
+            .and_then(|b| b.as_bool())
+            .unwrap_or(false);
+        s.norm2_a = field(alloc, "norm2_a").unwrap_or(f64::NAN);
+        s.norm_inf_a = field(alloc, "norm_inf_a").unwrap_or(f64::NAN);
+        s.condition = field(alloc, "condition").unwrap_or(f64::NAN);
+        s.shadow_norm2_a = field(alloc, "shadow_norm2_a").unwrap_or(f64::NAN);
+        fill_array(&mut s.alloc_a, alloc, "currents_a");
+        fill_array(&mut s.limits_a, alloc, "limits_a");
+        if let Some(b) = alloc.get("saturated").and_then(|x| x.as_array()) {
+            for (d, x) in s.saturated.iter_mut().zip(b) {
+                *d = x.as_bool().unwrap_or(false);
+            }
+        }
+        fill_array(&mut s.cmd_a, cmd, "currents_a");
+        fill_array(&mut s.meas_a, meas, "currents_a");
+        s.n_coils = numbers(cmd, "currents_a")
+            .map_or(0, |v| v.len())
+            .min(s.cmd_a.len());
+        s.period_s = field(lp, "period_s").unwrap_or(0.0);
+        s.jitter_s = jit;
+        s.overrun = overrun;
+        s.latency_s = field(lp, "latency_s").unwrap_or(f64::NAN);
+        while safety_i + 1 < safety.len() && safety[safety_i + 1].0 <= t {
+            safety_i += 1;
+        }
+        if let Some((ts, st, th)) = safety.get(safety_i) {
+            if *ts <= t {
+                s.safety_state = *st;
+                s.thermal_max = *th;
+            }
+        }
+        for k in 0..na {
+            let (st, sp, c) = (&row[4 + 3 * k], &row[5 + 3 * k], &row[6 + 3 * k]);
+            let a = &mut s.agents[k];
+            for (i, n) in ANGLES.iter().enumerate() {
+                a.true_rad[i] = field(st, &format!("true_rad.{n}")).unwrap_or(f64::NAN);
+                a.meas_rad[i] = field(st, &format!("measured_rad.{n}")).unwrap_or(f64::NAN);
+                a.rate_rad_s[i] = field(st, &format!("rate_rad_s.{n}")).unwrap_or(f64::NAN);
+            }
+            for (i, n) in ["x", "y", "z"].iter().enumerate() {
+                a.magnet_m[i] = field(st, &format!("magnet_m.{n}")).unwrap_or(f64::NAN);
+            }
+            a.released = st
+                .get("released")
+                .and_then(|b| b.as_bool())
+                .unwrap_or(false);
+            a.active = st.get("active").and_then(|b| b.as_bool()).unwrap_or(false);
+            for (i, n) in ["alpha", "beta", "alpha_rate", "beta_rate"]
+                .iter()
+                .enumerate()
+            {
+                a.setpoint[i] = field(sp, n).unwrap_or(0.0);
+            }
+            a.output = [
+                field(c, "u_alpha").unwrap_or(0.0),
+                field(c, "u_beta").unwrap_or(0.0),
+            ];
+            a.integrator = [
+                field(c, "integrator_alpha").unwrap_or(0.0),
+                field(c, "integrator_beta").unwrap_or(0.0),
+            ];
+            a.integrator_on = c
+                .get("integrator_on")
+                .and_then(|b| b.as_bool())
+                .unwrap_or(false);
+            a.lever_m = field(c, "lever_m").unwrap_or(0.0);
+            a.moment_am2 = field(c, "moment_am2").unwrap_or(0.0);
+            a.field_cmd_t = field(c, "field_cmd_t").unwrap_or(0.0);
+            if k == 0 {
+                s.field_paradigm = c.get("paradigm").and_then(|p| p.as_str()) == Some("field");
+            }
+        }
+        let mut v: Vec<f64> = jitter.iter().copied().collect();
+        v.sort_by(|a, b| a.total_cmp(b));
+        let p99 = v[((v.len() as f64 - 1.0) * 0.99).round() as usize];
+        if frames.len() < MAX_FRAMES + 1 {
+            frames.push(Frame {
+                sample: s,
+                jitter_p99_s: p99,
+                overruns,
+            });
+        }
+        Ok(())
+    })
+    .map_err(e)?;
+    let run = log.meta("emns.run");
+    let get = |k: &str| run.and_then(|m| m.get(k)).cloned().unwrap_or_default();
+    let setup = crate::sim::setup::find_setup(&get("setup")).ok();
+    let coils = match &setup {
+        Some(s) if s.system.coils.len() == frames.first().map_or(0, |f| f.sample.n_coils) => {
+            s.system.coils.iter().map(|c| c.name.clone()).collect()
+        }
+        _ => (0..frames.first().map_or(0, |f| f.sample.n_coils))
+            .map(|k| format!("coil{k}"))
+            .collect(),
+    };
+    let config = setup.and_then(|setup| {
+        let model = crate::record::replay::controller_model(log, None).ok()?;
+        let last = frames.last()?;
+        let paradigm = if last.sample.field_paradigm {
+            crate::runtime::controller::RunParadigm::Field(last.sample.agents[0].field_cmd_t.abs())
+        } else {
+            crate::runtime::controller::RunParadigm::Torque
+        };
+        let mut cfg = crate::runtime::controller::LoopConfig::new(paradigm, setup.agents.len());
+        if !last.sample.strategy.is_empty() {
+            cfg.allocation = last.sample.strategy.to_string();
+        }
+        (setup.agents.len() == na).then(|| crate::runtime::telemetry::LiveConfig {
+            limits_a: last.sample.limits_a[..last.sample.n_coils].to_vec(),
+            model,
+            cfg,
+            backend: "recording".into(),
+            hardware: false,
+            setup,
+        })
+    });
+    let script = log
+        .meta("emns.script")
+        .and_then(|m| m.get("path"))
+        .cloned()
+        .unwrap_or_else(|| get("command"));
+    Ok(Playback {
+        info: RunInfo {
+            script,
+            setup: get("setup"),
+            backend: format!("recording ({})", get("clock")),
+            clock: "playback".into(),
+            agents: names[..na].to_vec(),
+            coils,
+            recording: Some(log.name()),
+        },
+        frames,
+        events,
+        config,
+    })
+}
+
+fn render_buffer(p: &Playback, t: f64, size: &str) -> Result<ratatui::buffer::Buffer, CliError> {
+    let (w, h) = size
+        .split_once('x')
+        .and_then(|(w, h)| Some((w.parse::<u16>().ok()?, h.parse::<u16>().ok()?)))
+        .filter(|(w, h)| *w >= 40 && *h >= 12 && *w <= 500 && *h <= 200)
+        .ok_or_else(|| CliError::input(format!("--print {size}: write COLSxROWS, e.g. 100x30")))?;
+    let mut m = p.model_at(t);
+    m.playback = Some((t, 1.0, false));
+    let mut term = ratatui::Terminal::new(ratatui::backend::TestBackend::new(w, h))
+        .map_err(|e| CliError::input(e.to_string()))?;
+    term.draw(|f| crate::tui::panels::draw(f, &m))
+        .map_err(|e| CliError::input(e.to_string()))?;
+    Ok(term.backend().buffer().clone())
+}
+
+/// The buffer as text, one line per row, trailing blanks trimmed.
+pub fn buffer_text(b: &ratatui::buffer::Buffer) -> String {
+    let mut out = String::new();
+    for y in 0..b.area.height {
+        let mut line = String::new();
+        for x in 0..b.area.width {
+            line.push_str(b[(x, y)].symbol());
+        }
+        out.push_str(line.trim_end());
+        out.push('\n');
+    }
+    out
+}
+
+fn rgb(c: ratatui::style::Color, default: (u8, u8, u8)) -> (u8, u8, u8) {
+    use ratatui::style::Color as C;
+    match c {
+        C::Reset => default,
+        C::Black => (0, 0, 0),
+        C::Red => (205, 49, 49),
+        C::Green => (13, 188, 121),
+        C::Yellow => (229, 229, 16),
+        C::Blue => (36, 114, 200),
+        C::Magenta => (188, 63, 188),
+        C::Cyan => (17, 168, 205),
+        C::Gray => (204, 204, 204),
+        C::DarkGray => (118, 118, 118),
+        C::LightRed => (241, 76, 76),
+        C::LightGreen => (35, 209, 139),
+        C::LightYellow => (245, 245, 67),
+        C::LightBlue => (59, 142, 234),
+        C::LightMagenta => (214, 112, 214),
+        C::LightCyan => (41, 184, 219),
+        C::White => (242, 242, 242),
+        C::Rgb(r, g, b) => (r, g, b),
+        C::Indexed(_) => default,
+    }
+}
+
+/// Draw the buffer as a terminal screenshot (9×18 px cells, dark background, the bundled
+/// font).
+pub fn buffer_png(b: &ratatui::buffer::Buffer, out: &std::path::Path) -> Result<(), CliError> {
+    use plotters::prelude::*;
+    use plotters::style::text_anchor::{HPos, Pos, VPos};
+    super::plot::register_font();
+    let (cw, ch) = (9u32, 18u32);
+    let (w, h) = (u32::from(b.area.width) * cw, u32::from(b.area.height) * ch);
+    let fail = super::plot::err(out);
+    let root = BitMapBackend::new(out, (w, h)).into_drawing_area();
+    let bg0 = (30, 30, 30);
+    let fg0 = (212, 212, 212);
+    root.fill(&RGBColor(bg0.0, bg0.1, bg0.2)).map_err(&fail)?;
+    for y in 0..b.area.height {
+        for x in 0..b.area.width {
+            let cell = &b[(x, y)];
+            let mut fg = rgb(cell.fg, fg0);
+            let mut bg = rgb(cell.bg, bg0);
+            if cell.modifier.contains(ratatui::style::Modifier::REVERSED) {
+                std::mem::swap(&mut fg, &mut bg);
+            }
+            let (px, py) = ((u32::from(x) * cw) as i32, (u32::from(y) * ch) as i32);
+            if bg != bg0 {
+                root.draw(&Rectangle::new(
+                    [(px, py), (px + cw as i32, py + ch as i32)],
+                    RGBColor(bg.0, bg.1, bg.2).filled(),
+                ))
+                .map_err(&fail)?;
+            }
+            let sym = cell.symbol();
+            if sym.trim().is_empty() {
+                continue;
+            }
+            let style = ("sans-serif", 15)
+                .into_font()
+                .color(&RGBColor(fg.0, fg.1, fg.2))
+                .pos(Pos::new(HPos::Center, VPos::Center));
+            root.draw(&Text::new(
+                sym.to_string(),
+                (px + cw as i32 / 2, py + ch as i32 / 2),
+                style,
+            ))
+            .map_err(&fail)?;
+        }
+    }
+    root.present().map_err(&fail)?;
+    Ok(())
+}
+
+pub fn run(a: ViewArgs) -> Result<(), CliError> {
+    if !(a.speed.is_finite() && a.speed > 0.0) {
+        return Err(CliError::input(format!(
+            "--speed {}: a positive factor",
+            a.speed
+        )));
+    }
+    let log = a.window.open(&a.log)?;
+    let p = load(&log)?;
+    if p.frames.is_empty() {
+        return Err(CliError::input(format!(
+            "{}: no ticks to show (the recording has no per-tick channels in this window)",
+            log.name()
+        )));
+    }
+    let (t0, t1) = p.span_s();
+    let at = a.at.unwrap_or(t0);
+    if !(at.is_finite()) {
+        return Err(CliError::input("--at: a run time in s"));
+    }
+    if a.print.is_some() || a.png.is_some() {
+        let size = a.print.as_deref().unwrap_or("100x30");
+        let b = render_buffer(&p, at.clamp(t0, t1), size)?;
+        if let Some(out) = &a.png {
+            buffer_png(&b, out)?;
+            println!(
+                "{}: the view at t = {:.2} s",
+                out.display(),
+                at.clamp(t0, t1)
+            );
+        }
+        if a.print.is_some() {
+            print!("{}", buffer_text(&b));
+        }
+        return Ok(());
+    }
+    super::tui_run::check_terminal("emns view")?;
+    crate::tui::playback::run(&p, at, a.speed).map_err(CliError::input)
+}
