@@ -270,7 +270,7 @@ fn emns_view_plays_a_recording_in_the_same_panels_and_q_leaves_it() {
     let s = t.wait_for(20.0, "the playback view", |s| s.contains("▶ ×2"));
     assert!(s.contains(" left ") && s.contains("coil7"), "{s}");
     t.run(&["send-keys", "-t", "emns", " "]);
-    t.wait_for(10.0, "paused", |s| s.contains("⏸ ×2"));
+    t.wait_for(10.0, "paused", |s| s.contains("paused ×2"));
     t.run(&["send-keys", "-t", "emns", "q"]);
     assert_eq!(wait_exit(&exit_file, 20.0), 0);
     let modes = t.run(&[
