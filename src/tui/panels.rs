@@ -108,7 +108,12 @@ pub fn header(f: &mut Frame, r: Rect, m: &ViewModel) {
     }
     if let Some(p) = &m.playback {
         l1.push(Span::styled(
-            format!("  {} ×{} at {:.2} s", if p.2 { "▶" } else { "paused" }, p.1, p.0),
+            format!(
+                "  {} ×{} at {:.2} s",
+                if p.2 { "▶" } else { "paused" },
+                p.1,
+                p.0
+            ),
             Style::new().fg(Color::Cyan),
         ));
     }
