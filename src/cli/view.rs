@@ -302,7 +302,10 @@ pub fn load(log: &Log) -> Result<Playback, CliError> {
         if !last.sample.strategy.is_empty() {
             cfg.allocation = last.sample.strategy.to_string();
         }
-        (setup.agents.len() == na).then(|| crate::runtime::telemetry::LiveConfig {
+        // the margin only when setup, calibration and recording agree on agents and coils
+        let n = setup.system.coils.len();
+        let fits = setup.agents.len() == na && model.n_coils() == n && last.sample.n_coils == n;
+        fits.then(|| crate::runtime::telemetry::LiveConfig {
             limits_a: last.sample.limits_a[..last.sample.n_coils].to_vec(),
             model,
             cfg,

@@ -341,8 +341,11 @@ pub fn run(info: RunInfo, c: Controls) -> Result<(), String> {
         let budget = Duration::from_secs_f64(FRAME_S).saturating_sub(frame_start.elapsed());
         let deadline = Instant::now() + budget;
         loop {
+            // never past the frame's deadline: a terminal that has gone away (a closed pty,
+            // a dropped SSH session) can report input without end, and this loop then spun
+            // forever without seeing `done`; bounded, every frame checks `done` and draws
             let left = deadline.saturating_duration_since(Instant::now());
-            if !event::poll(left).map_err(|e| format!("--tui: input: {e}"))? {
+            if left.is_zero() || !event::poll(left).map_err(|e| format!("--tui: input: {e}"))? {
                 break;
             }
             match event::read().map_err(|e| format!("--tui: input: {e}"))? {

@@ -38,11 +38,21 @@ pub struct Playback {
 }
 
 impl Playback {
-    /// (first, last) frame time (s).
+    /// (earliest, latest) finite frame time (s); (0, 0) without frames. Always lo ≤ hi,
+    /// whatever a damaged recording holds.
     pub fn span_s(&self) -> (f64, f64) {
-        match (self.frames.first(), self.frames.last()) {
-            (Some(a), Some(b)) => (a.sample.t_s, b.sample.t_s),
-            _ => (0.0, 0.0),
+        let (lo, hi) = self
+            .frames
+            .iter()
+            .map(|f| f.sample.t_s)
+            .filter(|t| t.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), t| {
+                (lo.min(t), hi.max(t))
+            });
+        if lo <= hi {
+            (lo, hi)
+        } else {
+            (0.0, 0.0)
         }
     }
 
@@ -61,7 +71,9 @@ impl Playback {
         }
         let i = self.index_at(t);
         let now = self.frames[i].sample.t_s;
-        let first = self.frames[..=i].partition_point(|f| f.sample.t_s < now - HISTORY_S);
+        let first = self.frames[..=i]
+            .partition_point(|f| f.sample.t_s < now - HISTORY_S)
+            .min(i);
         for f in &self.frames[first..=i] {
             m.ingest_tick(&live_tick(f));
         }
@@ -80,7 +92,7 @@ fn live_tick(f: &Frame) -> LiveTick {
     let mut t = LiveTick {
         sample: f.sample,
         overruns: f.overruns,
-        seq: f.sample.tick + 1,
+        seq: f.sample.tick.saturating_add(1),
         ..LiveTick::default()
     };
     // a recording keeps only the highest coil's I²t level
