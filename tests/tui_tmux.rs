@@ -286,3 +286,46 @@ fn emns_view_plays_a_recording_in_the_same_panels_and_q_leaves_it() {
     assert!(err.contains("emns view needs a terminal"), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn after_its_terminal_is_lost_the_run_ends_with_a_finalized_recording_and_the_process_exits() {
+    let dir = tmp("lost");
+    let rec = dir.join("lost.mcap");
+    let exit_file = dir.join("exit");
+    let t = Tmux::new("lost");
+    start_in_tmux(
+        &t,
+        &format!(
+            "script experiments/octomag_2x3d_circles.rhai --tui --speed 2 --record {}",
+            rec.display()
+        ),
+        &exit_file,
+        80,
+        24,
+    );
+    t.wait_for(60.0, "the first agent active", |s| s.contains(" active "));
+    // the terminal goes away (as when an SSH session drops): the pty is closed
+    t.run(&["kill-server"]);
+    let rec_s = rec.to_str().expect("utf-8").to_string();
+    let alive = || {
+        Command::new("pgrep")
+            .args(["-f", &rec_s])
+            .output()
+            .map(|o| !o.stdout.is_empty())
+            .unwrap_or(false)
+    };
+    let t0 = Instant::now();
+    while alive() {
+        assert!(
+            t0.elapsed().as_secs_f64() < 45.0,
+            "emns still runs 45 s after its terminal went away"
+        );
+        std::thread::sleep(Duration::from_millis(200));
+    }
+    // the run went on to its end and ramped down (a lost terminal does not abort it yet):
+    // the recording is finalized
+    let (c, out, err) = common::emns(&["inspect", &rec_s]);
+    assert_eq!(c, 0, "{out}{err}");
+    assert!(out.contains("complete"), "{out}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

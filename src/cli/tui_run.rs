@@ -82,23 +82,37 @@ pub fn start(
 impl LiveView {
     /// The run has ended: let the view draw its last frame, leave, and restore the terminal.
     pub fn finish(mut self) -> Result<(), String> {
+        self.stop()
+    }
+
+    /// Ask the view to leave and wait for it at most 2 s: a view whose terminal has gone
+    /// away (a closed pty) can spin inside the terminal library and never return, and the
+    /// process must still end (the run is over, the coils are at zero).
+    fn stop(&mut self) -> Result<(), String> {
         self.done.store(true, Ordering::Release);
-        match self.thread.take().map(|t| t.join()) {
-            Some(Ok(r)) => r,
-            Some(Err(_)) => {
+        let Some(t) = self.thread.take() else {
+            return Ok(());
+        };
+        let t0 = std::time::Instant::now();
+        while !t.is_finished() && t0.elapsed().as_secs_f64() < 2.0 {
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+        if !t.is_finished() {
+            live::restore_terminal();
+            return Err("the live view did not stop within 2 s (its terminal is gone?)".into());
+        }
+        match t.join() {
+            Ok(r) => r,
+            Err(_) => {
                 live::restore_terminal();
                 Err("the live view panicked (the run itself ended normally)".into())
             }
-            None => Ok(()),
         }
     }
 }
 
 impl Drop for LiveView {
     fn drop(&mut self) {
-        self.done.store(true, Ordering::Release);
-        if let Some(t) = self.thread.take() {
-            let _ = t.join();
-        }
+        let _ = self.stop();
     }
 }
