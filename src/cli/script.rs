@@ -135,15 +135,7 @@ fn install_ctrl_c() -> (Arc<AtomicBool>, Arc<AtomicBool>) {
 }
 
 pub fn run(a: ScriptArgs) -> Result<(), CliError> {
-    if !(a.speed.is_finite() && a.speed > 0.0 && a.speed <= 1000.0) {
-        return Err(CliError::input(format!(
-            "--speed {}: a factor of real time in (0, 1000]",
-            a.speed
-        )));
-    }
-    if a.tui {
-        super::tui_run::check_terminal("--tui")?;
-    }
+    super::tui_run::check_args(a.tui, a.speed)?;
     let interrupt = install_ctrl_c();
     let view = if a.tui {
         let clock = if a.realtime {

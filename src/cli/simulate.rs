@@ -118,15 +118,7 @@ fn agent_index(setup: &Setup, name: &str) -> Result<usize, CliError> {
 
 /// Run the simulation; returns the records (used by tests through the CLI only).
 pub fn run(a: SimulateArgs) -> Result<(), CliError> {
-    if !(a.speed.is_finite() && a.speed > 0.0 && a.speed <= 1000.0) {
-        return Err(CliError::input(format!(
-            "--speed {}: a factor of real time in (0, 1000]",
-            a.speed
-        )));
-    }
-    if a.tui {
-        super::tui_run::check_terminal("--tui")?;
-    }
+    super::tui_run::check_args(a.tui, a.speed)?;
     a.split.split(a.record.is_some())?;
     a.split.encoding(a.record.is_some())?;
     let setup = find_setup(&a.setup)?;

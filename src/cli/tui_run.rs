@@ -37,6 +37,20 @@ pub fn check_terminal(what: &str) -> Result<(), CliError> {
     }
 }
 
+/// The `--tui --speed F` arguments of `emns script` and `emns simulate`: a speed in
+/// (0, 1000] and, with `--tui`, a terminal.
+pub fn check_args(tui: bool, speed: f64) -> Result<(), CliError> {
+    if !(speed.is_finite() && speed > 0.0 && speed <= 1000.0) {
+        return Err(CliError::input(format!(
+            "--speed {speed}: a factor of real time in (0, 1000]"
+        )));
+    }
+    if tui {
+        check_terminal("--tui")?;
+    }
+    Ok(())
+}
+
 /// Start the view for a run of `script`; `flags` are the run's Ctrl-C flags.
 pub fn start(
     script: &Path,
