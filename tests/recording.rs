@@ -528,11 +528,27 @@ fn emns_simulate_records_too() {
 
 #[test]
 fn ctrl_c_ramps_down_and_finalizes_the_recording() {
+    signal_ramps_down_and_finalizes_the_recording("INT");
+}
+
+/// `kill` (SIGTERM) is a controlled stop like Ctrl-C, not a death with the coils on.
+#[test]
+fn sigterm_ramps_down_and_finalizes_the_recording() {
+    signal_ramps_down_and_finalizes_the_recording("TERM");
+}
+
+/// A lost terminal or SSH session (SIGHUP) is a controlled stop like Ctrl-C.
+#[test]
+fn sighup_ramps_down_and_finalizes_the_recording() {
+    signal_ramps_down_and_finalizes_the_recording("HUP");
+}
+
+fn signal_ramps_down_and_finalizes_the_recording(sig: &str) {
     let f = script(
-        "int.rhai",
+        &format!("sig_{sig}.rhai"),
         "let a = rig().agent(\"a\");\na.release();\nwait(30.0);\n",
     );
-    let out = tmp("int.mcap");
+    let out = tmp(&format!("sig_{sig}.mcap"));
     let child = std::process::Command::new(env!("CARGO_BIN_EXE_emns"))
         .args([
             "script",
@@ -548,12 +564,12 @@ fn ctrl_c_ramps_down_and_finalizes_the_recording() {
         .expect("spawn");
     std::thread::sleep(std::time::Duration::from_millis(1500));
     let _ = std::process::Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([&format!("-{sig}"), &child.id().to_string()])
         .status();
     let o = child.wait_with_output().expect("wait");
-    assert_eq!(o.status.code(), Some(1), "Ctrl-C is a stop");
+    assert_eq!(o.status.code(), Some(1), "SIG{sig} is a stop: {o:?}");
     let log = Log::read(&out).expect("reads");
-    assert!(log.complete, "finalized after Ctrl-C");
+    assert!(log.complete, "finalized after SIG{sig}");
     let end = log.meta("emns.end").expect("end");
     assert!(end["stop_reason"].contains("interrupted"), "{end:?}");
     let cmd = log.json("/coils/command").expect("cmd");

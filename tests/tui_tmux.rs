@@ -316,16 +316,152 @@ fn after_its_terminal_is_lost_the_run_ends_with_a_finalized_recording_and_the_pr
     };
     let t0 = Instant::now();
     while alive() {
+        // the run has ~25 s of schedule left (12 s of wall time at ×2): it must not finish
+        // them blind
         assert!(
-            t0.elapsed().as_secs_f64() < 45.0,
-            "emns still runs 45 s after its terminal went away"
+            t0.elapsed().as_secs_f64() < 8.0,
+            "emns still runs 8 s after its terminal went away"
         );
-        std::thread::sleep(Duration::from_millis(200));
+        std::thread::sleep(Duration::from_millis(100));
     }
-    // the run went on to its end and ramped down (a lost terminal does not abort it yet):
-    // the recording is finalized
+    // the lost terminal (SIGHUP, and the view's failing writes) is a controlled stop like
+    // Ctrl-C: the coils ramped down and the recording is finalized
     let (c, out, err) = common::emns(&["inspect", &rec_s]);
     assert_eq!(c, 0, "{out}{err}");
     assert!(out.contains("complete"), "{out}");
+    let log = emns::record::reader::Log::read(&rec).expect("reads");
+    let end = log.meta("emns.end").expect("end metadata");
+    assert!(
+        end.get("stop_reason")
+            .is_some_and(|r| r.contains("interrupted")),
+        "{end:?}"
+    );
+    let cmd = log.json("/coils/command").expect("commands");
+    let last = cmd.last().expect("ticks");
+    assert!(last["currents_a"]
+        .as_array()
+        .expect("currents")
+        .iter()
+        .all(|v| v == 0.0));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The emulator (a child of this test on loopback, killed on drop).
+struct Emulator(std::process::Child);
+
+impl Drop for Emulator {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+fn free_port() -> u16 {
+    std::net::UdpSocket::bind("127.0.0.1:0")
+        .and_then(|s| s.local_addr())
+        .map(|a| a.port())
+        .expect("a free loopback port")
+}
+
+#[test]
+fn on_the_udp_rig_the_release_prompt_is_in_the_view_and_r_confirms_it() {
+    let dir = tmp("release");
+    let rec = dir.join("release.mcap");
+    let exit_file = dir.join("exit");
+    let (dp, mp) = (free_port(), free_port());
+    let log = std::fs::File::create(dir.join("emulator.log")).expect("log");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_emns"))
+        .args([
+            "rig-emulator",
+            "--setup",
+            "octomag-1x3d",
+            "--driver-port",
+            &dp.to_string(),
+            "--mocap-to",
+            &format!("127.0.0.1:{mp}"),
+            "--duration",
+            "60",
+        ])
+        .stdin(std::process::Stdio::null())
+        .stdout(log.try_clone().expect("log"))
+        .stderr(log)
+        .spawn()
+        .expect("spawn the emulator");
+    let t0 = Instant::now();
+    while !std::fs::read_to_string(dir.join("emulator.log"))
+        .unwrap_or_default()
+        .contains("emulator:")
+    {
+        assert!(
+            child.try_wait().expect("wait").is_none() && t0.elapsed().as_secs_f64() < 10.0,
+            "the emulator did not start"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let _emulator = Emulator(child);
+    let script = dir.join("release.rhai");
+    std::fs::write(
+        &script,
+        "// setup: octomag-1x3d\n\
+         let a = rig().agent(\"a\");\n\
+         a.release();\n\
+         mark(\"released\");\n\
+         wait(3.0);\n\
+         expect_lt(a.stats(1.0).phi_max, deg(2.0), \"upright after the release\");\n",
+    )
+    .expect("script");
+    let t = Tmux::new("release");
+    start_in_tmux(
+        &t,
+        &format!(
+            "script {} --rig udp:driver=127.0.0.1:{dp},mocap=127.0.0.1:{mp} --tui --record {}",
+            script.display(),
+            rec.display()
+        ),
+        &exit_file,
+        100,
+        30,
+    );
+    // the operator prompt is in the view (not on stderr, which the view owns); the agent
+    // is not controlled until it is confirmed
+    let screen = t.wait_for(20.0, "the release prompt and the backend", |s| {
+        s.contains("release the pendulum of `a` now, then press r") && s.contains("udp")
+    });
+    assert!(
+        screen.contains("real time") && screen.contains("octomag-1x3d"),
+        "the clock and setup in the header:\n{screen}"
+    );
+    std::thread::sleep(Duration::from_millis(500));
+    let screen = t.screen();
+    assert!(
+        screen.contains("press r") && !screen.contains(" active "),
+        "waiting for the operator, nothing released:\n{screen}"
+    );
+    t.run(&["send-keys", "-t", "emns", "r"]);
+    t.wait_for(10.0, "the agent active after r", |s| {
+        s.contains(" active ") && !s.contains("press r")
+    });
+    // the script goes on (wait 3 s, its expectation) and ends normally
+    let code = wait_exit(&exit_file, 30.0);
+    let screen = t.screen();
+    assert_eq!(code, 0, "the run passes after the release:\n{screen}");
+    let log = emns::record::reader::Log::read(&rec).expect("finalized recording");
+    let events = log.json("/events").expect("events");
+    let release = events
+        .iter()
+        .find(|e| e["kind"] == "release")
+        .expect("a release event");
+    let released = events
+        .iter()
+        .find(|e| e["kind"] == "mark" && e["label"] == "released")
+        .expect("the mark after the release");
+    assert!(release["t_s"].as_f64() <= released["t_s"].as_f64());
+    let cmd = log.json("/coils/command").expect("commands");
+    let last = cmd.last().expect("ticks");
+    assert!(last["currents_a"]
+        .as_array()
+        .expect("currents")
+        .iter()
+        .all(|v| v == 0.0));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -120,9 +120,10 @@ fn parse_sets(sets: &[String]) -> Result<BTreeMap<String, String>, CliError> {
     Ok(m)
 }
 
-/// Ctrl-C: the first sets the abort flag (the script stops, the coils ramp down), the
-/// second sets the hard flag (the coils go to zero at once).
-fn install_ctrl_c() -> (Arc<AtomicBool>, Arc<AtomicBool>) {
+/// Ctrl-C, SIGTERM (`kill`) and SIGHUP (the terminal or SSH session went away): the first
+/// sets the abort flag (the script stops, the coils ramp down), the second sets the hard
+/// flag (the coils go to zero at once).
+pub(crate) fn install_ctrl_c() -> (Arc<AtomicBool>, Arc<AtomicBool>) {
     let abort = Arc::new(AtomicBool::new(false));
     let hard = Arc::new(AtomicBool::new(false));
     let (a, h) = (abort.clone(), hard.clone());

@@ -336,10 +336,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     let mut rows: Vec<TickRecord> = Vec::with_capacity(steps);
     // --tui: the view beside the run, the ticks paced at --speed × real time; q and z
     // take the Ctrl-C paths (flags checked between ticks)
-    let flags = (
-        std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false)),
-        std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false)),
-    );
+    let flags = super::script::install_ctrl_c();
     let view = if a.tui {
         let v = super::tui_run::start(
             std::path::Path::new("simulate"),
@@ -364,23 +361,35 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         .as_ref()
         .map(|_| crate::runtime::realtime::Pacer::new(rt.period_s() / a.speed, 0.0));
     let mut stop = StopReason::Completed;
+    // the paced loop's timing, for the view's loop panel (wall-clock period, wake-up
+    // lateness, overrun of the previous tick), as the script runner measures it
+    let mut last_wake_ns: Option<u64> = None;
+    let mut overran = false;
     for _ in 0..steps {
         if let Some(p) = &mut pacer {
-            p.wait();
-            use std::sync::atomic::Ordering;
-            if flags.1.load(Ordering::SeqCst) {
-                // z: the second-Ctrl-C path, zero at once
-                rt.request_stop(StopReason::Interrupt);
-                rt.request_stop(StopReason::Interrupt);
-                stop = StopReason::Interrupt;
-                break;
-            }
-            if flags.0.load(Ordering::SeqCst) {
-                stop = StopReason::Interrupt;
-                break;
-            }
+            let lateness_s = p.wait();
+            let wake_ns = crate::runtime::realtime::mono_ns();
+            let period_s = last_wake_ns.map_or(rt.period_s() / a.speed, |l| {
+                wake_ns.saturating_sub(l) as f64 * 1e-9
+            });
+            last_wake_ns = Some(wake_ns);
+            rt.note_loop_timing(period_s, lateness_s, overran);
+        }
+        use std::sync::atomic::Ordering;
+        if flags.1.load(Ordering::SeqCst) {
+            // z or a second Ctrl-C: zero at once
+            rt.request_stop(StopReason::Interrupt);
+            rt.request_stop(StopReason::Interrupt);
+            stop = StopReason::Interrupt;
+            break;
+        }
+        if flags.0.load(Ordering::SeqCst) {
+            // q, Ctrl-C, SIGTERM, SIGHUP: ramp down, keep the recording
+            stop = StopReason::Interrupt;
+            break;
         }
         let status = rt.tick();
+        overran = pacer.as_ref().is_some_and(|p| p.overran());
         rows.push(rt.record().clone());
         if status == TickStatus::Off {
             break;

@@ -151,6 +151,13 @@ pub fn load(log: &Log) -> Result<Playback, CliError> {
     })
     .map_err(e)?;
     events.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+    let run = log.meta("emns.run");
+    let get = |k: &str| run.and_then(|m| m.get(k)).cloned().unwrap_or_default();
+    let setup = crate::sim::setup::find_setup(&get("setup")).ok();
+    // every coil's I²t level, rebuilt tick by tick from the commanded currents with the
+    // safety monitor's own model (a recording keeps only the highest level); unknown
+    // (NaN) when the setup is not at hand or the recording does not start with the run
+    let mut thermal = Thermal::new(setup.as_ref());
     let mut frames: Vec<Frame> = Vec::new();
     let mut next_t = f64::NEG_INFINITY;
     let mut jitter: VecDeque<f64> = VecDeque::with_capacity(201);
@@ -166,6 +173,7 @@ pub fn load(log: &Log) -> Result<Playback, CliError> {
         jitter.push_back(jit);
         let overrun = lp.get("overrun").and_then(|b| b.as_bool()).unwrap_or(false);
         overruns += u64::from(overrun);
+        thermal.step(t, numbers(cmd, "currents_a").as_deref().unwrap_or(&[]));
         if t < next_t {
             return Ok(());
         }
@@ -274,14 +282,12 @@ pub fn load(log: &Log) -> Result<Playback, CliError> {
                 sample: s,
                 jitter_p99_s: p99,
                 overruns,
+                thermal: thermal.levels,
             });
         }
         Ok(())
     })
     .map_err(e)?;
-    let run = log.meta("emns.run");
-    let get = |k: &str| run.and_then(|m| m.get(k)).cloned().unwrap_or_default();
-    let setup = crate::sim::setup::find_setup(&get("setup")).ok();
     let coils = match &setup {
         Some(s) if s.system.coils.len() == frames.first().map_or(0, |f| f.sample.n_coils) => {
             s.system.coils.iter().map(|c| c.name.clone()).collect()
@@ -329,6 +335,7 @@ pub fn load(log: &Log) -> Result<Playback, CliError> {
             coils,
             recording: Some(log.name()),
         },
+        recording_bytes: log.bytes_on_disk(),
         frames,
         events,
         config,
@@ -476,4 +483,111 @@ pub fn run(a: ViewArgs) -> Result<(), CliError> {
     }
     super::tui_run::check_terminal("emns view")?;
     crate::tui::playback::run(&p, at, a.speed).map_err(CliError::input)
+}
+
+/// Every coil's I²t level through a recording (fractions of the budget).
+struct Thermal {
+    /// Per coil (τ s, i_cont² A²); empty without a setup.
+    coils: Vec<(f64, f64)>,
+    period_s: f64,
+    levels: [f64; crate::magnetics::mpem::MAX_COILS],
+    started: bool,
+}
+
+impl Thermal {
+    fn new(setup: Option<&crate::sim::setup::Setup>) -> Thermal {
+        let coils = setup.map_or_else(Vec::new, |s| {
+            s.system
+                .coils
+                .iter()
+                .map(|c| (c.thermal_time_constant_s, c.continuous_current_a.powi(2)))
+                .take(crate::magnetics::mpem::MAX_COILS)
+                .collect()
+        });
+        Thermal {
+            period_s: setup.map_or(f64::NAN, |s| 1.0 / s.system.control_rate_hz),
+            coils,
+            levels: [f64::NAN; crate::magnetics::mpem::MAX_COILS],
+            started: false,
+        }
+    }
+
+    /// The tick at `t_s` with these commanded currents.
+    fn step(&mut self, t_s: f64, currents_a: &[f64]) {
+        if !self.started {
+            self.started = true;
+            // the levels start at zero with the run: known only from its first ticks on
+            if currents_a.len() != self.coils.len()
+                || t_s.partial_cmp(&(1.5 * self.period_s)) != Some(std::cmp::Ordering::Less)
+            {
+                return;
+            }
+            self.levels[..self.coils.len()].fill(0.0);
+        }
+        if currents_a.len() != self.coils.len() {
+            self.levels.fill(f64::NAN);
+            return;
+        }
+        for ((l, (tau_s, budget)), i) in self.levels.iter_mut().zip(&self.coils).zip(currents_a) {
+            *l = crate::runtime::safety::i2t_step(*l, *i, self.period_s, *tau_s, *budget);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_coils_i2t_rebuilt_from_a_recording_matches_the_safety_monitors_highest_level() {
+        let dir = std::env::temp_dir().join(format!("emns-view-i2t-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("tmp");
+        let rec = dir.join("run.mcap");
+        crate::cli::run_args([
+            "emns",
+            "simulate",
+            "--setup",
+            "octomag-2x3d",
+            "--paradigm",
+            "torque",
+            "--duration",
+            "4",
+            "--record",
+            rec.to_str().expect("utf-8"),
+        ])
+        .expect("runs");
+        let log = Log::read_emns(&rec, None).expect("reads");
+        let p = load(&log).expect("loads");
+        assert_eq!(
+            p.recording_bytes,
+            Some(std::fs::metadata(&rec).expect("file").len())
+        );
+        let mut recorded = std::collections::BTreeMap::new();
+        log.scan(&[sch::SAFETY.to_string()], |_, v| {
+            let t = field(&v, "t_s").expect("t_s");
+            recorded.insert(t.to_bits(), field(&v, "thermal_max").expect("thermal_max"));
+            Ok(())
+        })
+        .expect("scans");
+        let mut compared = 0;
+        for f in &p.frames {
+            let Some(want) = recorded.get(&f.sample.t_s.to_bits()) else {
+                continue;
+            };
+            let n = f.sample.n_coils;
+            assert_eq!(n, 8);
+            let got = f.thermal[..n].iter().copied().fold(0.0, f64::max);
+            assert!(
+                (got - want).abs() <= 1e-12 + 1e-9 * want,
+                "t = {}: rebuilt max I²t {got} vs recorded {want}",
+                f.sample.t_s
+            );
+            compared += 1;
+        }
+        assert!(compared > 10, "only {compared} frames met a safety record");
+        let last = p.frames.last().expect("frames");
+        assert!(last.thermal[..8].iter().all(|l| l.is_finite() && *l >= 0.0));
+        assert!(last.thermal[..8].iter().any(|l| *l > 0.0));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

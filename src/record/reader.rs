@@ -558,6 +558,15 @@ impl Log {
         Ok(log)
     }
 
+    /// Bytes on disk of the file and its later parts (`None` when one cannot be read).
+    pub fn bytes_on_disk(&self) -> Option<u64> {
+        let mut n = std::fs::metadata(&self.path).ok()?.len();
+        for p in &self.parts {
+            n += std::fs::metadata(&p.path).ok()?.len();
+        }
+        Some(n)
+    }
+
     /// The file, or the first and last part and their number for a split recording.
     pub fn name(&self) -> String {
         match self.parts.last() {

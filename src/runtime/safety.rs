@@ -146,6 +146,17 @@ pub struct SafetyMonitor {
     pub events: Vec<SafetyEvent>,
 }
 
+/// One tick of a coil's I²t thermal model: `θ' = (i² − θ)/τ` integrated exactly over
+/// `period_s` with the current held, the level being `θ / i_cont²` (`i2_budget_a2` =
+/// `i_cont²`). The safety monitor and `emns view` (which rebuilds every coil's level from
+/// a recording's commanded currents) share it, so both give the same numbers.
+pub fn i2t_step(level: f64, current_a: f64, period_s: f64, tau_s: f64, i2_budget_a2: f64) -> f64 {
+    let a = (-period_s / tau_s).exp();
+    let i2 = current_a * current_a;
+    let th = i2 + (level * i2_budget_a2 - i2) * a;
+    th / i2_budget_a2
+}
+
 impl SafetyMonitor {
     /// A monitor for a system and a number of agents.
     pub fn new(system: &System, n_agents: usize, cfg: SafetyConfig) -> SafetyMonitor {
@@ -358,12 +369,14 @@ impl SafetyMonitor {
             }
             SafetyState::Off => out.fill(0.0),
         }
-        // thermal I²t: θ' = (i² − θ)/τ, level = θ / i_cont²
         for k in 0..out.len() {
-            let a = (-self.period_s / self.tau_s[k]).exp();
-            let i2 = out[k] * out[k];
-            let th = i2 + (self.thermal[k] * self.i2_budget[k] - i2) * a;
-            self.thermal[k] = th / self.i2_budget[k];
+            self.thermal[k] = i2t_step(
+                self.thermal[k],
+                out[k],
+                self.period_s,
+                self.tau_s[k],
+                self.i2_budget[k],
+            );
             if self.thermal[k] >= self.cfg.thermal_warn && !self.warned[k] {
                 self.warned[k] = true;
                 self.events.push(SafetyEvent::ThermalWarning {

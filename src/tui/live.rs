@@ -304,7 +304,9 @@ impl Feed {
         m.prompt = c.telemetry.prompt();
         m.events_dropped = c.telemetry.events_dropped();
         m.recorder_dropped = c.telemetry.recorder_dropped();
-        if self.last_margin.elapsed().as_secs_f64() >= MARGIN_S {
+        // the header's setup and backend as soon as the run publishes them, then the
+        // margin at its rate
+        if m.info.backend.is_empty() || self.last_margin.elapsed().as_secs_f64() >= MARGIN_S {
             if let Some(cfg) = c.telemetry.config() {
                 m.adopt_config(&cfg);
                 m.margin = live_margin(&cfg, m);

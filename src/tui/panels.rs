@@ -117,12 +117,15 @@ pub fn header(f: &mut Frame, r: Rect, m: &ViewModel) {
             Style::new().fg(Color::Cyan),
         ));
     }
+    // the clock before the backend, whose description is cut at its first comma (an
+    // address list would push the clock and the last safety event off an 80-column line)
+    let backend = m.info.backend.split(',').next().unwrap_or_default();
     let mut l2 = vec![
         Span::raw(m.info.setup.clone()),
         Span::styled(" · ", DIM),
-        Span::raw(m.info.backend.clone()),
-        Span::styled(" · ", DIM),
         Span::raw(m.info.clock.clone()),
+        Span::styled(" · ", DIM),
+        Span::raw(backend.to_string()),
     ];
     match &m.last_safety {
         Some((_, text)) => {

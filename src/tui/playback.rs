@@ -21,6 +21,9 @@ pub struct Frame {
     pub jitter_p99_s: f64,
     /// Overruns up to it.
     pub overruns: u64,
+    /// Every coil's I²t level (fraction of the budget; NaN where unknown), rebuilt from the
+    /// recorded commanded currents.
+    pub thermal: [f64; crate::magnetics::mpem::MAX_COILS],
 }
 
 /// A recording ready to play.
@@ -35,6 +38,8 @@ pub struct Playback {
     /// The configuration for the margin (when the recording's setup and calibration are
     /// available).
     pub config: Option<LiveConfig>,
+    /// The recording's size on disk (bytes; all files of a split recording).
+    pub recording_bytes: Option<u64>,
 }
 
 impl Playback {
@@ -84,6 +89,7 @@ impl Playback {
             m.margin = super::live::live_margin(c, &m);
         }
         m.script_at = String::new();
+        m.recording_bytes = self.recording_bytes;
         m
     }
 }
@@ -95,8 +101,7 @@ fn live_tick(f: &Frame) -> LiveTick {
         seq: f.sample.tick.saturating_add(1),
         ..LiveTick::default()
     };
-    // a recording keeps only the highest coil's I²t level
-    t.thermal = [f64::NAN; crate::magnetics::mpem::MAX_COILS];
+    t.thermal = f.thermal;
     t.jitter_s[0] = f.jitter_p99_s;
     t.jitter_len = 1;
     t
@@ -188,6 +193,7 @@ mod tests {
                 sample: s,
                 jitter_p99_s: 1e-5,
                 overruns: 0,
+                thermal: [0.01 * i as f64; crate::magnetics::mpem::MAX_COILS],
             });
         }
         Playback {
@@ -197,6 +203,7 @@ mod tests {
                 ..RunInfo::default()
             },
             frames,
+            recording_bytes: Some(1 << 20),
             events: vec![
                 RunEvent {
                     t_s: 2.0,
@@ -223,6 +230,9 @@ mod tests {
         let h = &m.history[0];
         assert!((h.front().expect("history").0 - 2.0).abs() < 1e-9);
         assert_eq!(h.len(), 201);
+        // the frame's per-coil I²t levels and the file's size reach the view
+        assert!((m.tick.expect("tick").thermal[2] - 2.4).abs() < 1e-9);
+        assert_eq!(m.recording_bytes, Some(1 << 20));
         let m = p.model_at(19.95);
         assert_eq!(m.marks.len(), 2);
         // seeking back rebuilds from scratch
