@@ -17,6 +17,7 @@ mod record_args;
 mod reproduce;
 mod script;
 mod simulate;
+mod sweep;
 mod tui_run;
 mod view;
 mod window;
@@ -102,6 +103,8 @@ enum Command {
     RigEmulator(emulator::EmulatorArgs),
     /// Reproduce the paper's headline results: REPORT.md (paper | emns | within tolerance) and figures.
     Reproduce(reproduce::ReproduceArgs),
+    /// Studies of many runs (PLAN.toml): on all cores, in shards, as Slurm job arrays; a Parquet/CSV table.
+    Sweep(sweep::SweepArgs),
 }
 
 /// Run the command line; returns the exit code.
@@ -155,5 +158,6 @@ fn dispatch(cli: Cli) -> Result<(), CliError> {
         Command::View(a) => view::run(a),
         Command::Reproduce(a) => reproduce::run(a),
         Command::RigEmulator(a) => emulator::run_cmd(a),
+        Command::Sweep(a) => sweep::run(a),
     }
 }

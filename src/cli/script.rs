@@ -179,6 +179,7 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
         auto_release: a.operator == "auto",
         rt: Some(a.rt.config()),
         max_duration_s: Some(a.max_duration),
+        trace_peaks: false,
         telemetry: None,
         pace_speed: None,
     };

@@ -100,3 +100,18 @@ impl Perturbation {
         )
     }
 }
+
+/// `model` with every coil's field × `factor` (a calibration whose gains are all off by the
+/// same amount, e.g. 0.9: the true coils are 10 % weaker than the controller believes).
+pub fn scaled(model: &FieldModel, factor: f64) -> FieldModel {
+    let mut out = model.clone();
+    out.name = format!("{} (every coil × {factor})", model.name);
+    for coil in &mut out.coils {
+        for s in &mut coil.sources {
+            for c in &mut s.coefficients {
+                *c *= factor;
+            }
+        }
+    }
+    out
+}

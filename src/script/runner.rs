@@ -91,6 +91,8 @@ pub struct RunOptions {
     pub auto_release: bool,
     /// The run's maximum duration (s; `None`: a day): no `wait` may run past it.
     pub max_duration_s: Option<f64>,
+    /// Keep every tick's largest coil current for the run's percentiles (`emns sweep`).
+    pub trace_peaks: bool,
     /// Real-time settings of the runtime thread (default: SCHED_FIFO 80, memory locked,
     /// 300 µs spin tail).
     pub rt: Option<crate::runtime::realtime::RtConfig>,
@@ -365,6 +367,9 @@ pub fn new_session(src: &str, path: &Path, opts: &RunOptions) -> Result<Shared, 
     s.force = opts.force;
     if let Some(m) = opts.max_duration_s {
         s.max_duration_s = m;
+    }
+    if opts.trace_peaks {
+        s.peak_trace_a = Some(Vec::new());
     }
     if let Some((a, h)) = &opts.interrupt {
         s.abort = a.clone();

@@ -212,6 +212,12 @@ pub struct Session {
     pub max_duration_s: f64,
     /// The live view's board (`--tui`): snapshots, events, pause and operator flags.
     pub telemetry: Option<Arc<crate::runtime::telemetry::Telemetry>>,
+    /// What the script reported with `report(#{ name: value })` (numbers, booleans,
+    /// strings; a later report of a name replaces it), in name order.
+    pub reports: BTreeMap<String, serde_json::Value>,
+    /// Per tick the largest |actual coil current| (A), when a study wants the run's
+    /// percentiles (`emns sweep`); `None`: not kept.
+    pub peak_trace_a: Option<Vec<f64>>,
 }
 
 /// The default maximum duration of a run (s): a day.
@@ -279,6 +285,8 @@ impl Session {
             peak_thermal: vec![0.0; setup.system.coils.len()],
             max_duration_s: DEFAULT_MAX_DURATION_S,
             telemetry: None,
+            reports: BTreeMap::new(),
+            peak_trace_a: None,
         }
     }
 
@@ -530,6 +538,13 @@ impl Session {
         }
     }
 
+    /// `report(#{ name: value })` from the script at `at`: kept for the study's table and
+    /// written to the run log.
+    pub fn report(&mut self, at: &str, name: &str, value: serde_json::Value) {
+        self.log_line("info", at, &format!("report: {name} = {value}"));
+        self.reports.insert(name.to_string(), value);
+    }
+
     /// Run `duration_s` of ticks (lockstep). Errors when the run stops (safety) or is aborted.
     pub fn run_for(&mut self, duration_s: f64) -> Result<(), String> {
         if !(duration_s.is_finite() && duration_s >= 0.0)
@@ -585,6 +600,15 @@ impl Session {
             *p = p.max(*l);
         }
         self.history.push(self.rt.record());
+        if let Some(trace) = &mut self.peak_trace_a {
+            let peak = self
+                .rt
+                .record()
+                .i_a
+                .iter()
+                .fold(0.0, |m: f64, i| m.max(i.abs()));
+            trace.push(peak);
+        }
         if let Some(rows) = &mut self.rows {
             rows.push(self.rt.record().clone());
         }

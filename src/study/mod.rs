@@ -1,8 +1,12 @@
 //! Studies that compose the simulated rig, allocation and runtime (DESIGN §3 `study`):
 //! headless closed-loop runs with a judged outcome ([`simrun`]), the LQR weight study
-//! ([`weights`]) and the numbers of the paper reproduction report ([`reproduce`]).
+//! ([`weights`]), the numbers of the paper reproduction report ([`reproduce`]) and the
+//! studies of `emns sweep`: plans ([`plan`]), runs ([`sweep`]) and their table ([`table`]).
 //! Contains no physics of its own.
 
+pub mod plan;
 pub mod reproduce;
 pub mod simrun;
+pub mod sweep;
+pub mod table;
 pub mod weights;

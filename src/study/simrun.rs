@@ -61,6 +61,13 @@ pub struct SimOutcome {
     pub stop: Option<StopReason>,
     /// Time when the run ended (s).
     pub end_s: f64,
+    /// Highest I²t level of any coil over the run (fraction of its budget).
+    pub peak_i2t: f64,
+    /// Safety events of the run (clamps, trips, warnings, an early stop and its ramp; not
+    /// the normal end).
+    pub safety_events: usize,
+    /// Agents dropped by the safety monitor (angle or tracking trips).
+    pub trips: usize,
 }
 
 /// Run and judge; `keep` receives every tick record (e.g. for a CSV or a figure).
@@ -83,8 +90,14 @@ pub fn run_sim(run: &SimRun, mut keep: impl FnMut(&TickRecord)) -> Result<SimOut
     let mut coil_max = vec![0.0f64; n_coils];
     let mut saturated_ticks = 0;
     let mut win = 0usize;
+    let mut peak_i2t = 0.0f64;
     for _ in 0..steps {
         let status = rt.tick();
+        peak_i2t = rt
+            .safety
+            .thermal_levels()
+            .iter()
+            .fold(peak_i2t, |m, l| m.max(*l));
         let r = rt.record();
         keep(r);
         for (c, i) in r.i_a.iter().enumerate() {
@@ -120,6 +133,18 @@ pub fn run_sim(run: &SimRun, mut keep: impl FnMut(&TickRecord)) -> Result<SimOut
     let stopped_early = rt.safety.stop_reason().is_some();
     rt.shutdown(StopReason::Completed);
     let stop = rt.safety.stop_reason().cloned();
+    let trips = rt
+        .safety
+        .events
+        .iter()
+        .filter(|e| {
+            matches!(
+                e,
+                crate::runtime::safety::SafetyEvent::AngleTrip { .. }
+                    | crate::runtime::safety::SafetyEvent::TrackingLost { .. }
+            )
+        })
+        .count();
     let agents: Vec<AgentOutcome> = (0..n_agents)
         .map(|k| {
             let n = win.max(1) as f64;
@@ -150,6 +175,9 @@ pub fn run_sim(run: &SimRun, mut keep: impl FnMut(&TickRecord)) -> Result<SimOut
         saturated_ticks,
         stop,
         end_s,
+        peak_i2t,
+        safety_events: notable_safety_events(&rt.safety.events),
+        trips,
     })
 }
 
@@ -160,4 +188,29 @@ pub fn percentile_sorted(v: &[f64], q: f64) -> f64 {
     }
     let i = ((v.len() as f64 * q) as usize).min(v.len() - 1);
     v[i]
+}
+
+/// Safety events other than the normal end of a run (its `Stop { Completed }` and `Off`).
+pub fn notable_safety_events(events: &[crate::runtime::safety::SafetyEvent]) -> usize {
+    use crate::runtime::safety::SafetyEvent;
+    let completed = events.iter().any(|e| {
+        matches!(
+            e,
+            SafetyEvent::Stop {
+                reason: StopReason::Completed,
+                ..
+            }
+        )
+    });
+    events
+        .iter()
+        .filter(|e| match e {
+            SafetyEvent::Stop {
+                reason: StopReason::Completed,
+                ..
+            } => false,
+            SafetyEvent::Off { .. } => !completed,
+            _ => true,
+        })
+        .count()
 }

@@ -1,5 +1,5 @@
-//! Free functions: `wait`, `wait_until`, `mark`, `param`, `expect`, `expect_lt`, `deg`,
-//! `rad`, `ms`, `log`.
+//! Free functions: `wait`, `wait_until`, `mark`, `param`, `expect`, `expect_lt`, `report`,
+//! `deg`, `rad`, `ms`, `log`.
 //!
 //! ```rhai
 //! let amp = param("amplitude_deg", 3.0);   // --set amplitude_deg=5 overrides it
@@ -8,6 +8,7 @@
 //! expect(rig().time() > 1.9, "time advanced");
 //! expect_lt(rig().agent("a").stats(1.0).phi_max, deg(2.0), "pendulum upright");
 //! log("info", `amplitude ${amp}°`);
+//! report(#{ phi_max_deg: a.stats(2.0).phi_max * 57.3, upright: true });  // emns sweep's table
 //! ```
 
 use super::{at, num, Shared};
@@ -166,6 +167,24 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         },
     );
     let s = session.clone();
+    // report(#{ name: value, … }): a run's own numbers for the study table (`emns sweep`)
+    engine.register_fn(
+        "report",
+        move |ctx: NativeCallContext, m: rhai::Map| -> Result<(), Box<EvalAltResult>> {
+            let here = at(&ctx);
+            let mut values = Vec::with_capacity(m.len());
+            for (k, v) in m {
+                values.push((k.to_string(), report_value(&k, &v)?));
+            }
+            s.with(move |g| {
+                for (k, v) in values {
+                    g.report(&here, &k, v);
+                }
+            })?;
+            Ok(())
+        },
+    );
+    let s = session.clone();
     engine.register_fn(
         "expect_lt",
         move |ctx: NativeCallContext,
@@ -285,4 +304,30 @@ pub fn register_print(engine: &mut Engine, session: &Shared) {
             .unwrap_or_else(|_| x.to_string());
         log(&s, &ctx, text)
     });
+}
+
+/// A `report` value: a finite number, a boolean or a string, under a name a table column
+/// can carry (letters, digits, `_`).
+fn report_value(name: &str, v: &Dynamic) -> Result<serde_json::Value, Box<EvalAltResult>> {
+    if name.is_empty()
+        || name.len() > 64
+        || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+    {
+        return Err(format!(
+            "report(#{{ {name:?}: … }}): name a value with letters, digits and _ (at most 64), e.g. phi_rms_deg"
+        )
+        .into());
+    }
+    if let Some(b) = v.clone().try_cast::<bool>() {
+        return Ok(serde_json::Value::Bool(b));
+    }
+    if let Some(t) = v.clone().try_cast::<rhai::ImmutableString>() {
+        return Ok(serde_json::Value::String(t.to_string()));
+    }
+    let x = num(v, "report(#{ name: value })")?;
+    serde_json::Number::from_f64(x)
+        .map(serde_json::Value::Number)
+        .ok_or_else(|| {
+            format!("report(#{{ {name}: {x} }}): the value is not a finite number").into()
+        })
 }

@@ -1,0 +1,527 @@
+//! `emns sweep`: studies of many deterministic runs (a plan, [`crate::study::plan`]).
+//!
+//! - `run PLAN --out DIR [--jobs N] [--shard i/N]`: the plan's runs (or a shard's) on all
+//!   cores; each finished run is a file in `DIR/runs/`, so a sweep resumes where it stopped
+//!   (runs already there are skipped) and Ctrl-C stops it with everything done kept. Under
+//!   a Slurm job array the shard comes from `SLURM_ARRAY_TASK_*`. A whole (unsharded) sweep
+//!   ends with `DIR/results.parquet` and `DIR/results.csv`.
+//! - `merge DIR… --out OUT`: the runs of several folders (shards of one plan) as one table.
+//! - `slurm PLAN --out DIR`: a job-array `sbatch` script, a merge job that depends on it
+//!   (`afterok`), and `submit.sh` that submits both.
+//!
+//! A folder belongs to one plan: `DIR/sweep.json` holds the plan's fingerprint and a
+//! folder of another plan is refused rather than mixed.
+
+use super::CliError;
+use crate::study::plan::{Plan, Shard};
+use crate::study::sweep::{self, RunRow};
+use crate::study::table;
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+#[derive(clap::Args, Debug)]
+pub struct SweepArgs {
+    #[command(subcommand)]
+    command: SweepCommand,
+}
+
+#[derive(clap::Subcommand, Debug)]
+enum SweepCommand {
+    /// Run a plan's runs (all, or one shard) into a folder; resumable.
+    Run(RunArgs),
+    /// Merge the runs of shard folders into one table (results.parquet, results.csv).
+    Merge(MergeArgs),
+    /// Write a Slurm job array for a plan (and a merge job that runs after it).
+    Slurm(SlurmArgs),
+    /// Show a plan: its axes, levels and number of runs, and the keys an axis may vary.
+    Show(ShowArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct RunArgs {
+    /// The plan (PLAN.toml; see `emns sweep show` and the README).
+    plan: PathBuf,
+    /// The results folder.
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Parallel runs (default: every core).
+    #[arg(long, value_name = "N")]
+    jobs: Option<usize>,
+    /// Only the runs of shard i of N (run k belongs to shard k mod N); default from
+    /// SLURM_ARRAY_TASK_ID/MIN/COUNT when under a Slurm job array.
+    #[arg(long, value_name = "i/N")]
+    shard: Option<String>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(clap::Args, Debug)]
+struct MergeArgs {
+    /// Folders written by `emns sweep run` for the same plan.
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Where the merged table goes (may be one of the folders).
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+}
+
+#[derive(clap::Args, Debug)]
+struct SlurmArgs {
+    /// The plan.
+    plan: PathBuf,
+    /// The results folder (on a file system every node sees).
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Array tasks (shards).
+    #[arg(long, default_value_t = 16)]
+    tasks: usize,
+    /// Wall-time limit of each task (Slurm's --time).
+    #[arg(long, default_value = "01:00:00")]
+    time: String,
+    /// Partition (Slurm's --partition; default: the cluster's default).
+    #[arg(long)]
+    partition: Option<String>,
+    /// CPUs per task (each task runs that many runs at once).
+    #[arg(long, default_value_t = 1)]
+    cpus_per_task: usize,
+    /// Memory per CPU (Slurm's --mem-per-cpu).
+    #[arg(long, default_value = "1G")]
+    mem_per_cpu: String,
+    /// The emns binary the jobs run (default: this one).
+    #[arg(long)]
+    emns: Option<PathBuf>,
+}
+
+#[derive(clap::Args, Debug)]
+struct ShowArgs {
+    /// The plan.
+    plan: PathBuf,
+}
+
+pub fn run(a: SweepArgs) -> Result<(), CliError> {
+    match a.command {
+        SweepCommand::Run(a) => run_cmd(a),
+        SweepCommand::Merge(a) => merge_cmd(a),
+        SweepCommand::Slurm(a) => slurm_cmd(a),
+        SweepCommand::Show(a) => show_cmd(a),
+    }
+}
+
+/// Claim `dir` for `plan` (or check it is its own).
+fn claim(dir: &Path, plan: &Plan) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir.join("runs")).map_err(|e| {
+        CliError::input(format!(
+            "{}: cannot create: {e} — check --out",
+            dir.display()
+        ))
+    })?;
+    let fp = plan.fingerprint().map_err(CliError::input)?;
+    let meta = dir.join("sweep.json");
+    if let Ok(text) = std::fs::read_to_string(&meta) {
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
+        let theirs = v["plan_fingerprint"].as_str().unwrap_or("");
+        if theirs != fp {
+            return Err(CliError::input(format!(
+                "{}: holds the runs of another plan ({} , fingerprint {theirs}); this plan's is {fp} — give a new --out, or delete the folder",
+                dir.display(),
+                v["plan"].as_str().unwrap_or("?"),
+            )));
+        }
+        return Ok(());
+    }
+    let v = serde_json::json!({
+        "plan": plan.path.display().to_string(),
+        "plan_fingerprint": fp,
+        "study": plan.study.name,
+        "runs": plan.n_runs(),
+        "emns": env!("CARGO_PKG_VERSION"),
+    });
+    let tmp = dir.join(format!("sweep.json.tmp{}", std::process::id()));
+    std::fs::write(&tmp, v.to_string())
+        .and_then(|_| std::fs::rename(&tmp, &meta))
+        .map_err(|e| CliError::input(format!("{}: cannot write: {e}", meta.display())))?;
+    let copy = dir.join("plan.toml");
+    if !copy.exists() {
+        let _ = std::fs::copy(&plan.path, &copy);
+    }
+    Ok(())
+}
+
+fn counts(rows: &[RunRow]) -> String {
+    let n = |s: &str| rows.iter().filter(|r| r.status == s).count();
+    format!(
+        "{} passed, {} failed, {} stopped, {} errors",
+        n("passed"),
+        n("failed"),
+        n("stopped"),
+        n("error")
+    )
+}
+
+fn run_cmd(a: RunArgs) -> Result<(), CliError> {
+    let plan = Plan::load(&a.plan).map_err(CliError::input)?;
+    let shard = match &a.shard {
+        Some(s) => Shard::parse(s).map_err(CliError::input)?,
+        None => Shard::from_slurm(|k| std::env::var(k).ok())
+            .map_err(CliError::input)?
+            .unwrap_or(Shard::ALL),
+    };
+    let jobs = a.jobs.unwrap_or_else(|| {
+        std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+    });
+    if jobs == 0 || jobs > 1024 {
+        return Err(CliError::input(format!(
+            "--jobs {jobs}: between 1 and 1024"
+        )));
+    }
+    if plan.run.record && plan.run.kind != "script" {
+        return Err(CliError::input(format!(
+            "{}: [run] record = true keeps script recordings; kind = \"simulate\" runs are not recorded",
+            plan.path.display()
+        )));
+    }
+    claim(&a.out, &plan)?;
+    let rec_dir = plan.run.record.then(|| a.out.join("recordings"));
+    if let Some(d) = &rec_dir {
+        std::fs::create_dir_all(d)
+            .map_err(|e| CliError::input(format!("{}: cannot create: {e}", d.display())))?;
+    }
+    let n = plan.n_runs();
+    let mine: Vec<usize> = (0..n).filter(|i| shard.owns(*i)).collect();
+    let todo: Vec<usize> = mine
+        .iter()
+        .copied()
+        .filter(|i| !sweep::run_file(&a.out, *i).is_file())
+        .collect();
+    let label = if shard == Shard::ALL {
+        String::new()
+    } else {
+        format!(" (shard {}/{})", shard.index, shard.count)
+    };
+    eprintln!(
+        "sweep {}: {} runs{label}, {} done already, {} to run on {jobs} cores → {}",
+        if plan.study.name.is_empty() {
+            "plan"
+        } else {
+            &plan.study.name
+        },
+        mine.len(),
+        mine.len() - todo.len(),
+        todo.len(),
+        a.out.display()
+    );
+    let stop = Arc::new(AtomicBool::new(false));
+    {
+        let s = stop.clone();
+        // the first Ctrl-C: no new runs, the ones running finish and are kept; a second:
+        // leave at once (every finished run is already a whole file)
+        let _ = ctrlc::set_handler(move || {
+            if s.swap(true, Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+        });
+    }
+    let pb = if a.quiet {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new(todo.len() as u64)
+    };
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{bar:40} {pos}/{len} runs · {per_sec} · {elapsed} · ETA {eta} {msg}",
+    ) {
+        pb.set_style(style);
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| CliError::input(format!("--jobs {jobs}: {e}")))?;
+    let failures: Vec<String> = pool.install(|| {
+        todo.par_iter()
+            .with_max_len(1)
+            .filter_map(|&i| {
+                if stop.load(Ordering::SeqCst) {
+                    return None;
+                }
+                let row = sweep::run_one(&plan, i, rec_dir.as_deref());
+                pb.inc(1);
+                sweep::save(&a.out, &row).err()
+            })
+            .collect()
+    });
+    pb.finish_and_clear();
+    if let Some(e) = failures.first() {
+        return Err(CliError {
+            message: format!("{e} ({} run files could not be written)", failures.len()),
+            code: 1,
+        });
+    }
+    let rows: Vec<RunRow> = sweep::load_rows(&a.out)
+        .map_err(CliError::input)?
+        .into_iter()
+        .filter(|r| shard.owns(r.run))
+        .collect();
+    let done = rows.len();
+    if stop.load(Ordering::SeqCst) {
+        return Err(CliError {
+            message: format!(
+                "stopped: {done} of {} runs done and kept in {}; run the same command again to resume",
+                mine.len(),
+                a.out.display()
+            ),
+            code: 1,
+        });
+    }
+    println!("{done} runs{label}: {}", counts(&rows));
+    if shard == Shard::ALL {
+        table::write_results(&a.out, &rows).map_err(CliError::input)?;
+        println!(
+            "table: {} and {}",
+            a.out.join("results.parquet").display(),
+            a.out.join("results.csv").display()
+        );
+    } else {
+        println!(
+            "shard done; merge the shards with: emns sweep merge {} --out {}",
+            a.out.display(),
+            a.out.display()
+        );
+    }
+    Ok(())
+}
+
+fn merge_cmd(a: MergeArgs) -> Result<(), CliError> {
+    let mut fingerprint: Option<(String, PathBuf)> = None;
+    let mut expected = 0usize;
+    let mut rows: std::collections::BTreeMap<usize, RunRow> = Default::default();
+    for d in &a.dirs {
+        let meta = d.join("sweep.json");
+        let text = std::fs::read_to_string(&meta).map_err(|e| {
+            CliError::input(format!(
+                "{}: cannot read: {e} — is {} a folder of emns sweep run?",
+                meta.display(),
+                d.display()
+            ))
+        })?;
+        let v: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| CliError::input(format!("{}: {e}", meta.display())))?;
+        let fp = v["plan_fingerprint"].as_str().unwrap_or("").to_string();
+        match &fingerprint {
+            None => fingerprint = Some((fp, d.clone())),
+            Some((f, first)) if *f != fp => {
+                return Err(CliError::input(format!(
+                    "{} and {} hold runs of different plans (fingerprints {f} and {fp}): merge shards of one plan",
+                    first.display(),
+                    d.display()
+                )))
+            }
+            _ => {}
+        }
+        expected = v["runs"].as_u64().unwrap_or(0) as usize;
+        for r in sweep::load_rows(d).map_err(CliError::input)? {
+            if let Some(prev) = rows.get(&r.run) {
+                // the same run done twice (a shard rerun elsewhere) must agree
+                let same = prev.to_json()["status"] == r.to_json()["status"]
+                    && table::table(std::slice::from_ref(prev))
+                        == table::table(std::slice::from_ref(&r));
+                if !same {
+                    return Err(CliError::input(format!(
+                        "run {} differs between the folders ({} vs {}): runs are deterministic, so one of them is damaged or from another emns version",
+                        r.run, prev.status, r.status
+                    )));
+                }
+                continue;
+            }
+            rows.insert(r.run, r);
+        }
+    }
+    let rows: Vec<RunRow> = rows.into_values().collect();
+    let missing = expected.saturating_sub(rows.len());
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| CliError::input(format!("{}: cannot create: {e}", a.out.display())))?;
+    table::write_results(&a.out, &rows).map_err(CliError::input)?;
+    println!(
+        "merged {} runs of {expected} from {} folders: {}",
+        rows.len(),
+        a.dirs.len(),
+        counts(&rows)
+    );
+    println!(
+        "table: {} and {}",
+        a.out.join("results.parquet").display(),
+        a.out.join("results.csv").display()
+    );
+    if missing > 0 {
+        return Err(CliError {
+            message: format!(
+                "{missing} runs are missing (a shard did not finish?): rerun its `emns sweep run` (it resumes) and merge again"
+            ),
+            code: 1,
+        });
+    }
+    Ok(())
+}
+
+/// A shell word, single-quoted when it needs to be.
+fn sh(s: &str) -> String {
+    if !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || "/._-=:+,@".contains(c))
+    {
+        s.to_string()
+    } else {
+        format!("'{}'", s.replace('\'', "'\\''"))
+    }
+}
+
+fn slurm_cmd(a: SlurmArgs) -> Result<(), CliError> {
+    let plan = Plan::load(&a.plan).map_err(CliError::input)?;
+    if a.tasks == 0 || a.tasks > 100_000 {
+        return Err(CliError::input(format!(
+            "--tasks {}: between 1 and 100000",
+            a.tasks
+        )));
+    }
+    if a.cpus_per_task == 0 {
+        return Err(CliError::input("--cpus-per-task: at least 1"));
+    }
+    let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    claim(&a.out, &plan)?;
+    let out = abs(&a.out);
+    let plan_path = abs(&plan.path);
+    let emns = match &a.emns {
+        Some(p) => abs(p),
+        None => std::env::current_exe()
+            .map_err(|e| CliError::input(format!("--emns: cannot find this binary: {e}")))?,
+    };
+    let tasks = a.tasks.min(plan.n_runs().max(1));
+    let partition = a
+        .partition
+        .as_ref()
+        .map(|p| format!("#SBATCH --partition={p}\n"))
+        .unwrap_or_default();
+    let name = if plan.study.name.is_empty() {
+        "emns-sweep".to_string()
+    } else {
+        format!("emns-{}", plan.study.name)
+    };
+    let logs = out.join("slurm");
+    std::fs::create_dir_all(&logs)
+        .map_err(|e| CliError::input(format!("{}: cannot create: {e}", logs.display())))?;
+    let array = format!(
+        "#!/bin/bash\n\
+         # {name}: {} runs of {} in {tasks} array tasks (written by emns sweep slurm)\n\
+         #SBATCH --job-name={name}\n\
+         #SBATCH --array=0-{}\n\
+         #SBATCH --ntasks=1\n\
+         #SBATCH --cpus-per-task={}\n\
+         #SBATCH --mem-per-cpu={}\n\
+         #SBATCH --time={}\n\
+         {partition}\
+         #SBATCH --output={}/task-%a.out\n\
+         set -euo pipefail\n\
+         # the shard comes from SLURM_ARRAY_TASK_ID/MIN/COUNT; runs already done are skipped\n\
+         exec {} sweep run {} --out {} --jobs \"${{SLURM_CPUS_PER_TASK:-1}}\" --quiet\n",
+        plan.n_runs(),
+        plan.path.display(),
+        tasks - 1,
+        a.cpus_per_task,
+        a.mem_per_cpu,
+        a.time,
+        logs.display(),
+        sh(&emns.display().to_string()),
+        sh(&plan_path.display().to_string()),
+        sh(&out.display().to_string()),
+    );
+    let merge = format!(
+        "#!/bin/bash\n\
+         # {name}: merge the array's runs into results.parquet and results.csv\n\
+         #SBATCH --job-name={name}-merge\n\
+         #SBATCH --ntasks=1\n\
+         #SBATCH --cpus-per-task=1\n\
+         #SBATCH --time=00:30:00\n\
+         {partition}\
+         #SBATCH --output={}/merge.out\n\
+         set -euo pipefail\n\
+         exec {} sweep merge {} --out {}\n",
+        logs.display(),
+        sh(&emns.display().to_string()),
+        sh(&out.display().to_string()),
+        sh(&out.display().to_string()),
+    );
+    let submit = format!(
+        "#!/bin/bash\n\
+         # submit the array, then the merge job once every task succeeded (afterok)\n\
+         set -euo pipefail\n\
+         cd {}\n\
+         array=$(sbatch --parsable sweep.sbatch)\n\
+         array=${{array%%;*}}\n\
+         merge=$(sbatch --parsable --dependency=afterok:\"$array\" merge.sbatch)\n\
+         echo \"array job $array ({tasks} tasks), merge job ${{merge%%;*}}\"\n",
+        sh(&out.display().to_string())
+    );
+    for (f, text) in [
+        ("sweep.sbatch", &array),
+        ("merge.sbatch", &merge),
+        ("submit.sh", &submit),
+    ] {
+        let p = out.join(f);
+        std::fs::write(&p, text)
+            .map_err(|e| CliError::input(format!("{}: cannot write: {e}", p.display())))?;
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let _ = std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o755));
+        }
+    }
+    println!(
+        "{} runs in {tasks} array tasks: {}/sweep.sbatch, merge job {}/merge.sbatch",
+        plan.n_runs(),
+        out.display(),
+        out.display()
+    );
+    println!("submit both with: {}/submit.sh", out.display());
+    Ok(())
+}
+
+fn show_cmd(a: ShowArgs) -> Result<(), CliError> {
+    let plan = Plan::load(&a.plan).map_err(CliError::input)?;
+    println!(
+        "{}: {} ({}), {} runs",
+        plan.path.display(),
+        if plan.study.name.is_empty() {
+            "plan"
+        } else {
+            &plan.study.name
+        },
+        plan.run.kind,
+        plan.n_runs()
+    );
+    for (k, ax) in plan.axes.iter().enumerate() {
+        let lv = plan.levels(k);
+        let shown: Vec<String> = lv.iter().take(8).map(|l| l.text()).collect();
+        println!(
+            "  {:<28} {:>5} levels: {}{}",
+            ax.key,
+            lv.len(),
+            shown.join(", "),
+            if lv.len() > 8 { ", …" } else { "" }
+        );
+    }
+    println!("keys an axis may vary:");
+    for (k, what) in crate::study::plan::KEYS {
+        println!("  {k:<24} {what}");
+    }
+    println!(
+        "  {:<24} a script parameter (kind = \"script\")",
+        "param.NAME"
+    );
+    println!(
+        "  {:<24} an agent of the setup: {}",
+        "setup.AGENT.FIELD",
+        crate::study::plan::AGENT_FIELDS.join(", ")
+    );
+    Ok(())
+}
