@@ -18,6 +18,7 @@ mod reproduce;
 mod script;
 mod simulate;
 mod sweep;
+mod sweep_plot;
 mod tui_run;
 mod view;
 mod window;

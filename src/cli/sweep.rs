@@ -8,6 +8,7 @@
 //! - `merge DIR… --out OUT`: the runs of several folders (shards of one plan) as one table.
 //! - `slurm PLAN --out DIR`: a job-array `sbatch` script, a merge job that depends on it
 //!   (`afterok`), and `submit.sh` that submits both.
+//! - `show PLAN` (axes, levels, runs) and `heatmap DIR` ([`super::sweep_plot`]).
 //!
 //! A folder belongs to one plan: `DIR/sweep.json` holds the plan's fingerprint and a
 //! folder of another plan is refused rather than mixed.
@@ -37,6 +38,8 @@ enum SweepCommand {
     Slurm(SlurmArgs),
     /// Show a plan: its axes, levels and number of runs, and the keys an axis may vary.
     Show(ShowArgs),
+    /// A PNG heatmap of a study over two axes (share upright, or the mean of a column).
+    Heatmap(super::sweep_plot::HeatmapArgs),
 }
 
 #[derive(clap::Args, Debug)]
@@ -87,9 +90,9 @@ struct SlurmArgs {
     /// CPUs per task (each task runs that many runs at once).
     #[arg(long, default_value_t = 1)]
     cpus_per_task: usize,
-    /// Memory per CPU (Slurm's --mem-per-cpu).
-    #[arg(long, default_value = "1G")]
-    mem_per_cpu: String,
+    /// Memory per CPU (Slurm's --mem-per-cpu, e.g. 1G; default: the cluster's default).
+    #[arg(long)]
+    mem_per_cpu: Option<String>,
     /// The emns binary the jobs run (default: this one).
     #[arg(long)]
     emns: Option<PathBuf>,
@@ -107,6 +110,7 @@ pub fn run(a: SweepArgs) -> Result<(), CliError> {
         SweepCommand::Merge(a) => merge_cmd(a),
         SweepCommand::Slurm(a) => slurm_cmd(a),
         SweepCommand::Show(a) => show_cmd(a),
+        SweepCommand::Heatmap(a) => super::sweep_plot::run(a),
     }
 }
 
@@ -417,7 +421,7 @@ fn slurm_cmd(a: SlurmArgs) -> Result<(), CliError> {
          #SBATCH --array=0-{}\n\
          #SBATCH --ntasks=1\n\
          #SBATCH --cpus-per-task={}\n\
-         #SBATCH --mem-per-cpu={}\n\
+         {}\
          #SBATCH --time={}\n\
          {partition}\
          #SBATCH --output={}/task-%a.out\n\
@@ -428,7 +432,10 @@ fn slurm_cmd(a: SlurmArgs) -> Result<(), CliError> {
         plan.path.display(),
         tasks - 1,
         a.cpus_per_task,
-        a.mem_per_cpu,
+        a.mem_per_cpu
+            .as_ref()
+            .map(|m| format!("#SBATCH --mem-per-cpu={m}\n"))
+            .unwrap_or_default(),
         a.time,
         logs.display(),
         sh(&emns.display().to_string()),

@@ -330,7 +330,8 @@ mod tests {
             .map(|row| row.expect("row").to_string())
             .collect();
         assert!(
-            got[0].contains("rig.latency_ms: 0.0") && got[0].contains("report.phi_rms_deg: 0.2"),
+            got[0].contains("run: 0, rig.latency_ms: 0E0")
+                && got[0].contains("report.phi_rms_deg: 0.2"),
             "{}",
             got[0]
         );

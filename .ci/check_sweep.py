@@ -1,0 +1,35 @@
+"""A study table of `emns sweep run` as a pandas user reads it: results.parquet and
+results.csv have the documented columns, one row per run, and the same values."""
+import math
+import sys
+
+import pandas as pd
+
+out = sys.argv[1]
+pq = pd.read_parquet(f"{out}/results.parquet")
+csv = pd.read_csv(f"{out}/results.csv", keep_default_na=False, na_values=[""])
+fixed = ["run", "status", "exit_code", "message", "upright", "expectations_passed",
+         "expectations_failed", "expectations", "p98_current_a", "peak_current_a", "peak_i2t",
+         "safety_events", "trips", "end_s"]
+for c in fixed + ["param.amplitude_deg", "calibration.gain_error", "seed",
+                  "report.phi_max_deg", "report.big", "report.label"]:
+    assert c in pq.columns, f"{c} missing from the Parquet table: {list(pq.columns)}"
+assert list(pq.columns) == list(csv.columns), (list(pq.columns), list(csv.columns))
+assert len(pq) == 8 and list(pq["run"]) == list(range(8)), pq["run"]
+assert str(pq["run"].dtype) == "int64" and str(pq["p98_current_a"].dtype) == "float64"
+assert pq["report.big"].dtype == bool, pq["report.big"].dtype
+assert set(pq["status"]) == {"passed"}, pq[["run", "status", "message"]]
+assert (pq["report.big"] == (pq["param.amplitude_deg"] > 2)).all()
+assert pq["report.label"].str.startswith("circle ").all()
+for c in pq.columns:
+    for i, (a, b) in enumerate(zip(pq[c], csv[c])):
+        if a is None or (isinstance(a, float) and math.isnan(a)):
+            assert isinstance(b, float) and math.isnan(b), (c, i, a, b)
+        elif isinstance(a, (bool,)) or c in ("upright", "report.big"):
+            assert str(a).lower() == str(b).lower(), (c, i, a, b)
+        elif a == "":
+            # an empty string and a null are one empty CSV cell
+            assert isinstance(b, float) and math.isnan(b), (c, i, a, b)
+        else:
+            assert a == b, f"{c} row {i}: parquet {a!r} vs csv {b!r}"
+print(f"{out}: {len(pq)} runs × {len(pq.columns)} columns, Parquet = CSV, pandas {pd.__version__}")
