@@ -240,7 +240,7 @@ fn emns_view_plays_a_recording_in_the_same_panels_and_q_leaves_it() {
     );
     assert!(out.contains("marks tracking @"), "{out}");
     assert!(
-        out.contains("octomag-2x3d · recording (lockstep) · playback"),
+        out.contains("octomag-2x3d · playback · recording (lockstep)"),
         "{out}"
     );
     assert!(out.contains("space play/pause"), "{out}");
