@@ -31,8 +31,61 @@ pub struct BenchArgs {
     /// Seconds per loop and condition for `--realtime`.
     #[arg(long, default_value_t = 20.0)]
     seconds: f64,
+    /// Only the lockstep simulation rows (wall time per simulated second, best of 3).
+    #[arg(long, conflicts_with = "realtime")]
+    sim: bool,
     #[command(flatten)]
     rt: super::script::RtArgs,
+}
+
+/// Lockstep simulation speed: 10 simulated seconds of the 1×3D and 2×3D OctoMag setups
+/// (torque control, one-step allocation, both agents released at 0.5 s; the true field is
+/// `model`), wall time per simulated second, the best of 3 runs each.
+fn sim_speed(model: &FieldModel) -> Result<Vec<(String, f64)>, CliError> {
+    use crate::runtime::controller::{LoopConfig, RunParadigm};
+    use crate::runtime::engine::Runtime;
+    use crate::runtime::safety::SafetyConfig;
+    use crate::sim::rig::SimOptions;
+    use crate::sim::setup::find_setup;
+    let cfg = LoopConfig {
+        paradigm: RunParadigm::Torque,
+        allocation: "one_step".into(),
+        saturation: SaturationPolicy::Report,
+        integrator_until_s: Some(1e9),
+        gravity_offset_rad: vec![],
+        weights: Default::default(),
+        velocity_cutoff_hz: None,
+    };
+    let mut out = Vec::new();
+    for (name, setup_name) in [
+        ("sim_octomag_1x3d_wall_ns_per_simulated_s", "octomag-1x3d"),
+        ("sim_octomag_2x3d_wall_ns_per_simulated_s", "octomag-2x3d"),
+    ] {
+        let setup = find_setup(setup_name)?;
+        let mut best = f64::INFINITY;
+        for _ in 0..3 {
+            let mut rt = Runtime::new_sim(
+                &setup,
+                model.clone(),
+                model.clone(),
+                &cfg,
+                SimOptions::default(),
+                SafetyConfig::default(),
+            )
+            .map_err(|e| CliError {
+                message: e.to_string(),
+                code: 1,
+            })?;
+            let ticks = (10.0 / rt.period_s()) as usize;
+            let t = Instant::now();
+            for _ in 0..ticks {
+                black_box(rt.tick());
+            }
+            best = best.min(t.elapsed().as_nanos() as f64 / 10.0);
+        }
+        out.push((name.to_string(), best));
+    }
+    Ok(out)
 }
 
 /// The writer's cost per tick of each encoding on the same 20 s of a 2×3D run (both agents
@@ -126,6 +179,26 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
             (sys.field, d)
         }
     };
+    if a.sim {
+        let rows = sim_speed(&model)?;
+        if a.json {
+            let v: Vec<serde_json::Value> = rows
+                .iter()
+                .map(|(n, ns)| serde_json::json!({ "name": n, "ns_per_iter": ns }))
+                .collect();
+            println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+            return Ok(());
+        }
+        println!("emns bench --sim — true field and controller model: {source}");
+        for (n, ns) in &rows {
+            println!(
+                "{n:<42} {:>9.2} ms   ({:.0}× real time)",
+                ns * 1e-6,
+                1e9 / ns
+            );
+        }
+        return Ok(());
+    }
     let mut results: Vec<(String, f64)> = Vec::new();
     let recorder_drops: u64;
     let encodings: Vec<(Encoding, EncodingCost)>;
@@ -213,9 +286,7 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
     {
         use crate::runtime::backend::Measurement;
         use crate::runtime::controller::{Controller, LoopConfig, RunParadigm};
-        use crate::runtime::engine::Runtime;
         use crate::runtime::safety::SafetyConfig;
-        use crate::sim::rig::SimOptions;
         use crate::sim::setup::find_setup;
         let setup = find_setup("octomag-2x3d")?;
         let cfg = LoopConfig {
@@ -330,27 +401,7 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
                 c.ns_per_tick,
             ));
         }
-        for (name, setup_name) in [
-            ("sim_octomag_1x3d_wall_ns_per_simulated_s", "octomag-1x3d"),
-            ("sim_octomag_2x3d_wall_ns_per_simulated_s", "octomag-2x3d"),
-        ] {
-            let setup = find_setup(setup_name)?;
-            let mut rt = Runtime::new_sim(
-                &setup,
-                model.clone(),
-                model.clone(),
-                &cfg,
-                SimOptions::default(),
-                SafetyConfig::default(),
-            )
-            .map_err(err)?;
-            let ticks = (10.0 / rt.period_s()) as usize;
-            let t = Instant::now();
-            for _ in 0..ticks {
-                let _ = rt.tick();
-            }
-            results.push((name.into(), t.elapsed().as_nanos() as f64 / 10.0));
-        }
+        results.extend(sim_speed(&model)?);
     }
     let overruns: u64;
     // real-time loop jitter: 2 s of the 2×3D rig on the real-time clock with a script attached

@@ -5,6 +5,7 @@
 pub mod dipole;
 pub mod error;
 pub mod field_model;
+pub mod folded;
 pub mod mpem;
 pub mod perturb;
 pub mod system;
@@ -13,4 +14,5 @@ pub mod yaml;
 
 pub use error::CalibrationError;
 pub use field_model::{ActuationMatrix, Coil, FieldModel};
+pub use folded::FoldedField;
 pub use mpem::{Family, FieldGradient, Source, MAX_COILS};

@@ -19,6 +19,8 @@ pub trait Scalar:
     fn sin(self) -> Self;
     /// Cosine.
     fn cos(self) -> Self;
+    /// Product with a constant (cheaper than `self * Self::c(k)` for multi-lane duals).
+    fn scale(self, k: f64) -> Self;
 }
 
 impl Scalar for f64 {
@@ -33,6 +35,10 @@ impl Scalar for f64 {
     #[inline]
     fn cos(self) -> f64 {
         f64::cos(self)
+    }
+    #[inline]
+    fn scale(self, k: f64) -> f64 {
+        self * k
     }
 }
 
@@ -121,6 +127,13 @@ impl Scalar for Dual {
             d: -self.d * self.v.sin(),
         }
     }
+    #[inline]
+    fn scale(self, k: f64) -> Dual {
+        Dual {
+            v: self.v * k,
+            d: self.d * k,
+        }
+    }
 }
 
 #[cfg(test)]
@@ -152,6 +165,17 @@ impl Dual4 {
         let mut d = [0.0; 4];
         d[k] = 1.0;
         Dual4 { v, d }
+    }
+
+    /// `(sin q_k, cos q_k)` of the coordinate `k` from their values `s = sin q_k`,
+    /// `c = cos q_k` (what [`Scalar::sin`] and [`Scalar::cos`] of `var(q_k, k)` give, without
+    /// evaluating the trigonometric functions again).
+    pub fn sin_cos_of_var(s: f64, c: f64, k: usize) -> (Dual4, Dual4) {
+        let mut ds = [0.0; 4];
+        let mut dc = [0.0; 4];
+        ds[k] = c;
+        dc[k] = -s;
+        (Dual4 { v: s, d: ds }, Dual4 { v: c, d: dc })
     }
 }
 
@@ -252,6 +276,13 @@ impl Scalar for Dual4 {
                 -self.d[2] * s,
                 -self.d[3] * s,
             ],
+        }
+    }
+    #[inline]
+    fn scale(self, k: f64) -> Dual4 {
+        Dual4 {
+            v: self.v * k,
+            d: [self.d[0] * k, self.d[1] * k, self.d[2] * k, self.d[3] * k],
         }
     }
 }

@@ -14,7 +14,7 @@
 
 use super::dual::{Dual4, Scalar};
 use crate::plant::agent::Agent;
-use nalgebra::{Matrix4, Vector3, Vector4};
+use nalgebra::Vector3;
 
 /// Mass properties the dynamics use (from an [`Agent`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -57,66 +57,242 @@ fn dot<S: Scalar>(a: &V3<S>, b: &V3<S>) -> S {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-/// Axis and its partial derivatives for the parametrisation `R_y(a) R_x(b) e_z`.
 #[inline]
-fn axis<S: Scalar>(a: S, b: S) -> (V3<S>, V3<S>, V3<S>, V3<S>) {
-    let (sa, ca, sb, cb) = (a.sin(), a.cos(), b.sin(), b.cos());
+fn scaled<S: Scalar>(v: &V3<S>, k: f64) -> V3<S> {
+    [v[0].scale(k), v[1].scale(k), v[2].scale(k)]
+}
+
+/// Sines and cosines of the four coordinates `(α, β, φ, θ)`, evaluated once per state and
+/// shared by the dynamics, the magnet pose and the generalised forces.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Trig {
+    /// `sin q_i`.
+    pub s: [f64; 4],
+    /// `cos q_i`.
+    pub c: [f64; 4],
+}
+
+impl Trig {
+    /// Of the coordinates `q`.
+    #[inline]
+    pub fn of(q: &[f64; 4]) -> Trig {
+        let mut t = Trig {
+            s: [0.0; 4],
+            c: [0.0; 4],
+        };
+        for i in 0..4 {
+            (t.s[i], t.c[i]) = q[i].sin_cos();
+        }
+        t
+    }
+
+    /// The actuator's unit axis `n_a = (sinα cosβ, −sinβ, cosα cosβ)` (the dipole axis).
+    #[inline]
+    pub fn actuator_axis(&self) -> Vector3<f64> {
+        Vector3::new(self.s[0] * self.c[1], -self.s[1], self.c[0] * self.c[1])
+    }
+}
+
+/// The axes of both bodies and their partial derivatives (parametrisation `R_y(a) R_x(b) e_z`).
+struct Axes<S> {
+    /// Actuator axis `n_a`, `∂n_a/∂α`, `∂n_a/∂β`, angular-velocity column of β̇.
+    na: V3<S>,
+    dna: [V3<S>; 2],
+    wa_b: V3<S>,
+    /// Pendulum axis and the same for (φ, θ).
+    np: V3<S>,
+    dnp: [V3<S>; 2],
+    wp_b: V3<S>,
+}
+
+/// Axis, its partial derivatives and the angular-velocity Jacobian column of `b` from
+/// `(sin a, cos a, sin b, cos b)`.
+#[inline]
+fn axis<S: Scalar>(sa: S, ca: S, sb: S, cb: S) -> (V3<S>, [V3<S>; 2], V3<S>) {
     let z = S::c(0.0);
     let n = [sa * cb, -sb, ca * cb];
     let dn_a = [ca * cb, z, -sa * cb];
     let dn_b = [-sa * sb, -cb, -ca * sb];
     // angular-velocity Jacobian column of b: R_y(a) e_x
     let w_b = [ca, z, -sa];
-    (n, dn_a, dn_b, w_b)
+    (n, [dn_a, dn_b], w_b)
+}
+
+#[inline]
+fn axes<S: Scalar>(s: &[S; 4], c: &[S; 4]) -> Axes<S> {
+    let (na, dna, wa_b) = axis(s[0], c[0], s[1], c[1]);
+    let (np, dnp, wp_b) = axis(s[2], c[2], s[3], c[3]);
+    Axes {
+        na,
+        dna,
+        wa_b,
+        np,
+        dnp,
+        wp_b,
+    }
+}
+
+/// `uᵀ I v` with `I = J⊥ (Id − n nᵀ) + J∥ n nᵀ` (a body symmetric about its axis `n`).
+#[inline]
+fn inertia<S: Scalar>(u: &V3<S>, v: &V3<S>, n: &V3<S>, jperp: f64, jax: f64) -> S {
+    let (un, vn) = (dot(u, n), dot(v, n));
+    (dot(u, v) - un * vn).scale(jperp) + (un * vn).scale(jax)
+}
+
+/// The columns of the pendulum centre's velocity Jacobian
+/// (`v_cm = ℓ (∂n_a/∂q) q̇ + L/2 (∂n_p/∂q) q̇`).
+#[inline]
+fn cm_jacobian<S: Scalar>(p: &BodyParams, ax: &Axes<S>) -> [V3<S>; 4] {
+    let h = 0.5 * p.pl;
+    [
+        scaled(&ax.dna[0], p.l),
+        scaled(&ax.dna[1], p.l),
+        scaled(&ax.dnp[0], h),
+        scaled(&ax.dnp[1], h),
+    ]
+}
+
+/// Potential `U = −g·(η n_a + M (ℓ n_a + L/2 n_p))` (J).
+#[inline]
+fn potential<S: Scalar>(p: &BodyParams, ax: &Axes<S>, g: &[f64; 3]) -> S {
+    let r1 = scaled(&ax.na, p.eta + p.pm * p.l);
+    let r2 = scaled(&ax.np, p.pm * 0.5 * p.pl);
+    let gdot = |r: &V3<S>| r[0].scale(g[0]) + r[1].scale(g[1]) + r[2].scale(g[2]);
+    -(gdot(&r1) + gdot(&r2))
+}
+
+/// Mass matrix from the axes (symmetric; the upper triangle computed, mirrored).
+fn mass_matrix<S: Scalar>(p: &BodyParams, ax: &Axes<S>) -> [[S; 4]; 4] {
+    let z = S::c(0.0);
+    let one = S::c(1.0);
+    let ey = [z, one, z];
+    let icm = p.pm * p.pl * p.pl / 12.0;
+    let wa = [ey, ax.wa_b];
+    let wp = [ey, ax.wp_b];
+    let jv = cm_jacobian(p, ax);
+    let mut m = [[z; 4]; 4];
+    for i in 0..4 {
+        for j in i..4 {
+            // pendulum translation
+            let mut v = dot(&jv[i], &jv[j]).scale(p.pm);
+            // actuator rotation about the pivot
+            if j < 2 {
+                v = v + inertia(&wa[i], &wa[j], &ax.na, p.j_perp, p.j_axial);
+            }
+            // pendulum rotation about its centre: I_cm (Id − n nᵀ), I_cm = M L²/12
+            if i >= 2 {
+                v = v + inertia(&wp[i - 2], &wp[j - 2], &ax.np, icm, 0.0);
+            }
+            m[i][j] = v;
+            m[j][i] = v;
+        }
+    }
+    m
 }
 
 /// Mass matrix and potential at q (gravity `g` in W, m/s²), generic over the scalar.
 pub fn mass_and_potential<S: Scalar>(p: &BodyParams, q: &[S; 4], g: &[f64; 3]) -> ([[S; 4]; 4], S) {
-    let z = S::c(0.0);
-    let one = S::c(1.0);
-    let (na, dna_a, dna_b, wa_b) = axis(q[0], q[1]);
-    let (np, dnp_a, dnp_b, wp_b) = axis(q[2], q[3]);
-    let ey = [z, one, z];
-    // actuator rotation: uᵀ I v with I = J⊥ (Id − n nᵀ) + J∥ n nᵀ
-    let jp = S::c(p.j_perp);
-    let jx = S::c(p.j_axial);
-    let inertia = |u: &V3<S>, v: &V3<S>, n: &V3<S>, jperp: S, jax: S| {
-        let (un, vn) = (dot(u, n), dot(v, n));
-        jperp * (dot(u, v) - un * vn) + jax * un * vn
-    };
-    let mut m = [[z; 4]; 4];
-    let wa = [ey, wa_b];
-    for i in 0..2 {
-        for j in 0..2 {
-            m[i][j] = inertia(&wa[i], &wa[j], &na, jp, jx);
-        }
-    }
-    // pendulum translation: v_cm = ℓ (∂n_a/∂q) q̇ + L/2 (∂n_p/∂q) q̇
-    let l = S::c(p.l);
-    let h = S::c(0.5 * p.pl);
-    let sc = |s: S, v: &V3<S>| [s * v[0], s * v[1], s * v[2]];
-    let jv = [sc(l, &dna_a), sc(l, &dna_b), sc(h, &dnp_a), sc(h, &dnp_b)];
-    let pm = S::c(p.pm);
+    let s: [S; 4] = std::array::from_fn(|i| q[i].sin());
+    let c: [S; 4] = std::array::from_fn(|i| q[i].cos());
+    let ax = axes(&s, &c);
+    (mass_matrix(p, &ax), potential(p, &ax, g))
+}
+
+/// The mass matrix for the integrator: [`mass_matrix`] with the rotational terms in closed
+/// form. Both bodies turn about axes `e_y` and `w_b = R_y(a) e_x`, orthonormal and with
+/// `w_b ⟂ n`, `e_y·n = −sin b`, so `uᵀ I v` gives `M₀₀ += J⊥ cos²b + J∥ sin²b`, `M₁₁ += J⊥`,
+/// `M₀₁ += 0` (and the same for the pendulum with `I_cm`, no axial inertia).
+fn mass_matrix_fast(p: &BodyParams, ax: &Axes<f64>, trig: &Trig) -> [[f64; 4]; 4] {
+    let jv = cm_jacobian(p, ax);
+    let mut m = [[0.0; 4]; 4];
     for i in 0..4 {
-        for j in 0..4 {
-            m[i][j] = m[i][j] + pm * dot(&jv[i], &jv[j]);
+        for j in i..4 {
+            let v = p.pm * dot(&jv[i], &jv[j]);
+            m[i][j] = v;
+            m[j][i] = v;
         }
     }
-    // pendulum rotation about its centre: I_cm (Id − n nᵀ), I_cm = M L²/12
-    let icm = S::c(p.pm * p.pl * p.pl / 12.0);
-    let wp = [ey, wp_b];
-    for i in 0..2 {
-        for j in 0..2 {
-            m[2 + i][2 + j] = m[2 + i][2 + j] + inertia(&wp[i], &wp[j], &np, icm, z);
+    let icm = p.pm * p.pl * p.pl / 12.0;
+    let (sb, cb, ct) = (trig.s[1], trig.c[1], trig.c[3]);
+    m[0][0] += p.j_perp * cb * cb + p.j_axial * sb * sb;
+    m[1][1] += p.j_perp;
+    m[2][2] += icm * ct * ct;
+    m[3][3] += icm;
+    m
+}
+
+/// Generalised momentum `p = M(q) q̇` (the rates `qd` plain numbers) and the potential,
+/// generic over the scalar of the coordinates' sines and cosines `s`, `c`. With four-lane
+/// duals seeded on `q`, the lanes give `∂p/∂q_k` and `∂U/∂q_k`: everything the
+/// Euler–Lagrange equations need besides `M` itself, from one body velocity instead of the
+/// sixteen entries of `M` and their derivatives (rotational terms as in
+/// [`mass_matrix_fast`]).
+fn momentum_and_potential<S: Scalar>(
+    p: &BodyParams,
+    s: &[S; 4],
+    c: &[S; 4],
+    qd: &[f64; 4],
+    g: &[f64; 3],
+) -> ([S; 4], S) {
+    let ax = axes(s, c);
+    let jv = cm_jacobian(p, &ax);
+    // velocity of the pendulum centre
+    let v: V3<S> = std::array::from_fn(|r| {
+        jv[0][r].scale(qd[0])
+            + jv[1][r].scale(qd[1])
+            + jv[2][r].scale(qd[2])
+            + jv[3][r].scale(qd[3])
+    });
+    let icm = p.pm * p.pl * p.pl / 12.0;
+    let mut mom: [S; 4] = std::array::from_fn(|i| dot(&jv[i], &v).scale(p.pm));
+    let (sb, cb, ct) = (s[1], c[1], c[3]);
+    mom[0] = mom[0] + ((cb * cb).scale(p.j_perp) + (sb * sb).scale(p.j_axial)).scale(qd[0]);
+    mom[1] = mom[1] + S::c(p.j_perp * qd[1]);
+    mom[2] = mom[2] + (ct * ct).scale(icm * qd[2]);
+    mom[3] = mom[3] + S::c(icm * qd[3]);
+    (mom, potential(p, &ax, g))
+}
+
+/// Solve `M x = b` for a symmetric positive definite 4×4 `M` (Cholesky); `None` when `M`
+/// is not positive definite.
+#[inline]
+fn solve_spd4(m: &[[f64; 4]; 4], b: &[f64; 4]) -> Option<[f64; 4]> {
+    let mut l = [[0.0f64; 4]; 4];
+    for j in 0..4 {
+        let mut d = m[j][j];
+        for k in 0..j {
+            d -= l[j][k] * l[j][k];
+        }
+        if !(d > 0.0) {
+            return None;
+        }
+        let ljj = d.sqrt();
+        l[j][j] = ljj;
+        for i in j + 1..4 {
+            let mut v = m[i][j];
+            for k in 0..j {
+                v -= l[i][k] * l[j][k];
+            }
+            l[i][j] = v / ljj;
         }
     }
-    // potential U = −g·(η n_a + M (ℓ n_a + L/2 n_p))
-    let gv = [S::c(g[0]), S::c(g[1]), S::c(g[2])];
-    let eta = S::c(p.eta);
-    let r1 = sc(eta + pm * l, &na);
-    let r2 = sc(pm * h, &np);
-    let u = -(dot(&gv, &r1) + dot(&gv, &r2));
-    (m, u)
+    let mut y = [0.0; 4];
+    for i in 0..4 {
+        let mut v = b[i];
+        for k in 0..i {
+            v -= l[i][k] * y[k];
+        }
+        y[i] = v / l[i][i];
+    }
+    let mut x = [0.0; 4];
+    for i in (0..4).rev() {
+        let mut v = y[i];
+        for k in i + 1..4 {
+            v -= l[k][i] * x[k];
+        }
+        x[i] = v / l[i][i];
+    }
+    Some(x)
 }
 
 /// Which coordinates move.
@@ -141,27 +317,38 @@ pub fn accelerations(
     g: &[f64; 3],
     mask: DofMask,
 ) -> [f64; 4] {
-    // M, ∂M/∂q_k and ∂U/∂q_k in one pass of four-lane dual numbers
-    let qd4: [Dual4; 4] = std::array::from_fn(|i| Dual4::var(q[i], i));
-    let (m4, u4) = mass_and_potential::<Dual4>(p, &qd4, g);
-    let mut dm = [[[0.0; 4]; 4]; 4];
-    for i in 0..4 {
-        for j in 0..4 {
-            for k in 0..4 {
-                dm[k][i][j] = m4[i][j].d[k];
-            }
-        }
+    accelerations_trig(p, &Trig::of(q), qd, forces, g, mask)
+}
+
+/// [`accelerations`] with the coordinates' sines and cosines given.
+///
+/// Euler–Lagrange in momentum form: `M q̈ = Q − (Ṁ q̇ − ∂T/∂q) − ∂U/∂q` with `p = M q̇`,
+/// `(Ṁ q̇)_i = Σ_k ∂p_i/∂q_k q̇_k` and `∂T/∂q_k = ½ Σ_i ∂p_i/∂q_k q̇_i` — the same terms as
+/// the Christoffel form `Σ_jk (∂M_ij/∂q_k − ½ ∂M_jk/∂q_i) q̇_j q̇_k`, exact by dual numbers.
+pub fn accelerations_trig(
+    p: &BodyParams,
+    trig: &Trig,
+    qd: &[f64; 4],
+    forces: &[f64; 4],
+    g: &[f64; 3],
+    mask: DofMask,
+) -> [f64; 4] {
+    // ∂p/∂q_k and ∂U/∂q_k in one pass of four-lane dual numbers
+    let mut s4 = [Dual4::c(0.0); 4];
+    let mut c4 = [Dual4::c(0.0); 4];
+    for k in 0..4 {
+        (s4[k], c4[k]) = Dual4::sin_cos_of_var(trig.s[k], trig.c[k], k);
     }
-    let du = u4.d;
-    let mut rhs = Vector4::zeros();
+    let (mom, u4) = momentum_and_potential::<Dual4>(p, &s4, &c4, qd, g);
+    let mut rhs = [0.0; 4];
     for i in 0..4 {
-        let mut c = 0.0;
-        for j in 0..4 {
-            for k in 0..4 {
-                c += (dm[k][i][j] - 0.5 * dm[i][j][k]) * qd[j] * qd[k];
-            }
+        let mut mdot_qd = 0.0;
+        let mut dt_dq = 0.0;
+        for k in 0..4 {
+            mdot_qd += mom[i].d[k] * qd[k];
+            dt_dq += mom[k].d[i] * qd[k];
         }
-        rhs[i] = forces[i] - c - du[i];
+        rhs[i] = forces[i] - (mdot_qd - 0.5 * dt_dq) - u4.d[i];
     }
     // damping: pivot axes on α, β; tip joint on the relative rates
     let d = p.damping;
@@ -172,19 +359,18 @@ pub fn accelerations(
         rhs[3] -= d * (qd[3] - qd[1]);
     }
     // locked coordinates: replace their rows by q̈ = 0
-    let mut m = Matrix4::from_fn(|i, j| m4[i][j].v);
+    let mut m = mass_matrix_fast(p, &axes(&trig.s, &trig.c), trig);
     for i in 0..4 {
         if !mask.0[i] {
             for j in 0..4 {
-                m[(i, j)] = 0.0;
-                m[(j, i)] = 0.0;
+                m[i][j] = 0.0;
+                m[j][i] = 0.0;
             }
-            m[(i, i)] = 1.0;
+            m[i][i] = 1.0;
             rhs[i] = 0.0;
         }
     }
-    let sol = m.lu().solve(&rhs).unwrap_or_else(Vector4::zeros);
-    [sol[0], sol[1], sol[2], sol[3]]
+    solve_spd4(&m, &rhs).unwrap_or([0.0; 4])
 }
 
 /// Total mechanical energy `T + U` (J).
@@ -208,7 +394,19 @@ pub fn actuator_generalised_forces(
     tau_nm: &Vector3<f64>,
     f_n: &Vector3<f64>,
 ) -> [f64; 2] {
-    let (_, dn_a, dn_b, w_b) = axis(alpha, beta);
+    let trig = Trig::of(&[alpha, beta, 0.0, 0.0]);
+    actuator_generalised_forces_trig(&trig, lever_m, tau_nm, f_n)
+}
+
+/// [`actuator_generalised_forces`] with the coordinates' sines and cosines given.
+#[inline]
+pub fn actuator_generalised_forces_trig(
+    trig: &Trig,
+    lever_m: f64,
+    tau_nm: &Vector3<f64>,
+    f_n: &Vector3<f64>,
+) -> [f64; 2] {
+    let (_, [dn_a, dn_b], w_b) = axis(trig.s[0], trig.c[0], trig.s[1], trig.c[1]);
     let qa = tau_nm[1] + lever_m * (f_n[0] * dn_a[0] + f_n[1] * dn_a[1] + f_n[2] * dn_a[2]);
     let qb = tau_nm[0] * w_b[0]
         + tau_nm[1] * w_b[1]
@@ -237,9 +435,20 @@ pub fn derivative(
     g: &[f64; 3],
     mask: DofMask,
 ) -> [f64; 8] {
-    let q = [y[0], y[1], y[2], y[3]];
+    derivative_trig(p, &Trig::of(&[y[0], y[1], y[2], y[3]]), y, forces, g, mask)
+}
+
+/// [`derivative`] with the sines and cosines of `y[0..4]` given.
+pub fn derivative_trig(
+    p: &BodyParams,
+    trig: &Trig,
+    y: &[f64; 8],
+    forces: &[f64; 4],
+    g: &[f64; 3],
+    mask: DofMask,
+) -> [f64; 8] {
     let qd = [y[4], y[5], y[6], y[7]];
-    let a = accelerations(p, &q, &qd, forces, g, mask);
+    let a = accelerations_trig(p, trig, &qd, forces, g, mask);
     let mut out = [0.0; 8];
     for i in 0..4 {
         out[i] = if mask.0[i] { qd[i] } else { 0.0 };
@@ -253,6 +462,7 @@ mod tests {
     use super::*;
     use crate::plant::agent::find_agent;
     use crate::plant::linear::{plane_model, ModelInput};
+    use nalgebra::{Matrix4, Vector4};
 
     fn params(damping: bool) -> BodyParams {
         let a = find_agent("octomag_pendulum").expect("ships");
@@ -261,6 +471,92 @@ mod tests {
             p.damping = 0.0;
         }
         p
+    }
+
+    /// The Christoffel form the simulator used before the momentum form: `M`, all sixteen
+    /// `∂M/∂q_k` and `∂U/∂q_k` by four-lane duals, `c_i = Σ_jk (∂_k M_ij − ½ ∂_i M_jk) q̇_j q̇_k`.
+    fn accelerations_christoffel(
+        p: &BodyParams,
+        q: &[f64; 4],
+        qd: &[f64; 4],
+        forces: &[f64; 4],
+        g: &[f64; 3],
+    ) -> [f64; 4] {
+        let qd4: [Dual4; 4] = std::array::from_fn(|i| Dual4::var(q[i], i));
+        let (m4, u4) = mass_and_potential::<Dual4>(p, &qd4, g);
+        let mut rhs = Vector4::zeros();
+        for i in 0..4 {
+            let mut c = 0.0;
+            for j in 0..4 {
+                for k in 0..4 {
+                    c += (m4[i][j].d[k] - 0.5 * m4[j][k].d[i]) * qd[j] * qd[k];
+                }
+            }
+            rhs[i] = forces[i] - c - u4.d[i];
+        }
+        let m = Matrix4::from_fn(|i, j| m4[i][j].v);
+        let sol = m.lu().solve(&rhs).expect("regular");
+        [sol[0], sol[1], sol[2], sol[3]]
+    }
+
+    #[test]
+    fn closed_form_mass_matrix_equals_the_body_sum() {
+        let p = params(true);
+        for q in [[0.0; 4], [0.3, -0.2, 0.5, 0.9], [-1.2, 1.1, 2.0, -0.7]] {
+            let trig = Trig::of(&q);
+            let fast = mass_matrix_fast(&p, &axes(&trig.s, &trig.c), &trig);
+            let (full, _) = mass_and_potential::<f64>(&p, &q, &[0.0, 0.0, -9.81]);
+            for i in 0..4 {
+                for j in 0..4 {
+                    assert!((fast[i][j] - full[i][j]).abs() <= 1e-15 * full[0][0].abs());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn cholesky_solve_matches_lu() {
+        let p = params(true);
+        let (m, _) = mass_and_potential::<f64>(&p, &[0.4, -0.3, 0.2, 0.6], &[0.0, 0.0, -9.81]);
+        let b = [1e-3, -2e-3, 5e-4, 3e-4];
+        let x = solve_spd4(&m, &b).expect("positive definite");
+        let want = Matrix4::from_fn(|i, j| m[i][j])
+            .lu()
+            .solve(&Vector4::from(b))
+            .expect("regular");
+        for i in 0..4 {
+            assert!((x[i] - want[i]).abs() <= 1e-12 * want.amax());
+        }
+        assert!(solve_spd4(&[[0.0; 4]; 4], &b).is_none());
+    }
+
+    #[test]
+    fn momentum_form_equals_the_christoffel_form() {
+        let p = params(false);
+        let g = [0.0, 0.0, -9.81];
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for _ in 0..500 {
+            let q: [f64; 4] = std::array::from_fn(|_| 1.3 * rnd());
+            let qd: [f64; 4] = std::array::from_fn(|_| 8.0 * rnd());
+            let f: [f64; 4] = std::array::from_fn(|_| 1e-3 * rnd());
+            let want = accelerations_christoffel(&p, &q, &qd, &f, &g);
+            let got = accelerations(&p, &q, &qd, &f, &g, DofMask::FULL);
+            let scale = want.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+            for i in 0..4 {
+                assert!(
+                    (got[i] - want[i]).abs() <= 1e-12 * scale,
+                    "q {q:?} q̇ {qd:?}: q̈{i} {} vs {}",
+                    got[i],
+                    want[i]
+                );
+            }
+        }
     }
 
     #[test]

@@ -7,10 +7,12 @@
 //! Time advances one control period per [`Rig::advance`], in RK4 sub-steps of at most
 //! 1 ms. The rig owns its buffers; after construction it does not allocate.
 
-use super::dynamics::{actuator_generalised_forces, derivative, rk4, BodyParams, DofMask};
+use super::dynamics::{
+    actuator_generalised_forces_trig, derivative_trig, rk4, BodyParams, DofMask, Trig,
+};
 use super::setup::Setup;
 use crate::magnetics::dipole::dipole_pair_force_torque;
-use crate::magnetics::FieldModel;
+use crate::magnetics::{FieldModel, FoldedField};
 use crate::plant::kinematics::{dipole_axis, rotation_t};
 use nalgebra::Vector3;
 use rand::{Rng, SeedableRng};
@@ -115,7 +117,8 @@ struct AgentSim {
 /// The simulated rig.
 pub struct Rig {
     agents: Vec<AgentSim>,
-    model: FieldModel,
+    /// The true calibration's sources, with each sub-step's coil currents folded in.
+    field: FoldedField,
     opts: SimOptions,
     gravity: [f64; 3],
     dt_s: f64,
@@ -191,7 +194,7 @@ impl Rig {
         let n_agents = agents.len();
         Rig {
             agents,
-            model: true_model,
+            field: FoldedField::new(&true_model),
             gravity: sys.gravity_m_s2,
             dt_s: dt,
             substeps,
@@ -391,6 +394,7 @@ impl Rig {
             self.magnets[k] = (a.pivot + a.lever_m * n, a.moment_am2 * n);
         }
         let n_coils = self.currents_a.len();
+        self.field.set_currents(&i_avg[..n_coils]);
         for k in 0..self.agents.len() {
             let mut f_ext = Vector3::zeros();
             let mut tau_ext = Vector3::zeros();
@@ -422,8 +426,7 @@ impl Rig {
                 self.gravity[1] - a.pivot_accel[1],
                 self.gravity[2] - a.pivot_accel[2],
             ];
-            let model = &self.model;
-            let currents = &i_avg[..n_coils];
+            let field = &self.field;
             let (params, mask, lever, moment, pivot, released, target) = (
                 a.params,
                 a.mask,
@@ -433,16 +436,19 @@ impl Rig {
                 a.released,
                 a.hand_target,
             );
+            let pushed = push != [0.0, 0.0];
             let f = |y: &[f64; 8]| {
-                let n = dipole_axis(y[0], y[1]);
+                let trig = Trig::of(&[y[0], y[1], y[2], y[3]]);
+                let n = trig.actuator_axis();
                 let p = pivot + lever * n;
                 let m = moment * n;
-                let (b, g) = model.field_at(&[p[0], p[1], p[2]], currents);
-                let tau = m.cross(&b)
-                    + tau_ext
-                    + rotation_t(y[0], y[1]) * Vector3::new(push[0], push[1], 0.0);
+                let (b, g) = field.field_at(&[p[0], p[1], p[2]]);
+                let mut tau = m.cross(&b) + tau_ext;
+                if pushed {
+                    tau += rotation_t(y[0], y[1]) * Vector3::new(push[0], push[1], 0.0);
+                }
                 let force = g * m + f_ext;
-                let qa = actuator_generalised_forces(y[0], y[1], lever, &tau, &force);
+                let qa = actuator_generalised_forces_trig(&trig, lever, &tau, &force);
                 let mut forces = [qa[0], qa[1], 0.0, 0.0];
                 if !released {
                     for i in 0..4 {
@@ -456,7 +462,7 @@ impl Rig {
                             y[i].signum() * HAND_STIFFNESS * 10.0 * over + HAND_DAMPING * y[4 + i];
                     }
                 }
-                derivative(&params, y, &forces, &g_eff, mask)
+                derivative_trig(&params, &trig, y, &forces, &g_eff, mask)
             };
             let y_new = rk4(&a.y, h, f);
             self.agents[k].y = y_new;
