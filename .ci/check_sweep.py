@@ -18,6 +18,10 @@ assert list(pq.columns) == list(csv.columns), (list(pq.columns), list(csv.column
 assert len(pq) == 8 and list(pq["run"]) == list(range(8)), pq["run"]
 assert str(pq["run"].dtype) == "int64" and str(pq["p98_current_a"].dtype) == "float64"
 assert pq["report.big"].dtype == bool, pq["report.big"].dtype
+# levels written as integers in the plan are integers; floats and draws are floats
+assert str(pq["seed"].dtype) == "int64", pq["seed"].dtype
+assert str(pq["param.amplitude_deg"].dtype) == "float64", pq["param.amplitude_deg"].dtype
+assert str(pq["calibration.gain_error"].dtype) == "float64", pq["calibration.gain_error"].dtype
 assert set(pq["status"]) == {"passed"}, pq[["run", "status", "message"]]
 assert (pq["report.big"] == (pq["param.amplitude_deg"] > 2)).all()
 assert pq["report.label"].str.startswith("circle ").all()

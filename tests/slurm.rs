@@ -216,37 +216,9 @@ fn a_slurm_job_array_and_its_afterok_merge_give_the_table_of_a_local_run() {
         "00:05:00",
     ]);
     assert_eq!(code, 0, "{o}{e}");
-    let sub = Command::new(cluster.join("submit.sh"))
-        .env("SLURM_CONF", &c.conf)
-        .output()
-        .expect("submit.sh");
-    let sub_out = String::from_utf8_lossy(&sub.stdout).into_owned();
-    assert!(
-        sub.status.success(),
-        "{sub_out}{}",
-        String::from_utf8_lossy(&sub.stderr)
-    );
+    let sub_out = submit_and_wait(&c, &cluster, &cluster.join("results.csv"));
     assert!(sub_out.contains("(4 tasks)"), "{sub_out}");
     let results = cluster.join("results.csv");
-    let t0 = Instant::now();
-    loop {
-        let q = Command::new("squeue")
-            .args(["-h", "-o", "%i %T"])
-            .env("SLURM_CONF", &c.conf)
-            .output()
-            .expect("squeue");
-        let queue = String::from_utf8_lossy(&q.stdout).into_owned();
-        if results.is_file() && queue.trim().is_empty() {
-            break;
-        }
-        assert!(
-            t0.elapsed() < Duration::from_secs(120),
-            "the array and merge jobs did not finish in 120 s; queue:\n{queue}\nlogs: {:?}",
-            std::fs::read_dir(cluster.join("slurm"))
-                .map(|r| r.flatten().map(|e| e.path()).collect::<Vec<_>>())
-        );
-        std::thread::sleep(Duration::from_millis(250));
-    }
     // four array tasks ran, each its shard, and the merge ran after them
     for k in 0..4 {
         let log =
@@ -268,5 +240,88 @@ fn a_slurm_job_array_and_its_afterok_merge_give_the_table_of_a_local_run() {
         std::fs::read(cluster.join("results.parquet")).expect("parquet"),
         std::fs::read(local.join("results.parquet")).expect("parquet"),
     );
+
+    // a workspace map (a 3D grid) in 3 array tasks and its merge: the local map, byte for byte
+    let map = [
+        "--system",
+        "navion",
+        "--paradigm",
+        "torque",
+        "--grid",
+        "-0.03,0.03,-0.03,0.03,-0.02,0.02",
+        "--step",
+        "0.005",
+    ];
+    let local_map = c.dir.join("local_map.csv");
+    let mut args = vec!["workspace"];
+    args.extend(map);
+    let local_s = s(&local_map);
+    args.extend(["--out", local_s.as_str(), "--quiet"]);
+    let (code, o, e) = emns(&args);
+    assert_eq!(code, 0, "{o}{e}");
+    let cluster_map = c.dir.join("cluster_map");
+    let cluster_map_s = s(&cluster_map);
+    let mut args = vec!["workspace", "slurm"];
+    args.extend(map);
+    args.extend([
+        "--out",
+        cluster_map_s.as_str(),
+        "--tasks",
+        "3",
+        "--time",
+        "00:05:00",
+    ]);
+    let (code, o, e) = emns(&args);
+    assert_eq!(code, 0, "{o}{e}");
+    let sub_out = submit_and_wait(&c, &cluster_map, &cluster_map.join("map.csv"));
+    assert!(sub_out.contains("(3 tasks)"), "{sub_out}");
+    for k in 0..3 {
+        let log = std::fs::read_to_string(cluster_map.join(format!("slurm/task-{k}.out")))
+            .expect("task log");
+        assert!(
+            log.contains(&format!("shard {k}/3: points")),
+            "task {k}: {log}"
+        );
+    }
+    assert_eq!(
+        std::fs::read_to_string(cluster_map.join("map.csv")).expect("cluster map"),
+        std::fs::read_to_string(&local_map).expect("local map"),
+        "Slurm's map equals the local one"
+    );
     drop(c);
+}
+
+/// Run `dir/submit.sh` on the cluster and wait (≤ 120 s) until `result` exists and the
+/// queue is empty; submit.sh's output.
+fn submit_and_wait(c: &Cluster, dir: &Path, result: &Path) -> String {
+    let sub = Command::new(dir.join("submit.sh"))
+        .env("SLURM_CONF", &c.conf)
+        .output()
+        .expect("submit.sh");
+    let sub_out = String::from_utf8_lossy(&sub.stdout).into_owned();
+    assert!(
+        sub.status.success(),
+        "{sub_out}{}",
+        String::from_utf8_lossy(&sub.stderr)
+    );
+    let t0 = Instant::now();
+    loop {
+        let q = Command::new("squeue")
+            .args(["-h", "-o", "%i %T"])
+            .env("SLURM_CONF", &c.conf)
+            .output()
+            .expect("squeue");
+        let queue = String::from_utf8_lossy(&q.stdout).into_owned();
+        if result.is_file() && queue.trim().is_empty() {
+            break;
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(120),
+            "the array and merge jobs did not finish in 120 s; queue:\n{queue}\nlogs: {:?}",
+            std::fs::read_dir(dir.join("slurm"))
+                .map(|r| r.flatten().map(|e| e.path()).collect::<Vec<_>>())
+        );
+        std::thread::sleep(Duration::from_millis(250));
+    }
+    sub_out
 }

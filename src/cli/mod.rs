@@ -17,6 +17,7 @@ mod record_args;
 mod reproduce;
 mod script;
 mod simulate;
+mod slurm_job;
 mod sweep;
 mod sweep_plot;
 mod tui_run;
@@ -75,7 +76,7 @@ enum Command {
     /// Currents for torque or field tasks at given poses, per allocation strategy.
     Allocate(allocate::AllocateArgs),
     /// Feasibility-margin maps (paper's workspace figures) along a line or over a grid.
-    Workspace(workspace::WorkspaceArgs),
+    Workspace(workspace::WorkspaceCmd),
     /// Run an experiment script on the simulated rig (lockstep) or on hardware (`--rig udp:…`).
     Script(script::ScriptArgs),
     /// Run the scripted tests (every `fn test_*()` in tests/scripts/*.rhai).

@@ -78,24 +78,8 @@ struct SlurmArgs {
     /// The results folder (on a file system every node sees).
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
-    /// Array tasks (shards).
-    #[arg(long, default_value_t = 16)]
-    tasks: usize,
-    /// Wall-time limit of each task (Slurm's --time).
-    #[arg(long, default_value = "01:00:00")]
-    time: String,
-    /// Partition (Slurm's --partition; default: the cluster's default).
-    #[arg(long)]
-    partition: Option<String>,
-    /// CPUs per task (each task runs that many runs at once).
-    #[arg(long, default_value_t = 1)]
-    cpus_per_task: usize,
-    /// Memory per CPU (Slurm's --mem-per-cpu, e.g. 1G; default: the cluster's default).
-    #[arg(long)]
-    mem_per_cpu: Option<String>,
-    /// The emns binary the jobs run (default: this one).
-    #[arg(long)]
-    emns: Option<PathBuf>,
+    #[command(flatten)]
+    job: super::slurm_job::JobArgs,
 }
 
 #[derive(clap::Args, Debug)]
@@ -369,120 +353,29 @@ fn merge_cmd(a: MergeArgs) -> Result<(), CliError> {
 }
 
 /// A shell word, single-quoted when it needs to be.
-fn sh(s: &str) -> String {
-    if !s.is_empty()
-        && s.chars()
-            .all(|c| c.is_ascii_alphanumeric() || "/._-=:+,@".contains(c))
-    {
-        s.to_string()
-    } else {
-        format!("'{}'", s.replace('\'', "'\\''"))
-    }
-}
-
 fn slurm_cmd(a: SlurmArgs) -> Result<(), CliError> {
+    use super::slurm_job::{absolute, sh, write_scripts, JobSpec};
     let plan = Plan::load(&a.plan).map_err(CliError::input)?;
-    if a.tasks == 0 || a.tasks > 100_000 {
-        return Err(CliError::input(format!(
-            "--tasks {}: between 1 and 100000",
-            a.tasks
-        )));
-    }
-    if a.cpus_per_task == 0 {
-        return Err(CliError::input("--cpus-per-task: at least 1"));
-    }
-    let abs = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    let tasks = a.job.tasks_for(plan.n_runs())?;
     claim(&a.out, &plan)?;
-    let out = abs(&a.out);
-    let plan_path = abs(&plan.path);
-    let emns = match &a.emns {
-        Some(p) => abs(p),
-        None => std::env::current_exe()
-            .map_err(|e| CliError::input(format!("--emns: cannot find this binary: {e}")))?,
+    let out = sh(&absolute(&a.out).display().to_string());
+    let emns = a.job.emns_word()?;
+    let spec = JobSpec {
+        name: if plan.study.name.is_empty() {
+            "emns-sweep".to_string()
+        } else {
+            format!("emns-{}", plan.study.name)
+        },
+        what: format!("{} runs of {}", plan.n_runs(), plan.path.display()),
+        array_file: "sweep.sbatch",
+        task_cmd: format!(
+            "{emns} sweep run {} --out {out} --jobs \"${{SLURM_CPUS_PER_TASK:-1}}\" --quiet",
+            sh(&absolute(&plan.path).display().to_string()),
+        ),
+        merge_cmd: format!("{emns} sweep merge {out} --out {out}"),
     };
-    let tasks = a.tasks.min(plan.n_runs().max(1));
-    let partition = a
-        .partition
-        .as_ref()
-        .map(|p| format!("#SBATCH --partition={p}\n"))
-        .unwrap_or_default();
-    let name = if plan.study.name.is_empty() {
-        "emns-sweep".to_string()
-    } else {
-        format!("emns-{}", plan.study.name)
-    };
-    let logs = out.join("slurm");
-    std::fs::create_dir_all(&logs)
-        .map_err(|e| CliError::input(format!("{}: cannot create: {e}", logs.display())))?;
-    let array = format!(
-        "#!/bin/bash\n\
-         # {name}: {} runs of {} in {tasks} array tasks (written by emns sweep slurm)\n\
-         #SBATCH --job-name={name}\n\
-         #SBATCH --array=0-{}\n\
-         #SBATCH --ntasks=1\n\
-         #SBATCH --cpus-per-task={}\n\
-         {}\
-         #SBATCH --time={}\n\
-         {partition}\
-         #SBATCH --output={}/task-%a.out\n\
-         set -euo pipefail\n\
-         # the shard comes from SLURM_ARRAY_TASK_ID/MIN/COUNT; runs already done are skipped\n\
-         exec {} sweep run {} --out {} --jobs \"${{SLURM_CPUS_PER_TASK:-1}}\" --quiet\n",
-        plan.n_runs(),
-        plan.path.display(),
-        tasks - 1,
-        a.cpus_per_task,
-        a.mem_per_cpu
-            .as_ref()
-            .map(|m| format!("#SBATCH --mem-per-cpu={m}\n"))
-            .unwrap_or_default(),
-        a.time,
-        logs.display(),
-        sh(&emns.display().to_string()),
-        sh(&plan_path.display().to_string()),
-        sh(&out.display().to_string()),
-    );
-    let merge = format!(
-        "#!/bin/bash\n\
-         # {name}: merge the array's runs into results.parquet and results.csv\n\
-         #SBATCH --job-name={name}-merge\n\
-         #SBATCH --ntasks=1\n\
-         #SBATCH --cpus-per-task=1\n\
-         #SBATCH --time=00:30:00\n\
-         {partition}\
-         #SBATCH --output={}/merge.out\n\
-         set -euo pipefail\n\
-         exec {} sweep merge {} --out {}\n",
-        logs.display(),
-        sh(&emns.display().to_string()),
-        sh(&out.display().to_string()),
-        sh(&out.display().to_string()),
-    );
-    let submit = format!(
-        "#!/bin/bash\n\
-         # submit the array, then the merge job once every task succeeded (afterok)\n\
-         set -euo pipefail\n\
-         cd {}\n\
-         array=$(sbatch --parsable sweep.sbatch)\n\
-         array=${{array%%;*}}\n\
-         merge=$(sbatch --parsable --dependency=afterok:\"$array\" merge.sbatch)\n\
-         echo \"array job $array ({tasks} tasks), merge job ${{merge%%;*}}\"\n",
-        sh(&out.display().to_string())
-    );
-    for (f, text) in [
-        ("sweep.sbatch", &array),
-        ("merge.sbatch", &merge),
-        ("submit.sh", &submit),
-    ] {
-        let p = out.join(f);
-        std::fs::write(&p, text)
-            .map_err(|e| CliError::input(format!("{}: cannot write: {e}", p.display())))?;
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::PermissionsExt;
-            let _ = std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o755));
-        }
-    }
+    write_scripts(&a.out, &a.job, &spec, tasks)?;
+    let out = absolute(&a.out);
     println!(
         "{} runs in {tasks} array tasks: {}/sweep.sbatch, merge job {}/merge.sbatch",
         plan.n_runs(),

@@ -1,13 +1,61 @@
 //! `emns workspace`: feasibility-margin maps along a line or over a grid, as CSV
 //! (`px,py,pz,fm_a`) or as a PNG like the paper's workspace figures.
+//!
+//! Maps too large for one machine shard: `--shard i/N --out DIR` (or a Slurm array task's
+//! `SLURM_ARRAY_TASK_*`) computes the i-th of N contiguous blocks of the map's points (grid
+//! order: x fastest, then y, then z) into `DIR/parts/part_IIIII_of_NNNNN.csv` (written
+//! atomically; a part already there is skipped, so a re-run resumes); `merge DIR` checks
+//! every part of one N is there and writes the CSV — byte for byte the unsharded one — or
+//! the PNG; `slurm … --out DIR` writes the job array and its afterok merge job
+//! ([`super::slurm_job`]). `DIR/workspace.json` holds the map's definition (its flags and
+//! the field model's hash): a folder of another map is refused rather than mixed.
 
 use super::parse::{emit, floats, system_with};
 use super::plot;
 use super::CliError;
 use crate::allocation::feasibility::{margin_map, MarginKind};
+use crate::study::plan::Shard;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+/// `emns workspace [MAP FLAGS]`, or `emns workspace merge|slurm …`.
+#[derive(clap::Args, Debug)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct WorkspaceCmd {
+    #[command(subcommand)]
+    command: Option<WorkspaceSub>,
+    #[command(flatten)]
+    map: Box<WorkspaceArgs>,
+}
+
+#[derive(clap::Subcommand, Debug)]
+enum WorkspaceSub {
+    /// Merge the parts of a sharded map (a folder written with --shard) into one CSV or PNG.
+    Merge(MergeArgs),
+    /// Write a Slurm job array computing a map in shards, and a merge job that runs after it.
+    Slurm(Box<SlurmArgs>),
+}
+
+#[derive(clap::Args, Debug)]
+struct MergeArgs {
+    /// The folder the shards wrote (`--out DIR` with `--shard`).
+    dir: PathBuf,
+    /// csv or png.
+    #[arg(long, default_value = "csv", value_parser = ["csv", "png"])]
+    format: String,
+    /// Output file (default: DIR/map.csv or DIR/map.png).
+    #[arg(long)]
+    out: Option<PathBuf>,
+}
+
+#[derive(clap::Args, Debug)]
+struct SlurmArgs {
+    #[command(flatten)]
+    map: WorkspaceArgs,
+    #[command(flatten)]
+    job: super::slurm_job::JobArgs,
+}
 
 #[derive(clap::Args, Debug)]
 pub struct WorkspaceArgs {
@@ -17,9 +65,10 @@ pub struct WorkspaceArgs {
     /// Shipped system name (octomag, navion) or system TOML path.
     #[arg(long)]
     system: Option<String>,
-    /// torque (FM_τ) or field (FM_b).
+    /// torque (FM_τ) or field (FM_b); required (checked by emns: clap cannot require a
+    /// flag only when no subcommand is given).
     #[arg(long, value_parser = ["torque", "field"])]
-    paradigm: String,
+    paradigm: Option<String>,
     /// x0,y0,z0:x1,y1,z1:N — N points from p0 to p1 inclusive (m).
     #[arg(long, allow_hyphen_values = true)]
     line: Option<String>,
@@ -50,9 +99,16 @@ pub struct WorkspaceArgs {
     /// csv or png.
     #[arg(long, default_value = "csv", value_parser = ["csv", "png"])]
     format: String,
-    /// Output file (required for png).
+    /// Output file (required for png); with --shard, and for `slurm`, the map's folder.
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Only shard i of N (contiguous blocks of points) into the folder --out; default from
+    /// SLURM_ARRAY_TASK_ID/MIN/COUNT when under a Slurm job array.
+    #[arg(long, value_name = "i/N")]
+    shard: Option<String>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
 }
 
 fn grid_axis(lo: f64, hi: f64, step: f64) -> Vec<f64> {
@@ -60,7 +116,59 @@ fn grid_axis(lo: f64, hi: f64, step: f64) -> Vec<f64> {
     (0..n).map(|k| lo + step * k as f64).collect()
 }
 
-pub fn run(a: WorkspaceArgs) -> Result<(), CliError> {
+/// A map's definition, resolved: the field model, limits, margin kind and its points.
+struct Map {
+    model: crate::magnetics::FieldModel,
+    limits: Vec<f64>,
+    desc: String,
+    kind: MarginKind,
+    second: Option<[f64; 3]>,
+    shape: Shape,
+}
+
+enum Shape {
+    /// `n` points from `p0` to `p1` inclusive.
+    Line {
+        p0: [f64; 3],
+        p1: [f64; 3],
+        n: usize,
+    },
+    /// The grid's axes; point k has x fastest, then y, then z.
+    Grid(Vec<f64>, Vec<f64>, Vec<f64>),
+}
+
+impl Shape {
+    fn len(&self) -> usize {
+        match self {
+            Shape::Line { n, .. } => *n,
+            Shape::Grid(xs, ys, zs) => xs.len() * ys.len() * zs.len(),
+        }
+    }
+
+    fn point(&self, k: usize) -> [f64; 3] {
+        match self {
+            Shape::Line { p0, p1, n } => {
+                let s = k as f64 / (n - 1) as f64;
+                [
+                    p0[0] + s * (p1[0] - p0[0]),
+                    p0[1] + s * (p1[1] - p0[1]),
+                    p0[2] + s * (p1[2] - p0[2]),
+                ]
+            }
+            Shape::Grid(xs, ys, zs) => {
+                let (nx, ny) = (xs.len(), ys.len());
+                [xs[k % nx], ys[(k / nx) % ny], zs[k / (nx * ny)]]
+            }
+        }
+    }
+
+    fn points(&self, range: std::ops::Range<usize>) -> Vec<[f64; 3]> {
+        range.map(|k| self.point(k)).collect()
+    }
+}
+
+/// Resolve and check a map's flags.
+fn prepare(a: &WorkspaceArgs) -> Result<Map, CliError> {
     // limits: --i-max, else the system's
     let (model, limits, desc) = match (a.i_max, &a.calibration, &a.system) {
         (Some(i), Some(c), None) => {
@@ -99,7 +207,10 @@ pub fn run(a: WorkspaceArgs) -> Result<(), CliError> {
             a.lever
         )));
     }
-    let kind = match a.paradigm.as_str() {
+    let paradigm = a.paradigm.as_deref().ok_or_else(|| {
+        CliError::input("emns workspace needs --paradigm torque (FM_τ) or --paradigm field (FM_b)")
+    })?;
+    let kind = match paradigm {
         "torque" => MarginKind::Torque {
             moment_am2: a.moment,
             lever_m: a.lever,
@@ -114,7 +225,7 @@ pub fn run(a: WorkspaceArgs) -> Result<(), CliError> {
         }
         None => None,
     };
-    let (points, shape): (Vec<[f64; 3]>, Shape) = match (&a.line, &a.grid) {
+    let shape = match (&a.line, &a.grid) {
         (Some(l), None) => {
             let parts: Vec<&str> = l.split(':').collect();
             if parts.len() != 3 {
@@ -123,13 +234,10 @@ pub fn run(a: WorkspaceArgs) -> Result<(), CliError> {
             let p0 = floats(parts[0], 3, "--line start")?;
             let p1 = floats(parts[1], 3, "--line end")?;
             let n: usize = parts[2].trim().parse().ok().filter(|&n| n >= 2).ok_or_else(|| CliError::input(format!("--line: N = {:?} must be an integer ≥ 2", parts[2])))?;
-            let pts = (0..n)
-                .map(|k| {
-                    let s = k as f64 / (n - 1) as f64;
-                    [p0[0] + s * (p1[0] - p0[0]), p0[1] + s * (p1[1] - p0[1]), p0[2] + s * (p1[2] - p0[2])]
-                })
-                .collect();
-            (pts, Shape::Line)
+            if n > MAX_POINTS {
+                return Err(CliError::input(format!("--line: {n} points is too many (at most {MAX_POINTS})")));
+            }
+            Shape::Line { p0: [p0[0], p0[1], p0[2]], p1: [p1[0], p1[1], p1[2]], n }
         }
         (None, Some(g)) => {
             let v = floats(g, 6, "--grid")?;
@@ -139,77 +247,423 @@ pub fn run(a: WorkspaceArgs) -> Result<(), CliError> {
                     return Err(CliError::input(format!("--grid: axis {k} min {} > max {}", v[2 * k], v[2 * k + 1])));
                 }
             }
-            let (xs, ys, zs) = (grid_axis(v[0], v[1], step), grid_axis(v[2], v[3], step), grid_axis(v[4], v[5], step));
-            let total = xs.len() * ys.len() * zs.len();
-            if total > 200_000_000 {
-                return Err(CliError::input(format!("--grid: {total} points is too many — use a larger --step")));
+            // checked before the axes are built: a tiny step would otherwise allocate them
+            let count = |k: usize| ((v[2 * k + 1] - v[2 * k]) / step + 1e-9).floor() + 1.0;
+            let total = count(0) * count(1) * count(2);
+            if total > MAX_POINTS as f64 {
+                return Err(CliError::input(format!("--grid: {total:.0} points is too many (at most {MAX_POINTS}) — use a larger --step")));
             }
-            let mut pts = Vec::with_capacity(total);
-            for &z in &zs {
-                for &y in &ys {
-                    for &x in &xs {
-                        pts.push([x, y, z]);
-                    }
-                }
-            }
-            (pts, Shape::Grid(xs, ys, zs))
+            Shape::Grid(grid_axis(v[0], v[1], step), grid_axis(v[2], v[3], step), grid_axis(v[4], v[5], step))
         }
         _ => return Err(CliError::input("emns workspace needs exactly one of --line x0,y0,z0:x1,y1,z1:N and --grid xmin,xmax,ymin,ymax,zmin,zmax --step S")),
     };
-    let pb = ProgressBar::new(points.len() as u64);
+    Ok(Map {
+        model,
+        limits,
+        desc,
+        kind,
+        second,
+        shape,
+    })
+}
+
+/// Points of one map (a 3D grid of millions shards across machines).
+const MAX_POINTS: usize = 200_000_000;
+
+/// The margins at `points`, with a progress bar unless `quiet`.
+fn margins(map: &Map, points: &[[f64; 3]], quiet: bool) -> Vec<f64> {
+    let pb = if quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(points.len() as u64)
+    };
     pb.set_style(
         ProgressStyle::with_template(
             "{spinner} FM {pos}/{len} points [{elapsed_precise}] {per_sec}",
         )
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let fm = margin_map(&model, kind, &limits, second, &points, &|d| pb.inc(d));
+    let fm = margin_map(
+        &map.model,
+        map.kind,
+        &map.limits,
+        map.second,
+        points,
+        &|d| pb.inc(d),
+    );
     pb.finish_and_clear();
+    fm
+}
+
+const CSV_HEADER: &str = "px,py,pz,fm_a\n";
+
+/// The CSV rows (no header) of `points` and their margins.
+fn csv_rows(points: &[[f64; 3]], fm: &[f64]) -> String {
+    let mut s = String::with_capacity(points.len() * 48);
+    for (p, v) in points.iter().zip(fm) {
+        let _ = writeln!(s, "{},{},{},{}", p[0], p[1], p[2], v);
+    }
+    s
+}
+
+fn render_png(out: &Path, map: &Map, points: &[[f64; 3]], fm: &[f64]) -> Result<(), CliError> {
+    let desc = &map.desc;
+    let title = format!(
+        "{} · {} · ī = {:.0} A{}",
+        match map.kind {
+            MarginKind::Torque { tau_max_nm, .. } =>
+                format!("FM_τ torque, τ_max = {:.0} mN·m", 1e3 * tau_max_nm),
+            MarginKind::Field { field_t } =>
+                format!("FM_b field alignment, |b| = {:.0} mT", 1e3 * field_t),
+        },
+        desc.rsplit('/').next().unwrap_or(desc),
+        map.limits.iter().cloned().fold(0.0, f64::max),
+        if map.second.is_some() {
+            " · agent 2 fixed"
+        } else {
+            ""
+        }
+    );
+    match &map.shape {
+        Shape::Line { .. } => plot::line_png(out, points, fm, &title),
+        Shape::Grid(xs, ys, zs) => plot::heatmap_png(
+            out,
+            xs,
+            ys,
+            zs,
+            fm,
+            map.second,
+            &coil_centroids(&map.model),
+            &title,
+        ),
+    }
+}
+
+pub fn run(a: WorkspaceCmd) -> Result<(), CliError> {
+    match a.command {
+        None => map_cmd(*a.map),
+        Some(WorkspaceSub::Merge(m)) => merge_cmd(m),
+        Some(WorkspaceSub::Slurm(s)) => slurm_cmd(*s),
+    }
+}
+
+fn map_cmd(a: WorkspaceArgs) -> Result<(), CliError> {
+    let shard = match &a.shard {
+        Some(s) => Some(Shard::parse(s).map_err(CliError::input)?),
+        None => Shard::from_slurm(|k| std::env::var(k).ok()).map_err(CliError::input)?,
+    };
+    let map = prepare(&a)?;
+    if let Some(shard) = shard {
+        return shard_cmd(&a, &map, shard);
+    }
+    let points = map.shape.points(0..map.shape.len());
+    let fm = margins(&map, &points, a.quiet);
     match a.format.as_str() {
         "png" => {
             let out = a
                 .out
                 .as_ref()
                 .ok_or_else(|| CliError::input("--format png needs --out FILE.png"))?;
-            let title = format!(
-                "{} · {} · ī = {:.0} A{}",
-                match kind {
-                    MarginKind::Torque { tau_max_nm, .. } =>
-                        format!("FM_τ torque, τ_max = {:.0} mN·m", 1e3 * tau_max_nm),
-                    MarginKind::Field { field_t } =>
-                        format!("FM_b field alignment, |b| = {:.0} mT", 1e3 * field_t),
-                },
-                desc.rsplit('/').next().unwrap_or(&desc),
-                limits.iter().cloned().fold(0.0, f64::max),
-                if second.is_some() {
-                    " · agent 2 fixed"
-                } else {
-                    ""
-                }
-            );
-            match shape {
-                Shape::Line => plot::line_png(out, &points, &fm, &title),
-                Shape::Grid(xs, ys, zs) => plot::heatmap_png(
-                    out,
-                    &xs,
-                    &ys,
-                    &zs,
-                    &fm,
-                    second,
-                    &coil_centroids(&model),
-                    &title,
-                ),
-            }
+            render_png(out, &map, &points, &fm)
         }
-        _ => {
-            let mut s = String::with_capacity(points.len() * 48);
-            s.push_str("px,py,pz,fm_a\n");
-            for (p, v) in points.iter().zip(&fm) {
-                let _ = writeln!(s, "{},{},{},{}", p[0], p[1], p[2], v);
+        _ => emit(&a.out, &format!("{CSV_HEADER}{}", csv_rows(&points, &fm))),
+    }
+}
+
+/// The flags that define a map (not where or how it is written), paths made absolute: what
+/// `workspace.json` records and what the Slurm tasks are given.
+fn definition_args(a: &WorkspaceArgs) -> Vec<String> {
+    let mut v = vec![
+        "--paradigm".to_string(),
+        a.paradigm.clone().unwrap_or_default(),
+    ];
+    let mut push = |flag: &str, value: String| {
+        v.push(flag.to_string());
+        v.push(value);
+    };
+    if let Some(c) = &a.calibration {
+        push("--calibration", absolute(c).display().to_string());
+    }
+    if let Some(s) = &a.system {
+        let p = Path::new(s);
+        let s = if p.is_file() {
+            absolute(p).display().to_string()
+        } else {
+            s.clone()
+        };
+        push("--system", s);
+    }
+    if let Some(l) = &a.line {
+        push("--line", l.clone());
+    }
+    if let Some(g) = &a.grid {
+        push("--grid", g.clone());
+    }
+    if let Some(st) = a.step {
+        push("--step", st.to_string());
+    }
+    push("--moment", a.moment.to_string());
+    push("--lever", a.lever.to_string());
+    push("--tau-max", a.tau_max.to_string());
+    push("--field-t", a.field_t.to_string());
+    if let Some(i) = a.i_max {
+        push("--i-max", i.to_string());
+    }
+    if let Some(s) = &a.second_agent {
+        push("--second-agent", s.clone());
+    }
+    v
+}
+
+fn absolute(p: &Path) -> PathBuf {
+    super::slurm_job::absolute(p)
+}
+
+const DEFINITION: &str = "workspace.json";
+
+/// Claim `dir` for the map (or check it is its own): `workspace.json` with the definition.
+fn claim(dir: &Path, a: &WorkspaceArgs, map: &Map) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir.join("parts")).map_err(|e| {
+        CliError::input(format!(
+            "{}: cannot create: {e} — check --out",
+            dir.display()
+        ))
+    })?;
+    let def = serde_json::json!({
+        "args": definition_args(a),
+        "model_hash": crate::magnetics::field_model::model_hash(&map.model),
+        "points": map.shape.len(),
+    });
+    let meta = dir.join(DEFINITION);
+    if let Ok(text) = std::fs::read_to_string(&meta) {
+        let theirs: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
+        let same = ["args", "model_hash", "points"]
+            .iter()
+            .all(|k| theirs[*k] == def[*k]);
+        if !same {
+            return Err(CliError::input(format!(
+                "{}: holds the parts of another map ({}); give a new --out, or delete the folder",
+                meta.display(),
+                theirs["args"]
+            )));
+        }
+        return Ok(());
+    }
+    let mut v = def;
+    v["emns"] = env!("CARGO_PKG_VERSION").into();
+    let tmp = dir.join(format!("{DEFINITION}.tmp{}", std::process::id()));
+    std::fs::write(&tmp, v.to_string())
+        .and_then(|_| std::fs::rename(&tmp, &meta))
+        .map_err(|e| CliError::input(format!("{}: cannot write: {e}", meta.display())))
+}
+
+fn part_path(dir: &Path, shard: Shard) -> PathBuf {
+    dir.join("parts")
+        .join(format!("part_{:05}_of_{:05}.csv", shard.index, shard.count))
+}
+
+/// Points `[lo, hi)` of shard `shard` of a map of `n` points (contiguous blocks).
+fn block(n: usize, shard: Shard) -> (usize, usize) {
+    let at = |i: usize| ((i as u128 * n as u128) / shard.count as u128) as usize;
+    (at(shard.index), at(shard.index + 1))
+}
+
+fn shard_cmd(a: &WorkspaceArgs, map: &Map, shard: Shard) -> Result<(), CliError> {
+    let dir = a.out.as_ref().ok_or_else(|| {
+        CliError::input("--shard (or a Slurm array task) needs --out DIR, the map's folder")
+    })?;
+    claim(dir, a, map)?;
+    let n = map.shape.len();
+    let (lo, hi) = block(n, shard);
+    let part = part_path(dir, shard);
+    let label = format!("shard {}/{}", shard.index, shard.count);
+    if part.is_file() {
+        println!(
+            "{label}: points {lo}..{hi} of {n} are already in {}",
+            part.display()
+        );
+        return Ok(());
+    }
+    let t0 = std::time::Instant::now();
+    let points = map.shape.points(lo..hi);
+    let fm = margins(map, &points, a.quiet);
+    let tmp = part.with_extension(format!("csv.tmp{}", std::process::id()));
+    std::fs::write(&tmp, csv_rows(&points, &fm))
+        .and_then(|_| std::fs::rename(&tmp, &part))
+        .map_err(|e| CliError::input(format!("{}: cannot write: {e}", part.display())))?;
+    println!(
+        "{label}: points {lo}..{hi} of {n} in {:.1} s → {}",
+        t0.elapsed().as_secs_f64(),
+        part.display()
+    );
+    Ok(())
+}
+
+/// Re-read a map's definition from its folder.
+fn load_definition(dir: &Path) -> Result<(WorkspaceArgs, serde_json::Value), CliError> {
+    #[derive(clap::Parser)]
+    struct Reparse {
+        #[command(flatten)]
+        map: WorkspaceArgs,
+    }
+    let meta = dir.join(DEFINITION);
+    let text = std::fs::read_to_string(&meta).map_err(|e| {
+        CliError::input(format!(
+            "{}: cannot read: {e} — is {} a folder written by `emns workspace --shard`?",
+            meta.display(),
+            dir.display()
+        ))
+    })?;
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| CliError::input(format!("{}: not JSON: {e}", meta.display())))?;
+    let args: Vec<String> = v["args"]
+        .as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|x| x.as_str().map(str::to_string))
+                .collect()
+        })
+        .ok_or_else(|| CliError::input(format!("{}: no \"args\" list", meta.display())))?;
+    use clap::Parser as _;
+    let parsed = Reparse::try_parse_from(std::iter::once("emns-workspace".to_string()).chain(args))
+        .map_err(|e| CliError::input(format!("{}: args: {e}", meta.display())))?;
+    Ok((parsed.map, v))
+}
+
+fn merge_cmd(m: MergeArgs) -> Result<(), CliError> {
+    let (a, def) = load_definition(&m.dir)?;
+    let map = prepare(&a)?;
+    let hash = crate::magnetics::field_model::model_hash(&map.model);
+    if def["model_hash"].as_str() != Some(hash.as_str()) {
+        return Err(CliError::input(format!(
+            "{}: the field model changed since the shards ran (hash {} then, {hash} now) — re-run the shards",
+            m.dir.join(DEFINITION).display(),
+            def["model_hash"]
+        )));
+    }
+    // the parts: all of one count N, indices 0..N
+    let parts_dir = m.dir.join("parts");
+    let mut counts: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
+    let entries = std::fs::read_dir(&parts_dir)
+        .map_err(|e| CliError::input(format!("{}: cannot read: {e}", parts_dir.display())))?;
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(rest) = name
+            .strip_prefix("part_")
+            .and_then(|r| r.strip_suffix(".csv"))
+        else {
+            continue;
+        };
+        if let Some((i, n)) = rest.split_once("_of_") {
+            if let (Ok(i), Ok(n)) = (i.parse::<usize>(), n.parse::<usize>()) {
+                counts.entry(n).or_default().push(i);
             }
-            emit(&a.out, &s)
         }
     }
+    if counts.len() != 1 {
+        return Err(CliError::input(format!(
+            "{}: {} — every shard of one --shard i/N must be there (parts of several N: {:?})",
+            parts_dir.display(),
+            if counts.is_empty() {
+                "no parts yet"
+            } else {
+                "parts of different shard counts"
+            },
+            counts.keys().collect::<Vec<_>>()
+        )));
+    }
+    let (&count, have) = counts.iter().next().expect("one count");
+    let missing: Vec<usize> = (0..count).filter(|i| !have.contains(i)).collect();
+    if !missing.is_empty() {
+        return Err(CliError::input(format!(
+            "{}: {} of {count} shards missing ({}) — run them (e.g. --shard {}/{count})",
+            parts_dir.display(),
+            missing.len(),
+            missing
+                .iter()
+                .take(10)
+                .map(|i| i.to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+            missing[0]
+        )));
+    }
+    let n = map.shape.len();
+    let mut rows = String::new();
+    for index in 0..count {
+        let shard = Shard { index, count };
+        let part = part_path(&m.dir, shard);
+        let text = std::fs::read_to_string(&part)
+            .map_err(|e| CliError::input(format!("{}: cannot read: {e}", part.display())))?;
+        let (lo, hi) = block(n, shard);
+        let lines = text.lines().count();
+        if lines != hi - lo {
+            return Err(CliError::input(format!(
+                "{}: {lines} rows, shard {index}/{count} has {} points — delete it and run the shard again",
+                part.display(),
+                hi - lo
+            )));
+        }
+        rows.push_str(&text);
+    }
+    let default_out = m.dir.join(format!("map.{}", m.format));
+    let out = m.out.unwrap_or(default_out);
+    match m.format.as_str() {
+        "png" => {
+            let fm: Vec<f64> = rows
+                .lines()
+                .map(|l| {
+                    l.rsplit(',')
+                        .next()
+                        .and_then(|v| v.parse::<f64>().ok())
+                        .unwrap_or(f64::NAN)
+                })
+                .collect();
+            let points = map.shape.points(0..n);
+            render_png(&out, &map, &points, &fm)?;
+        }
+        _ => emit(&Some(out.clone()), &format!("{CSV_HEADER}{rows}"))?,
+    }
+    println!("merged {n} points from {count} parts → {}", out.display());
+    Ok(())
+}
+
+fn slurm_cmd(s: SlurmArgs) -> Result<(), CliError> {
+    use super::slurm_job::{sh, write_scripts, JobSpec};
+    let a = &s.map;
+    let dir = a
+        .out
+        .as_ref()
+        .ok_or_else(|| CliError::input("emns workspace slurm needs --out DIR, the map's folder"))?;
+    if a.shard.is_some() {
+        return Err(CliError::input(
+            "emns workspace slurm: --shard is given to each array task by Slurm — leave it out",
+        ));
+    }
+    let map = prepare(a)?;
+    let n = map.shape.len();
+    let tasks = s.job.tasks_for(n)?;
+    claim(dir, a, &map)?;
+    let emns = s.job.emns_word()?;
+    let out = sh(&absolute(dir).display().to_string());
+    let args: Vec<String> = definition_args(a).iter().map(|x| sh(x)).collect();
+    let spec = JobSpec {
+        name: "emns-workspace".into(),
+        what: format!("a map of {n} points"),
+        array_file: "workspace.sbatch",
+        task_cmd: format!("{emns} workspace {} --out {out} --quiet", args.join(" ")),
+        merge_cmd: format!("{emns} workspace merge {out} --format {}", a.format),
+    };
+    write_scripts(dir, &s.job, &spec, tasks)?;
+    let d = absolute(dir);
+    println!(
+        "{n} points in {tasks} array tasks: {}/workspace.sbatch, merge job {}/merge.sbatch (→ map.{})",
+        d.display(),
+        d.display(),
+        a.format
+    );
+    println!("submit both with: {}/submit.sh", d.display());
+    Ok(())
 }
 
 /// Each coil's position for plotting: the |b₁|-weighted centroid of its sources within
@@ -238,9 +692,4 @@ fn coil_centroids(model: &crate::magnetics::FieldModel) -> Vec<[f64; 3]> {
             }
         })
         .collect()
-}
-
-enum Shape {
-    Line,
-    Grid(Vec<f64>, Vec<f64>, Vec<f64>),
 }

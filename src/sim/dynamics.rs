@@ -263,7 +263,7 @@ fn solve_spd4(m: &[[f64; 4]; 4], b: &[f64; 4]) -> Option<[f64; 4]> {
         for k in 0..j {
             d -= l[j][k] * l[j][k];
         }
-        if !(d > 0.0) {
+        if d <= 0.0 || d.is_nan() {
             return None;
         }
         let ljj = d.sqrt();

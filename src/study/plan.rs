@@ -203,7 +203,11 @@ pub struct Range {
 /// One level of an axis.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Level {
+    /// A number written as a float in the plan (or drawn, or of a range).
     Num(f64),
+    /// A whole number written as an integer in the plan (seeds, integer delays): an integer
+    /// column in the table.
+    Int(i64),
     Text(String),
 }
 
@@ -212,6 +216,7 @@ impl Level {
     pub fn num(&self) -> f64 {
         match self {
             Level::Num(v) => *v,
+            Level::Int(i) => *i as f64,
             Level::Text(_) => f64::NAN,
         }
     }
@@ -219,6 +224,7 @@ impl Level {
     pub fn text(&self) -> String {
         match self {
             Level::Num(v) => format!("{v}"),
+            Level::Int(i) => i.to_string(),
             Level::Text(s) => s.clone(),
         }
     }
@@ -375,7 +381,7 @@ impl Plan {
             return v
                 .iter()
                 .map(|x| match x {
-                    toml::Value::Integer(i) => Level::Num(*i as f64),
+                    toml::Value::Integer(i) => Level::Int(*i),
                     toml::Value::Float(f) => Level::Num(*f),
                     toml::Value::String(s) => Level::Text(s.clone()),
                     other => Level::Text(other.to_string()),

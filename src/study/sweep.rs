@@ -341,6 +341,7 @@ impl RunRow {
             .iter()
             .map(|(k, l)| match l {
                 Level::Num(v) => json!([k, v]),
+                Level::Int(i) => json!([k, i]),
                 Level::Text(t) => json!([k, t]),
             })
             .collect();
@@ -382,6 +383,7 @@ impl RunRow {
                 let k = p[0].as_str().ok_or_else(|| bad("params"))?;
                 let l = match &p[1] {
                     Value::String(s) => Level::Text(s.clone()),
+                    Value::Number(n) if n.is_i64() => Level::Int(n.as_i64().unwrap_or(0)),
                     other => Level::Num(other.as_f64().unwrap_or(f64::NAN)),
                 };
                 Ok((k.to_string(), l))

@@ -63,9 +63,20 @@ pub fn table(rows: &[RunRow]) -> Table {
         let numeric = rows
             .iter()
             .all(|r| !matches!(cell(r), Some(Level::Text(_))));
+        // levels written as integers (seeds, integer delays) are an integer column
+        let integral = rows.iter().all(|r| matches!(cell(r), Some(Level::Int(_))));
         columns.push((
             k.clone(),
-            if numeric {
+            if integral {
+                Cells::Int(
+                    rows.iter()
+                        .map(|r| match cell(r) {
+                            Some(Level::Int(i)) => Some(i),
+                            _ => None,
+                        })
+                        .collect(),
+                )
+            } else if numeric {
                 Cells::Num(
                     rows.iter()
                         .map(|r| cell(r).and_then(|l| finite(l.num())))
@@ -307,6 +318,29 @@ mod tests {
         // a NaN is a null: an empty cell
         assert!(lines[1].contains(",1.5,,0.01,"), "{}", lines[1]);
         assert!(lines[2].ends_with(",10.0,"), "{}", lines[2]);
+    }
+
+    #[test]
+    fn levels_written_as_integers_are_an_integer_column() {
+        let mut a = row(0, 0.0, None);
+        let mut b = row(1, 10.0, None);
+        a.params.push(("seed".into(), Level::Int(1)));
+        b.params.push(("seed".into(), Level::Int(2)));
+        let t = table(&[a, b]);
+        let col = |name: &str| &t.columns.iter().find(|c| c.0 == name).expect(name).1;
+        assert_eq!(col("seed"), &Cells::Int(vec![Some(1), Some(2)]));
+        assert_eq!(
+            col("rig.latency_ms"),
+            &Cells::Num(vec![Some(0.0), Some(10.0)])
+        );
+        // a run file keeps the integer: it reads back as one
+        let mut r2 = row(3, 0.0, None);
+        r2.params.push(("seed".into(), Level::Int(7)));
+        let back = RunRow::from_json(&r2.to_json(), "test").expect("reads back");
+        assert_eq!(
+            back.params.last(),
+            Some(&("seed".to_string(), Level::Int(7)))
+        );
     }
 
     #[test]
