@@ -71,12 +71,12 @@ fn a_plan_runs_on_two_cores_resumes_and_its_shards_merge_to_the_same_table() {
     assert!(lines[0].starts_with("run,rig.delay_ms,calibration.gain_error,seed,status,exit_code"));
     // the last axis varies fastest: run 5 = delay 40, gain 0, seed 2
     assert!(
-        lines[6].starts_with("5,40.0,0.0,2.0,stopped,1,"),
+        lines[6].starts_with("5,40,0.0,2,stopped,1,"),
         "{}",
         lines[6]
     );
     assert!(
-        lines[1].starts_with("0,0.0,0.0,1.0,passed,0,,true,"),
+        lines[1].starts_with("0,0,0.0,1,passed,0,,true,"),
         "{}",
         lines[1]
     );
@@ -231,7 +231,8 @@ fn a_script_study_varies_params_and_tables_expectations_and_reports() {
         assert!(h.iter().any(|c| c == col), "{col} in {h:?}");
     }
     assert_eq!(rows.len(), 2);
-    assert!(rows[1].starts_with("1,3.0,4.0,passed,0,"), "{}", rows[1]);
+    // levels written as integers stay integers (the seed 4), floats stay floats (3.0)
+    assert!(rows[1].starts_with("1,3.0,4,passed,0,"), "{}", rows[1]);
     assert!(
         rows[1].contains("amp.rhai:10") && rows[1].contains("amp 3"),
         "{}",

@@ -550,7 +550,7 @@ mod tests {
         .expect("plan");
         assert_eq!(p.n_runs(), 6);
         let pt = p.point(4);
-        assert_eq!(pt[0], ("rig.latency_ms".into(), Level::Num(10.0)));
+        assert_eq!(pt[0], ("rig.latency_ms".into(), Level::Int(10)));
         assert_eq!(pt[1].1, Level::Num(0.1));
         assert_eq!(p.point(5)[1].1, Level::Num(0.2));
     }
