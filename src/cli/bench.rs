@@ -38,16 +38,11 @@ pub struct BenchArgs {
     rt: super::script::RtArgs,
 }
 
-/// Lockstep simulation speed: 10 simulated seconds of the 1×3D and 2×3D OctoMag setups
-/// (torque control, one-step allocation, both agents released at 0.5 s; the true field is
-/// `model`), wall time per simulated second, the best of 3 runs each.
-fn sim_speed(model: &FieldModel) -> Result<Vec<(String, f64)>, CliError> {
+/// The controller every tick and simulation benchmark runs: torque control, one-step
+/// allocation, saturation reported, the integrators on throughout.
+fn bench_loop_config() -> crate::runtime::controller::LoopConfig {
     use crate::runtime::controller::{LoopConfig, RunParadigm};
-    use crate::runtime::engine::Runtime;
-    use crate::runtime::safety::SafetyConfig;
-    use crate::sim::rig::SimOptions;
-    use crate::sim::setup::find_setup;
-    let cfg = LoopConfig {
+    LoopConfig {
         paradigm: RunParadigm::Torque,
         allocation: "one_step".into(),
         saturation: SaturationPolicy::Report,
@@ -55,7 +50,18 @@ fn sim_speed(model: &FieldModel) -> Result<Vec<(String, f64)>, CliError> {
         gravity_offset_rad: vec![],
         weights: Default::default(),
         velocity_cutoff_hz: None,
-    };
+    }
+}
+
+/// Lockstep simulation speed: 10 simulated seconds of the 1×3D and 2×3D OctoMag setups
+/// (torque control, one-step allocation, both agents released at 0.5 s; the true field is
+/// `model`), wall time per simulated second, the best of 3 runs each.
+fn sim_speed(model: &FieldModel) -> Result<Vec<(String, f64)>, CliError> {
+    use crate::runtime::engine::Runtime;
+    use crate::runtime::safety::SafetyConfig;
+    use crate::sim::rig::SimOptions;
+    use crate::sim::setup::find_setup;
+    let cfg = bench_loop_config();
     let mut out = Vec::new();
     for (name, setup_name) in [
         ("sim_octomag_1x3d_wall_ns_per_simulated_s", "octomag-1x3d"),
@@ -285,19 +291,11 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
     // magnets, stacked one-step, limits), without the simulated rig
     {
         use crate::runtime::backend::Measurement;
-        use crate::runtime::controller::{Controller, LoopConfig, RunParadigm};
+        use crate::runtime::controller::Controller;
         use crate::runtime::safety::SafetyConfig;
         use crate::sim::setup::find_setup;
         let setup = find_setup("octomag-2x3d")?;
-        let cfg = LoopConfig {
-            paradigm: RunParadigm::Torque,
-            allocation: "one_step".into(),
-            saturation: SaturationPolicy::Report,
-            integrator_until_s: Some(1e9),
-            gravity_offset_rad: vec![],
-            weights: Default::default(),
-            velocity_cutoff_hz: None,
-        };
+        let cfg = bench_loop_config();
         let err = |e: crate::runtime::controller::LoopError| CliError {
             message: e.to_string(),
             code: 1,
