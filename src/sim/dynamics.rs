@@ -8,8 +8,9 @@
 //! tip `ℓ n_a`, axis `n_p(φ, θ)`, same parametrisation. `T = ½ q̇ᵀ M(q) q̇` from the bodies'
 //! Jacobians (rotational inertia of the actuator about the pivot, translation + rotation
 //! of the pendulum rod), `U = −Σ mᵢ g·rᵢ`. Euler–Lagrange:
-//! `M q̈ = Q − Σ_jk (∂M_ij/∂q_k − ½ ∂M_jk/∂q_i) q̇_j q̇_k − ∂U/∂q`, with the partial
-//! derivatives exact by dual numbers. Degrees of freedom can be locked (planar 2×2D mode:
+//! `M q̈ = Q − Σ_jk (∂M_ij/∂q_k − ½ ∂M_jk/∂q_i) q̇_j q̇_k − ∂U/∂q`, the integrator's
+//! velocity terms in closed form ([`accelerations_trig`]), checked against the partial
+//! derivatives taken exactly by dual numbers. Degrees of freedom can be locked (planar 2×2D mode:
 //! β = θ = 0; an agent without pendulum: φ, θ locked).
 
 use super::dual::{Dual4, Scalar};
@@ -73,17 +74,16 @@ pub struct Trig {
 }
 
 impl Trig {
-    /// Of the coordinates `q`.
+    /// Of the coordinates `q`: all four at once in SIMD lanes (`wide`'s sine and cosine,
+    /// Agner Fog's polynomials with a three-part π/2 reduction; within 2 ulp of the C
+    /// library's for |q| ≤ 10⁴ rad, tested), the same on every x86-64 build.
     #[inline]
     pub fn of(q: &[f64; 4]) -> Trig {
-        let mut t = Trig {
-            s: [0.0; 4],
-            c: [0.0; 4],
-        };
-        for i in 0..4 {
-            (t.s[i], t.c[i]) = q[i].sin_cos();
+        let (s, c) = wide::f64x4::new(*q).sin_cos();
+        Trig {
+            s: s.to_array(),
+            c: c.to_array(),
         }
-        t
     }
 
     /// The actuator's unit axis `n_a = (sinα cosβ, −sinβ, cosα cosβ)` (the dipole axis).
@@ -221,59 +221,30 @@ fn mass_matrix_fast(p: &BodyParams, ax: &Axes<f64>, trig: &Trig) -> [[f64; 4]; 4
     m
 }
 
-/// Generalised momentum `p = M(q) q̇` (the rates `qd` plain numbers) and the potential,
-/// generic over the scalar of the coordinates' sines and cosines `s`, `c`. With four-lane
-/// duals seeded on `q`, the lanes give `∂p/∂q_k` and `∂U/∂q_k`: everything the
-/// Euler–Lagrange equations need besides `M` itself, from one body velocity instead of the
-/// sixteen entries of `M` and their derivatives (rotational terms as in
-/// [`mass_matrix_fast`]).
-fn momentum_and_potential<S: Scalar>(
-    p: &BodyParams,
-    s: &[S; 4],
-    c: &[S; 4],
-    qd: &[f64; 4],
-    g: &[f64; 3],
-) -> ([S; 4], S) {
-    let ax = axes(s, c);
-    let jv = cm_jacobian(p, &ax);
-    // velocity of the pendulum centre
-    let v: V3<S> = std::array::from_fn(|r| {
-        jv[0][r].scale(qd[0])
-            + jv[1][r].scale(qd[1])
-            + jv[2][r].scale(qd[2])
-            + jv[3][r].scale(qd[3])
-    });
-    let icm = p.pm * p.pl * p.pl / 12.0;
-    let mut mom: [S; 4] = std::array::from_fn(|i| dot(&jv[i], &v).scale(p.pm));
-    let (sb, cb, ct) = (s[1], c[1], c[3]);
-    mom[0] = mom[0] + ((cb * cb).scale(p.j_perp) + (sb * sb).scale(p.j_axial)).scale(qd[0]);
-    mom[1] = mom[1] + S::c(p.j_perp * qd[1]);
-    mom[2] = mom[2] + (ct * ct).scale(icm * qd[2]);
-    mom[3] = mom[3] + S::c(icm * qd[3]);
-    (mom, potential(p, &ax, g))
-}
-
-/// Solve `M x = b` for a symmetric positive definite 4×4 `M` (Cholesky); `None` when `M`
-/// is not positive definite.
+/// Solve `M x = b` for a symmetric positive definite 4×4 `M` (`L D Lᵀ`, no square roots,
+/// one division per pivot); `None` when `M` is not positive definite.
 #[inline]
 fn solve_spd4(m: &[[f64; 4]; 4], b: &[f64; 4]) -> Option<[f64; 4]> {
+    // unit lower-triangular L (below the diagonal), D and 1/D
     let mut l = [[0.0f64; 4]; 4];
+    let mut d = [0.0f64; 4];
+    let mut inv_d = [0.0f64; 4];
     for j in 0..4 {
-        let mut d = m[j][j];
+        let mut dj = m[j][j];
         for k in 0..j {
-            d -= l[j][k] * l[j][k];
+            dj -= l[j][k] * l[j][k] * d[k];
         }
-        if d <= 0.0 || d.is_nan() {
+        if dj <= 0.0 || dj.is_nan() {
             return None;
         }
-        let ljj = d.sqrt();
-        l[j][j] = ljj;
+        d[j] = dj;
+        inv_d[j] = 1.0 / dj;
         for i in j + 1..4 {
             let mut v = m[i][j];
             for k in 0..j {
-                v -= l[i][k] * l[j][k];
+                v -= l[i][k] * l[j][k] * d[k];
             }
-            l[i][j] = v / ljj;
+            l[i][j] = v * inv_d[j];
         }
     }
     let mut y = [0.0; 4];
@@ -282,15 +253,15 @@ fn solve_spd4(m: &[[f64; 4]; 4], b: &[f64; 4]) -> Option<[f64; 4]> {
         for k in 0..i {
             v -= l[i][k] * y[k];
         }
-        y[i] = v / l[i][i];
+        y[i] = v;
     }
     let mut x = [0.0; 4];
     for i in (0..4).rev() {
-        let mut v = y[i];
+        let mut v = y[i] * inv_d[i];
         for k in i + 1..4 {
             v -= l[k][i] * x[k];
         }
-        x[i] = v / l[i][i];
+        x[i] = v;
     }
     Some(x)
 }
@@ -322,9 +293,14 @@ pub fn accelerations(
 
 /// [`accelerations`] with the coordinates' sines and cosines given.
 ///
-/// Euler–Lagrange in momentum form: `M q̈ = Q − (Ṁ q̇ − ∂T/∂q) − ∂U/∂q` with `p = M q̇`,
-/// `(Ṁ q̇)_i = Σ_k ∂p_i/∂q_k q̇_k` and `∂T/∂q_k = ½ Σ_i ∂p_i/∂q_k q̇_i` — the same terms as
-/// the Christoffel form `Σ_jk (∂M_ij/∂q_k − ½ ∂M_jk/∂q_i) q̇_j q̇_k`, exact by dual numbers.
+/// Euler–Lagrange with the velocity-product terms in closed form: the pendulum centre is a
+/// point mass at `x(q) = ℓ n_a(α, β) + L/2 n_p(φ, θ)` with `v = J q̇`, so its terms are
+/// `M_pend Jᵀ (J̇ q̇)`, where `J̇ q̇ = ℓ ∂²n_a[q̇_a, q̇_a] + L/2 ∂²n_p[q̇_p, q̇_p]` (the second
+/// derivatives of the axes along the rates); the rotational energies depend on one angle
+/// each (`½ f(β) α̇² + ½ J⊥ β̇²`, `f = J⊥ cos²β + J∥ sin²β`, the same for the pendulum with
+/// `I_cm`), giving `f′ α̇ β̇` and `−½ f′ α̇²`; `∂U/∂q` from the axes' first derivatives.
+/// Equal to the Christoffel form `Σ_jk (∂M_ij/∂q_k − ½ ∂M_jk/∂q_i) q̇_j q̇_k` by dual
+/// numbers (tested to 1e-12).
 pub fn accelerations_trig(
     p: &BodyParams,
     trig: &Trig,
@@ -333,23 +309,42 @@ pub fn accelerations_trig(
     g: &[f64; 3],
     mask: DofMask,
 ) -> [f64; 4] {
-    // ∂p/∂q_k and ∂U/∂q_k in one pass of four-lane dual numbers
-    let mut s4 = [Dual4::c(0.0); 4];
-    let mut c4 = [Dual4::c(0.0); 4];
-    for k in 0..4 {
-        (s4[k], c4[k]) = Dual4::sin_cos_of_var(trig.s[k], trig.c[k], k);
-    }
-    let (mom, u4) = momentum_and_potential::<Dual4>(p, &s4, &c4, qd, g);
-    let mut rhs = [0.0; 4];
-    for i in 0..4 {
-        let mut mdot_qd = 0.0;
-        let mut dt_dq = 0.0;
-        for k in 0..4 {
-            mdot_qd += mom[i].d[k] * qd[k];
-            dt_dq += mom[k].d[i] * qd[k];
-        }
-        rhs[i] = forces[i] - (mdot_qd - 0.5 * dt_dq) - u4.d[i];
-    }
+    let ax = axes(&trig.s, &trig.c);
+    let jv = cm_jacobian(p, &ax);
+    // J̇ q̇ of the pendulum centre: ∂²n[ȧ, ȧ] for each axis, weighted by its lever
+    let second = |sa: f64, ca: f64, sb: f64, cb: f64, ad: f64, bd: f64| -> [f64; 3] {
+        let (aa, ab, bb) = (ad * ad, 2.0 * ad * bd, bd * bd);
+        [
+            -sa * cb * aa - ca * sb * ab - sa * cb * bb,
+            sb * bb,
+            -ca * cb * aa + sa * sb * ab - ca * cb * bb,
+        ]
+    };
+    let (s, c) = (&trig.s, &trig.c);
+    let bias_a = second(s[0], c[0], s[1], c[1], qd[0], qd[1]);
+    let bias_p = second(s[2], c[2], s[3], c[3], qd[2], qd[3]);
+    let h = 0.5 * p.pl;
+    let bias: [f64; 3] = std::array::from_fn(|r| p.l * bias_a[r] + h * bias_p[r]);
+    // rotational energies: f′(β) = 2 sinβ cosβ (J∥ − J⊥), and with I_cm, no axial term
+    let icm = p.pm * p.pl * p.pl / 12.0;
+    let fa = 2.0 * s[1] * c[1] * (p.j_axial - p.j_perp);
+    let fp = -2.0 * s[3] * c[3] * icm;
+    let rot = [
+        fa * qd[0] * qd[1],
+        -0.5 * fa * qd[0] * qd[0],
+        fp * qd[2] * qd[3],
+        -0.5 * fp * qd[2] * qd[2],
+    ];
+    // ∂U/∂q = −g·(k ∂n/∂q), k = η + M ℓ for the actuator, M L/2 for the pendulum
+    let (ka, kp) = (p.eta + p.pm * p.l, p.pm * h);
+    let du = [
+        -ka * dot(g, &ax.dna[0]),
+        -ka * dot(g, &ax.dna[1]),
+        -kp * dot(g, &ax.dnp[0]),
+        -kp * dot(g, &ax.dnp[1]),
+    ];
+    let mut rhs: [f64; 4] =
+        std::array::from_fn(|i| forces[i] - p.pm * dot(&jv[i], &bias) - rot[i] - du[i]);
     // damping: pivot axes on α, β; tip joint on the relative rates
     let d = p.damping;
     if d > 0.0 {
@@ -359,7 +354,7 @@ pub fn accelerations_trig(
         rhs[3] -= d * (qd[3] - qd[1]);
     }
     // locked coordinates: replace their rows by q̈ = 0
-    let mut m = mass_matrix_fast(p, &axes(&trig.s, &trig.c), trig);
+    let mut m = mass_matrix_fast(p, &ax, trig);
     for i in 0..4 {
         if !mask.0[i] {
             for j in 0..4 {
@@ -508,14 +503,46 @@ mod tests {
             let (full, _) = mass_and_potential::<f64>(&p, &q, &[0.0, 0.0, -9.81]);
             for i in 0..4 {
                 for j in 0..4 {
-                    assert!((fast[i][j] - full[i][j]).abs() <= 1e-15 * full[0][0].abs());
+                    // rounding only (the SIMD sines differ from the C library's by ≤ 2 ulp)
+                    assert!((fast[i][j] - full[i][j]).abs() <= 1e-14 * full[0][0].abs());
                 }
             }
         }
     }
 
     #[test]
-    fn cholesky_solve_matches_lu() {
+    fn simd_sines_and_cosines_are_within_two_ulp_of_the_c_library() {
+        // 2 ulp relative, or 2 ulp of 1 absolute near the zeros of sin and cos
+        let close = |a: f64, b: f64| {
+            (a - b).abs() <= 2.0 * f64::EPSILON * a.abs().max(b.abs()).max(1.0e-300)
+                || (a - b).abs() <= 2.0 * f64::EPSILON
+        };
+        let mut seed = 7u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for n in 0..20_000 {
+            // small angles (the pendulum near upright), multiples of π/2, and far turns
+            let scale = [1e-6, 0.5, 3.2, 40.0, 1e4][n % 5];
+            let q: [f64; 4] = std::array::from_fn(|_| scale * rnd());
+            let t = Trig::of(&q);
+            for i in 0..4 {
+                let (s, c) = q[i].sin_cos();
+                assert!(close(t.s[i], s), "sin {}: {} vs {s}", q[i], t.s[i]);
+                assert!(close(t.c[i], c), "cos {}: {} vs {c}", q[i], t.c[i]);
+            }
+        }
+        let t = Trig::of(&[0.0, std::f64::consts::FRAC_PI_2, -0.0, 1e-300]);
+        assert_eq!((t.s[0], t.c[0]), (0.0, 1.0));
+        assert!((t.s[1] - 1.0).abs() <= f64::EPSILON && t.c[1].abs() <= 1e-16);
+        assert_eq!(t.s[3], 1e-300);
+    }
+
+    #[test]
+    fn ldlt_solve_matches_lu() {
         let p = params(true);
         let (m, _) = mass_and_potential::<f64>(&p, &[0.4, -0.3, 0.2, 0.6], &[0.0, 0.0, -9.81]);
         let b = [1e-3, -2e-3, 5e-4, 3e-4];
@@ -527,13 +554,36 @@ mod tests {
         for i in 0..4 {
             assert!((x[i] - want[i]).abs() <= 1e-12 * want.amax());
         }
+        // the planar mode's locked rows (identity rows and columns) solve too
+        let mut locked = m;
+        for j in 0..4 {
+            locked[1][j] = 0.0;
+            locked[j][1] = 0.0;
+        }
+        locked[1][1] = 1.0;
+        let x = solve_spd4(&locked, &b).expect("positive definite");
+        let want = Matrix4::from_fn(|i, j| locked[i][j])
+            .lu()
+            .solve(&Vector4::from(b))
+            .expect("regular");
+        for i in 0..4 {
+            assert!((x[i] - want[i]).abs() <= 1e-12 * want.amax());
+        }
         assert!(solve_spd4(&[[0.0; 4]; 4], &b).is_none());
+        let indefinite = [
+            [1.0, 2.0, 0.0, 0.0],
+            [2.0, 1.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0, 0.0],
+            [0.0, 0.0, 0.0, 1.0],
+        ];
+        assert!(solve_spd4(&indefinite, &b).is_none());
     }
 
     #[test]
-    fn momentum_form_equals_the_christoffel_form() {
+    fn closed_form_equals_the_christoffel_form() {
         let p = params(false);
-        let g = [0.0, 0.0, -9.81];
+        // gravity tilted as a moving pivot's effective gravity is
+        let g = [0.7, -0.4, -9.81];
         let mut seed = 12345u64;
         let mut rnd = || {
             seed = seed

@@ -442,12 +442,12 @@ impl Rig {
                 let n = trig.actuator_axis();
                 let p = pivot + lever * n;
                 let m = moment * n;
-                let (b, g) = field.field_at(&[p[0], p[1], p[2]]);
+                let (b, f_mag) = field.field_and_force(&[p[0], p[1], p[2]], &[m[0], m[1], m[2]]);
                 let mut tau = m.cross(&b) + tau_ext;
                 if pushed {
                     tau += rotation_t(y[0], y[1]) * Vector3::new(push[0], push[1], 0.0);
                 }
-                let force = g * m + f_ext;
+                let force = f_mag + f_ext;
                 let qa = actuator_generalised_forces_trig(&trig, lever, &tau, &force);
                 let mut forces = [qa[0], qa[1], 0.0, 0.0];
                 if !released {
