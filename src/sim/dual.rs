@@ -166,17 +166,6 @@ impl Dual4 {
         d[k] = 1.0;
         Dual4 { v, d }
     }
-
-    /// `(sin q_k, cos q_k)` of the coordinate `k` from their values `s = sin q_k`,
-    /// `c = cos q_k` (what [`Scalar::sin`] and [`Scalar::cos`] of `var(q_k, k)` give, without
-    /// evaluating the trigonometric functions again).
-    pub fn sin_cos_of_var(s: f64, c: f64, k: usize) -> (Dual4, Dual4) {
-        let mut ds = [0.0; 4];
-        let mut dc = [0.0; 4];
-        ds[k] = c;
-        dc[k] = -s;
-        (Dual4 { v: s, d: ds }, Dual4 { v: c, d: dc })
-    }
 }
 
 impl Add for Dual4 {

@@ -13,7 +13,7 @@
 //! derivatives taken exactly by dual numbers. Degrees of freedom can be locked (planar 2×2D mode:
 //! β = θ = 0; an agent without pendulum: φ, θ locked).
 
-use super::dual::{Dual4, Scalar};
+use super::dual::Scalar;
 use crate::plant::agent::Agent;
 use nalgebra::Vector3;
 
@@ -456,6 +456,7 @@ pub fn derivative_trig(
 mod tests {
     use super::*;
     use crate::plant::agent::find_agent;
+    use crate::sim::dual::Dual4;
     use crate::plant::linear::{plane_model, ModelInput};
     use nalgebra::{Matrix4, Vector4};
 
