@@ -7,7 +7,37 @@
 #[path = "../fuzz/src/contracts.rs"]
 mod contracts;
 
+use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::{Path, PathBuf};
+
+/// libFuzzer's `-malloc_limit_mb=1024` in `cargo test`: a request above 1 GiB fails (the
+/// process aborts with "memory allocation of … bytes failed"), so an allocation sized by a
+/// damaged input fails the test here as it fails the fuzzer, and not only under a sanitizer.
+struct MallocLimit;
+
+const MALLOC_LIMIT_BYTES: usize = 1 << 30;
+
+// SAFETY: forwards to the system allocator; refusing (null) is allowed by GlobalAlloc.
+unsafe impl GlobalAlloc for MallocLimit {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if layout.size() > MALLOC_LIMIT_BYTES {
+            return std::ptr::null_mut();
+        }
+        System.alloc(layout)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        System.dealloc(ptr, layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if new_size > MALLOC_LIMIT_BYTES {
+            return std::ptr::null_mut();
+        }
+        System.realloc(ptr, layout, new_size)
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: MallocLimit = MallocLimit;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -144,6 +174,53 @@ fn mcap_field_longer_than_its_record_is_refused_not_allocated() {
     assert!(damage.contains("longer than the record"), "{damage}");
     // minimized (35 bytes): a header record whose library string claims 2.4 GB
     contracts::mcap_reader(&regression("mcap_reader", "header_string_claims_2_4_gb"));
+}
+
+/// A recording whose summary section has a chunk index with its compression string's length
+/// mutated to 1.6 GB: the `mcap` crate's summary reader (binrw) reserved the claimed length
+/// before reading it — `malloc(1634559336)` under the fuzzer's limit, found by the bounded CI
+/// step (`fuzz/run ci`). Now the summary section's fields are checked before the crate parses
+/// it; the damaged summary is refused and the file read linearly (its data is intact).
+#[test]
+fn mcap_summary_string_longer_than_its_record_is_not_allocated() {
+    let data = regression("mcap_reader", "summary_chunk_index_string_claims_1_6_gb");
+    contracts::mcap_reader(&data);
+    let d = std::env::temp_dir().join(format!("emns-fr-summary-{}", std::process::id()));
+    std::fs::create_dir_all(&d).expect("tmp");
+    let p = d.join("damaged.mcap");
+    std::fs::write(&p, &data).expect("file");
+    assert!(emns::record::index::read_summary(&p).is_none());
+    let log = emns::record::reader::Log::read_any(&p).expect("read linearly");
+    assert!(
+        log.counts().values().sum::<usize>() > 0,
+        "the data is still read"
+    );
+    // an intact recording's summary is accepted (the indexed path stays in use)
+    let intact = d.join("intact.mcap");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_emns"))
+        .current_dir(root())
+        .args([
+            "simulate",
+            "--setup",
+            "octomag-1x3d",
+            "--paradigm",
+            "torque",
+            "--duration",
+            "1",
+            "--record",
+        ])
+        .arg(&intact)
+        .output()
+        .expect("emns runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut f = std::fs::File::open(&intact).expect("recording");
+    assert!(emns::record::fields::summary_fits(&mut f, 64 << 20));
+    assert!(emns::record::index::read_summary(&intact).is_some());
+    std::fs::remove_dir_all(&d).ok();
 }
 
 /// A recording whose plotted channel kept samples at a single time (a fuzzer's mutation of

@@ -2,8 +2,10 @@
 //! crate (through binrw) reserves the length a string or byte field claims before reading
 //! it, so a damaged record whose name claims 1.6 GB was a 1.6 GB allocation (found by
 //! `fuzz/mcap_reader`; tests/fuzz_regressions.rs). [`prefixes_fit`] walks the records emns
-//! reads — schema, channel, metadata, attachment — and accepts one only when every prefix
-//! fits in the bytes that follow it. Layouts: the MCAP specification, "Records".
+//! reads — schema, channel, metadata, attachment, and the summary section's chunk,
+//! attachment and metadata indexes and statistics — and accepts one only when every prefix
+//! fits in the bytes that follow it; [`summary_fits`] applies it to a file's summary section
+//! before the crate's summary reader parses it. Layouts: the MCAP specification, "Records".
 
 use mcap::records::op;
 
@@ -58,6 +60,22 @@ pub fn prefixes_fit(opcode: u8, data: &[u8]) -> bool {
             .and_then(|_| field(b, 4))
             .and_then(|_| field(b, 4))
             .and_then(|_| field(b, 8)),
+        // start, end, chunk offset, chunk length; Map<u16, u64> of message index offsets;
+        // message index length; compression; compressed and uncompressed size
+        op::CHUNK_INDEX => skip(b, 32)
+            .and_then(|_| field(b, 4))
+            .and_then(|_| skip(b, 8))
+            .and_then(|_| field(b, 4))
+            .and_then(|_| skip(b, 16)),
+        // offset, length, log time, create time, data size; name; media type
+        op::ATTACHMENT_INDEX => skip(b, 40)
+            .and_then(|_| field(b, 4))
+            .and_then(|_| field(b, 4)),
+        // offset, length; name
+        op::METADATA_INDEX => skip(b, 16).and_then(|_| field(b, 4)),
+        // message count (u64), schema count (u16), channel, attachment, metadata and chunk
+        // counts (u32), the time span; Map<u16, u64> of per-channel message counts
+        op::STATISTICS => skip(b, 8 + 2 + 4 * 4 + 16).and_then(|_| field(b, 4)),
         _ => Some(()),
     };
     ok.is_some()
@@ -103,7 +121,79 @@ mod tests {
         bad[at..at + 8].copy_from_slice(&u64::MAX.to_le_bytes());
         assert!(!prefixes_fit(op::ATTACHMENT, &bad));
         assert!(prefixes_fit(op::MESSAGE, &[0; 3]));
+        // a chunk index whose compression string claims 1.6 GB (found by fuzz/mcap_reader:
+        // the summary reader reserved it)
+        let offsets = [10u32.to_le_bytes().to_vec(), vec![0; 10]].concat();
+        let index = [vec![0; 32], offsets, vec![0; 8], s("zstd"), vec![0; 16]].concat();
+        assert!(prefixes_fit(op::CHUNK_INDEX, &index));
+        let mut bad = index.clone();
+        let at = 32 + 14 + 8;
+        bad[at..at + 4].copy_from_slice(&1_634_559_336u32.to_le_bytes());
+        assert!(!prefixes_fit(op::CHUNK_INDEX, &bad));
+        assert!(!prefixes_fit(op::CHUNK_INDEX, &index[..index.len() - 1]));
+        let ai = [vec![0; 40], s("cal.yaml"), s("text/yaml")].concat();
+        assert!(prefixes_fit(op::ATTACHMENT_INDEX, &ai));
+        assert!(!prefixes_fit(op::ATTACHMENT_INDEX, &ai[..ai.len() - 1]));
+        let mi = [vec![0; 16], s("emns.run")].concat();
+        assert!(prefixes_fit(op::METADATA_INDEX, &mi));
+        assert!(!prefixes_fit(op::METADATA_INDEX, &mi[..mi.len() - 1]));
+        let counts = [10u32.to_le_bytes().to_vec(), vec![0; 10]].concat();
+        let stats = [vec![0; 42], counts].concat();
+        assert!(prefixes_fit(op::STATISTICS, &stats));
+        assert!(!prefixes_fit(op::STATISTICS, &stats[..stats.len() - 1]));
     }
+}
+
+/// Whether every record of the summary section of the file `f` (between the footer's
+/// `summary_start` and the footer) lies inside the section, within `limit` bytes, and has
+/// its length prefixes fit ([`prefixes_fit`]). `false` for a file without a readable footer
+/// or summary: the caller then reads the file linearly.
+pub fn summary_fits<R: std::io::Read + std::io::Seek>(f: &mut R, limit: u64) -> bool {
+    summary_fits_inner(f, limit).unwrap_or(false)
+}
+
+fn summary_fits_inner<R: std::io::Read + std::io::Seek>(f: &mut R, limit: u64) -> Option<bool> {
+    use std::io::SeekFrom;
+    let end = f.seek(SeekFrom::End(0)).ok()?;
+    // footer record (opcode, length 20, summary start, summary offset start, crc), magic
+    let footer_at = end.checked_sub(8 + 9 + 20)?;
+    let mut footer = [0u8; 29];
+    f.seek(SeekFrom::Start(footer_at)).ok()?;
+    f.read_exact(&mut footer).ok()?;
+    let u64_of = |b: &[u8]| {
+        let mut v = [0u8; 8];
+        v.copy_from_slice(&b[..8]);
+        u64::from_le_bytes(v)
+    };
+    if footer[0] != op::FOOTER || u64_of(&footer[1..]) != 20 {
+        return Some(false);
+    }
+    let start = u64_of(&footer[9..]);
+    if start == 0 || start > footer_at {
+        return Some(false);
+    }
+    let mut pos = start;
+    let mut head = [0u8; 9];
+    let mut body = Vec::new();
+    while pos < footer_at {
+        if pos + 9 > footer_at {
+            return Some(false);
+        }
+        f.seek(SeekFrom::Start(pos)).ok()?;
+        f.read_exact(&mut head).ok()?;
+        let len = u64_of(&head[1..]);
+        let next = (pos + 9).checked_add(len)?;
+        if len > limit || next > footer_at {
+            return Some(false);
+        }
+        body.resize(usize::try_from(len).ok()?, 0);
+        f.read_exact(&mut body).ok()?;
+        if !prefixes_fit(head[0], &body) {
+            return Some(false);
+        }
+        pos = next;
+    }
+    Some(true)
 }
 
 /// The first uncompressed chunk (file offset) whose records do not fit inside it, if any.

@@ -21,11 +21,18 @@ use std::io::{Read, Seek, SeekFrom};
 use std::path::Path;
 use std::sync::Arc;
 
-/// The summary section of a file, if it has a usable one: statistics present, and every
-/// chunk, metadata and attachment index inside the file and within the record limit.
+/// The summary section of a file, if it has a usable one: every summary record's fields
+/// inside the record ([`summary_fits`](super::fields::summary_fits), checked before the crate
+/// parses them), statistics present, and every chunk, metadata and attachment index inside
+/// the file and within the record limit.
 pub fn read_summary(path: &Path) -> Option<mcap::Summary> {
     let mut f = std::fs::File::open(path).ok()?;
     let size = f.metadata().ok()?.len();
+    // the crate's summary reader reserves what a string in a summary record claims
+    if !super::fields::summary_fits(&mut f, RECORD_LENGTH_LIMIT as u64) {
+        return None;
+    }
+    f.seek(SeekFrom::Start(0)).ok()?;
     let mut reader = SummaryReader::new_with_options(
         SummaryReaderOptions::default()
             .with_file_size(size)

@@ -456,8 +456,8 @@ pub fn derivative_trig(
 mod tests {
     use super::*;
     use crate::plant::agent::find_agent;
-    use crate::sim::dual::Dual4;
     use crate::plant::linear::{plane_model, ModelInput};
+    use crate::sim::dual::Dual4;
     use nalgebra::{Matrix4, Vector4};
 
     fn params(damping: bool) -> BodyParams {
