@@ -225,28 +225,31 @@ mod kernels {
     }
 
     /// `b` as above and `G m = 3/R⁴ [u (s·m) + s (u·m) + (s·u) m − 5 (s·u)(u·m) u]` summed
-    /// per lane: `[bx, by, bz, Fx, Fy, Fz]`.
+    /// per lane: `[bx, by, bz, Fx, Fy, Fz]`. Written in the offset `r = R u` and powers of
+    /// `1/R` (fewer products than through `u`): `b = (3 (s·r) r/R² − s)/R³`,
+    /// `G m = 3/R⁵ [r (s·m − 5 (s·r)(r·m)/R²) + s (r·m) + (s·r) m]`.
     #[inline(always)]
     fn force_body(lanes: &[[Lane; 6]], p: &[f64; 3], m: &[f64; 3]) -> [Lane; 6] {
         let mut acc = [[0.0; LANES]; 6];
         for src in lanes {
-            let (u, su, inv_r) = geometry(src, p);
             for l in 0..LANES {
-                let (ux, uy, uz) = (u[0][l], u[1][l], u[2][l]);
+                let (rx, ry, rz) = (p[0] - src[0][l], p[1] - src[1][l], p[2] - src[2][l]);
                 let (s0, s1, s2) = (src[3][l], src[4][l], src[5][l]);
-                let mu = su[l];
-                let inv_r3 = inv_r[l] * inv_r[l] * inv_r[l];
-                let mu3 = 3.0 * mu;
-                acc[0][l] += inv_r3 * (mu3 * ux - s0);
-                acc[1][l] += inv_r3 * (mu3 * uy - s1);
-                acc[2][l] += inv_r3 * (mu3 * uz - s2);
-                let k = 3.0 * inv_r3 * inv_r[l];
-                let um = ux * m[0] + uy * m[1] + uz * m[2];
+                let inv_r = 1.0 / (rx * rx + ry * ry + rz * rz).sqrt();
+                let inv_r2 = inv_r * inv_r;
+                let inv_r3 = inv_r2 * inv_r;
+                let sr = s0 * rx + s1 * ry + s2 * rz;
+                let rm = rx * m[0] + ry * m[1] + rz * m[2];
                 let sm = s0 * m[0] + s1 * m[1] + s2 * m[2];
-                let w = sm - 5.0 * mu * um;
-                acc[3][l] += k * (ux * w + s0 * um + mu * m[0]);
-                acc[4][l] += k * (uy * w + s1 * um + mu * m[1]);
-                acc[5][l] += k * (uz * w + s2 * um + mu * m[2]);
+                let t = 3.0 * sr * inv_r2;
+                acc[0][l] += inv_r3 * (t * rx - s0);
+                acc[1][l] += inv_r3 * (t * ry - s1);
+                acc[2][l] += inv_r3 * (t * rz - s2);
+                let k = 3.0 * inv_r3 * inv_r2;
+                let w = sm - 5.0 * sr * rm * inv_r2;
+                acc[3][l] += k * (rx * w + s0 * rm + sr * m[0]);
+                acc[4][l] += k * (ry * w + s1 * rm + sr * m[1]);
+                acc[5][l] += k * (rz * w + s2 * rm + sr * m[2]);
             }
         }
         acc

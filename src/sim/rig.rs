@@ -365,17 +365,20 @@ impl Rig {
             };
         }
         self.delay_head = out_idx;
+        // driver currents: exact first-order response over a sub-step; the force uses the
+        // sub-step's average (both factors the same for every sub-step)
+        let e = (-self.omega_driver * self.h_s).exp();
+        let avg = (1.0 - e) / (self.omega_driver * self.h_s);
         for _ in 0..self.substeps {
-            self.substep();
+            self.substep(e, avg);
         }
     }
 
-    fn substep(&mut self) {
+    /// One RK4 sub-step; the driver's current follows its command as `c + (i − c) e`, and
+    /// the force sees `c + (i − c) avg` (the step average).
+    fn substep(&mut self, e: f64, avg: f64) {
         let h = self.h_s;
         let t = self.t_s;
-        // driver currents: exact first-order response; the force uses the step average
-        let e = (-self.omega_driver * h).exp();
-        let avg = (1.0 - e) / (self.omega_driver * h);
         let mut i_avg = [0.0f64; crate::magnetics::MAX_COILS];
         for (k, i) in self.currents_a.iter_mut().enumerate() {
             let c = self.held_cmd_a[k];
