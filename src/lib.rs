@@ -19,4 +19,6 @@ pub mod runtime;
 pub mod script;
 pub mod sim;
 pub mod study;
+#[cfg(test)]
+mod testing;
 pub mod tui;

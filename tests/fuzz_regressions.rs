@@ -7,6 +7,8 @@
 #[path = "../fuzz/src/contracts.rs"]
 mod contracts;
 
+mod common;
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::{Path, PathBuf};
 
@@ -197,26 +199,19 @@ fn mcap_summary_string_longer_than_its_record_is_not_allocated() {
     );
     // an intact recording's summary is accepted (the indexed path stays in use)
     let intact = d.join("intact.mcap");
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_emns"))
-        .current_dir(root())
-        .args([
-            "simulate",
-            "--setup",
-            "octomag-1x3d",
-            "--paradigm",
-            "torque",
-            "--duration",
-            "1",
-            "--record",
-        ])
-        .arg(&intact)
-        .output()
-        .expect("emns runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let at = intact.to_string_lossy().into_owned();
+    let (code, _, err) = common::emns(&[
+        "simulate",
+        "--setup",
+        "octomag-1x3d",
+        "--paradigm",
+        "torque",
+        "--duration",
+        "1",
+        "--record",
+        &at,
+    ]);
+    assert_eq!(code, 0, "{err}");
     let mut f = std::fs::File::open(&intact).expect("recording");
     assert!(emns::record::fields::summary_fits(&mut f, 64 << 20));
     assert!(emns::record::index::read_summary(&intact).is_some());

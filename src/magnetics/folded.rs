@@ -313,13 +313,7 @@ mod tests {
 
     fn check(model: &FieldModel) {
         let mut folded = FoldedField::new(model);
-        let mut seed = 99u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut rnd = crate::testing::uniform_pm1(99);
         for _ in 0..200 {
             let currents: Vec<f64> = (0..model.n_coils()).map(|_| 10.0 * rnd()).collect();
             folded.set_currents(&currents);

@@ -518,13 +518,7 @@ mod tests {
             (a - b).abs() <= 2.0 * f64::EPSILON * a.abs().max(b.abs()).max(1.0e-300)
                 || (a - b).abs() <= 2.0 * f64::EPSILON
         };
-        let mut seed = 7u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut rnd = crate::testing::uniform_pm1(7);
         for n in 0..20_000 {
             // small angles (the pendulum near upright), multiples of π/2, and far turns
             let scale = [1e-6, 0.5, 3.2, 40.0, 1e4][n % 5];
@@ -585,13 +579,7 @@ mod tests {
         let p = params(false);
         // gravity tilted as a moving pivot's effective gravity is
         let g = [0.7, -0.4, -9.81];
-        let mut seed = 12345u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut rnd = crate::testing::uniform_pm1(12345);
         for _ in 0..500 {
             let q: [f64; 4] = std::array::from_fn(|_| 1.3 * rnd());
             let qd: [f64; 4] = std::array::from_fn(|_| 8.0 * rnd());
