@@ -4,7 +4,7 @@
 //! Invariants: 1 ≤ coils ≤ [`MAX_COILS`]; every source has a unit direction and finite
 //! coefficients (checked by the loaders); `actuation_matrix` never allocates.
 
-use super::mpem::{pack, Family, FieldGradient, Source, MAX_COILS};
+use super::mpem::{pack, FieldGradient, Source, MAX_COILS};
 use nalgebra::{Matrix3, SMatrix, Vector3};
 
 /// Actuation matrix `A(p)`: 8 rows `[bx, by, bz, gxx, gxy, gxz, gyy, gyz]` per ampere, one
@@ -80,46 +80,13 @@ impl FieldModel {
 }
 
 fn sum_sources(sources: &[Source], p: &[f64; 3]) -> (Vector3<f64>, Matrix3<f64>) {
-    // point dipoles (most sources of a calibration) summed in scalars, in the offset `r`
-    // and powers of 1/R: b = b₁ (3 (ẑ·r) r/R² − ẑ)/R³,
-    // G = 3 b₁/R⁵ [r ẑᵀ + ẑ rᵀ + (ẑ·r) I − 5 (ẑ·r) r rᵀ/R²]; other sources in general
-    let mut d = [0.0f64; 9];
     let mut b = Vector3::zeros();
     let mut g = Matrix3::zeros();
     for s in sources {
-        if s.family == Family::Exterior && s.coefficients.len() == 1 {
-            let b1 = s.coefficients[0];
-            let z = &s.direction;
-            let r = [
-                p[0] - s.position_m[0],
-                p[1] - s.position_m[1],
-                p[2] - s.position_m[2],
-            ];
-            let inv_r = 1.0 / (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
-            let inv_r2 = inv_r * inv_r;
-            let k3 = b1 * inv_r2 * inv_r;
-            let zr = z[0] * r[0] + z[1] * r[1] + z[2] * r[2];
-            let t = 3.0 * zr * inv_r2;
-            for i in 0..3 {
-                d[i] += k3 * (t * r[i] - z[i]);
-            }
-            let k = 3.0 * k3 * inv_r2;
-            let c5 = 5.0 * zr * inv_r2;
-            let e = |i: usize, j: usize| k * (r[i] * z[j] + z[i] * r[j] - c5 * r[i] * r[j]);
-            d[3] += e(0, 0) + k * zr;
-            d[4] += e(0, 1);
-            d[5] += e(0, 2);
-            d[6] += e(1, 1) + k * zr;
-            d[7] += e(1, 2);
-            d[8] += e(2, 2) + k * zr;
-        } else {
-            let (bs, gs) = s.field_and_gradient(p);
-            b += bs;
-            g += gs;
-        }
+        let (bs, gs) = s.field_and_gradient(p);
+        b += bs;
+        g += gs;
     }
-    b += Vector3::new(d[0], d[1], d[2]);
-    g += Matrix3::new(d[3], d[4], d[5], d[4], d[6], d[7], d[5], d[7], d[8]);
     (b, g)
 }
 

@@ -138,13 +138,12 @@ fn dipole_term(
     let c = u.dot(z).clamp(-1.0, 1.0);
     let r3 = rr * rr * rr;
     let b = (b1 / r3) * (3.0 * c * u - z);
-    // G = k (u zᵀ + z uᵀ − 5 c u uᵀ + c I), its six distinct entries
     let k = 3.0 * b1 / (r3 * rr);
-    let c5 = 5.0 * c;
-    let e = |i: usize, j: usize| k * (u[i] * z[j] + z[i] * u[j] - c5 * u[i] * u[j]);
-    let (xx, yy, zz) = (e(0, 0) + k * c, e(1, 1) + k * c, e(2, 2) + k * c);
-    let (xy, xz, yz) = (e(0, 1), e(0, 2), e(1, 2));
-    (b, Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz))
+    let mut g = u * z.transpose() + z * u.transpose() - 5.0 * c * (u * u.transpose());
+    g[(0, 0)] += c;
+    g[(1, 1)] += c;
+    g[(2, 2)] += c;
+    (b, k * g)
 }
 
 /// Pack a field and a symmetric gradient into `[b; g5]` with
