@@ -7,6 +7,8 @@
 //! command must end with an exit code and a message — never an abort, a panic or an
 //! allocation sized by the damaged file.
 
+mod common;
+
 use emns::record::reader::Log;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -31,18 +33,8 @@ fn emns(args: &[&str]) -> std::process::Output {
 /// A 2-second recording of the 1×3D balance.
 fn recording(name: &str) -> PathBuf {
     let f = tmp(name);
-    let o = emns(&[
-        "simulate",
-        "--setup",
-        "octomag-1x3d",
-        "--paradigm",
-        "torque",
-        "--duration",
-        "2",
-        "--record",
-        s(&f),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (code, _, err) = common::record_1x3d(&f, "2");
+    assert_eq!(code, 0, "{err}");
     f
 }
 

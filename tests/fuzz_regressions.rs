@@ -199,18 +199,7 @@ fn mcap_summary_string_longer_than_its_record_is_not_allocated() {
     );
     // an intact recording's summary is accepted (the indexed path stays in use)
     let intact = d.join("intact.mcap");
-    let at = intact.to_string_lossy().into_owned();
-    let (code, _, err) = common::emns(&[
-        "simulate",
-        "--setup",
-        "octomag-1x3d",
-        "--paradigm",
-        "torque",
-        "--duration",
-        "1",
-        "--record",
-        &at,
-    ]);
+    let (code, _, err) = common::record_1x3d(&intact, "1");
     assert_eq!(code, 0, "{err}");
     let mut f = std::fs::File::open(&intact).expect("recording");
     assert!(emns::record::fields::summary_fits(&mut f, 64 << 20));

@@ -541,14 +541,17 @@ mod tests {
         let p = params(true);
         let (m, _) = mass_and_potential::<f64>(&p, &[0.4, -0.3, 0.2, 0.6], &[0.0, 0.0, -9.81]);
         let b = [1e-3, -2e-3, 5e-4, 3e-4];
-        let x = solve_spd4(&m, &b).expect("positive definite");
-        let want = Matrix4::from_fn(|i, j| m[i][j])
-            .lu()
-            .solve(&Vector4::from(b))
-            .expect("regular");
-        for i in 0..4 {
-            assert!((x[i] - want[i]).abs() <= 1e-12 * want.amax());
-        }
+        let matches_lu = |m: &[[f64; 4]; 4]| {
+            let x = solve_spd4(m, &b).expect("positive definite");
+            let want = Matrix4::from_fn(|i, j| m[i][j])
+                .lu()
+                .solve(&Vector4::from(b))
+                .expect("regular");
+            for i in 0..4 {
+                assert!((x[i] - want[i]).abs() <= 1e-12 * want.amax());
+            }
+        };
+        matches_lu(&m);
         // the planar mode's locked rows (identity rows and columns) solve too
         let mut locked = m;
         for j in 0..4 {
@@ -556,14 +559,7 @@ mod tests {
             locked[j][1] = 0.0;
         }
         locked[1][1] = 1.0;
-        let x = solve_spd4(&locked, &b).expect("positive definite");
-        let want = Matrix4::from_fn(|i, j| locked[i][j])
-            .lu()
-            .solve(&Vector4::from(b))
-            .expect("regular");
-        for i in 0..4 {
-            assert!((x[i] - want[i]).abs() <= 1e-12 * want.amax());
-        }
+        matches_lu(&locked);
         assert!(solve_spd4(&[[0.0; 4]; 4], &b).is_none());
         let indefinite = [
             [1.0, 2.0, 0.0, 0.0],

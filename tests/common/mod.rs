@@ -64,6 +64,23 @@ pub fn emns(args: &[&str]) -> (i32, String, String) {
     )
 }
 
+/// Record `seconds` of the 1×3D torque balance on the simulated rig to `out`: (exit code,
+/// stdout, stderr) of `emns simulate`.
+pub fn record_1x3d(out: &std::path::Path, seconds: &str) -> (i32, String, String) {
+    let at = out.to_string_lossy().into_owned();
+    emns(&[
+        "simulate",
+        "--setup",
+        "octomag-1x3d",
+        "--paradigm",
+        "torque",
+        "--duration",
+        seconds,
+        "--record",
+        &at,
+    ])
+}
+
 /// Wait (at most 5 s) for the rig emulator's first command-timeout line that zeroed live
 /// currents (`log` re-reads its output); returns the line and its gap in ms ("outputs zeroed
 /// 51.0 ms after the last valid command"). On failure both logs are shown (`emns_log`: the
