@@ -1,5 +1,5 @@
 //! The MSRL calibrations shipped in `calibrations/msrl/` are the reference files, byte for
-//! byte (when `../shared/reference/` is present), with their licence texts and the README
+//! byte (the copies in `reference/mpem/`), with their licence texts and the README
 //! that states their origin and the attribution the BSD licence asks for.
 
 mod common;

@@ -1,5 +1,6 @@
-//! The fuzz targets' contracts without a fuzzer (issue 15): every input of every corpus
-//! (`fuzz/corpus/TARGET/`) and every minimized crash (`fuzz/regressions/TARGET/`) goes
+//! The fuzz targets' contracts without a fuzzer (issue 15): every seed (`fuzz/seeds/TARGET/`,
+//! plus a grown working corpus `fuzz/corpus/TARGET/` where one exists) and every minimized
+//! crash (`fuzz/regressions/TARGET/`) goes
 //! through the same contract function the fuzzer runs (fuzz/src/contracts.rs, included
 //! here), and each crash the fuzzers found has its own test named after what it broke.
 
@@ -54,10 +55,11 @@ fn inputs(dir: &Path) -> Vec<PathBuf> {
     v
 }
 
-/// Run `f` on every corpus and regression input of `target`; returns how many.
+/// Run `f` on every seed and regression input of `target` (and on the machine's working
+/// corpus, `fuzz/corpus/TARGET`, when one was grown); returns how many.
 fn replay(target: &str, f: fn(&[u8])) -> usize {
     let mut n = 0;
-    for sub in ["corpus", "regressions"] {
+    for sub in ["seeds", "regressions", "corpus"] {
         for p in inputs(&root().join("fuzz").join(sub).join(target)) {
             let data = std::fs::read(&p).expect("input");
             let r = std::panic::catch_unwind(|| f(&data));
@@ -267,7 +269,7 @@ fn write_protocol_seeds() {
     use emns::hw::protocol as p;
     use emns::hw::ros::msg;
     use emns::hw::ros::rosrust::RosMsg;
-    let dir = root().join("fuzz/corpus/udp_decode");
+    let dir = root().join("fuzz/seeds/udp_decode");
     std::fs::create_dir_all(&dir).expect("dir");
     let h = |kind: u8| p::Header {
         kind,
@@ -316,7 +318,7 @@ fn write_protocol_seeds() {
     let n = p::encode_release(&mut buf, &h(4), 1);
     std::fs::write(dir.join("release"), &buf[..n]).expect("seed");
 
-    let dir = root().join("fuzz/corpus/ros_handlers");
+    let dir = root().join("fuzz/seeds/ros_handlers");
     std::fs::create_dir_all(&dir).expect("dir");
     let tagged = |kind: u8, bytes: Vec<u8>| [vec![kind], bytes].concat();
     let mut t = msg::geometry_msgs::TransformStamped::default();
@@ -361,7 +363,7 @@ fn write_protocol_seeds() {
     bad[n - 4..].copy_from_slice(&u32::MAX.to_le_bytes());
     std::fs::write(reg.join("currents_count_4e9"), tagged(1, bad)).expect("seed");
 
-    let dir = root().join("fuzz/corpus/host_api");
+    let dir = root().join("fuzz/seeds/host_api");
     std::fs::create_dir_all(&dir).expect("dir");
     // release, wait 1 s, setpoint, wait; then a sequence with odd values
     std::fs::write(

@@ -1,4 +1,4 @@
-//! DARE and LQR gains against SciPy's solve_discrete_are (../shared/reference/dare/cases.json):
+//! DARE and LQR gains against SciPy's solve_discrete_are (reference/dare/cases.json):
 //! P and K to 1e-8 relative, and the closed-loop spectral radius.
 
 mod common;

@@ -1,5 +1,5 @@
 //! Point-dipole field, gradient and dipole–dipole force/torque against magpylib
-//! (../shared/reference/dipole/), with the README's tolerances relative to the row's
+//! (reference/dipole/), with the README's tolerances relative to the row's
 //! largest component: field 1e-9, gradient 1e-6, force 1e-5, torque 1e-9.
 
 mod common;

@@ -1,5 +1,5 @@
 //! A(p) against the golden values of the reference C++ MPEM implementation
-//! (`../shared/reference/mpem/*_golden*.csv`), with the README's tolerance: |mine − golden| ≤
+//! (`reference/mpem/*_golden*.csv`), with the README's tolerance: |mine − golden| ≤
 //! tol × the largest |component| of that coil's b (or g5) at that point; tol = 1e-10 for
 //! OctoMag, 1e-12 otherwise. Offset columns are checked the same way.
 

@@ -34,7 +34,7 @@ fn emns_test_runs_all_scripted_tests() {
 #[test]
 fn every_experiment_runs_and_its_expectations_hold() {
     // no flags: the shipped defaults (the bundled MSRL calibrations) must make every
-    // experiment pass, on a fresh clone without ../shared
+    // experiment pass, on a fresh clone (no reference data needed)
     let mut n = 0;
     let mut entries: Vec<_> =
         std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/experiments"))

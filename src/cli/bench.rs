@@ -20,8 +20,8 @@ pub struct BenchArgs {
     /// Print a JSON list of {name, ns_per_iter}.
     #[arg(long)]
     json: bool,
-    /// OctoMag calibration YAML (default: ../shared/reference/mpem/OctoMag_Calibration.yaml if
-    /// present, else the nominal octomag system).
+    /// OctoMag calibration YAML (default: the bundled `octomag` system's field model, the
+    /// MSRL calibration).
     #[arg(long)]
     calibration: Option<PathBuf>,
     /// Instead: the real-time loop against a bare SCHED_FIFO + spin reference loop, idle and

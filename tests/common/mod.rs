@@ -1,25 +1,23 @@
-//! Shared helpers of the integration tests: locating `../shared/reference/`.
+//! Shared helpers of the integration tests: the reference data (`reference/`, copied into
+//! the repository with its provenance note), running the binary, CSV reading.
 #![allow(dead_code)]
 
 use std::path::PathBuf;
 
-/// The reference data folder, or `None` (test skipped) when it is absent outside CI.
-/// With `CI` set a missing folder is a failure, never a skip.
+/// The reference data folder: `$EMNS_REFERENCE` when set, else the repository's
+/// `reference/`. The data ship with the repository, so a missing folder is a failure (the
+/// `Option` is kept so a test reads `let Some(dir) = … else { return }` either way).
 pub fn reference_dir() -> Option<PathBuf> {
-    let candidates = [
-        std::env::var("EMNS_REFERENCE").ok().map(PathBuf::from),
-        Some(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/reference")),
-    ];
-    for c in candidates.into_iter().flatten() {
-        if c.join("mpem").is_dir() {
-            return Some(c);
-        }
-    }
-    if std::env::var_os("CI").is_some() {
-        panic!("reference data ../shared/reference/ is missing but CI is set: tests must not skip");
-    }
-    eprintln!("skipping: ../shared/reference/ not found (set EMNS_REFERENCE)");
-    None
+    let dir = match std::env::var_os("EMNS_REFERENCE") {
+        Some(d) => PathBuf::from(d),
+        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("reference"),
+    };
+    assert!(
+        dir.join("mpem").is_dir(),
+        "reference data {} is missing (it ships in the repository's reference/; EMNS_REFERENCE overrides)",
+        dir.display()
+    );
+    Some(dir)
 }
 
 /// A calibration shipped in `calibrations/msrl/` (no reference data needed).

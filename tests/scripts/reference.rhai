@@ -1,5 +1,5 @@
 // setup: octomag-1x3d
-// The shipped default calibration is the reference one (skipped without ../shared).
+// The shipped default calibration is the reference one (skipped without reference/, e.g. outside a checkout).
 
 fn test_bundled_octomag_calibration_is_the_reference() {
     let h = reference_calibration_hash("OctoMag_Calibration.yaml");

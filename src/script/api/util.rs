@@ -18,14 +18,17 @@ use rhai::{Dynamic, Engine, EvalAltResult, FnPtr, NativeCallContext};
 /// skipped (with the reason), never as passed.
 pub const SKIP_PREFIX: &str = "SKIPPED: ";
 
-/// The reference data folder (`$EMNS_REFERENCE` when set, else `../shared/reference`
-/// beside the repository), if present.
+/// The reference data folder, if present: `$EMNS_REFERENCE` when set, else the nearest
+/// `reference/` (with `mpem/`) at or above the working directory — a checkout of emns.
 pub fn reference_dir() -> Option<std::path::PathBuf> {
-    let d = match std::env::var("EMNS_REFERENCE") {
-        Ok(d) => std::path::PathBuf::from(d),
-        Err(_) => std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/reference"),
-    };
-    d.join("mpem").is_dir().then_some(d)
+    if let Some(d) = std::env::var_os("EMNS_REFERENCE") {
+        let d = std::path::PathBuf::from(d);
+        return d.join("mpem").is_dir().then_some(d);
+    }
+    let cwd = std::env::current_dir().ok()?;
+    cwd.ancestors()
+        .map(|a| a.join("reference"))
+        .find(|d| d.join("mpem").is_dir())
 }
 
 pub fn register(engine: &mut Engine, session: &Shared) {
@@ -34,14 +37,14 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         Err(format!("{SKIP_PREFIX}{reason}").into())
     });
     engine.register_fn("reference_available", || reference_dir().is_some());
-    // the model hash of a reference calibration (../shared/reference/mpem/NAME); skips the
+    // the model hash of a reference calibration (reference/mpem/NAME); skips the
     // test when the reference data is absent
     engine.register_fn(
         "reference_calibration_hash",
         |name: &str| -> Result<String, Box<EvalAltResult>> {
             let Some(d) = reference_dir() else {
                 return Err(format!(
-                    "{SKIP_PREFIX}reference data ../shared/reference/ is not here (set EMNS_REFERENCE)"
+                    "{SKIP_PREFIX}reference data reference/ is not here (run from a checkout of emns, or set EMNS_REFERENCE)"
                 )
                 .into());
             };
