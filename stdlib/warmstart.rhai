@@ -1,4 +1,4 @@
-//! Integrator warm starts stored in calibrations/state/warmstart-<name>.toml with date, setup
+//! Integrator warm starts stored in the stores folder (`emns paths`), warmstart-<name>.toml, with date, setup
 //! and calibration hash; loading a warm start recorded on another setup or calibration is
 //! refused unless `force` is true.
 //!

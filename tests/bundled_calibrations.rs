@@ -52,7 +52,7 @@ fn bundled_calibrations_state_origin_licence_and_attribution() {
         ("octomag", "OctoMag_Calibration.yaml"),
         ("navion", "Navion_2-1_Calibration_25-05-2022.yaml"),
     ] {
-        let s = emns::magnetics::system::find_system(sys).expect("ships");
+        let s = emns::config::discovery::find_system(sys).expect("ships");
         assert!(
             s.field_description().contains(file),
             "{sys}: {}",

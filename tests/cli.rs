@@ -223,7 +223,8 @@ fn workspace_csv_and_png() {
 
 #[test]
 fn shipped_systems_state_the_paper_figures() {
-    use emns::magnetics::system::{find_system, FieldSource};
+    use emns::config::discovery::find_system;
+    use emns::magnetics::system::FieldSource;
     let o = find_system("octomag").expect("octomag");
     assert_eq!(o.coils.len(), 8);
     assert!(o.coils.iter().all(|c| c.max_current_a == 16.0));

@@ -6,13 +6,14 @@ mod common;
 
 use emns::allocation::feasibility::{MarginEvaluator, MarginKind};
 use emns::allocation::SaturationPolicy;
+use emns::config::discovery::find_setup;
+use emns::config::setup::Setup;
 use emns::magnetics::yaml::load_mpem_yaml;
 use emns::magnetics::FieldModel;
 use emns::runtime::controller::{LoopConfig, RunParadigm, TickRecord};
 use emns::runtime::engine::{Runtime, TickStatus};
 use emns::runtime::safety::SafetyConfig;
 use emns::sim::rig::{PivotMove, SimOptions};
-use emns::sim::setup::{find_setup, Setup};
 
 fn calibration(file: &str) -> Option<FieldModel> {
     Some(load_mpem_yaml(&common::bundled(file)).expect("loads"))

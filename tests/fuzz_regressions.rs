@@ -150,7 +150,7 @@ fn setup_with_an_unknown_system_names_the_setup_file() {
     std::fs::create_dir_all(&d).expect("tmp");
     let p = d.join("lab_setup.toml");
     std::fs::write(&p, &data[1..]).expect("setup");
-    let e = emns::sim::setup::Setup::load(&p)
+    let e = emns::config::setup::Setup::load(&p)
         .expect_err("unknown system")
         .to_string();
     assert!(e.contains("lab_setup.toml") && e.contains("system"), "{e}");

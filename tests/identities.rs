@@ -4,7 +4,7 @@
 
 mod common;
 
-use emns::magnetics::system::find_system;
+use emns::config::discovery::find_system;
 use emns::magnetics::yaml::load_mpem_yaml;
 use emns::magnetics::FieldModel;
 use rand::{Rng, SeedableRng};

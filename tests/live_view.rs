@@ -7,11 +7,11 @@ mod common;
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
+use emns::config::discovery::find_setup;
 use emns::magnetics::yaml::load_mpem_yaml;
 use emns::runtime::telemetry::Telemetry;
 use emns::script::session::Session;
 use emns::script::trajectory::Trajectory;
-use emns::sim::setup::find_setup;
 
 fn session() -> (Session, Arc<Telemetry>) {
     let setup = find_setup("octomag-1x3d").expect("bundled setup");

@@ -2,7 +2,7 @@
 
 use emns::allocation::feasibility::{MarginEvaluator, MarginKind};
 use emns::allocation::{AgentTask, Allocation, Allocator, FieldTask, SaturationPolicy, TorqueTask};
-use emns::magnetics::system::find_system;
+use emns::config::discovery::find_system;
 use nalgebra::Vector3;
 use std::alloc::{GlobalAlloc, Layout, System};
 
@@ -98,11 +98,11 @@ fn allocation_every_strategy_and_policy_is_heap_free() {
 
 #[test]
 fn the_closed_loop_tick_is_heap_free() {
+    use emns::config::discovery::find_setup;
     use emns::runtime::controller::{LoopConfig, RunParadigm};
     use emns::runtime::engine::Runtime;
     use emns::runtime::safety::SafetyConfig;
     use emns::sim::rig::SimOptions;
-    use emns::sim::setup::find_setup;
     let setup = find_setup("octomag-2x3d").expect("ships");
     let cfg = LoopConfig {
         paradigm: RunParadigm::Torque,
@@ -183,12 +183,12 @@ fn a_scripted_session_ticks_without_heap_allocation() {
 
 #[test]
 fn the_tick_with_a_live_recorder_does_not_allocate() {
+    use emns::config::discovery::find_setup;
     use emns::record::writer::{Recording, RecordingSpec};
     use emns::runtime::controller::{LoopConfig, RunParadigm};
     use emns::runtime::engine::Runtime;
     use emns::runtime::safety::SafetyConfig;
     use emns::sim::rig::SimOptions;
-    use emns::sim::setup::find_setup;
     let setup = find_setup("octomag-2x3d").expect("ships");
     let cfg = LoopConfig {
         paradigm: RunParadigm::Torque,
@@ -241,12 +241,12 @@ fn the_tick_with_a_live_recorder_does_not_allocate() {
 /// status per command) and the motion capture (a frame per period).
 #[test]
 fn the_udp_backend_tick_is_heap_free() {
+    use emns::config::discovery::find_setup;
     use emns::hw::protocol::{self, Body, Frame, Header, Packet, Status, MAX_COILS, MAX_PACKET};
     use emns::hw::udp::{UdpBackend, UdpConfig};
     use emns::runtime::controller::{Controller, LoopConfig, RunParadigm};
     use emns::runtime::engine::{Runtime, TickStatus};
     use emns::runtime::safety::SafetyConfig;
-    use emns::sim::setup::find_setup;
     use std::net::UdpSocket;
     use std::sync::atomic::{AtomicBool, Ordering};
     use std::sync::Arc;

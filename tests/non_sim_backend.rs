@@ -3,13 +3,13 @@
 //! `SyntheticBackend` with a constant upright measurement (the shape a log replay takes). `release()` asks the
 //! operator there.
 
+use emns::config::discovery::find_setup;
 use emns::runtime::backend::SyntheticBackend;
 use emns::runtime::controller::{Controller, LoopConfig, RunParadigm};
 use emns::runtime::engine::Runtime;
 use emns::runtime::safety::{SafetyConfig, StopReason};
 use emns::script::handle::{Handle, Operator};
 use emns::script::session::Session;
-use emns::sim::setup::find_setup;
 use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex};
 

@@ -3,12 +3,13 @@
 //! requests (ramp-down; a second request zeroes at once), limits only tightened.
 
 use emns::allocation::SaturationPolicy;
+use emns::config::discovery::find_setup;
+use emns::config::setup::Setup;
 use emns::magnetics::system::System;
 use emns::runtime::controller::{LoopConfig, RunParadigm};
 use emns::runtime::engine::{Runtime, TickStatus};
 use emns::runtime::safety::{SafetyConfig, SafetyEvent, StopReason};
 use emns::sim::rig::{Push, SimOptions};
-use emns::sim::setup::{find_setup, Setup};
 
 fn cfg() -> LoopConfig {
     LoopConfig {

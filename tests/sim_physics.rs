@@ -1,8 +1,8 @@
 //! Simulator physics against analytic results: a free dipole in a uniform field oscillates at
 //! ω = √(|m||b| / J); the magnetic wrench uses the field model at the actual currents.
 
+use emns::config::discovery::find_agent;
 use emns::magnetics::{Coil, Family, FieldModel, Source};
-use emns::plant::agent::find_agent;
 use emns::sim::dynamics::{actuator_generalised_forces, derivative, rk4, BodyParams, DofMask};
 
 #[test]

@@ -56,9 +56,9 @@ pub fn mpem_yaml(data: &[u8]) {
 /// System, agent and setup TOML (the first byte picks which): loaded from a file, as
 /// `--setup FILE` does, or an error naming the file.
 pub fn config_toml(data: &[u8]) {
+    use emns::config::setup::Setup;
     use emns::magnetics::system::System;
     use emns::plant::agent::Agent;
-    use emns::sim::setup::Setup;
     let Some((&kind, rest)) = data.split_first() else {
         return;
     };

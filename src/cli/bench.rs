@@ -5,7 +5,7 @@
 use super::CliError;
 use crate::allocation::feasibility::{margin_map, MarginKind};
 use crate::allocation::{AgentTask, Allocation, Allocator, SaturationPolicy, TorqueTask};
-use crate::magnetics::system::find_system;
+use crate::config::discovery::find_system;
 use crate::magnetics::yaml::load_mpem_yaml;
 use crate::magnetics::FieldModel;
 use crate::record::encode::Encoding;
@@ -57,10 +57,10 @@ fn bench_loop_config() -> crate::runtime::controller::LoopConfig {
 /// (torque control, one-step allocation, both agents released at 0.5 s; the true field is
 /// `model`), wall time per simulated second, the best of 3 runs each.
 fn sim_speed(model: &FieldModel) -> Result<Vec<(String, f64)>, CliError> {
+    use crate::config::discovery::find_setup;
     use crate::runtime::engine::Runtime;
     use crate::runtime::safety::SafetyConfig;
     use crate::sim::rig::SimOptions;
-    use crate::sim::setup::find_setup;
     let cfg = bench_loop_config();
     let mut out = Vec::new();
     for (name, setup_name) in [
@@ -97,7 +97,7 @@ fn sim_speed(model: &FieldModel) -> Result<Vec<(String, f64)>, CliError> {
 /// The writer's cost per tick of each encoding on the same 20 s of a 2×3D run (both agents
 /// released at 0.5 s; ticks captured once): the median of 5 interleaved writes of each.
 fn encoding_costs(
-    setup: &crate::sim::setup::Setup,
+    setup: &crate::config::setup::Setup,
     model: &FieldModel,
     cfg: &crate::runtime::controller::LoopConfig,
 ) -> Result<Vec<(Encoding, EncodingCost)>, CliError> {
@@ -290,10 +290,10 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
     // the full control tick for 2 agents on the OctoMag (estimate, 2× LQRI, A(p) at both
     // magnets, stacked one-step, limits), without the simulated rig
     {
+        use crate::config::discovery::find_setup;
         use crate::runtime::backend::Measurement;
         use crate::runtime::controller::Controller;
         use crate::runtime::safety::SafetyConfig;
-        use crate::sim::setup::find_setup;
         let setup = find_setup("octomag-2x3d")?;
         let cfg = bench_loop_config();
         let err = |e: crate::runtime::controller::LoopError| CliError {

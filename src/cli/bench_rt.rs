@@ -1,5 +1,5 @@
 //! `emns bench --realtime`: wake-up lateness of the runtime loop against a bare reference
-//! loop, measured in one run under the same load (DESIGN §10: p99 within 1.5× of the
+//! loop, measured in one run under the same load (ARCHITECTURE §11: p99 within 1.5× of the
 //! reference, idle and with one CPU hog per core, 0 overruns, recorder on).
 //!
 //! Method: per condition (idle, then one busy-looping hog thread per core at normal

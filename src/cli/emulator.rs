@@ -1,10 +1,10 @@
 //! `emns rig-emulator`: the simulated rig behind the UDP protocol, as its own process.
 
 use super::CliError;
+use crate::config::discovery::find_setup;
 use crate::hw::emulator::{run, EmulatorConfig};
 use crate::hw::faults::FaultSpec;
 use crate::magnetics::yaml::load_mpem_yaml;
-use crate::sim::setup::find_setup;
 use std::io::Write;
 use std::net::{SocketAddr, ToSocketAddrs};
 use std::path::PathBuf;

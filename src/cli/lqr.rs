@@ -1,11 +1,11 @@
 //! `emns lqr`: the linear plane models of an agent and the LQR(I) gains at a rate.
 
 use super::CliError;
+use crate::config::discovery::find_agent;
+use crate::config::discovery::find_setup;
 use crate::control::design::{design_plane, weights_for, PlaneDesign, WeightOverride};
-use crate::plant::agent::find_agent;
 use crate::plant::linear::ModelInput;
 use crate::runtime::controller::RunParadigm;
-use crate::sim::setup::find_setup;
 use serde_json::{json, Value};
 
 #[derive(clap::Args, Debug)]

@@ -27,6 +27,15 @@ mod workspace;
 
 use clap::{Parser, Subcommand};
 
+/// `emns --version` in full: the build's commit and dirty flag (captured by build.rs).
+const LONG_VERSION: &str = concat!(
+    env!("CARGO_PKG_VERSION"),
+    "\ncommit ",
+    env!("EMNS_BUILD_COMMIT"),
+    env!("EMNS_BUILD_DIRTY"),
+    "\nsearch folders and stores: emns paths"
+);
+
 /// An error for the user: message and exit code.
 #[derive(Debug)]
 pub struct CliError {
@@ -62,9 +71,22 @@ impl From<crate::allocation::AllocationError> for CliError {
 #[command(
     name = "emns",
     version,
+    long_version = LONG_VERSION,
     about = "Script and run experiments for electromagnetic navigation systems (OctoMag, Navion)"
 )]
 struct Cli {
+    /// Calibrations folder (systems/, agents/, setups/, msrl/) searched before the checkout's
+    /// and the bundled ones (also `EMNS_CALIBRATIONS`; `emns paths` prints the order).
+    #[arg(long, global = true, value_name = "DIR")]
+    calibrations: Option<std::path::PathBuf>,
+    /// Experiment-library folder searched for `emns/<name>` imports before the checkout's
+    /// `stdlib/` and the bundled one (also `EMNS_STDLIB`).
+    #[arg(long, global = true, value_name = "DIR")]
+    stdlib: Option<std::path::PathBuf>,
+    /// Folder of the stores (warm starts, gravity offsets); default `EMNS_STATE_DIR`, else the
+    /// user's data folder (`~/.local/share/emns/state` on Linux).
+    #[arg(long, global = true, value_name = "DIR")]
+    state_dir: Option<std::path::PathBuf>,
     #[command(subcommand)]
     command: Command,
 }
@@ -107,6 +129,8 @@ enum Command {
     Reproduce(reproduce::ReproduceArgs),
     /// Studies of many runs (PLAN.toml): on all cores, in shards, as Slurm job arrays; a Parquet/CSV table.
     Sweep(sweep::SweepArgs),
+    /// Where this emns finds calibrations, the stdlib, experiments and the stores (flag > environment > checkout > bundled), and its build provenance.
+    Paths,
 }
 
 /// Run the command line; returns the exit code.
@@ -142,6 +166,7 @@ where
 }
 
 fn dispatch(cli: Cli) -> Result<(), CliError> {
+    crate::config::paths::set_flags(cli.calibrations, cli.stdlib, cli.state_dir);
     match cli.command {
         Command::Field(a) => field::run(a),
         Command::Allocate(a) => allocate::run(a),
@@ -161,5 +186,9 @@ fn dispatch(cli: Cli) -> Result<(), CliError> {
         Command::Reproduce(a) => reproduce::run(a),
         Command::RigEmulator(a) => emulator::run_cmd(a),
         Command::Sweep(a) => sweep::run(a),
+        Command::Paths => {
+            print!("{}", crate::config::paths::report());
+            Ok(())
+        }
     }
 }

@@ -1,7 +1,8 @@
 //! Small parsers shared by the commands (vectors, CSV positions, model selection).
 
 use super::CliError;
-use crate::magnetics::system::{find_system, system_for_calibration, System};
+use crate::config::discovery::{find_system, system_for_calibration};
+use crate::magnetics::system::System;
 use crate::magnetics::yaml::load_mpem_yaml;
 use crate::magnetics::FieldModel;
 use std::path::{Path, PathBuf};

@@ -1,4 +1,4 @@
-//! `emns reproduce [--out DIR] [--quick]`: every headline result of the paper (DESIGN §9) on
+//! `emns reproduce [--out DIR] [--quick]`: every headline result of the paper (ARCHITECTURE §10) on
 //! the bundled calibrations, as `DIR/REPORT.md` — one row per number, `result | paper |
 //! emns | within tolerance` — and figures in the style of the paper's (PNG, embedded font).
 //! Exit 1 if a row fails. The numbers come from `study::reproduce` (maps, 1×3D runs) and
@@ -8,10 +8,10 @@ use super::figure::{render, Panel, Series};
 use super::plot::{heatmap_png, line_png};
 use super::CliError;
 use crate::allocation::feasibility::{margin_map, MarginEvaluator, MarginKind};
+use crate::config::discovery::find_setup;
 use crate::runtime::controller::RunParadigm;
 use crate::script::envelope::Envelope;
 use crate::script::runner::{run_script, RunOptions};
-use crate::sim::setup::find_setup;
 use crate::study::reproduce::{
     axis, first_crossing_m, interaction_margin, single_agent_run, slice_map,
     two_agent_interaction_map, worst_tilt_map, MapAgent, SliceMap,
@@ -60,13 +60,14 @@ impl Report {
     }
 }
 
-fn experiments_dir() -> PathBuf {
-    let local = PathBuf::from("experiments");
-    if local.is_dir() {
-        local
-    } else {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("experiments")
-    }
+/// A shipped experiment: the checkout's `experiments/` (or `$EMNS_EXPERIMENTS`) before the
+/// bundled copy.
+fn experiment_file(name: &str) -> Result<PathBuf, CliError> {
+    crate::config::paths::find(crate::config::paths::Kind::Experiments, name).ok_or_else(|| {
+        CliError::input(format!(
+            "experiment `{name}` is neither in experiments/ nor bundled — set EMNS_EXPERIMENTS to the folder that holds it"
+        ))
+    })
 }
 
 /// What a scripted experiment gave.
@@ -84,7 +85,7 @@ fn run_experiment(name: &str) -> Result<Scripted, CliError> {
 }
 
 fn run_experiment_recorded(name: &str, record: Option<PathBuf>) -> Result<Scripted, CliError> {
-    let path = experiments_dir().join(name);
+    let path = experiment_file(name)?;
     let opts = RunOptions {
         seed: 1,
         keep_rows: true,
@@ -158,7 +159,7 @@ pub fn run(a: ReproduceArgs) -> Result<(), CliError> {
     let t_start = std::time::Instant::now();
     std::fs::create_dir_all(&a.out)
         .map_err(|e| CliError::input(format!("{}: cannot create: {e}", a.out.display())))?;
-    // experiments that save stores write into the report folder, never calibrations/state/
+    // experiments that save stores write into the report folder, never the user's stores
     if std::env::var_os("EMNS_STATE_DIR").is_none() {
         std::env::set_var("EMNS_STATE_DIR", a.out.join("state"));
     }

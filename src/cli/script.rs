@@ -49,10 +49,7 @@ pub struct ScriptArgs {
     /// and rigid shift of each coil's sources (per axis), applied to the true calibration.
     #[arg(long, value_name = "gain=0.03,shift_mm=1,seed=N")]
     perturb_true: Option<String>,
-    /// The rig: `sim` (default, or the setup's `rig = "…"`) or
-    /// `udp:driver=HOST:PORT,mocap=PORT` (coil drivers and motion capture over UDP, see
-    /// docs/protocol.md; always on the real-time clock).
-    #[arg(long, value_name = "SPEC")]
+    #[arg(long, value_name = "SPEC", help = crate::hw::RIG_HELP)]
     rig: Option<String>,
     /// Who confirms releases on hardware: `terminal` (a prompt, Enter confirms) or `auto`
     /// (no prompt: the rig emulator, or a rig whose release is mechanical).
@@ -228,8 +225,8 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
             for e in g.expects.iter().filter(|e| !e.passed) {
                 println!("FAILED {}: {}", e.at, e.message);
             }
-            for e in &g.rt.safety.events {
-                println!("safety: {}", super::simulate::describe(e, &g.setup));
+            for line in super::simulate::describe_run(&g.rt.safety.events, &g.setup) {
+                println!("safety: {line}");
             }
             if !g.params.is_empty() {
                 println!(
@@ -393,7 +390,7 @@ pub fn test_files(paths: &[PathBuf]) -> Result<Vec<PathBuf>, CliError> {
 pub fn run_tests(a: TestArgs) -> Result<(), CliError> {
     let files = test_files(&a.paths)?;
     // scripted tests write their warm starts and gravity offsets to a scratch folder, never
-    // into the repository's calibrations/state/
+    // into the user's stores (unless --state-dir or EMNS_STATE_DIR names one)
     if std::env::var_os("EMNS_STATE_DIR").is_none() {
         std::env::set_var(
             "EMNS_STATE_DIR",
@@ -402,7 +399,8 @@ pub fn run_tests(a: TestArgs) -> Result<(), CliError> {
     }
     // fixture stores (tests/scripts/state/ beside the test files) are copied into the
     // scratch folder, so no test file depends on another file having run first
-    if let Some(state) = std::env::var_os("EMNS_STATE_DIR").map(PathBuf::from) {
+    {
+        let state = crate::config::paths::state_dir().dir;
         let mut dirs: Vec<PathBuf> = files
             .iter()
             .filter_map(|f| f.parent().map(|p| p.join("state")))

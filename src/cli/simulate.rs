@@ -5,12 +5,13 @@ use super::parse::floats;
 use super::CliError;
 use crate::allocation::saturation::POLICY_NAMES;
 use crate::allocation::SaturationPolicy;
+use crate::config::discovery::find_setup;
+use crate::config::setup::Setup;
 use crate::magnetics::yaml::load_mpem_yaml;
 use crate::runtime::controller::{LoopConfig, RunParadigm, TickRecord};
 use crate::runtime::engine::{Runtime, TickStatus};
 use crate::runtime::safety::{SafetyConfig, SafetyEvent, StopReason};
 use crate::sim::rig::{PivotMove, Push, SimOptions};
-use crate::sim::setup::{find_setup, Setup};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -430,8 +431,8 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         .judge_from
         .unwrap_or(release.iter().cloned().fold(0.0, f64::max) + 4.5);
     print!("{}", summary(&setup, &rows, judge));
-    for e in &rt.safety.events {
-        println!("safety: {}", describe(e, &setup));
+    for line in describe_run(&rt.safety.events, &setup) {
+        println!("safety: {line}");
     }
     match rt.safety.stop_reason() {
         Some(StopReason::Completed) | None => Ok(()),
@@ -448,9 +449,9 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     }
 }
 
-/// One line per safety event.
-pub fn describe(e: &SafetyEvent, setup: &Setup) -> String {
-    crate::runtime::safety::describe(e, |k| {
+/// One line per safety event of a run (a fall after the planned end reads as expected).
+pub fn describe_run(events: &[SafetyEvent], setup: &Setup) -> Vec<String> {
+    crate::runtime::safety::describe_run(events, |k| {
         setup
             .agents
             .get(k)

@@ -153,7 +153,7 @@ pub fn load(log: &Log) -> Result<Playback, CliError> {
     events.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
     let run = log.meta("emns.run");
     let get = |k: &str| run.and_then(|m| m.get(k)).cloned().unwrap_or_default();
-    let setup = crate::sim::setup::find_setup(&get("setup")).ok();
+    let setup = crate::config::discovery::find_setup(&get("setup")).ok();
     // every coil's I²t level, rebuilt tick by tick from the commanded currents with the
     // safety monitor's own model (a recording keeps only the highest level); unknown
     // (NaN) when the setup is not at hand or the recording does not start with the run
@@ -495,7 +495,7 @@ struct Thermal {
 }
 
 impl Thermal {
-    fn new(setup: Option<&crate::sim::setup::Setup>) -> Thermal {
+    fn new(setup: Option<&crate::config::setup::Setup>) -> Thermal {
         let coils = setup.map_or_else(Vec::new, |s| {
             s.system
                 .coils

@@ -16,11 +16,11 @@
 use super::faults::{mangle, FaultSpec, Impairment};
 use super::mocap::quat_for_axis;
 use super::protocol::{self, fault, Body, Frame, Header, Packet, Status, MAX_COILS, MAX_PACKET};
+use crate::config::setup::Setup;
 use crate::magnetics::FieldModel;
 use crate::plant::kinematics::dipole_axis;
 use crate::runtime::realtime::{enter, mono_ns, Pacer, RtConfig};
 use crate::sim::rig::{Rig, SimOptions};
-use crate::sim::setup::Setup;
 use std::net::{SocketAddr, UdpSocket};
 use std::sync::atomic::{AtomicBool, Ordering};
 

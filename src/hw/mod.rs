@@ -1,4 +1,4 @@
-//! Backends that leave the process (DESIGN §3 `hw`): the UDP protocol for coil drivers and
+//! Backends that leave the process (ARCHITECTURE §2 `hw`): the UDP protocol for coil drivers and
 //! motion capture ([`protocol`], [`udp`]), the pose → angle convention they share
 //! ([`mocap`]), and the rig emulator that serves the protocol ([`emulator`], with
 //! [`faults`]). Nothing here blocks or allocates in the tick, and nothing is energised
@@ -12,9 +12,46 @@ pub mod protocol;
 pub mod ros;
 pub mod udp;
 
+use crate::config::setup::Setup;
 use crate::runtime::backend::Connected;
 use crate::runtime::safety::SafetyConfig;
-use crate::sim::setup::Setup;
+
+/// Every form a rig spec takes: (prefix, example, what it is). The `--rig` help, the
+/// parser's error and the docs are written from this one list.
+pub const RIG_FORMS: &[(&str, &str, &str)] = &[
+    (
+        "sim",
+        "sim",
+        "the simulated rig in this process (the default)",
+    ),
+    (
+        "udp",
+        "udp:driver=HOST:PORT,mocap=PORT",
+        "coil drivers and motion capture over UDP (docs/protocol.md); real-time clock",
+    ),
+    (
+        "ros1",
+        "ros1:master=http://HOST:11311",
+        "the lab's ROS 1 stack (ECB currents, Vicon poses); real-time clock",
+    ),
+];
+
+/// The `--rig` help text, from [`RIG_FORMS`].
+pub const RIG_HELP: &str = "The rig: `sim` (default, or the setup's `rig = \"…\"`), \
+    `udp:driver=HOST:PORT,mocap=PORT` (coil drivers and motion capture over UDP, docs/protocol.md) \
+    or `ros1:master=http://HOST:11311` (the lab's ROS 1 stack); hardware rigs run on the real-time clock";
+
+/// `write sim, udp:…, or ros1:…` — the forms of [`RIG_FORMS`] as one phrase.
+pub fn rig_forms_phrase() -> String {
+    let forms: Vec<String> = RIG_FORMS
+        .iter()
+        .map(|(_, ex, _)| format!("`{ex}`"))
+        .collect();
+    match forms.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
+        _ => forms.join(""),
+    }
+}
 
 /// Which rig a run drives (`--rig`, or the setup's `rig = "…"`).
 #[derive(Clone, Debug, PartialEq)]
@@ -29,7 +66,7 @@ pub enum RigSpec {
 }
 
 impl RigSpec {
-    /// Parse `sim` or `udp:driver=HOST:PORT,mocap=PORT,…` for a setup's control period.
+    /// Parse one of the [`RIG_FORMS`] for a setup's control period.
     pub fn parse(spec: &str, period_s: f64) -> Result<RigSpec, String> {
         let spec = spec.trim();
         if spec == "sim" {
@@ -42,7 +79,8 @@ impl RigSpec {
             #[cfg(not(feature = "ros"))]
             Some(("ros1", _)) => Err("rig `ros1:…`: this emns was built without the `ros` feature — rebuild with default features".into()),
             _ => Err(format!(
-                "rig `{spec}`: write `sim`, `udp:driver=HOST:PORT,mocap=PORT` (see docs/protocol.md) or `ros1:master=http://HOST:11311`"
+                "rig `{spec}`: write {} (see `emns script --help`)",
+                rig_forms_phrase()
             )),
         }
     }
@@ -83,6 +121,26 @@ impl RigSpec {
                 let b = ros::RosBackend::connect(cfg.clone(), setup)?;
                 Ok(Some((Box::new(b), safety)))
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_help_and_the_error_name_every_rig_form() {
+        let err = RigSpec::parse("tcp:x", 0.005).expect_err("unknown form");
+        for (prefix, example, _) in RIG_FORMS {
+            assert!(RIG_HELP.contains(example), "--rig help lacks {example}");
+            assert!(err.contains(example), "{err}");
+            // each form's prefix is one the parser knows
+            let known = *prefix == "sim"
+                || RigSpec::parse(&format!("{prefix}:"), 0.005)
+                    .err()
+                    .map_or(true, |e| !e.contains("see `emns script --help`"));
+            assert!(known, "{prefix}");
         }
     }
 }

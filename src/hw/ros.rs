@@ -16,9 +16,9 @@
 pub use rosrust;
 
 use super::mocap::angles_of_quat;
+use crate::config::setup::Setup;
 use crate::runtime::backend::{Backend, BackendError, BackendKind, Measurement, SimBackend};
 use crate::runtime::realtime::mono_ns;
-use crate::sim::setup::Setup;
 use nalgebra::Vector3;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::Arc;

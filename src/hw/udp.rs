@@ -19,9 +19,9 @@
 
 use super::mocap::angles_of_quat;
 use super::protocol::{self, fault, Header, Packet, MAX_PACKET};
+use crate::config::setup::Setup;
 use crate::runtime::backend::{Backend, BackendError, BackendKind, Measurement, SimBackend};
 use crate::runtime::realtime::mono_ns;
-use crate::sim::setup::Setup;
 use nalgebra::Vector3;
 use std::io::ErrorKind;
 use std::net::{SocketAddr, ToSocketAddrs, UdpSocket};

@@ -77,7 +77,7 @@ pub fn line_at(text: &str, byte: usize) -> u64 {
 
 /// Read a file as text, naming it on failure.
 pub fn read_text(path: &std::path::Path) -> Result<String, CalibrationError> {
-    std::fs::read_to_string(path).map_err(|e| CalibrationError::Io {
+    crate::bundled::read_to_string(path).map_err(|e| CalibrationError::Io {
         file: path.to_path_buf(),
         source: e,
     })

@@ -308,7 +308,7 @@ mod kernels {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::magnetics::system::find_system;
+    use crate::config::discovery::find_system;
     use crate::magnetics::yaml::load_mpem_yaml;
 
     fn check(model: &FieldModel) {
@@ -378,16 +378,15 @@ mod tests {
     #[test]
     fn equals_the_model_on_the_msrl_calibrations() {
         // the shipped copies (dipole-only and higher-order sources, Offset backgrounds)
-        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("calibrations/msrl");
         let mut n = 0;
-        for e in std::fs::read_dir(&dir).expect("calibrations/msrl") {
-            let path = e.expect("entry").path();
-            if path.extension().and_then(|x| x.to_str()) == Some("yaml") {
+        for name in crate::bundled::list("calibrations/msrl") {
+            if name.ends_with(".yaml") {
+                let path = crate::bundled::path("calibrations/msrl").join(name);
                 check(&load_mpem_yaml(&path).expect("loads"));
                 n += 1;
             }
         }
-        assert!(n >= 3, "{n} calibrations in {}", dir.display());
+        assert!(n >= 3, "{n} bundled calibrations");
     }
 
     #[test]

@@ -15,7 +15,7 @@ use nalgebra::{Matrix3, Vector3};
 pub const MAX_COILS: usize = 16;
 
 /// Field (T) and gradient (T/m) packed as `[bx, by, bz, gxx, gxy, gxz, gyy, gyz]`
-/// (DESIGN §2; per ampere when it is a column of `A(p)`).
+/// (ARCHITECTURE §1; per ampere when it is a column of `A(p)`).
 pub type FieldGradient = [f64; 8];
 
 /// Which family of the multipole expansion a source's coefficients belong to.
@@ -147,7 +147,7 @@ fn dipole_term(
 }
 
 /// Pack a field and a symmetric gradient into `[b; g5]` with
-/// `g5 = (G_xx, G_xy, G_xz, G_yy, G_yz)` (paper order; DESIGN §2).
+/// `g5 = (G_xx, G_xy, G_xz, G_yy, G_yz)` (paper order; ARCHITECTURE §1).
 #[inline]
 pub fn pack(b: &Vector3<f64>, g: &Matrix3<f64>) -> FieldGradient {
     [

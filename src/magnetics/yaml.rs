@@ -285,7 +285,7 @@ fn kind(n: &Node) -> &'static str {
 
 /// Read an MSRL MPEM calibration YAML file.
 pub fn load_mpem_yaml(path: &Path) -> Result<FieldModel, CalibrationError> {
-    let text = std::fs::read_to_string(path).map_err(|e| CalibrationError::Io {
+    let text = crate::bundled::read_to_string(path).map_err(|e| CalibrationError::Io {
         file: path.to_path_buf(),
         source: e,
     })?;

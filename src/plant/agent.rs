@@ -237,24 +237,3 @@ impl Agent {
         })
     }
 }
-
-/// Resolve an agent name (`calibrations/agents/NAME.toml`) or a path.
-pub fn find_agent(name_or_path: &str) -> Result<Agent, CalibrationError> {
-    let p = Path::new(name_or_path);
-    if p.extension().is_some_and(|e| e == "toml") || p.is_file() {
-        return Agent::load(p);
-    }
-    for d in crate::magnetics::system::calibration_dirs() {
-        let f = d.join("agents").join(format!("{name_or_path}.toml"));
-        if f.is_file() {
-            return Agent::load(&f);
-        }
-    }
-    Err(CalibrationError::invalid(
-        p,
-        None,
-        "agent",
-        format!("no agent named `{name_or_path}` in calibrations/agents/"),
-        "use octomag_pendulum or navion_pendulum, or give a path to an agent TOML",
-    ))
-}

@@ -1,10 +1,14 @@
-//! The provenance a recording carries (DESIGN §8): script source and hash, setup, system and
+//! The provenance a recording carries (ARCHITECTURE §9): script source and hash, setup, system and
 //! agent files, calibration paths, hashes and (as attachments) contents, seed, emns version,
-//! git revision when available, host, start time, command line. Parameters and the outcome
-//! are known only at the end (`emns.end`).
+//! the git commit and dirty flag captured when the binary was built, host, start time,
+//! command line. Parameters and the outcome are known only at the end (`emns.end`).
+//!
+//! No absolute path of the machine reaches a recording: files are named relative to the
+//! working directory, as bundled (`bundled:/…`), or by file name plus hash
+//! (`config::paths::portable`).
 
+use crate::config::setup::Setup;
 use crate::magnetics::field_model::model_hash;
-use crate::sim::setup::Setup;
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -45,15 +49,25 @@ pub struct RunInfo<'a> {
 type Meta = Vec<(String, BTreeMap<String, String>)>;
 type Attachments = Vec<(String, String, Vec<u8>)>;
 
-fn git_revision() -> String {
-    std::process::Command::new("git")
-        .args(["-C", env!("CARGO_MANIFEST_DIR"), "rev-parse", "HEAD"])
-        .stderr(std::process::Stdio::null())
-        .output()
-        .ok()
-        .filter(|o| o.status.success())
-        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
-        .unwrap_or_else(|| "unknown".into())
+use crate::config::paths::portable;
+
+/// The command line as recorded: the program by its name, path arguments made portable.
+fn portable_args() -> Vec<String> {
+    std::env::args()
+        .enumerate()
+        .map(|(k, a)| {
+            let p = Path::new(&a);
+            if k == 0 {
+                p.file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or(a)
+            } else if p.is_absolute() {
+                portable(p)
+            } else {
+                a
+            }
+        })
+        .collect()
 }
 
 fn host() -> String {
@@ -73,10 +87,14 @@ pub fn start_metadata(info: &RunInfo) -> (Meta, Attachments) {
         .duration_since(std::time::UNIX_EPOCH)
         .map(|d| d.as_nanos())
         .unwrap_or(0);
-    let args: Vec<String> = std::env::args().collect();
+    let args = portable_args();
     let mut run = BTreeMap::new();
     run.insert("emns_version".into(), env!("CARGO_PKG_VERSION").to_string());
-    run.insert("git_revision".into(), git_revision());
+    run.insert(
+        "git_revision".into(),
+        crate::bundled::GIT_COMMIT.to_string(),
+    );
+    run.insert("git_dirty".into(), crate::bundled::GIT_DIRTY.to_string());
     run.insert("host".into(), host());
     run.insert("start_time_unix_ns".into(), now.to_string());
     run.insert(
@@ -112,28 +130,22 @@ pub fn start_metadata(info: &RunInfo) -> (Meta, Attachments) {
     meta.push(("emns.run".into(), run));
     if let Some((path, src)) = info.script {
         let mut s = BTreeMap::new();
-        s.insert("path".into(), path.display().to_string());
+        s.insert("path".into(), portable(path));
         s.insert("source".into(), src.to_string());
         s.insert("source_fnv1a64".into(), fnv1a64(src.as_bytes()));
         meta.push(("emns.script".into(), s));
     }
     let mut files = BTreeMap::new();
     let mut add_file = |key: &str, p: &Path| {
-        files.insert(format!("{key}_path"), p.display().to_string());
-        if let Ok(t) = std::fs::read_to_string(p) {
+        files.insert(format!("{key}_path"), portable(p));
+        if let Ok(t) = crate::bundled::read_to_string(p) {
             files.insert(format!("{key}_toml"), t);
         }
     };
     add_file("setup", &info.setup.path);
     add_file("system", &info.setup.system.path);
     for a in &info.setup.agents {
-        for d in crate::magnetics::system::calibration_dirs() {
-            let f = d.join("agents").join(format!("{}.toml", a.agent.name));
-            if f.is_file() {
-                add_file(&format!("agent.{}", a.name), &f);
-                break;
-            }
-        }
+        add_file(&format!("agent.{}", a.name), &a.agent.path);
     }
     meta.push(("emns.setup".into(), files));
     let mut cal = BTreeMap::new();
@@ -153,15 +165,14 @@ pub fn start_metadata(info: &RunInfo) -> (Meta, Attachments) {
             None => {
                 cal.insert(
                     format!("{role}_source"),
-                    format!("system file {}", info.setup.system.path.display()),
+                    format!("system file {}", portable(&info.setup.system.path)),
                 );
             }
             Some(p) => {
                 cal.insert(format!("{role}_source"), "file".into());
-                let abs = std::fs::canonicalize(p).unwrap_or_else(|_| p.to_path_buf());
-                cal.insert(format!("{role}_path"), abs.display().to_string());
-                let size = std::fs::metadata(p).map(|m| m.len()).unwrap_or(0);
-                if let Ok(bytes) = std::fs::read(p) {
+                cal.insert(format!("{role}_path"), portable(p));
+                if let Ok(bytes) = crate::bundled::read(p) {
+                    let size = bytes.len() as u64;
                     cal.insert(format!("{role}_file_fnv1a64"), fnv1a64(&bytes));
                     let name = format!(
                         "calibration/{role}/{}",

@@ -1,4 +1,4 @@
-//! Recording (DESIGN §8): MCAP files with JSON messages and JSON Schemas (or, with
+//! Recording (ARCHITECTURE §9): MCAP files with JSON messages and JSON Schemas (or, with
 //! `--record-encoding protobuf`, protobuf messages and descriptor schemas: [`encode`],
 //! [`proto`]), readable by Foxglove and the Python `mcap` package. [`writer`] is the writer thread behind the
 //! tick's bounded queue; [`reader`] reads (also truncated) recordings back for `emns

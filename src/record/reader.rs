@@ -813,7 +813,7 @@ pub fn recover(broken: &Path, fixed: &Path) -> Result<(usize, Option<String>), R
         msg: e.to_string(),
     };
     let mut rec = BTreeMap::new();
-    rec.insert("source".to_string(), broken.display().to_string());
+    rec.insert("source".to_string(), crate::config::paths::portable(broken));
     rec.insert(
         "damage".to_string(),
         log.damage.clone().unwrap_or_else(|| "none".into()),

@@ -1,4 +1,4 @@
-//! Channel names and JSON Schemas of an emns recording (DESIGN §8). Every message carries
+//! Channel names and JSON Schemas of an emns recording (ARCHITECTURE §9). Every message carries
 //! `timestamp: {sec, nsec}` (run time) so Foxglove places and plots it without plugins;
 //! the script log uses Foxglove's own `foxglove.Log` schema. Units are in the field names
 //! or descriptions (SI: rad, rad/s, m, A, T, N·m, s).

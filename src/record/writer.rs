@@ -1,4 +1,4 @@
-//! The MCAP writer thread (DESIGN §8). The tick hands its [`TickSample`] to the
+//! The MCAP writer thread (ARCHITECTURE §9). The tick hands its [`TickSample`] to the
 //! [`Recorder`] sink, which encodes the used part into a preallocated single-producer ring
 //! ([`super::ring`]): the tick never blocks and never allocates; a full ring drops the
 //! sample and counts the drop (real time). In lockstep the sink waits instead

@@ -232,7 +232,7 @@ pub struct SyntheticBackend {
 
 impl SyntheticBackend {
     /// For a setup's agents and coils at its control rate.
-    pub fn new(setup: &crate::sim::setup::Setup, wobble_rad: f64) -> SyntheticBackend {
+    pub fn new(setup: &crate::config::setup::Setup, wobble_rad: f64) -> SyntheticBackend {
         SyntheticBackend {
             t_s: 0.0,
             period_s: 1.0 / setup.system.control_rate_hz,

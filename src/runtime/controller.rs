@@ -1,4 +1,4 @@
-//! The controller half of the tick (DESIGN §3), the same code on every backend: measured
+//! The controller half of the tick (ARCHITECTURE §3), the same code on every backend: measured
 //! angles → LQRI per agent (gravity-offset correction, finite-difference velocities) →
 //! allocation with the controller's calibration for the active agents → currents.
 //! `control_step` does not allocate.
@@ -7,12 +7,12 @@ use super::backend::Measurement;
 use crate::allocation::{
     AgentTask, Allocation, AllocationError, Allocator, FieldTask, SaturationPolicy, TorqueTask,
 };
+use crate::config::setup::Setup;
 use crate::control::design::{design_plane, weights_for, DesignError, WeightOverride};
 use crate::control::lqri::{AgentController, IntegratorMode, PlaneController};
 use crate::magnetics::FieldModel;
 use crate::plant::kinematics::magnet_position;
 use crate::plant::linear::ModelInput;
-use crate::sim::setup::Setup;
 
 /// Control paradigm of a run.
 #[derive(Clone, Copy, Debug, PartialEq)]

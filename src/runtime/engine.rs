@@ -1,4 +1,4 @@
-//! The runtime: the one tick of DESIGN §3, on any backend.
+//! The runtime: the one tick of ARCHITECTURE §3, on any backend.
 //!
 //! `Measurement ← Backend` → safety check (NaN, staleness, angle trips) → controller
 //! (LQRI + allocation for the active agents) → safety filter (limits, hold, ramp-down,
@@ -10,9 +10,9 @@ use super::backend::{Backend, Measurement, SimBackend};
 use super::controller::{Controller, LoopConfig, LoopError, TickRecord};
 use super::safety::{SafetyConfig, SafetyMonitor, SafetyState, StopReason};
 use super::sample::{EventKind, RecordSink, RunEvent, TickSample};
+use crate::config::setup::Setup;
 use crate::magnetics::FieldModel;
 use crate::sim::rig::{Rig, SimOptions};
-use crate::sim::setup::Setup;
 
 /// What the last tick left the run in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -20,9 +20,9 @@ use super::controller::{LoopConfig, RunParadigm};
 use crate::allocation::{
     AgentTask, Allocation, AllocationError, Allocator, FieldTask, SaturationPolicy, TorqueTask,
 };
+use crate::config::setup::Setup;
 use crate::magnetics::FieldModel;
 use crate::plant::kinematics::magnet_position;
-use crate::sim::setup::Setup;
 use nalgebra::Vector3;
 
 /// An agent's pose for the preflight.
@@ -299,7 +299,7 @@ pub fn preflight(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::setup::find_setup;
+    use crate::config::discovery::find_setup;
 
     /// The preflight of `paradigm` (its default strategy) at the setup's start poses.
     fn at_start(setup: &Setup, paradigm: RunParadigm) -> Preflight {

@@ -1,4 +1,4 @@
-//! The safety monitor (DESIGN §6), the last stage of every tick before the coils:
+//! The safety monitor (ARCHITECTURE §7), the last stage of every tick before the coils:
 //! (2) clamp to the system's limits and the script's tighter limits; (3) staleness: a
 //! measurement older than its budget (default 2 periods) → hold the last command one
 //! period, then a controlled ramp-down; (4) per-agent angle trip (default 25°) → that
@@ -409,6 +409,33 @@ impl SafetyEvent {
     }
 }
 
+/// One line per event of a whole run, in order. A pendulum that falls (angle trip, or its
+/// rigid body lost) after the run's planned end began its ramp-down is the expected end of
+/// a run, and reads so — not as a fault.
+pub fn describe_run(events: &[SafetyEvent], agent: impl Fn(usize) -> String) -> Vec<String> {
+    let mut planned_end = false;
+    events
+        .iter()
+        .map(|e| {
+            if let SafetyEvent::Stop { reason: StopReason::Completed, .. } = e {
+                planned_end = true;
+            }
+            match e {
+                SafetyEvent::AngleTrip { t_s, agent: k, angle_rad } if planned_end => format!(
+                    "t = {t_s:.3} s: agent {} fell past {:.1}° after the planned ramp-down — the expected end of a run",
+                    agent(*k),
+                    angle_rad.to_degrees()
+                ),
+                SafetyEvent::TrackingLost { t_s, agent: k, .. } if planned_end => format!(
+                    "t = {t_s:.3} s: agent {} left the tracked volume after the planned ramp-down — the expected end of a run",
+                    agent(*k)
+                ),
+                _ => describe(e, &agent),
+            }
+        })
+        .collect()
+}
+
 /// One line per safety event; `agent` names agent `k`.
 pub fn describe(e: &SafetyEvent, agent: impl Fn(usize) -> String) -> String {
     match e {
@@ -420,5 +447,51 @@ pub fn describe(e: &SafetyEvent, agent: impl Fn(usize) -> String) -> String {
         SafetyEvent::Stop { t_s, reason } => format!("t = {t_s:.3} s: stopping ({reason}) — ramping the coils down"),
         SafetyEvent::ImmediateZero { t_s } => format!("t = {t_s:.3} s: second stop request — coils set to zero"),
         SafetyEvent::Off { t_s } => format!("t = {t_s:.3} s: coils at zero"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_fall_after_the_planned_end_reads_as_the_expected_end() {
+        let name = |k: usize| ["left", "right"][k].to_string();
+        let trip = |t_s: f64, k: usize| SafetyEvent::AngleTrip {
+            t_s,
+            agent: k,
+            angle_rad: 0.45,
+        };
+        let events = vec![
+            trip(3.0, 1),
+            SafetyEvent::Stop {
+                t_s: 10.0,
+                reason: StopReason::Completed,
+            },
+            trip(10.2, 0),
+            SafetyEvent::Off { t_s: 10.25 },
+        ];
+        let lines = describe_run(&events, name);
+        assert!(
+            lines[0].contains("agent right tripped at 25.8°"),
+            "{}",
+            lines[0]
+        );
+        assert!(
+            lines[2].contains("agent left fell past 25.8° after the planned ramp-down")
+                && lines[2].contains("expected end"),
+            "{}",
+            lines[2]
+        );
+        assert!(!lines[2].contains("tripped"), "{}", lines[2]);
+        // a stop for another reason keeps a later trip a trip
+        let events = vec![
+            SafetyEvent::Stop {
+                t_s: 1.0,
+                reason: StopReason::Interrupt,
+            },
+            trip(1.1, 0),
+        ];
+        assert!(describe_run(&events, name)[1].contains("tripped"));
     }
 }

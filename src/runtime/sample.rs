@@ -1,4 +1,4 @@
-//! What the tick hands to a recorder (DESIGN §8): one fixed-size [`TickSample`] per tick
+//! What the tick hands to a recorder (ARCHITECTURE §9): one fixed-size [`TickSample`] per tick
 //! (plain `Copy` data, no heap), and rare [`RunEvent`]s (marks, log lines, releases,
 //! safety events) that are allowed to allocate because they are not on the tick path.
 //! The runtime only knows the [`RecordSink`] trait; the MCAP writer lives in `record`.

@@ -1,4 +1,4 @@
-//! The live view's window into a run (DESIGN §3: the `tui` touches runtime state only
+//! The live view's window into a run (ARCHITECTURE §2: the `tui` touches runtime state only
 //! through snapshots and commands).
 //!
 //! - **Snapshot:** after each tick the runtime copies its [`TickSample`], the per-coil I²t
@@ -18,9 +18,9 @@
 
 use super::controller::LoopConfig;
 use super::sample::{RunEvent, TickSample};
+use crate::config::setup::Setup;
 use crate::magnetics::mpem::MAX_COILS;
 use crate::magnetics::FieldModel;
-use crate::sim::setup::Setup;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender, TrySendError};
 use std::sync::{Mutex, MutexGuard};

@@ -5,7 +5,7 @@
 //! known. Each finding names the line and the fix.
 
 use crate::allocation::STRATEGY_NAMES;
-use crate::sim::setup::Setup;
+use crate::config::setup::Setup;
 use std::collections::BTreeSet;
 
 const KEYWORDS: &[&str] = &[

@@ -1,14 +1,16 @@
 //! The Rhai engine of emns: explicit limits, strict variables, a module resolver confined to
-//! `stdlib/` (imported as `emns/<name>`) and the script's own folder, `print`/`debug` into
+//! the stdlib (imported as `emns/<name>`: found down `config::paths`'s list — flag,
+//! environment, checkout, bundled — module by module) and the script's own folder, `print`/`debug` into
 //! the run log with file:line, abort through `on_progress`, and error rendering with a
 //! source excerpt and the call chain (innermost location first).
 
 use super::api::{self, Shared};
-use rhai::module_resolvers::FileModuleResolver;
 use rhai::{
-    Dynamic, Engine, EvalAltResult, Module, ModuleResolver, Position, Shared as RhaiShared,
+    Dynamic, Engine, EvalAltResult, Module, ModuleResolver, Position, Scope, Shared as RhaiShared,
 };
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 /// Script limits (set explicitly; rhai's debug default call depth is only 8).
 pub const MAX_OPERATIONS: u64 = 50_000_000;
@@ -21,25 +23,64 @@ pub const MAX_COLLECTION: usize = 100_000;
 /// Modules per script.
 pub const MAX_MODULES: usize = 32;
 
-/// The stdlib folder: `$EMNS_STDLIB`, the nearest `stdlib/` above the working directory,
-/// or the one the binary was built from.
-pub fn stdlib_dir() -> PathBuf {
-    if let Ok(d) = std::env::var("EMNS_STDLIB") {
-        return PathBuf::from(d);
-    }
-    if let Ok(cwd) = std::env::current_dir() {
-        for a in cwd.ancestors() {
-            if a.join("stdlib").join("release.rhai").is_file() {
-                return a.join("stdlib");
-            }
+/// The file of stdlib module `name` (`release` → `…/stdlib/release.rhai`), the first down the
+/// stdlib search list (a checkout's `stdlib/` before the bundled one).
+pub fn stdlib_file(name: &str) -> Option<PathBuf> {
+    crate::config::paths::find(crate::config::paths::Kind::Stdlib, &format!("{name}.rhai"))
+}
+
+/// Modules compiled from `.rhai` files in a list of folders (first hit wins), read through
+/// [`crate::bundled`] so bundled and on-disk modules load alike; each module is compiled
+/// once per engine. The module's source name is the import path as written (as rhai's
+/// own file resolver does), so messages read `stdlib/release.rhai:12`.
+struct FolderResolver {
+    dirs: Vec<PathBuf>,
+    cache: Mutex<HashMap<String, RhaiShared<Module>>>,
+}
+
+impl FolderResolver {
+    fn new(dirs: Vec<PathBuf>) -> FolderResolver {
+        FolderResolver {
+            dirs,
+            cache: Mutex::new(HashMap::new()),
         }
     }
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("stdlib")
+
+    fn resolve(
+        &self,
+        engine: &Engine,
+        path: &str,
+        pos: Position,
+    ) -> Result<RhaiShared<Module>, Box<EvalAltResult>> {
+        if let Some(m) = self.cache.lock().ok().and_then(|c| c.get(path).cloned()) {
+            return Ok(m);
+        }
+        let file = format!("{path}.rhai");
+        let src = self
+            .dirs
+            .iter()
+            .find_map(|d| crate::bundled::read_to_string(&d.join(&file)).ok())
+            .ok_or_else(|| EvalAltResult::ErrorModuleNotFound(path.to_string(), pos))?;
+        let in_module = |e: Box<EvalAltResult>| {
+            Box::new(EvalAltResult::ErrorInModule(path.to_string(), e, pos))
+        };
+        let mut ast = engine
+            .compile(&src)
+            .map_err(|e| in_module(Box::new(e.into())))?;
+        ast.set_source(path);
+        let module: RhaiShared<Module> = Module::eval_ast_as_new(Scope::new(), &ast, engine)
+            .map_err(in_module)?
+            .into();
+        if let Ok(mut c) = self.cache.lock() {
+            c.insert(path.to_string(), module.clone());
+        }
+        Ok(module)
+    }
 }
 
 struct SandboxResolver {
-    stdlib: FileModuleResolver,
-    local: FileModuleResolver,
+    stdlib: FolderResolver,
+    local: FolderResolver,
 }
 
 impl ModuleResolver for SandboxResolver {
@@ -58,8 +99,8 @@ impl ModuleResolver for SandboxResolver {
             return Err(EvalAltResult::ErrorRuntime(format!("import `{path}` refused: imports of absolute paths or `..` are refused — import \"emns/<name>\" from stdlib/ or a module beside the script").into(), pos).into());
         }
         match path.strip_prefix("emns/") {
-            Some(rest) => self.stdlib.resolve(engine, None, rest, pos),
-            None => self.local.resolve(engine, None, path, pos),
+            Some(rest) => self.stdlib.resolve(engine, rest, pos),
+            None => self.local.resolve(engine, path, pos),
         }
     }
 }
@@ -76,8 +117,10 @@ pub fn build(session: &Shared, script_dir: &Path) -> Engine {
     e.set_max_expr_depths(128, 64);
     e.set_strict_variables(true);
     e.set_module_resolver(SandboxResolver {
-        stdlib: FileModuleResolver::new_with_path(stdlib_dir()),
-        local: FileModuleResolver::new_with_path(script_dir),
+        stdlib: FolderResolver::new(crate::config::paths::dirs(
+            crate::config::paths::Kind::Stdlib,
+        )),
+        local: FolderResolver::new(vec![script_dir.to_path_buf()]),
     });
     // `print(x)` is resolved as a function call whose result goes to `on_print`; the host
     // `print` natives below take precedence over the standard package (they are in the
@@ -120,22 +163,23 @@ impl Sources {
         if name == self.main.0 || name.is_empty() || name == "script" {
             return Some(self.main.1.clone());
         }
+        let stdlib = stdlib_file(name.strip_prefix("emns/").unwrap_or(name));
         let cands = [
-            PathBuf::from(name),
-            stdlib_dir().join(format!("{name}.rhai")),
-            stdlib_dir()
-                .join(name.strip_prefix("emns/").unwrap_or(name))
-                .with_extension("rhai"),
-            self.dir.join(format!("{name}.rhai")),
+            Some(PathBuf::from(name)),
+            stdlib,
+            Some(self.dir.join(format!("{name}.rhai"))),
         ];
-        cands.iter().find_map(|p| std::fs::read_to_string(p).ok())
+        cands
+            .iter()
+            .flatten()
+            .find_map(|p| crate::bundled::read_to_string(p).ok())
     }
 }
 
 /// A module name as a file path for messages (`util` → `stdlib/util.rhai`).
 fn display(name: &str) -> String {
     let n = name.strip_prefix("emns/").unwrap_or(name);
-    if !n.ends_with(".rhai") && stdlib_dir().join(format!("{n}.rhai")).is_file() {
+    if !n.ends_with(".rhai") && stdlib_file(n).is_some() {
         return format!("stdlib/{n}.rhai");
     }
     name.to_string()

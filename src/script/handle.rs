@@ -1,4 +1,4 @@
-//! The script's handle to its session (DESIGN §3, clocks and threads).
+//! The script's handle to its session (ARCHITECTURE §4, clocks and threads).
 //!
 //! In **lockstep** the session lives in the handle and the script thread runs every call on
 //! it directly (`wait` ticks the rig). In **real time** the session — runtime, schedules,

@@ -6,9 +6,9 @@ use super::api::Shared;
 use super::engine::{build, render_eval, render_parse, Sources};
 use super::handle::{drain_jobs, Handle, Job, Snapshot};
 use super::session::Session;
+use crate::config::discovery::find_setup;
 use crate::magnetics::yaml::load_mpem_yaml;
 use crate::runtime::safety::StopReason;
-use crate::sim::setup::find_setup;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::mpsc::Receiver;
@@ -22,7 +22,7 @@ pub struct BackendFactory(
     #[allow(clippy::type_complexity)]
     pub  Arc<
         dyn Fn(
-                &crate::sim::setup::Setup,
+                &crate::config::setup::Setup,
             ) -> Result<Option<crate::runtime::backend::Connected>, String>
             + Send
             + Sync,
@@ -416,7 +416,7 @@ fn ended_before_start(
 
 /// Run a script file.
 pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> {
-    let src = std::fs::read_to_string(path)
+    let src = crate::bundled::read_to_string(path)
         .map_err(|e| format!("{}: cannot read the script: {e}", path.display()))?;
     let session = new_session(&src, path, opts)?;
     let recording = match &opts.record {
@@ -665,7 +665,7 @@ pub fn run_test_file(path: &Path, opts: &RunOptions) -> Result<Vec<TestResult>, 
 /// Check a script without running it: syntax and strict variables (compiler), then calls,
 /// agent names, paradigms and allocation names (see `script::check`).
 pub fn check_script(path: &Path) -> Result<(), String> {
-    let src = std::fs::read_to_string(path)
+    let src = crate::bundled::read_to_string(path)
         .map_err(|e| format!("{}: cannot read the script: {e}", path.display()))?;
     let opts = RunOptions::default();
     let session = new_session(&src, path, &opts)?;
@@ -687,16 +687,15 @@ pub fn check_script(path: &Path) -> Result<(), String> {
     let mut known = super::check::names_from_signatures(&engine.gen_fn_signatures(true));
     known.extend(super::check::defined_functions(&src));
     // functions of the stdlib modules and of modules beside the script
-    for d in [super::engine::stdlib_dir(), dir] {
-        if let Ok(rd) = std::fs::read_dir(&d) {
-            for f in rd
-                .flatten()
-                .map(|e| e.path())
-                .filter(|p| p.extension().is_some_and(|x| x == "rhai"))
-            {
-                if let Ok(t) = std::fs::read_to_string(&f) {
-                    known.extend(super::check::defined_functions(&t));
-                }
+    let mut dirs = crate::config::paths::dirs(crate::config::paths::Kind::Stdlib);
+    dirs.push(dir);
+    for d in dirs {
+        for f in crate::bundled::read_dir_names(&d)
+            .into_iter()
+            .filter(|n| n.ends_with(".rhai"))
+        {
+            if let Ok(t) = crate::bundled::read_to_string(&d.join(f)) {
+                known.extend(super::check::defined_functions(&t));
             }
         }
     }

@@ -3,6 +3,7 @@
 //! log, marks, parameters and expectations. Scripts reach it only through the host API.
 
 use super::trajectory::Trajectory;
+use crate::config::setup::Setup;
 use crate::magnetics::FieldModel;
 use crate::runtime::backend::BackendKind;
 use crate::runtime::controller::{Controller, LoopConfig, RunParadigm, TickRecord};
@@ -11,7 +12,6 @@ use crate::runtime::preflight::{preflight, start_poses, Pose, Preflight};
 use crate::runtime::safety::SafetyConfig;
 use crate::runtime::sample::EventKind;
 use crate::sim::rig::SimOptions;
-use crate::sim::setup::Setup;
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;

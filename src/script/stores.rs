@@ -1,5 +1,6 @@
 //! The only files a script can write or read: warm-start integrator values and gravity
-//! offsets in `calibrations/state/<name>.toml` (or `$EMNS_STATE_DIR`), with provenance
+//! offsets in the stores folder (`--state-dir`, `$EMNS_STATE_DIR`, else the user's data
+//! folder, `~/.local/share/emns/state` on Linux — see `config::paths`), with provenance
 //! (date, setup, calibration hash). A warm start recorded on another setup or calibration
 //! is refused unless forced.
 
@@ -8,14 +9,7 @@ use std::path::PathBuf;
 
 /// Folder of the stores.
 pub fn state_dir() -> PathBuf {
-    if let Ok(d) = std::env::var("EMNS_STATE_DIR") {
-        return PathBuf::from(d);
-    }
-    crate::magnetics::system::calibration_dirs()
-        .into_iter()
-        .next()
-        .unwrap_or_else(|| PathBuf::from("calibrations"))
-        .join("state")
+    crate::config::paths::state_dir().dir
 }
 
 fn path_for(kind: &str, name: &str) -> Result<PathBuf, String> {
@@ -24,7 +18,7 @@ fn path_for(kind: &str, name: &str) -> Result<PathBuf, String> {
             .chars()
             .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
     {
-        return Err(format!("store name `{name}`: use letters, digits, `-` and `_` only (it names a file in calibrations/state/)"));
+        return Err(format!("store name `{name}`: use letters, digits, `-` and `_` only (it names a file in the stores folder, see `emns paths`)"));
     }
     Ok(state_dir().join(format!("{kind}-{name}.toml")))
 }

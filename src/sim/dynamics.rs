@@ -1,4 +1,4 @@
-//! Nonlinear 3D rigid-body dynamics of one agent from its Lagrangian (DESIGN §5), not the
+//! Nonlinear 3D rigid-body dynamics of one agent from its Lagrangian (ARCHITECTURE §6), not the
 //! decoupled 2D model.
 //!
 //! Coordinates `q = (α, β, φ, θ)`, absolute from the upward vertical. The actuator (rod +
@@ -455,7 +455,7 @@ pub fn derivative_trig(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::plant::agent::find_agent;
+    use crate::config::discovery::find_agent;
     use crate::plant::linear::{plane_model, ModelInput};
     use crate::sim::dual::Dual4;
     use nalgebra::{Matrix4, Vector4};

@@ -1,4 +1,4 @@
-//! The simulated rig (DESIGN §5): nonlinear 3D multi-agent dynamics, magnetic wrench from
+//! The simulated rig (ARCHITECTURE §6): nonlinear 3D multi-agent dynamics, magnetic wrench from
 //! the true calibration at the actual coil currents, coil drivers, motion capture,
 //! disturbances, moving bases and hand-held release. Shares no code with the controller's
 //! linear model.
@@ -6,4 +6,3 @@
 pub mod dual;
 pub mod dynamics;
 pub mod rig;
-pub mod setup;

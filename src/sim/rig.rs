@@ -10,7 +10,7 @@
 use super::dynamics::{
     actuator_generalised_forces_trig, derivative_trig, rk4, BodyParams, DofMask, Trig,
 };
-use super::setup::Setup;
+use crate::config::setup::Setup;
 use crate::magnetics::dipole::dipole_pair_force_torque;
 use crate::magnetics::{FieldModel, FoldedField};
 use crate::plant::kinematics::{dipole_axis, rotation_t};

@@ -1,4 +1,4 @@
-//! Studies that compose the simulated rig, allocation and runtime (DESIGN §3 `study`):
+//! Studies that compose the simulated rig, allocation and runtime (ARCHITECTURE §2 `study`):
 //! headless closed-loop runs with a judged outcome ([`simrun`]), the LQR weight study
 //! ([`weights`]), the numbers of the paper reproduction report ([`reproduce`]) and the
 //! studies of `emns sweep`: plans ([`plan`]), runs ([`sweep`]) and their table ([`table`]).

@@ -10,12 +10,12 @@
 
 use super::simrun::{run_sim, SimOutcome, SimRun};
 use crate::allocation::feasibility::{margin_map, MarginEvaluator, MarginKind};
+use crate::config::setup::Setup;
 use crate::magnetics::dipole::dipole_pair_force_torque;
 use crate::magnetics::FieldModel;
 use crate::plant::kinematics::jacobian_tilde;
 use crate::runtime::controller::{LoopConfig, RunParadigm};
 use crate::sim::rig::SimOptions;
-use crate::sim::setup::Setup;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
@@ -285,7 +285,7 @@ mod tests {
 
     #[test]
     fn zero_tilt_and_zero_offset_are_the_plain_margin() {
-        let sys = crate::magnetics::system::find_system("octomag").expect("ships");
+        let sys = crate::config::discovery::find_system("octomag").expect("ships");
         let kind = MarginKind::Torque {
             moment_am2: 1.815,
             lever_m: 0.033,

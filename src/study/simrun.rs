@@ -5,12 +5,12 @@
 //! "Upright" (the contract of `emns simulate`): no angle ever beyond 1 rad, and within the
 //! judging window max |φ|, |θ| < 2° and max |α|, |β| < 10°.
 
+use crate::config::setup::Setup;
 use crate::magnetics::FieldModel;
 use crate::runtime::controller::{LoopConfig, LoopError, TickRecord};
 use crate::runtime::engine::{Runtime, TickStatus};
 use crate::runtime::safety::{SafetyConfig, StopReason};
 use crate::sim::rig::SimOptions;
-use crate::sim::setup::Setup;
 
 /// What to run.
 #[derive(Clone, Debug)]

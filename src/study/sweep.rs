@@ -101,14 +101,14 @@ fn seed(params: &[(String, Level)]) -> u64 {
 /// A calibration named by a plan: a path, or a file in the bundled `calibrations/msrl/`.
 fn calibration_file(name: &str) -> Result<PathBuf, String> {
     let p = PathBuf::from(name);
-    if p.is_file() {
+    if crate::bundled::is_file(&p) {
         return Ok(p);
     }
-    for d in crate::magnetics::system::calibration_dirs() {
-        let f = d.join("msrl").join(name);
-        if f.is_file() {
-            return Ok(f);
-        }
+    if let Some(f) = crate::config::paths::find(
+        crate::config::paths::Kind::Calibrations,
+        &format!("msrl/{name}"),
+    ) {
+        return Ok(f);
     }
     Err(format!(
         "calibration.true = {name:?}: no such file here or in calibrations/msrl/ (e.g. OctoMag_Calibration.yaml)"
@@ -127,8 +127,11 @@ fn perturbation(params: &[(String, Level)]) -> Option<crate::magnetics::perturb:
 }
 
 /// The setup with the `setup.AGENT.FIELD` axes applied.
-fn setup_for(name: &str, params: &[(String, Level)]) -> Result<crate::sim::setup::Setup, String> {
-    let mut setup = crate::sim::setup::find_setup(name).map_err(|e| e.to_string())?;
+fn setup_for(
+    name: &str,
+    params: &[(String, Level)],
+) -> Result<crate::config::setup::Setup, String> {
+    let mut setup = crate::config::discovery::find_setup(name).map_err(|e| e.to_string())?;
     for (k, l) in params {
         let Some(rest) = k.strip_prefix("setup.") else {
             continue;

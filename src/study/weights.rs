@@ -9,10 +9,11 @@
 //! with the smallest mean p98 coil current over its torque cases (ties: smaller q_α).
 
 use super::simrun::{run_sim, SimOutcome, SimRun};
+use crate::config::discovery::find_setup;
+use crate::config::setup::Setup;
 use crate::control::design::WeightOverride;
 use crate::runtime::controller::{LoopConfig, RunParadigm};
 use crate::sim::rig::{Push, SimOptions};
-use crate::sim::setup::{find_setup, Setup};
 use rayon::prelude::*;
 
 /// The largest actuator excursion |α|, |β| a chosen candidate may show in any case (°).

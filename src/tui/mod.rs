@@ -1,4 +1,4 @@
-//! The terminal live status view (DESIGN §3 `tui`): ratatui + crossterm. It touches the
+//! The terminal live status view (ARCHITECTURE §2 `tui`): ratatui + crossterm. It touches the
 //! runtime only through the [`Telemetry`](crate::runtime::telemetry::Telemetry) snapshot,
 //! its event stream and its command flags; `emns view` feeds the same model from a
 //! recording.

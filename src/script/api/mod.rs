@@ -1,4 +1,4 @@
-//! The Rhai host API (DESIGN §4), one file per script namespace. Natives take every number
+//! The Rhai host API (ARCHITECTURE §5), one file per script namespace. Natives take every number
 //! as integer or float; errors name what was wrong and the fix; the runtime is reached
 //! only through the script's [`Handle`] (direct calls in lockstep, jobs over the bounded
 //! command channel in real time), so every call moves owned values into a `'static` job.

@@ -1,11 +1,12 @@
 //! Setup files (`calibrations/setups/*.toml`): a rig = a system + agents with their pivot
 //! positions, polarities and initial angles, optionally planar (2×2D platform).
 
+use crate::config::discovery::{find_agent, find_system};
 use crate::control::design::WeightOverride;
 use crate::magnetics::error::{parse_toml, read_text};
-use crate::magnetics::system::{calibration_dirs, find_system, System};
+use crate::magnetics::system::System;
 use crate::magnetics::CalibrationError;
-use crate::plant::agent::{find_agent, Agent};
+use crate::plant::agent::Agent;
 use nalgebra::Vector3;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -376,35 +377,4 @@ impl Setup {
             path: path.to_path_buf(),
         })
     }
-}
-
-/// Resolve a setup name (`calibrations/setups/NAME.toml`) or a path.
-pub fn find_setup(name_or_path: &str) -> Result<Setup, CalibrationError> {
-    let p = Path::new(name_or_path);
-    if p.extension().is_some_and(|e| e == "toml") || p.is_file() {
-        return Setup::load(p);
-    }
-    let mut known = Vec::new();
-    for d in calibration_dirs() {
-        let f = d.join("setups").join(format!("{name_or_path}.toml"));
-        if f.is_file() {
-            return Setup::load(&f);
-        }
-        if let Ok(rd) = std::fs::read_dir(d.join("setups")) {
-            for e in rd.flatten() {
-                if let Some(s) = e.path().file_stem() {
-                    known.push(s.to_string_lossy().into_owned());
-                }
-            }
-        }
-    }
-    known.sort();
-    known.dedup();
-    Err(CalibrationError::invalid(
-        p,
-        None,
-        "--setup",
-        format!("no setup named `{name_or_path}` in calibrations/setups/"),
-        format!("use one of: {}", known.join(", ")),
-    ))
 }

@@ -1,0 +1,8 @@
+//! The configuration floor (below `sim`, `hw`, `script` and `study`): where files are found
+//! (`paths`: flag > environment > checkout > bundled), systems, agents and setups resolved by
+//! name (`discovery`), and the setup a run is built on (`setup`). It loads and validates;
+//! it never runs anything.
+
+pub mod discovery;
+pub mod paths;
+pub mod setup;
