@@ -1,9 +1,14 @@
-//! The log commands give the same output as before they streamed (issue 14). The golden
-//! files in `tests/fixtures/golden_log/` were written by emns at 7e82e90 — the last
-//! revision whose readers loaded the whole recording — from the committed 1.5-s 2×3D
-//! recording `run.mcap`: `inspect` text, `export` CSV, `replay --allocation two_step` text
-//! and CSV, `plot --preset currents` PNG. The streamed, indexed readers must reproduce them byte for byte, and so must the
-//! windowed readers on the rows inside a window.
+//! The log commands give the same output as before they streamed (issue 14), and keep
+//! giving it. The golden files in `tests/fixtures/golden_log/` were first written by emns at
+//! 7e82e90 — the last revision whose readers loaded the whole recording — and the streamed,
+//! indexed readers reproduced them byte for byte on that recording. On 2026-12-20 (issue 22)
+//! the recording was written anew so its metadata names no machine path (`emns simulate
+//! --setup octomag-2x3d --paradigm torque --duration 1.5 --record …` at 60ffbec; its
+//! simulated angles differ from the old file's in the last bits, from the faster simulator
+//! of issue 13), and `inspect` text, `export` CSV, `replay --allocation two_step` text and
+//! CSV and `plot --preset currents` PNG were regenerated from it by the readers that had
+//! just reproduced the old goldens (the PNG came out identical). The readers must reproduce
+//! them byte for byte, and so must the windowed readers on the rows inside a window.
 
 mod common;
 use common::emns;
