@@ -30,9 +30,9 @@ grep -q "$tmp/home/.local/share/emns/state  \[user data folder\]" paths.txt
 echo "== emns script experiment.rhai (a copied experiment, with a recording)"
 run script experiment.rhai --record run.mcap --quiet
 echo "== emns simulate --setup octomag-2x3d"
-run simulate --setup octomag-2x3d --paradigm torque --duration 5 | tail -n 4
+run simulate --setup octomag-2x3d --paradigm torque --duration 10 | tail -n 4
 echo "== emns reproduce --quick"
-run reproduce --quick --out reproduction | tail -n 3
+run reproduce --quick --out reproduction | tail -n 2
 test -s reproduction/REPORT.md
 echo "== a script's stores go to the user's data folder"
 cat > stores.rhai <<'RHAI'
@@ -40,7 +40,7 @@ import "emns/warmstart" as warmstart;
 let a = rig().agent("a");
 a.release();
 wait(3.0);
-warmstart.save([a], "install-check");
+warmstart::save([a], "install-check");
 RHAI
 run script stores.rhai --quiet
 test -f "$tmp/home/.local/share/emns/state/warmstart-install-check.toml"
