@@ -320,7 +320,7 @@ fn e_navion_far_field_run_agrees_with_the_feasibility_margin() {
         let r = lp.record();
         let up = r.true_rad[0][2].abs() < 2f64.to_radians()
             && r.true_rad[0][3].abs() < 2f64.to_radians();
-        let unconstrained = lp.controller.allocation().unconstrained_a[..3]
+        let unconstrained = lp.controller().allocation().unconstrained_a[..3]
             .iter()
             .fold(0.0f64, |m, v| m.max(v.abs()));
         if first_25.is_none() && unconstrained >= 25.0 {

@@ -19,13 +19,13 @@ fn session() -> (Session, Arc<Telemetry>) {
     let mut s = Session::new_sim(&setup, model.clone(), model, 7, BTreeMap::new()).expect("sim");
     let board = Arc::new(Telemetry::new());
     s.attach_telemetry(board.clone());
-    s.release(0);
+    s.release(0).expect("agent 0 exists");
     s.run_for(1.0).expect("balances");
     (s, board)
 }
 
 fn setpoint(s: &Session) -> [f64; 4] {
-    s.rt.controller.setpoints[0]
+    s.rt.controller().setpoints[0]
 }
 
 #[test]

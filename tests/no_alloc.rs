@@ -331,7 +331,7 @@ fn the_udp_backend_tick_is_heap_free() {
         let before = allocs();
         let st = rt.tick();
         counted += allocs() - before;
-        assert_eq!(st, TickStatus::Running, "{:?}", rt.last_error);
+        assert_eq!(st, TickStatus::Running, "{:?}", rt.last_error());
         std::thread::sleep(std::time::Duration::from_millis(2));
     }
     stop.store(true, Ordering::Relaxed);
@@ -342,7 +342,7 @@ fn the_udp_backend_tick_is_heap_free() {
         rt.last_command().iter().all(|&i| i == 0.0),
         "after {n} shutdown ticks: {:?}, state {:?}, {:?}",
         rt.last_command(),
-        rt.safety.state(),
-        rt.last_error
+        rt.safety().state(),
+        rt.last_error()
     );
 }

@@ -60,7 +60,7 @@ fn stale_measurements_hold_one_period_then_ramp_down() {
     rt.backend().sim().expect("sim").inject_stale(2.0, 10.0);
     let off = run_until_off(&mut rt, 5.0);
     assert_zero(&rt);
-    let ev = &rt.safety.events;
+    let ev = &rt.safety().events;
     let stale_t = ev
         .iter()
         .find_map(|e| {
@@ -125,7 +125,7 @@ fn angle_trip_turns_one_agent_off_and_the_other_continues() {
     for _ in 0..(6.0 / rt.period_s()) as usize {
         rt.tick();
     }
-    let trip = rt.safety.events.iter().find_map(|e| {
+    let trip = rt.safety().events.iter().find_map(|e| {
         if let SafetyEvent::AngleTrip { agent, .. } = e {
             Some(*agent)
         } else {
@@ -136,9 +136,9 @@ fn angle_trip_turns_one_agent_off_and_the_other_continues() {
         trip,
         Some(0),
         "the left agent tripped: {:?}",
-        rt.safety.events
+        rt.safety().events
     );
-    assert_eq!(rt.safety.tripped(), &[true, false]);
+    assert_eq!(rt.safety().tripped(), &[true, false]);
     let right = rt.sim_rig().expect("sim").true_angles(1);
     assert!(
         right[2].abs() < 2f64.to_radians() && right[3].abs() < 2f64.to_radians(),
@@ -172,16 +172,16 @@ fn thermal_trip_with_a_short_time_constant() {
     let mut rt = runtime(&setup, opts);
     run_until_off(&mut rt, 5.0);
     assert_zero(&rt);
-    let ev = &rt.safety.events;
+    let ev = &rt.safety().events;
     assert!(
         ev.iter()
             .any(|e| matches!(e, SafetyEvent::ThermalWarning { .. })),
         "warning at 80 %: {ev:?}"
     );
     assert!(
-        matches!(rt.safety.stop_reason(), Some(StopReason::Thermal(_))),
+        matches!(rt.safety().stop_reason(), Some(StopReason::Thermal(_))),
         "{:?}",
-        rt.safety.stop_reason()
+        rt.safety().stop_reason()
     );
 }
 
@@ -193,9 +193,9 @@ fn nan_measurement_brings_the_safe_state() {
     run_until_off(&mut rt, 3.0);
     assert_zero(&rt);
     assert!(
-        matches!(rt.safety.stop_reason(), Some(StopReason::NonFinite(_))),
+        matches!(rt.safety().stop_reason(), Some(StopReason::NonFinite(_))),
         "{:?}",
-        rt.safety.stop_reason()
+        rt.safety().stop_reason()
     );
 }
 
@@ -236,7 +236,7 @@ fn stop_ramps_down_and_a_second_stop_zeroes_at_once() {
     rt.tick();
     assert_zero(&rt);
     assert!(rt
-        .safety
+        .safety()
         .events
         .iter()
         .any(|e| matches!(e, SafetyEvent::ImmediateZero { .. })));
@@ -258,7 +258,7 @@ fn completed_runs_and_script_errors_end_at_zero_too() {
         }
         rt.shutdown(reason.clone());
         assert_zero(&rt);
-        assert_eq!(rt.safety.stop_reason(), Some(&reason));
+        assert_eq!(rt.safety().stop_reason(), Some(&reason));
     }
 }
 
@@ -277,9 +277,18 @@ fn limits_can_only_be_tightened_and_are_enforced() {
             ..SimOptions::default()
         },
     );
-    let err = rt.tighten_limits(&[20.0; 8]).expect_err("looser than 16 A");
+    use emns::runtime::command::Command;
+    let err = rt
+        .apply(Command::TightenLimits {
+            limits_a: vec![20.0; 8],
+        })
+        .expect_err("looser than 16 A")
+        .to_string();
     assert!(err.contains("looser") && err.contains("16"), "{err}");
-    rt.tighten_limits(&[0.05; 8]).expect("tighter");
+    rt.apply(Command::TightenLimits {
+        limits_a: vec![0.05; 8],
+    })
+    .expect("tighter");
     let mut peak: f64 = 0.0;
     for _ in 0..(1.5 / rt.period_s()) as usize {
         rt.tick();
@@ -292,7 +301,7 @@ fn limits_can_only_be_tightened_and_are_enforced() {
     }
     assert!(peak <= 0.05 + 1e-15, "peak {peak}");
     assert!(
-        rt.safety
+        rt.safety()
             .events
             .iter()
             .any(|e| matches!(e, SafetyEvent::Clamped { .. })),

@@ -225,7 +225,7 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
             for e in g.expects.iter().filter(|e| !e.passed) {
                 println!("FAILED {}: {}", e.at, e.message);
             }
-            for line in super::simulate::describe_run(&g.rt.safety.events, &g.setup) {
+            for line in super::simulate::describe_run(&g.rt.safety().events, &g.setup) {
                 println!("safety: {line}");
             }
             if !g.params.is_empty() {
@@ -250,7 +250,7 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
             }
             if !g.timing.jitter_s.is_empty() {
                 let (mean, p99, max) = g.timing.summary();
-                let sim = g.rt.backend().kind() == crate::runtime::backend::BackendKind::Sim;
+                let sim = g.rt.backend().simulated();
                 let period = if a.tui && !a.realtime && sim {
                     g.rt.period_s() / a.speed // paced by the view
                 } else {

@@ -409,7 +409,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         end.insert("end_time_s".to_string(), rt.time_s().to_string());
         end.insert(
             "stop_reason".to_string(),
-            rt.safety
+            rt.safety()
                 .stop_reason()
                 .map(|r| r.to_string())
                 .unwrap_or_else(|| "none".into()),
@@ -431,15 +431,15 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         .judge_from
         .unwrap_or(release.iter().cloned().fold(0.0, f64::max) + 4.5);
     print!("{}", summary(&setup, &rows, judge));
-    for line in describe_run(&rt.safety.events, &setup) {
+    for line in describe_run(&rt.safety().events, &setup) {
         println!("safety: {line}");
     }
-    match rt.safety.stop_reason() {
+    match rt.safety().stop_reason() {
         Some(StopReason::Completed) | None => Ok(()),
         Some(r) => Err(CliError {
             message: format!(
                 "the run stopped early: {r}{} (coils ramped to zero)",
-                rt.last_error
+                rt.last_error()
                     .as_ref()
                     .map(|m| format!(" — {m}"))
                     .unwrap_or_default()

@@ -20,7 +20,7 @@
 use super::mocap::angles_of_quat;
 use super::protocol::{self, fault, Header, Packet, MAX_PACKET};
 use crate::config::setup::Setup;
-use crate::runtime::backend::{Backend, BackendError, BackendKind, Measurement, SimBackend};
+use crate::runtime::backend::{Backend, BackendError, Clock, Measurement, SimBackend};
 use crate::runtime::realtime::mono_ns;
 use nalgebra::Vector3;
 use std::io::ErrorKind;
@@ -414,8 +414,8 @@ impl UdpBackend {
 }
 
 impl Backend for UdpBackend {
-    fn kind(&self) -> BackendKind {
-        BackendKind::Udp
+    fn clock(&self) -> Clock {
+        Clock::Wall
     }
     fn period_s(&self) -> f64 {
         self.period_s

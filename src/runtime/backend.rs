@@ -9,17 +9,15 @@ use nalgebra::Vector3;
 /// A connected hardware backend with the safety settings for its link.
 pub type Connected = (Box<dyn Backend>, crate::runtime::safety::SafetyConfig);
 
-/// Which kind of backend.
+/// How a backend's time advances — what the drivers and the shutdown ramp need to know
+/// (nothing matches on a backend's kind).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum BackendKind {
-    /// The simulated rig (lockstep or real time).
-    Sim,
-    /// Hardware over UDP.
-    Udp,
-    /// Hardware through ROS 1.
-    Ros,
-    /// A recorded log.
-    Replay,
+pub enum Clock {
+    /// Time advances one control period per tick, as fast as the caller ticks (the
+    /// simulated rig, a synthetic backend): the caller paces it when it runs in real time.
+    Stepped,
+    /// The backend's own wall clock (hardware): ticks must be paced at the period.
+    Wall,
 }
 
 /// One motion-capture sample for all agents (fixed capacity: no allocation per tick).
@@ -82,8 +80,14 @@ pub enum BackendError {
 
 /// A source of measurements and a sink for coil commands, one control period at a time.
 pub trait Backend: Send {
-    /// Which kind.
-    fn kind(&self) -> BackendKind;
+    /// How its time advances.
+    fn clock(&self) -> Clock;
+    /// The simulated rig in this process: a preflight that says the coils cannot do it only
+    /// warns, and releases need no operator. Every other backend (hardware, synthetic) is
+    /// treated as driving real coils.
+    fn simulated(&self) -> bool {
+        false
+    }
     /// Control period (s).
     fn period_s(&self) -> f64;
     /// Backend time now (s).
@@ -106,16 +110,8 @@ pub trait Backend: Send {
     fn latency_s(&self) -> f64 {
         f64::NAN
     }
-    /// Where the backend connects, for the run log and the recording (`sim` for the
-    /// simulated rig).
-    fn describe(&self) -> String {
-        match self.kind() {
-            BackendKind::Sim => "simulated rig".into(),
-            BackendKind::Udp => "udp".into(),
-            BackendKind::Ros => "ros1".into(),
-            BackendKind::Replay => "replay".into(),
-        }
-    }
+    /// Where the backend connects, for the run log and the recording.
+    fn describe(&self) -> String;
     /// Counters of the link (packets received, rejected, …) for the end of the run.
     fn link_report(&self) -> Option<String> {
         None
@@ -162,8 +158,14 @@ impl SimBackend {
 }
 
 impl Backend for SimBackend {
-    fn kind(&self) -> BackendKind {
-        BackendKind::Sim
+    fn clock(&self) -> Clock {
+        Clock::Stepped
+    }
+    fn simulated(&self) -> bool {
+        true
+    }
+    fn describe(&self) -> String {
+        "simulated rig".into()
     }
     fn period_s(&self) -> f64 {
         self.rig.dt_s()
@@ -245,8 +247,11 @@ impl SyntheticBackend {
 }
 
 impl Backend for SyntheticBackend {
-    fn kind(&self) -> BackendKind {
-        BackendKind::Replay
+    fn clock(&self) -> Clock {
+        Clock::Stepped
+    }
+    fn describe(&self) -> String {
+        "replay".into()
     }
     fn period_s(&self) -> f64 {
         self.period_s

@@ -5,8 +5,13 @@
 //! thermal) → `Backend.write`. Every path out of a run ends with the coils at zero:
 //! [`Runtime::shutdown`] requests a stop and ticks the ramp-down to the end. `tick` does
 //! not allocate.
+//!
+//! The runtime's state is private: callers read it through [`Runtime::controller`],
+//! [`Runtime::safety`] and [`Runtime::last_error`], and change it only by
+//! [`Runtime::apply`]ing a [`Command`] between ticks.
 
 use super::backend::{Backend, Measurement, SimBackend};
+use super::command::{Command, CommandError};
 use super::controller::{Controller, LoopConfig, LoopError, TickRecord};
 use super::safety::{SafetyConfig, SafetyMonitor, SafetyState, StopReason};
 use super::sample::{EventKind, RecordSink, RunEvent, TickSample};
@@ -28,16 +33,13 @@ pub enum TickStatus {
 /// The runtime of one run.
 pub struct Runtime {
     backend: Box<dyn Backend>,
-    /// The controller.
-    pub controller: Controller,
-    /// The safety monitor.
-    pub safety: SafetyMonitor,
+    controller: Controller,
+    safety: SafetyMonitor,
     meas: Measurement,
     active: Vec<bool>,
     out: Vec<f64>,
     record: TickRecord,
-    /// The last error of the controller or backend (message), if any.
-    pub last_error: Option<String>,
+    last_error: Option<String>,
     sink: Option<Box<dyn RecordSink>>,
     sample: TickSample,
     tick_index: u64,
@@ -133,19 +135,114 @@ impl Runtime {
         self.backend.last_command()
     }
 
-    /// Tighten the current limits (A per coil) for the safety monitor and the allocation's
-    /// saturation policy; looser than the system's is an error.
-    pub fn tighten_limits(&mut self, limits_a: &[f64]) -> Result<(), String> {
-        self.safety.tighten_limits(limits_a)?;
-        self.controller.set_limits(self.safety.limits_a());
-        Ok(())
+    /// The controller in force (read only; change it with [`Runtime::apply`]).
+    pub fn controller(&self) -> &Controller {
+        &self.controller
     }
 
-    /// Replace the controller (a new paradigm, allocation or weights between phases).
-    pub fn replace_controller(&mut self, c: Controller) {
-        let lim = self.safety.limits_a().to_vec();
-        self.controller = c;
-        self.controller.set_limits(&lim);
+    /// The safety monitor: its state, events, stop reason, limits and thermal levels.
+    pub fn safety(&self) -> &SafetyMonitor {
+        &self.safety
+    }
+
+    /// The last error of the controller or backend (message), if any.
+    pub fn last_error(&self) -> Option<&str> {
+        self.last_error.as_deref()
+    }
+
+    /// Apply one command between ticks — the only way to change a running loop. A refused
+    /// command changes nothing.
+    pub fn apply(&mut self, cmd: Command) -> Result<(), CommandError> {
+        let n_agents = self.controller.controllers.len();
+        let agent_ok = |agent: usize| {
+            if agent < n_agents {
+                Ok(agent)
+            } else {
+                Err(CommandError::NoAgent { agent, n_agents })
+            }
+        };
+        match cmd {
+            Command::Setpoint { agent, target_rad } => {
+                self.controller.setpoints[agent_ok(agent)?] = target_rad;
+            }
+            Command::IntegratorMode { agent, mode } => {
+                self.controller.controllers[agent_ok(agent)?].set_integrator_mode(mode);
+            }
+            Command::IntegratorReset { agent } => {
+                let c = &mut self.controller.controllers[agent_ok(agent)?];
+                c.alpha.reset_integrator();
+                c.beta.reset_integrator();
+            }
+            Command::IntegratorSet { agent, value } => {
+                let c = &mut self.controller.controllers[agent_ok(agent)?];
+                for (plane, v, lim) in [
+                    ("alpha", value[0], c.alpha.integrator_limit),
+                    ("beta", value[1], c.beta.integrator_limit),
+                ] {
+                    if v.is_nan() || v.abs() > lim {
+                        return Err(CommandError::Refused(format!(
+                            "{plane} = {v:e} is beyond the anti-windup bound ±{lim:e} (units of the controller output: N·m in torque control, rad in field alignment)"
+                        )));
+                    }
+                }
+                c.alpha.set_integrator_value(value[0]);
+                c.beta.set_integrator_value(value[1]);
+            }
+            Command::GravityOffset { agent, offset_rad } => {
+                for (what, v) in [
+                    ("alpha offset", offset_rad[0]),
+                    ("beta offset", offset_rad[1]),
+                ] {
+                    if !v.is_finite() {
+                        return Err(CommandError::NotFinite { what, value: v });
+                    }
+                }
+                let c = &mut self.controller.controllers[agent_ok(agent)?];
+                c.alpha.offset_rad = offset_rad[0];
+                c.beta.offset_rad = offset_rad[1];
+                c.alpha.reset_estimator();
+                c.beta.reset_estimator();
+            }
+            Command::Release { agent } => {
+                let k = agent_ok(agent)?;
+                self.backend.release(k);
+                let name = self.agent_names[k].clone();
+                self.emit(EventKind::Release, name);
+                self.controller.controllers[k].alpha.reset_estimator();
+                self.controller.controllers[k].beta.reset_estimator();
+            }
+            Command::InstallController {
+                controller,
+                keep_integrators,
+            } => {
+                let mut c = *controller;
+                for (new, old) in c.controllers.iter_mut().zip(&self.controller.controllers) {
+                    if keep_integrators {
+                        new.alpha.set_integrator_value(old.alpha.integrator_value());
+                        new.beta.set_integrator_value(old.beta.integrator_value());
+                        new.set_integrator_mode(old.alpha.mode);
+                    }
+                    new.alpha.offset_rad = old.alpha.offset_rad;
+                    new.beta.offset_rad = old.beta.offset_rad;
+                }
+                c.setpoints.clone_from(&self.controller.setpoints);
+                c.set_limits(self.safety.limits_a());
+                self.controller = c;
+            }
+            Command::TightenLimits { limits_a } => {
+                self.safety
+                    .tighten_limits(&limits_a)
+                    .map_err(CommandError::Refused)?;
+                self.controller.set_limits(self.safety.limits_a());
+            }
+            Command::ShadowStrategy { name } => {
+                self.controller
+                    .set_shadow(name.as_deref())
+                    .map_err(|e| CommandError::Refused(e.to_string()))?;
+            }
+            Command::Stop { reason } => self.request_stop(reason),
+        }
+        Ok(())
     }
 
     /// The latest measurement.
@@ -375,8 +472,7 @@ impl Runtime {
         }
         // the simulated rig's (and a replay's) clock advances one period per tick, also
         // under --realtime where the runner paces it; the hardware backends' is the wall clock
-        use crate::runtime::backend::BackendKind;
-        let lockstep = !matches!(self.backend.kind(), BackendKind::Udp | BackendKind::Ros);
+        let lockstep = self.backend.clock() == super::backend::Clock::Stepped;
         let period = std::time::Duration::from_secs_f64(self.backend.period_s());
         let cap = if lockstep {
             100_000
@@ -398,5 +494,119 @@ impl Runtime {
             }
         }
         n
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::lqri::IntegratorMode;
+    use crate::runtime::controller::RunParadigm;
+
+    fn runtime() -> (Setup, Runtime) {
+        let setup = crate::config::discovery::find_setup("octomag-2x3d").expect("ships");
+        let model = setup.system.field.clone();
+        let cfg = LoopConfig::new(RunParadigm::Torque, setup.agents.len());
+        let rt = Runtime::new_sim(
+            &setup,
+            model.clone(),
+            model,
+            &cfg,
+            SimOptions::default(),
+            SafetyConfig::default(),
+        )
+        .expect("designs");
+        (setup, rt)
+    }
+
+    #[test]
+    fn commands_change_the_loop_and_refused_ones_change_nothing() {
+        let (setup, mut rt) = runtime();
+        rt.apply(Command::Setpoint {
+            agent: 1,
+            target_rad: [0.01, -0.02, 0.0, 0.0],
+        })
+        .expect("setpoint");
+        assert_eq!(rt.controller().setpoints[1], [0.01, -0.02, 0.0, 0.0]);
+        // an agent that does not exist, and a value beyond the anti-windup bound
+        let e = rt
+            .apply(Command::Setpoint {
+                agent: 2,
+                target_rad: [0.0; 4],
+            })
+            .expect_err("two agents");
+        assert_eq!(
+            e,
+            CommandError::NoAgent {
+                agent: 2,
+                n_agents: 2
+            }
+        );
+        let lim = rt.controller().controllers[0].alpha.integrator_limit;
+        let e = rt
+            .apply(Command::IntegratorSet {
+                agent: 0,
+                value: [0.5 * lim, 2.0 * lim],
+            })
+            .expect_err("beyond the bound");
+        assert!(e.to_string().contains("anti-windup"), "{e}");
+        assert_eq!(rt.controller().controllers[0].alpha.integrator_value(), 0.0);
+        rt.apply(Command::IntegratorSet {
+            agent: 0,
+            value: [0.5 * lim, -0.25 * lim],
+        })
+        .expect("within the bound");
+        rt.apply(Command::IntegratorMode {
+            agent: 0,
+            mode: IntegratorMode::Held,
+        })
+        .expect("mode");
+        rt.apply(Command::GravityOffset {
+            agent: 0,
+            offset_rad: [0.001, -0.002],
+        })
+        .expect("offset");
+        assert!(rt
+            .apply(Command::GravityOffset {
+                agent: 0,
+                offset_rad: [f64::NAN, 0.0],
+            })
+            .is_err());
+        assert_eq!(rt.controller().controllers[0].alpha.offset_rad, 0.001);
+        // a new controller of the same paradigm keeps integrators, offsets and setpoints
+        let cfg = LoopConfig::new(RunParadigm::Torque, setup.agents.len());
+        let c = Controller::new(&setup, setup.system.field.clone(), &cfg).expect("designs");
+        rt.apply(Command::InstallController {
+            controller: Box::new(c),
+            keep_integrators: true,
+        })
+        .expect("install");
+        let a = &rt.controller().controllers[0];
+        assert_eq!(a.alpha.integrator_value(), 0.5 * lim);
+        assert_eq!(a.beta.integrator_value(), -0.25 * lim);
+        assert_eq!(a.alpha.mode, IntegratorMode::Held);
+        assert_eq!(a.beta.offset_rad, -0.002);
+        assert_eq!(rt.controller().setpoints[1], [0.01, -0.02, 0.0, 0.0]);
+        // limits: tighter is taken (and reaches the allocation), looser is refused
+        assert!(rt
+            .apply(Command::TightenLimits {
+                limits_a: vec![99.0; 8]
+            })
+            .is_err());
+        rt.apply(Command::TightenLimits {
+            limits_a: vec![2.0; 8],
+        })
+        .expect("tighter");
+        assert_eq!(rt.controller().limits(), &[2.0; 8]);
+        assert!(rt
+            .apply(Command::ShadowStrategy {
+                name: Some("no_such_strategy".into())
+            })
+            .is_err());
+        rt.apply(Command::Stop {
+            reason: StopReason::Completed,
+        })
+        .expect("stop");
+        assert_eq!(rt.tick(), TickStatus::Stopping);
     }
 }

@@ -1,8 +1,10 @@
 //! Runtime: the tick loop (one code path on every backend), the `Backend` trait with the
-//! simulated rig as its first implementation, the controller half of the tick and the
-//! safety monitor. Never calls Rhai, never allocates or blocks in the tick.
+//! simulated rig as its first implementation, the controller half of the tick, the safety
+//! monitor, and the command set that is the only way into a running loop (`command`).
+//! Never calls Rhai, never allocates or blocks in the tick.
 
 pub mod backend;
+pub mod command;
 pub mod controller;
 pub mod engine;
 pub mod preflight;

@@ -72,13 +72,13 @@ impl Envelope {
         };
         let mut trips = Vec::new();
         let mut safety = Vec::new();
-        for e in &g.rt.safety.events {
+        for e in &g.rt.safety().events {
             if let SafetyEvent::AngleTrip { agent, .. } = e {
                 trips.push(name(*agent));
             }
             safety.push(crate::runtime::safety::describe(e, name));
         }
-        let early_stop = match g.rt.safety.stop_reason() {
+        let early_stop = match g.rt.safety().stop_reason() {
             None | Some(StopReason::Completed) => None,
             Some(r) => Some(r.to_string()),
         };

@@ -181,7 +181,7 @@ fn realtime_loop(
         if overran {
             s.timing.overruns += 1;
         }
-        if s.rt.safety.state() == crate::runtime::safety::SafetyState::Off {
+        if s.rt.safety().state() == crate::runtime::safety::SafetyState::Off {
             let why = s.stopped.clone().unwrap_or_else(|| "the run is off".into());
             snap.publish_stop(&why);
             return s;
@@ -211,7 +211,7 @@ fn start_recording(
     use crate::record::{meta, writer};
     let (setup, model_hash, hardware) = session.local(|g| {
         let (setup, model, _) = g.design_inputs();
-        let hw = g.rt.backend().kind() != crate::runtime::backend::BackendKind::Sim;
+        let hw = !g.rt.backend().simulated();
         (setup, crate::magnetics::field_model::model_hash(&model), hw)
     })?;
     let (rec, sink) = writer::start_run(
@@ -266,7 +266,7 @@ fn finish_recording(
         m.insert("end_time_s".into(), g.rt.time_s().to_string());
         m.insert(
             "stop_reason".into(),
-            g.rt.safety
+            g.rt.safety()
                 .stop_reason()
                 .map(|r| r.to_string())
                 .unwrap_or_else(|| "none".into()),
@@ -460,8 +460,7 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
         }
     };
     ast.set_source(name);
-    let hardware =
-        session.with(|g| g.rt.backend().kind() != crate::runtime::backend::BackendKind::Sim)?;
+    let hardware = session.with(|g| !g.rt.backend().simulated())?;
     if opts.auto_release {
         session.set_operator(Box::new(AutoOperator));
     }
@@ -531,7 +530,7 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
     if let Some(t) = ticker {
         let r = reason.clone();
         let _ = session.with(move |g| {
-            if g.rt.safety.state() == crate::runtime::safety::SafetyState::Normal {
+            if g.rt.safety().state() == crate::runtime::safety::SafetyState::Normal {
                 g.rt.request_stop(r);
             }
         });

@@ -5,7 +5,7 @@
 use super::trajectory::Trajectory;
 use crate::config::setup::Setup;
 use crate::magnetics::FieldModel;
-use crate::runtime::backend::BackendKind;
+use crate::runtime::command::{Command, CommandError};
 use crate::runtime::controller::{Controller, LoopConfig, RunParadigm, TickRecord};
 use crate::runtime::engine::{Runtime, TickStatus};
 use crate::runtime::preflight::{preflight, start_poses, Pose, Preflight};
@@ -331,21 +331,7 @@ impl Session {
 
     /// Swap in a controller designed for `cfg` (integrator values carry over when the
     /// paradigm is unchanged; gravity offsets and setpoints always do).
-    pub fn install_controller(&mut self, mut c: Controller, cfg: LoopConfig) {
-        for (new, old) in c
-            .controllers
-            .iter_mut()
-            .zip(&self.rt.controller.controllers)
-        {
-            if cfg.paradigm == self.loop_cfg.paradigm {
-                new.alpha.set_integrator_value(old.alpha.integrator_value());
-                new.beta.set_integrator_value(old.beta.integrator_value());
-                new.set_integrator_mode(old.alpha.mode);
-            }
-            new.alpha.offset_rad = old.alpha.offset_rad;
-            new.beta.offset_rad = old.beta.offset_rad;
-        }
-        c.setpoints.clone_from(&self.rt.controller.setpoints);
+    pub fn install_controller(&mut self, c: Controller, cfg: LoopConfig) {
         // the gains in force from now on, per agent (recorded with the change)
         let gains: Vec<String> = c
             .controllers
@@ -359,7 +345,12 @@ impl Session {
                 )
             })
             .collect();
-        self.rt.replace_controller(c);
+        let keep_integrators = cfg.paradigm == self.loop_cfg.paradigm;
+        // an installed controller is never refused (it was designed for this setup)
+        let _ = self.rt.apply(Command::InstallController {
+            controller: Box::new(c),
+            keep_integrators,
+        });
         let w = cfg.weights.or(self.setup.control.weights);
         let what = format!(
             "control: {} · allocation {} · saturation {} · weights q = {} r = {} · {}",
@@ -393,12 +384,12 @@ impl Session {
             return;
         };
         let backend = self.rt.backend().describe();
-        let hardware = self.rt.backend().kind() != BackendKind::Sim;
+        let hardware = !self.rt.backend().simulated();
         t.set_config(crate::runtime::telemetry::LiveConfig {
             setup: self.setup.clone(),
             model: self.ctrl_model.clone(),
             cfg: self.loop_cfg.clone(),
-            limits_a: self.rt.controller.limits().to_vec(),
+            limits_a: self.rt.controller().limits().to_vec(),
             backend,
             hardware,
         });
@@ -439,7 +430,7 @@ impl Session {
                 })
                 .collect()
         };
-        (poses, label, self.rt.controller.limits().to_vec())
+        (poses, label, self.rt.controller().limits().to_vec())
     }
 
     /// Log and record a computed preflight; an infeasible one is an error (nothing may be
@@ -453,7 +444,7 @@ impl Session {
         let verdict = p.verdict();
         self.preflights.push(p);
         if let Some(v) = verdict {
-            if self.rt.backend().kind() != BackendKind::Sim && !self.force {
+            if !self.rt.backend().simulated() && !self.force {
                 return Err(format!(
                     "{v} — refusing to energise the coils on this backend (pass --force to run anyway)"
                 ));
@@ -471,12 +462,8 @@ impl Session {
 
     /// Release agent `k` (the simulated hand lets go; on hardware the operator already has)
     /// and restart its velocity estimators.
-    pub fn release(&mut self, k: usize) {
-        self.rt.backend().release(k);
-        let name = self.setup.agents[k].name.clone();
-        self.rt.emit(EventKind::Release, name);
-        self.rt.controller.controllers[k].alpha.reset_estimator();
-        self.rt.controller.controllers[k].beta.reset_estimator();
+    pub fn release(&mut self, k: usize) -> Result<(), CommandError> {
+        self.rt.apply(Command::Release { agent: k })
     }
 
     /// Let agent `k` follow a schedule from now on.
@@ -486,9 +473,13 @@ impl Session {
     }
 
     /// Fixed setpoint (cancels a schedule).
-    pub fn setpoint(&mut self, k: usize, alpha: f64, beta: f64) {
+    pub fn setpoint(&mut self, k: usize, alpha: f64, beta: f64) -> Result<(), CommandError> {
+        self.rt.apply(Command::Setpoint {
+            agent: k,
+            target_rad: [alpha, beta, 0.0, 0.0],
+        })?;
         self.schedules[k] = None;
-        self.rt.controller.setpoints[k] = [alpha, beta, 0.0, 0.0];
+        Ok(())
     }
 
     /// A declared parameter: the `--set` override or the default.
@@ -588,14 +579,20 @@ impl Session {
         }
         for (k, s) in self.schedules.iter().enumerate() {
             if let Some((t, t0)) = s {
-                self.rt.controller.setpoints[k] = t.eval(now - t0);
+                let target_rad = t.eval(now - t0);
+                self.rt
+                    .apply(Command::Setpoint {
+                        agent: k,
+                        target_rad,
+                    })
+                    .map_err(|e| e.to_string())?;
             }
         }
         let status = self.rt.tick();
         for (p, l) in self
             .peak_thermal
             .iter_mut()
-            .zip(self.rt.safety.thermal_levels())
+            .zip(self.rt.safety().thermal_levels())
         {
             *p = p.max(*l);
         }
@@ -615,7 +612,7 @@ impl Session {
         if status != TickStatus::Running {
             let why = self
                 .rt
-                .safety
+                .safety()
                 .stop_reason()
                 .map(|r| r.to_string())
                 .unwrap_or_else(|| "safety stop".into());

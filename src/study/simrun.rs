@@ -94,7 +94,7 @@ pub fn run_sim(run: &SimRun, mut keep: impl FnMut(&TickRecord)) -> Result<SimOut
     for _ in 0..steps {
         let status = rt.tick();
         peak_i2t = rt
-            .safety
+            .safety()
             .thermal_levels()
             .iter()
             .fold(peak_i2t, |m, l| m.max(*l));
@@ -130,11 +130,11 @@ pub fn run_sim(run: &SimRun, mut keep: impl FnMut(&TickRecord)) -> Result<SimOut
         }
     }
     let end_s = rt.time_s();
-    let stopped_early = rt.safety.stop_reason().is_some();
+    let stopped_early = rt.safety().stop_reason().is_some();
     rt.shutdown(StopReason::Completed);
-    let stop = rt.safety.stop_reason().cloned();
+    let stop = rt.safety().stop_reason().cloned();
     let trips = rt
-        .safety
+        .safety()
         .events
         .iter()
         .filter(|e| {
@@ -176,7 +176,7 @@ pub fn run_sim(run: &SimRun, mut keep: impl FnMut(&TickRecord)) -> Result<SimOut
         stop,
         end_s,
         peak_i2t,
-        safety_events: notable_safety_events(&rt.safety.events),
+        safety_events: notable_safety_events(&rt.safety().events),
         trips,
     })
 }

@@ -317,11 +317,11 @@ fn run_script(
         row.p98_current_a = super::simrun::percentile_sorted(&peaks, 0.98);
         row.peak_current_a = peaks.last().copied().unwrap_or(0.0);
         row.peak_i2t = g.peak_thermal.iter().fold(0.0, |m: f64, l| m.max(*l));
-        row.safety_events = super::simrun::notable_safety_events(&g.rt.safety.events);
-        row.trips = g.rt.safety.tripped().iter().filter(|t| **t).count();
+        row.safety_events = super::simrun::notable_safety_events(&g.rt.safety().events);
+        row.trips = g.rt.safety().tripped().iter().filter(|t| **t).count();
         row.end_s = g.rt.time_s();
         let stopped =
-            g.rt.safety
+            g.rt.safety()
                 .stop_reason()
                 .is_some_and(|r| *r != crate::runtime::safety::StopReason::Completed);
         row.status = match out.exit_code {

@@ -12,9 +12,9 @@
 //! let s = a.stats(5.0);                // s.phi_rms, s.alpha_max, s.current_p98_a, …
 //! ```
 
-use super::{num, Shared};
+use super::{command, num, Shared};
 use crate::control::lqri::IntegratorMode;
-use crate::runtime::backend::BackendKind;
+use crate::runtime::command::Command;
 use crate::script::trajectory::Trajectory;
 use rhai::{Dynamic, Engine, EvalAltResult, Map};
 
@@ -33,9 +33,8 @@ pub struct IntegratorHandle {
 }
 
 fn set_mode(h: &mut IntegratorHandle, mode: IntegratorMode) -> Result<(), Box<EvalAltResult>> {
-    let k = h.k;
-    h.s.with(move |g| g.rt.controller.controllers[k].set_integrator_mode(mode))?;
-    Ok(())
+    let agent = h.k;
+    command(&h.s, "integrator", Command::IntegratorMode { agent, mode })
 }
 
 pub fn register(engine: &mut Engine) {
@@ -59,14 +58,13 @@ pub fn register(engine: &mut Engine) {
         "release",
         |a: &mut AgentHandle| -> Result<(), Box<EvalAltResult>> {
             let k = a.k;
-            let (kind, name) =
-                a.s.with(move |g| (g.rt.backend().kind(), g.setup.agents[k].name.clone()))?;
-            if kind != BackendKind::Sim {
+            let (simulated, name) =
+                a.s.with(move |g| (g.rt.backend().simulated(), g.setup.agents[k].name.clone()))?;
+            if !simulated {
                 // a person holds the pendulum: ask and wait (the runtime keeps ticking)
                 a.s.confirm_release(&name)?;
             }
-            a.s.with(move |g| g.release(k))?;
-            Ok(())
+            command(&a.s, "agent.release", Command::Release { agent: k })
         },
     );
     engine.register_fn("hold", |a: &mut AgentHandle| -> Result<(), Box<EvalAltResult>> {
@@ -87,8 +85,8 @@ pub fn register(engine: &mut Engine) {
             return Err(format!("setpoint({x:.3}, {y:.3}): more than 20° from upright — setpoints are in radians, use deg(…)").into());
         }
         let k = a.k;
-        a.s.with(move |g| g.setpoint(k, x, y))?;
-        Ok(())
+        a.s.with(move |g| g.setpoint(k, x, y))?
+            .map_err(|e| format!("agent.setpoint: {e}").into())
     });
     engine.register_fn("track", |a: &mut AgentHandle, t: Dynamic| -> Result<(), Box<EvalAltResult>> {
         let tn = t.type_name().to_string();
@@ -144,15 +142,13 @@ pub fn register(engine: &mut Engine) {
                 num(&alpha, "set_gravity_offset(alpha, …)")?,
                 num(&beta, "set_gravity_offset(…, beta)")?,
             );
-            let k = a.k;
-            a.s.with(move |g| {
-                let c = &mut g.rt.controller.controllers[k];
-                c.alpha.offset_rad = x;
-                c.beta.offset_rad = y;
-                c.alpha.reset_estimator();
-                c.beta.reset_estimator();
-            })?;
-            Ok(())
+            let agent = a.k;
+            let offset_rad = [x, y];
+            command(
+                &a.s,
+                "set_gravity_offset",
+                Command::GravityOffset { agent, offset_rad },
+            )
         },
     );
     engine.register_fn(
@@ -160,7 +156,7 @@ pub fn register(engine: &mut Engine) {
         |a: &mut AgentHandle| -> Result<Map, Box<EvalAltResult>> {
             let k = a.k;
             let (x, y) = a.s.with(move |g| {
-                let c = &g.rt.controller.controllers[k];
+                let c = &g.rt.controller().controllers[k];
                 (c.alpha.offset_rad, c.beta.offset_rad)
             })?;
             let mut m = Map::new();
@@ -185,13 +181,8 @@ pub fn register(engine: &mut Engine) {
     engine.register_fn(
         "reset",
         |h: &mut IntegratorHandle| -> Result<(), Box<EvalAltResult>> {
-            let k = h.k;
-            h.s.with(move |g| {
-                let c = &mut g.rt.controller.controllers[k];
-                c.alpha.reset_integrator();
-                c.beta.reset_integrator();
-            })?;
-            Ok(())
+            let agent = h.k;
+            command(&h.s, "integrator.reset", Command::IntegratorReset { agent })
         },
     );
     engine.register_fn(
@@ -199,7 +190,7 @@ pub fn register(engine: &mut Engine) {
         |h: &mut IntegratorHandle| -> Result<Map, Box<EvalAltResult>> {
             let k = h.k;
             let (x, y) = h.s.with(move |g| {
-                let c = &g.rt.controller.controllers[k];
+                let c = &g.rt.controller().controllers[k];
                 (c.alpha.integrator_value(), c.beta.integrator_value())
             })?;
             let mut m = Map::new();
@@ -223,25 +214,15 @@ pub fn register(engine: &mut Engine) {
                 })?,
                 "integrator.set_value: beta",
             )?;
-            let k = h.k;
-            h.s.with(move |g| -> Result<(), Box<EvalAltResult>> {
-                let c = &mut g.rt.controller.controllers[k];
-                for (plane, v, lim) in [
-                    ("alpha", a, c.alpha.integrator_limit),
-                    ("beta", b, c.beta.integrator_limit),
-                ] {
-                    if v.abs() > lim {
-                        return Err(format!(
-                            "integrator.set_value: {plane} = {v:e} is beyond the anti-windup bound ±{lim:e} (units of the controller output: N·m in torque control, rad in field alignment)"
-                        )
-                        .into());
-                    }
-                }
-                c.alpha.set_integrator_value(a);
-                c.beta.set_integrator_value(b);
-                Ok(())
-            })??;
-            Ok(())
+            let agent = h.k;
+            command(
+                &h.s,
+                "integrator.set_value",
+                Command::IntegratorSet {
+                    agent,
+                    value: [a, b],
+                },
+            )
         },
     );
     engine.register_fn(
@@ -249,7 +230,7 @@ pub fn register(engine: &mut Engine) {
         |h: &mut IntegratorHandle| -> Result<bool, Box<EvalAltResult>> {
             let k = h.k;
             Ok(h.s.with(move |g| {
-                g.rt.controller.controllers[k].alpha.mode == IntegratorMode::Enabled
+                g.rt.controller().controllers[k].alpha.mode == IntegratorMode::Enabled
             })?)
         },
     );

@@ -33,6 +33,17 @@ pub fn num(d: &Dynamic, what: &str) -> Result<f64, Box<EvalAltResult>> {
     .into())
 }
 
+/// Send one command to the runtime (ARCHITECTURE §3: the only way into a running loop);
+/// `what` prefixes a refusal (`integrator.set_value: …`).
+pub fn command(
+    s: &Shared,
+    what: &'static str,
+    cmd: crate::runtime::command::Command,
+) -> Result<(), Box<EvalAltResult>> {
+    s.with(move |g| g.rt.apply(cmd))?
+        .map_err(|e| format!("{what}: {e}").into())
+}
+
 /// `file:line` of the calling script position.
 pub fn at(ctx: &NativeCallContext) -> String {
     let pos: Position = ctx.call_position();

@@ -12,10 +12,10 @@
 
 use super::agent::AgentHandle;
 use super::sim::SimHandle;
-use super::{num, Shared};
+use super::{command, num, Shared};
 use crate::allocation::saturation::POLICY_NAMES;
 use crate::allocation::{SaturationPolicy, STRATEGY_NAMES};
-use crate::runtime::backend::BackendKind;
+use crate::runtime::command::Command;
 use crate::runtime::controller::Controller;
 use crate::runtime::controller::RunParadigm;
 use rhai::{Array, Dynamic, Engine, EvalAltResult, Map};
@@ -181,7 +181,7 @@ pub fn register(engine: &mut Engine, session: &Shared) {
             vec![num(v, "rig.limits: max_current_a")?; n]
         };
         r.s.with(move |g| {
-            let r = g.rt.tighten_limits(&lim);
+            let r = g.rt.apply(Command::TightenLimits { limits_a: lim });
             g.publish_config();
             r
         })?
@@ -195,12 +195,15 @@ pub fn register(engine: &mut Engine, session: &Shared) {
             } else {
                 Some(name.to_string())
             };
-            r.s.with(move |g| g.rt.controller.set_shadow(name.as_deref()))?
-                .map_err(|e| format!("rig.shadow_allocation: {e}").into())
+            command(
+                &r.s,
+                "rig.shadow_allocation",
+                Command::ShadowStrategy { name },
+            )
         },
     );
     engine.register_fn("sim", |r: &mut RigHandle| -> Result<SimHandle, Box<EvalAltResult>> {
-        if r.s.with(|g| g.rt.backend().kind())? != BackendKind::Sim {
+        if !r.s.with(|g| g.rt.backend().simulated())? {
             return Err("rig.sim(): simulation-only controls are not available on this backend (hardware or replay) — remove the call or guard it".into());
         }
         Ok(SimHandle { s: r.s.clone() })

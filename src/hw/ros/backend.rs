@@ -1,0 +1,422 @@
+//! The node's tick side: pose subscribers and the currents publisher thread around the
+//! [`RosBackend`] the runtime ticks.
+
+use super::msg;
+use super::slot::{CurrentsSlot, PoseSlot};
+use super::wire::{
+    agent_angles, currents_msg, ecb_block, measured_sample, pose_sample, CurrentsIn,
+};
+use super::{init_node, RosConfig};
+use crate::config::setup::Setup;
+use crate::runtime::backend::{Backend, BackendError, Clock, Measurement, SimBackend};
+use crate::runtime::realtime::mono_ns;
+use nalgebra::Vector3;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+/// Watches the master (every 0.5 s): false once it stops answering.
+fn watch_master(alive: Arc<AtomicBool>, stop: Arc<AtomicBool>) {
+    while !stop.load(Ordering::Relaxed) {
+        let ok = rosrust::state().is_ok();
+        alive.store(ok, Ordering::Relaxed);
+        for _ in 0..5 {
+            if stop.load(Ordering::Relaxed) {
+                return;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(100));
+        }
+    }
+}
+
+fn unix_s() -> f64 {
+    crate::hw::protocol::unix_ns() as f64 * 1e-9
+}
+
+/// Subscribe to a pose topic; the callback (a rosrust thread) writes the newest pose,
+/// dropping poses whose stamp is older than `max_latency_s` on arrival.
+pub fn subscribe_pose(
+    topic: &str,
+    slot: Arc<PoseSlot>,
+    mono0_ns: u64,
+    max_latency_s: f64,
+) -> Result<rosrust::Subscriber, String> {
+    rosrust::subscribe(topic, 2, move |m: msg::geometry_msgs::TransformStamped| {
+        let arrival = (mono_ns().saturating_sub(mono0_ns)) as f64 * 1e-9;
+        // single writer: the previous sample is the newest of the slot
+        let (old, _) = slot.read();
+        if let Some(v) = pose_sample(&m, unix_s(), arrival, max_latency_s, &old) {
+            slot.write(&v);
+        }
+    })
+    .map_err(|e| format!("ros1 rig: cannot subscribe to {topic}: {e}"))
+}
+
+/// The publisher half: a thread that publishes what the tick left in `cmd` (woken by
+/// `unpark`), and zero currents when told to stop, before it returns.
+struct CurrentsOut {
+    cmd: Arc<CurrentsSlot>,
+    stop: Arc<AtomicBool>,
+    thread: Option<std::thread::JoinHandle<u64>>,
+}
+
+impl CurrentsOut {
+    fn start(setup: &Setup) -> Result<CurrentsOut, String> {
+        let ros = &setup.ros;
+        let mag = if ros.currents_topic.is_empty() {
+            None
+        } else {
+            Some(
+                rosrust::publish::<msg::mag_msgs::CurrentsStamped>(&ros.currents_topic, 4)
+                    .map_err(|e| {
+                        format!("ros1 rig: cannot advertise {}: {e}", ros.currents_topic)
+                    })?,
+            )
+        };
+        let ecb = if ros.ecb_topic.is_empty() {
+            None
+        } else {
+            Some(
+                rosrust::publish::<msg::ecb_msgs::CurrentsBlockStamped>(&ros.ecb_topic, 4)
+                    .map_err(|e| format!("ros1 rig: cannot advertise {}: {e}", ros.ecb_topic))?,
+            )
+        };
+        let cmd = Arc::new(CurrentsSlot::default());
+        let stop = Arc::new(AtomicBool::new(false));
+        let (c2, s2) = (cmd.clone(), stop.clone());
+        let frame = ros.frame_id.clone();
+        let channels = setup.system.driver_channels.clone();
+        let n = setup.system.coils.len();
+        let thread = std::thread::Builder::new()
+            .name("emns-ros-publish".into())
+            .spawn(move || {
+                let mut last = 0u64;
+                let mut sent = 0u64;
+                let publish = |currents: &[f64]| {
+                    if let Some(p) = &mag {
+                        let _ = p.send(currents_msg(&frame, currents));
+                    }
+                    if let Some(p) = &ecb {
+                        let _ = p.send(ecb_block(&frame, currents, &channels));
+                    }
+                };
+                while !s2.load(Ordering::Acquire) {
+                    std::thread::park_timeout(std::time::Duration::from_millis(20));
+                    let (v, version) = c2.read();
+                    if version != last {
+                        last = version;
+                        let k = (v[0] as usize).min(16);
+                        publish(&v[1..1 + k]);
+                        sent += 1;
+                    }
+                }
+                // the way out: zero, published, and time for TCPROS to deliver it
+                let zero = vec![0.0; n];
+                for _ in 0..3 {
+                    publish(&zero);
+                    std::thread::sleep(std::time::Duration::from_millis(20));
+                }
+                std::thread::sleep(std::time::Duration::from_millis(100));
+                sent + 3
+            })
+            .map_err(|e| format!("ros1 rig: cannot start the publisher thread: {e}"))?;
+        Ok(CurrentsOut {
+            cmd,
+            stop,
+            thread: Some(thread),
+        })
+    }
+
+    fn send(&self, currents_a: &[f64]) {
+        let mut v = [0.0; 17];
+        let k = currents_a.len().min(16);
+        v[0] = k as f64;
+        v[1..1 + k].copy_from_slice(&currents_a[..k]);
+        self.cmd.write(&v);
+        if let Some(t) = &self.thread {
+            t.thread().unpark();
+        }
+    }
+
+    fn finish(&mut self) -> u64 {
+        self.stop.store(true, Ordering::Release);
+        match self.thread.take() {
+            Some(t) => {
+                t.thread().unpark();
+                t.join().unwrap_or(0)
+            }
+            None => 0,
+        }
+    }
+}
+
+/// The ROS 1 backend.
+pub struct RosBackend {
+    cfg: RosConfig,
+    period_s: f64,
+    mono0_ns: u64,
+    /// Unix time at start (s): capture stamps are kept relative to it (f64 precision).
+    unix0_s: f64,
+    poses: Vec<[Arc<PoseSlot>; 2]>,
+    topics: Vec<[String; 2]>,
+    pivots: Vec<Vector3<f64>>,
+    released: Vec<bool>,
+    angles: Vec<[f64; 4]>,
+    agent_stamp_s: Vec<f64>,
+    /// Per agent: capture stamp of its pair of poses (s since `unix0_s`).
+    agent_capture_s: Vec<f64>,
+    versions: Vec<[u64; 2]>,
+    newest_arrival_s: f64,
+    newest_stamp_unix_s: f64,
+    used_stamp_unix_s: f64,
+    latency_s: f64,
+    seq: u64,
+    last_cmd: Vec<f64>,
+    measured: Vec<f64>,
+    measured_slot: Option<Arc<CurrentsSlot>>,
+    out: CurrentsOut,
+    release_pub: Option<rosrust::Publisher<msg::std_msgs::String>>,
+    master_alive: Arc<AtomicBool>,
+    master_lost_seen: bool,
+    stop_watch: Arc<AtomicBool>,
+    names: Vec<String>,
+    _subs: Vec<rosrust::Subscriber>,
+}
+
+impl RosBackend {
+    /// Join the graph, subscribe to every agent's two pose topics (and the measured
+    /// currents), advertise the currents, and wait until every pose topic has delivered.
+    pub fn connect(cfg: RosConfig, setup: &Setup) -> Result<RosBackend, String> {
+        init_node(&cfg.master, &setup.ros.node_name)?;
+        let mono0_ns = mono_ns();
+        let mut subs = Vec::new();
+        let mut poses = Vec::new();
+        let mut topics = Vec::new();
+        for a in &setup.agents {
+            let pair = [Arc::new(PoseSlot::default()), Arc::new(PoseSlot::default())];
+            for (slot, topic) in pair.iter().zip(&a.vicon_topics) {
+                subs.push(subscribe_pose(
+                    topic,
+                    slot.clone(),
+                    mono0_ns,
+                    cfg.max_latency_s,
+                )?);
+            }
+            poses.push(pair);
+            topics.push(a.vicon_topics.clone());
+        }
+        let measured_slot = if setup.ros.measured_topic.is_empty() {
+            None
+        } else {
+            let slot = Arc::new(CurrentsSlot::default());
+            let s2 = slot.clone();
+            subs.push(
+                rosrust::subscribe(&setup.ros.measured_topic, 2, move |m: CurrentsIn| {
+                    if let Some(v) = measured_sample(&m.0) {
+                        s2.write(&v);
+                    }
+                })
+                .map_err(|e| {
+                    format!(
+                        "ros1 rig: cannot subscribe to {}: {e}",
+                        setup.ros.measured_topic
+                    )
+                })?,
+            );
+            Some(slot)
+        };
+        let out = CurrentsOut::start(setup)?;
+        let release_pub = rosrust::publish::<msg::std_msgs::String>("/emns/release", 4).ok();
+        let master_alive = Arc::new(AtomicBool::new(true));
+        let stop_watch = Arc::new(AtomicBool::new(false));
+        {
+            let (a, s) = (master_alive.clone(), stop_watch.clone());
+            let _ = std::thread::Builder::new()
+                .name("emns-ros-master".into())
+                .spawn(move || watch_master(a, s));
+        }
+        let n = setup.system.coils.len();
+        let na = setup.agents.len();
+        let mut b = RosBackend {
+            period_s: 1.0 / setup.system.control_rate_hz,
+            mono0_ns,
+            unix0_s: unix_s(),
+            poses,
+            topics,
+            pivots: setup.agents.iter().map(|a| a.pivot_m).collect(),
+            released: vec![false; na],
+            angles: vec![[0.0; 4]; na],
+            agent_stamp_s: vec![f64::NEG_INFINITY; na],
+            agent_capture_s: vec![0.0; na],
+            versions: vec![[0; 2]; na],
+            newest_arrival_s: f64::NEG_INFINITY,
+            newest_stamp_unix_s: 0.0,
+            used_stamp_unix_s: 0.0,
+            latency_s: f64::NAN,
+            seq: 0,
+            last_cmd: vec![0.0; n],
+            measured: vec![0.0; n],
+            measured_slot,
+            out,
+            release_pub,
+            master_alive,
+            master_lost_seen: false,
+            stop_watch,
+            names: setup.agents.iter().map(|a| a.name.clone()).collect(),
+            _subs: subs,
+            cfg,
+        };
+        let end =
+            std::time::Instant::now() + std::time::Duration::from_secs_f64(b.cfg.connect_timeout_s);
+        loop {
+            b.out.send(&vec![0.0; n]);
+            std::thread::sleep(std::time::Duration::from_millis(20));
+            let missing: Vec<&str> = b
+                .poses
+                .iter()
+                .zip(&b.topics)
+                .flat_map(|(p, t)| p.iter().zip(t.iter()))
+                .filter(|(slot, _)| slot.read().1 == 0)
+                .map(|(_, t)| t.as_str())
+                .collect();
+            if missing.is_empty() {
+                break;
+            }
+            if std::time::Instant::now() > end {
+                let m = missing.join(", ");
+                b.finish();
+                return Err(format!(
+                    "ros1 rig: no pose on {m} within {:.1} s — is vicon_bridge (or `emns rig-emulator --ros`) publishing? check `rostopic list` and the setup's `vicon = [actuator, pendulum]`",
+                    b.cfg.connect_timeout_s
+                ));
+            }
+        }
+        Ok(b)
+    }
+
+    fn now_s(&self) -> f64 {
+        (mono_ns() - self.mono0_ns) as f64 * 1e-9
+    }
+
+    fn finish(&mut self) -> u64 {
+        self.stop_watch.store(true, Ordering::Relaxed);
+        self.out.finish()
+    }
+}
+
+impl Backend for RosBackend {
+    fn clock(&self) -> Clock {
+        Clock::Wall
+    }
+    fn period_s(&self) -> f64 {
+        self.period_s
+    }
+    fn time_s(&self) -> f64 {
+        self.now_s()
+    }
+    fn read(&mut self, out: &mut Measurement) -> Result<(), BackendError> {
+        for k in 0..self.poses.len() {
+            let (a, va) = self.poses[k][0].read();
+            let (p, vp) = self.poses[k][1].read();
+            // a consistent pair: the newest capture both bodies have (vicon_bridge stamps
+            // every subject of a frame with the frame's time); when the tick falls between
+            // the two messages of a frame, the earlier frame of the one ahead is used
+            if va != self.versions[k][0] || vp != self.versions[k][1] {
+                self.versions[k] = [va, vp];
+                if let Some((angles, fresh_s, newest, stamp, capture)) = agent_angles(&a, &p) {
+                    self.angles[k] = angles;
+                    self.agent_capture_s[k] = capture - self.unix0_s;
+                    // the agent is as fresh as the older of its two bodies
+                    self.agent_stamp_s[k] = fresh_s;
+                    if newest > self.newest_arrival_s {
+                        self.newest_arrival_s = newest;
+                        self.newest_stamp_unix_s = stamp;
+                    }
+                }
+            }
+            out.angles_rad[k] = self.angles[k];
+            out.pivots_m[k] = self.pivots[k];
+            out.released[k] = self.released[k];
+            out.agent_stamp_s[k] = self.agent_stamp_s[k];
+            out.agent_capture_s[k] = self.agent_capture_s[k];
+        }
+        out.stamp_s = self.newest_arrival_s;
+        out.seq = self.versions.iter().map(|v| v[0] + v[1]).sum();
+        if let Some(slot) = &self.measured_slot {
+            let (v, version) = slot.read();
+            if version > 0 {
+                let k = (v[0] as usize).min(self.measured.len());
+                self.measured[..k].copy_from_slice(&v[1..1 + k]);
+            }
+        }
+        if !self.master_alive.load(Ordering::Relaxed) {
+            self.master_lost_seen = true;
+        }
+        Ok(())
+    }
+    fn write(&mut self, currents_a: &[f64]) -> Result<(), BackendError> {
+        self.last_cmd.copy_from_slice(currents_a);
+        self.seq += 1;
+        self.out.send(currents_a);
+        if self.measured_slot.is_none() {
+            self.measured.copy_from_slice(currents_a);
+        }
+        self.latency_s = if self.newest_stamp_unix_s != self.used_stamp_unix_s {
+            self.used_stamp_unix_s = self.newest_stamp_unix_s;
+            let l = unix_s() - self.newest_stamp_unix_s;
+            if (0.0..5.0).contains(&l) {
+                l
+            } else {
+                f64::NAN
+            }
+        } else {
+            f64::NAN
+        };
+        Ok(())
+    }
+    fn last_command(&self) -> &[f64] {
+        &self.last_cmd
+    }
+    fn measured_currents_a(&self) -> &[f64] {
+        &self.measured
+    }
+    fn release(&mut self, k: usize) {
+        self.released[k] = true;
+        if let Some(p) = &self.release_pub {
+            let _ = p.send(msg::std_msgs::String {
+                data: self.names[k].clone(),
+            });
+        }
+    }
+    fn sim(&mut self) -> Option<&mut SimBackend> {
+        None
+    }
+    fn latency_s(&self) -> f64 {
+        self.latency_s
+    }
+    fn describe(&self) -> String {
+        format!("ros1: master {}", self.cfg.master)
+    }
+    fn link_report(&self) -> Option<String> {
+        let mut s = format!(
+            "ros1 link: {} commands published; pose topics {}",
+            self.seq,
+            self.topics
+                .iter()
+                .flatten()
+                .map(String::as_str)
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        if self.master_lost_seen {
+            s.push_str("; the ROS master stopped answering during the run (connections between nodes stayed up)");
+        }
+        Some(s)
+    }
+}
+
+impl Drop for RosBackend {
+    fn drop(&mut self) {
+        // zero published (ECB: all channels) before the node goes
+        self.finish();
+    }
+}
