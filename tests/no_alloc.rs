@@ -346,3 +346,81 @@ fn the_udp_backend_tick_is_heap_free() {
         rt.last_error()
     );
 }
+
+#[test]
+fn the_realtime_driver_ticks_without_heap_allocation() {
+    use emns::config::discovery::find_setup;
+    use emns::runtime::controller::{LoopConfig, RunParadigm};
+    use emns::runtime::driver::{realtime, Driven, LoopTiming, RealtimeDriven};
+    use emns::runtime::engine::{Runtime, TickStatus};
+    use emns::runtime::realtime::RtConfig;
+    use emns::runtime::safety::{SafetyConfig, StopReason};
+    use emns::sim::rig::SimOptions;
+    struct Probe {
+        rt: Runtime,
+        ticks: usize,
+        at_20: usize,
+        at_420: usize,
+        timing: LoopTiming,
+    }
+    impl Driven for Probe {
+        type Halt = ();
+        fn runtime(&mut self) -> &mut Runtime {
+            &mut self.rt
+        }
+        fn after_tick(&mut self, _status: TickStatus) -> Result<(), ()> {
+            self.ticks += 1;
+            if self.ticks == 20 {
+                self.at_20 = allocs();
+            }
+            if self.ticks == 420 {
+                self.at_420 = allocs();
+                return Err(());
+            }
+            Ok(())
+        }
+    }
+    impl RealtimeDriven for Probe {
+        fn timing(&mut self) -> &mut LoopTiming {
+            &mut self.timing
+        }
+        fn halted(&mut self, _: ()) {
+            self.rt.request_stop(StopReason::Completed);
+        }
+    }
+    let setup = find_setup("octomag-2x3d").expect("ships");
+    let m = setup.system.field.clone();
+    let rt = Runtime::new_sim(
+        &setup,
+        m.clone(),
+        m,
+        &LoopConfig::new(RunParadigm::Torque, 2),
+        SimOptions::default(),
+        SafetyConfig::default(),
+    )
+    .expect("designs");
+    let pace_s = rt.period_s() / 20.0;
+    let mut p = Probe {
+        rt,
+        ticks: 0,
+        at_20: 0,
+        at_420: 0,
+        timing: LoopTiming {
+            jitter_s: Vec::with_capacity(4096),
+            latency_s: Vec::with_capacity(4096),
+            ..LoopTiming::default()
+        },
+    };
+    // a plain thread paced 20× faster than real time: 400 ticks in 0.1 s
+    realtime(&mut p, &RtConfig::plain(), pace_s);
+    assert_eq!(p.ticks, 420);
+    assert_eq!(
+        p.at_420 - p.at_20,
+        0,
+        "heap allocations while the real-time driver ticks"
+    );
+    assert!(
+        p.timing.jitter_s.len() > 420,
+        "every tick's lateness measured"
+    );
+}

@@ -10,7 +10,7 @@ use crate::config::setup::Setup;
 use crate::magnetics::yaml::load_mpem_yaml;
 use crate::runtime::controller::{LoopConfig, RunParadigm, TickRecord};
 use crate::runtime::engine::{Runtime, TickStatus};
-use crate::runtime::safety::{SafetyConfig, SafetyEvent, StopReason};
+use crate::runtime::safety::{SafetyConfig, SafetyEvent, SafetyState, StopReason};
 use crate::sim::rig::{PivotMove, Push, SimOptions};
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -334,7 +334,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         None => None,
     };
     let steps = (a.duration / rt.period_s()).round() as usize;
-    let mut rows: Vec<TickRecord> = Vec::with_capacity(steps);
+    let rows: Vec<TickRecord> = Vec::with_capacity(steps);
     // --tui: the view beside the run, the ticks paced at --speed × real time; q and z
     // take the Ctrl-C paths (flags checked between ticks)
     let flags = super::script::install_ctrl_c();
@@ -358,46 +358,29 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     } else {
         None
     };
-    let mut pacer = view
-        .as_ref()
-        .map(|_| crate::runtime::realtime::Pacer::new(rt.period_s() / a.speed, 0.0));
-    let mut stop = StopReason::Completed;
-    // the paced loop's timing, for the view's loop panel (wall-clock period, wake-up
-    // lateness, overrun of the previous tick), as the script runner measures it
-    let mut last_wake_ns: Option<u64> = None;
-    let mut overran = false;
-    for _ in 0..steps {
-        if let Some(p) = &mut pacer {
-            let lateness_s = p.wait();
-            let wake_ns = crate::runtime::realtime::mono_ns();
-            let period_s = last_wake_ns.map_or(rt.period_s() / a.speed, |l| {
-                wake_ns.saturating_sub(l) as f64 * 1e-9
-            });
-            last_wake_ns = Some(wake_ns);
-            rt.note_loop_timing(period_s, lateness_s, overran);
-        }
-        use std::sync::atomic::Ordering;
-        if flags.1.load(Ordering::SeqCst) {
-            // z or a second Ctrl-C: zero at once
-            rt.request_stop(StopReason::Interrupt);
-            rt.request_stop(StopReason::Interrupt);
-            stop = StopReason::Interrupt;
-            break;
-        }
-        if flags.0.load(Ordering::SeqCst) {
-            // q, Ctrl-C, SIGTERM, SIGHUP: ramp down, keep the recording
-            stop = StopReason::Interrupt;
-            break;
-        }
-        let status = rt.tick();
-        overran = pacer.as_ref().is_some_and(|p| p.overran());
-        rows.push(rt.record().clone());
-        if status == TickStatus::Off {
-            break;
-        }
+    // the run on the runtime's drivers: lockstep as fast as the machine allows, or (--tui)
+    // the real-time driver paced at --speed × real time, a plain thread (no privileges)
+    let mut run = SimulateRun {
+        rt,
+        rows,
+        flags,
+        steps,
+        ticks: 0,
+        timing: crate::runtime::driver::LoopTiming::default(),
+    };
+    if view.is_some() {
+        let plain = crate::runtime::realtime::RtConfig {
+            spin_s: 0.0,
+            ..crate::runtime::realtime::RtConfig::plain()
+        };
+        let pace_s = run.rt.period_s() / a.speed;
+        crate::runtime::driver::realtime(&mut run, &plain, pace_s);
+    } else if let Err(reason) = crate::runtime::driver::lockstep(&mut run, steps) {
+        run.stop(reason);
     }
     // every path out of a run ends with the coils at zero
-    rt.shutdown(stop);
+    let SimulateRun { mut rt, rows, .. } = run;
+    rt.shutdown(StopReason::Completed);
     if let Some(v) = view {
         if let Err(e) = v.finish() {
             eprintln!("warning: {e}");
@@ -446,6 +429,74 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
             ),
             code: 1,
         }),
+    }
+}
+
+/// `emns simulate`'s work around each tick: the interrupt flags (q, Ctrl-C, SIGTERM,
+/// SIGHUP: ramp down; z or a second Ctrl-C: zero at once), the planned end, every tick's
+/// record for the CSV and the summary.
+struct SimulateRun {
+    rt: Runtime,
+    rows: Vec<TickRecord>,
+    flags: (
+        std::sync::Arc<std::sync::atomic::AtomicBool>,
+        std::sync::Arc<std::sync::atomic::AtomicBool>,
+    ),
+    steps: usize,
+    ticks: usize,
+    /// The paced loop's timing; the view shows it from the samples, so nothing is kept
+    /// (no capacity: nothing is pushed).
+    timing: crate::runtime::driver::LoopTiming,
+}
+
+impl SimulateRun {
+    /// End the controlled phase for `reason` (the ramp-down follows; a stop already under
+    /// way keeps its reason).
+    fn stop(&mut self, reason: StopReason) {
+        if matches!(
+            self.rt.safety().state(),
+            SafetyState::Normal | SafetyState::Holding { .. }
+        ) {
+            self.rt.request_stop(reason);
+        }
+    }
+}
+
+impl crate::runtime::driver::Driven for SimulateRun {
+    type Halt = StopReason;
+    fn runtime(&mut self) -> &mut Runtime {
+        &mut self.rt
+    }
+    fn before_tick(&mut self) -> Result<(), StopReason> {
+        use std::sync::atomic::Ordering;
+        if self.ticks >= self.steps {
+            return Err(StopReason::Completed);
+        }
+        if self.flags.1.load(Ordering::SeqCst) {
+            // z or a second Ctrl-C: zero at once
+            self.rt.request_stop(StopReason::Interrupt);
+            self.rt.request_stop(StopReason::Interrupt);
+            return Err(StopReason::Interrupt);
+        }
+        if self.flags.0.load(Ordering::SeqCst) {
+            // q, Ctrl-C, SIGTERM, SIGHUP: ramp down, keep the recording
+            return Err(StopReason::Interrupt);
+        }
+        self.ticks += 1;
+        Ok(())
+    }
+    fn after_tick(&mut self, _status: TickStatus) -> Result<(), StopReason> {
+        self.rows.push(self.rt.record().clone());
+        Ok(())
+    }
+}
+
+impl crate::runtime::driver::RealtimeDriven for SimulateRun {
+    fn timing(&mut self) -> &mut crate::runtime::driver::LoopTiming {
+        &mut self.timing
+    }
+    fn halted(&mut self, reason: StopReason) {
+        self.stop(reason);
     }
 }
 

@@ -6,6 +6,7 @@
 pub mod backend;
 pub mod command;
 pub mod controller;
+pub mod driver;
 pub mod engine;
 pub mod preflight;
 pub mod realtime;

@@ -5,9 +5,11 @@
 use super::api::Shared;
 use super::engine::{build, render_eval, render_parse, Sources};
 use super::handle::{drain_jobs, Handle, Job, Snapshot};
-use super::session::Session;
+use super::session::{LoopTiming, Session};
 use crate::config::discovery::find_setup;
 use crate::magnetics::yaml::load_mpem_yaml;
+use crate::runtime::driver::{Driven, RealtimeDriven};
+use crate::runtime::engine::{Runtime, TickStatus};
 use crate::runtime::safety::StopReason;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -109,84 +111,85 @@ pub struct RunOptions {
     )>,
 }
 
-/// The real-time loop (runs on the runtime thread, which owns the session): absolute
-/// deadlines `start + k·T`, one tick per deadline, then the queued host calls; wake-up
-/// lateness, periods and overruns (tick + calls past the next deadline) are measured. Ends
-/// when the run is off (after the stop ramp) and returns the session.
+/// The script side of the real-time driver (on the runtime thread, which owns the session):
+/// the session's work around each tick, then the queued host calls and the published
+/// snapshot between ticks.
+struct RealtimeSession<'a> {
+    s: Session,
+    rx: &'a Receiver<Job>,
+    snap: &'a Snapshot,
+}
+
+impl Driven for RealtimeSession<'_> {
+    type Halt = String;
+    fn runtime(&mut self) -> &mut Runtime {
+        &mut self.s.rt
+    }
+    fn before_tick(&mut self) -> Result<(), String> {
+        Driven::before_tick(&mut self.s)
+    }
+    fn after_tick(&mut self, status: TickStatus) -> Result<(), String> {
+        Driven::after_tick(&mut self.s, status)
+    }
+}
+
+impl RealtimeDriven for RealtimeSession<'_> {
+    fn timing(&mut self) -> &mut LoopTiming {
+        &mut self.s.timing
+    }
+    fn started(&mut self, report: &crate::runtime::realtime::RtReport) {
+        self.s.log_line(
+            "info",
+            "runtime",
+            &format!("real-time loop: {}", report.summary()),
+        );
+        self.snap
+            .publish_start(self.s.rt.time_s(), self.s.rt.period_s());
+    }
+    fn halted(&mut self, why: String) {
+        self.s.stopped = Some(why);
+    }
+    fn before_ramp_tick(&mut self) {
+        if self.s.hard_abort.load(std::sync::atomic::Ordering::Relaxed) {
+            // second Ctrl-C during the ramp: zero at once
+            self.s.rt.request_stop(StopReason::Interrupt);
+        }
+    }
+    fn between_ticks(&mut self) {
+        self.snap.publish(self.s.rt.time_s());
+        if let Some(why) = &self.s.stopped {
+            self.snap.publish_stop(why);
+        }
+        drain_jobs(self.rx, &mut self.s);
+    }
+    fn panicked(&mut self) {
+        self.s.stopped = Some("internal panic in the control tick".into());
+        self.snap.publish_stop("internal panic in the control tick");
+    }
+    fn finished(&mut self) {
+        let why = self
+            .s
+            .stopped
+            .clone()
+            .unwrap_or_else(|| "the run is off".into());
+        self.snap.publish_stop(&why);
+    }
+}
+
+/// The real-time loop of a script: the runtime's real-time driver over the session, at
+/// `speed` × real time (1 unless a lockstep run is paced for the live view). Ends when the
+/// run is off (after the stop ramp) and returns the session.
 fn realtime_loop(
-    mut s: Session,
+    s: Session,
     rx: &Receiver<Job>,
     snap: &Snapshot,
     rt: &crate::runtime::realtime::RtConfig,
     speed: f64,
 ) -> Session {
-    use crate::runtime::realtime::{enter, mono_ns, Pacer};
-    use std::sync::atomic::Ordering;
-    let report = enter(rt);
-    s.timing.rt_report = Some(report.summary());
-    s.log_line(
-        "info",
-        "runtime",
-        &format!("real-time loop: {}", report.summary()),
-    );
-    snap.publish_start(s.rt.time_s(), s.rt.period_s());
-    // paced lockstep (`--tui --speed F`): one tick per period / F of wall time
-    let mut pacer = Pacer::new(s.rt.period_s() / speed, rt.spin_s);
-    let mut last_wake: Option<u64> = None;
-    let mut overran = false;
-    loop {
-        let lateness = pacer.wait();
-        let wake = mono_ns();
-        if s.timing.jitter_s.len() < s.timing.jitter_s.capacity() {
-            s.timing.jitter_s.push(lateness);
-        }
-        if let Some(l) = last_wake {
-            s.timing.period_sum_s += (wake - l) as f64 * 1e-9;
-        }
-        let period_s = last_wake.map_or(s.rt.period_s(), |l| (wake - l) as f64 * 1e-9);
-        last_wake = Some(wake);
-        s.rt.note_loop_timing(period_s, lateness, overran);
-        s.timing.ticks += 1;
-        let ticked = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            if s.stopped.is_none() {
-                if let Err(e) = s.step() {
-                    s.stopped = Some(e);
-                }
-            } else {
-                if s.hard_abort.load(Ordering::Relaxed) {
-                    // second Ctrl-C during the ramp: zero at once
-                    s.rt.request_stop(StopReason::Interrupt);
-                }
-                s.rt.tick();
-            }
-        }));
-        if ticked.is_err() {
-            s.stopped = Some("internal panic in the control tick".into());
-            snap.publish_stop("internal panic in the control tick");
-            let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                s.rt.shutdown(StopReason::Panic("control tick".into()))
-            }));
-            return s;
-        }
-        let lat = s.rt.backend().latency_s();
-        if lat.is_finite() && s.timing.latency_s.len() < s.timing.latency_s.capacity() {
-            s.timing.latency_s.push(lat);
-        }
-        snap.publish(s.rt.time_s());
-        if let Some(why) = &s.stopped {
-            snap.publish_stop(why);
-        }
-        drain_jobs(rx, &mut s);
-        overran = pacer.overran();
-        if overran {
-            s.timing.overruns += 1;
-        }
-        if s.rt.safety().state() == crate::runtime::safety::SafetyState::Off {
-            let why = s.stopped.clone().unwrap_or_else(|| "the run is off".into());
-            snap.publish_stop(&why);
-            return s;
-        }
-    }
+    let pace_s = s.rt.period_s() / speed;
+    let mut d = RealtimeSession { s, rx, snap };
+    crate::runtime::driver::realtime(&mut d, rt, pace_s);
+    d.s
 }
 
 /// Outcome of a run.

@@ -7,6 +7,7 @@ use crate::config::setup::Setup;
 use crate::magnetics::FieldModel;
 use crate::runtime::command::{Command, CommandError};
 use crate::runtime::controller::{Controller, LoopConfig, RunParadigm, TickRecord};
+use crate::runtime::driver::Driven;
 use crate::runtime::engine::{Runtime, TickStatus};
 use crate::runtime::preflight::{preflight, start_poses, Pose, Preflight};
 use crate::runtime::safety::SafetyConfig;
@@ -111,50 +112,8 @@ impl History {
     }
 }
 
-/// Timing of the real-time loop.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct LoopTiming {
-    /// Ticks run.
-    pub ticks: u64,
-    /// Sum of the measured periods (s).
-    pub period_sum_s: f64,
-    /// Wake-up lateness per tick (s), preallocated.
-    pub jitter_s: Vec<f64>,
-    /// Ticks that finished after the next deadline.
-    pub overruns: u64,
-    /// Hardware: capture → command latency per tick with a new measurement (s), preallocated.
-    pub latency_s: Vec<f64>,
-    /// What the OS granted the runtime thread (SCHED_FIFO, memory lock, CPU).
-    pub rt_report: Option<String>,
-}
-
-impl LoopTiming {
-    /// (mean period, p99 jitter, max jitter) in s.
-    pub fn summary(&self) -> (f64, f64, f64) {
-        let mut j = self.jitter_s.clone();
-        j.sort_by(|a, b| a.total_cmp(b));
-        let p99 = j
-            .get(((j.len() as f64) * 0.99) as usize)
-            .or(j.last())
-            .copied()
-            .unwrap_or(0.0);
-        let mean = if self.ticks > 1 {
-            self.period_sum_s / (self.ticks - 1) as f64
-        } else {
-            0.0
-        };
-        (mean, p99, j.last().copied().unwrap_or(0.0))
-    }
-
-    /// Latency (p50, p99) in s, when the backend measured it.
-    pub fn latency_summary(&self) -> Option<(f64, f64)> {
-        if self.latency_s.is_empty() {
-            return None;
-        }
-        let (p50, p99, _) = crate::runtime::realtime::lateness_stats(&self.latency_s);
-        Some((p50, p99))
-    }
-}
+/// Timing of the real-time loop (measured by the runtime's real-time driver).
+pub use crate::runtime::driver::LoopTiming;
 
 /// One expectation's outcome.
 #[derive(Clone, Debug, PartialEq)]
@@ -547,14 +506,20 @@ impl Session {
             ));
         }
         let n = (duration_s / self.rt.period_s()).round() as usize;
-        for _ in 0..n {
-            self.step()?;
-        }
-        Ok(())
+        crate::runtime::driver::lockstep(self, n).map(|_| ())
+    }
+}
+
+/// The script side of every tick, for both drivers: before it the stop flags, the live
+/// view's pause and the schedules' setpoints (commands); after it the run's statistics.
+impl Driven for Session {
+    type Halt = String;
+
+    fn runtime(&mut self) -> &mut Runtime {
+        &mut self.rt
     }
 
-    /// One tick with the schedules applied.
-    pub fn step(&mut self) -> Result<(), String> {
+    fn before_tick(&mut self) -> Result<(), String> {
         if self.hard_abort.load(Ordering::Relaxed) {
             // second Ctrl-C: request twice → immediate zero
             self.rt
@@ -588,7 +553,10 @@ impl Session {
                     .map_err(|e| e.to_string())?;
             }
         }
-        let status = self.rt.tick();
+        Ok(())
+    }
+
+    fn after_tick(&mut self, status: TickStatus) -> Result<(), String> {
         for (p, l) in self
             .peak_thermal
             .iter_mut()

@@ -1,6 +1,6 @@
 //! One closed-loop run on the simulated rig without a script, judged: upright or not,
-//! RMS/max angles, largest-coil current statistics and safety stops. The same loop as
-//! `emns simulate` (Runtime::new_sim + ticks until the duration or the coils are off).
+//! RMS/max angles, largest-coil current statistics and safety stops. The runtime's lockstep
+//! driver ticks it (as it does `emns simulate`) until the duration or the coils are off.
 //!
 //! "Upright" (the contract of `emns simulate`): no angle ever beyond 1 rad, and within the
 //! judging window max |φ|, |θ| < 2° and max |α|, |β| < 10°.
@@ -70,9 +70,69 @@ pub struct SimOutcome {
     pub trips: usize,
 }
 
+/// The judge's running sums over the ticks of a run (the hooks of the lockstep driver).
+struct Judge<'a, K: FnMut(&TickRecord)> {
+    rt: Runtime,
+    keep: &'a mut K,
+    judge_from_s: f64,
+    sum2: Vec<[f64; 4]>,
+    maxa: Vec<[f64; 4]>,
+    fell: Vec<bool>,
+    peaks: Vec<f64>,
+    coil_max: Vec<f64>,
+    saturated_ticks: usize,
+    win: usize,
+    peak_i2t: f64,
+}
+
+impl<K: FnMut(&TickRecord)> crate::runtime::driver::Driven for Judge<'_, K> {
+    type Halt = std::convert::Infallible;
+    fn runtime(&mut self) -> &mut Runtime {
+        &mut self.rt
+    }
+    fn after_tick(&mut self, _status: TickStatus) -> Result<(), Self::Halt> {
+        let n_agents = self.sum2.len();
+        self.peak_i2t = self
+            .rt
+            .safety()
+            .thermal_levels()
+            .iter()
+            .fold(self.peak_i2t, |m, l| m.max(*l));
+        let r = self.rt.record();
+        (self.keep)(r);
+        for (c, i) in r.i_a.iter().enumerate() {
+            self.coil_max[c] = self.coil_max[c].max(i.abs());
+        }
+        if r.sat.iter().any(|&s| s) {
+            self.saturated_ticks += 1;
+        }
+        for k in 0..n_agents {
+            if r.true_rad[k]
+                .iter()
+                .any(|v| v.abs() > 1.0 || !v.is_finite())
+            {
+                self.fell[k] = true;
+            }
+        }
+        if r.t_s >= self.judge_from_s {
+            self.win += 1;
+            for k in 0..n_agents {
+                for j in 0..4 {
+                    let v = r.true_rad[k][j];
+                    self.sum2[k][j] += v * v;
+                    self.maxa[k][j] = self.maxa[k][j].max(v.abs());
+                }
+            }
+            self.peaks
+                .push(r.i_a.iter().fold(0.0, |m: f64, v| m.max(v.abs())));
+        }
+        Ok(())
+    }
+}
+
 /// Run and judge; `keep` receives every tick record (e.g. for a CSV or a figure).
 pub fn run_sim(run: &SimRun, mut keep: impl FnMut(&TickRecord)) -> Result<SimOutcome, LoopError> {
-    let mut rt = Runtime::new_sim(
+    let rt = Runtime::new_sim(
         &run.setup,
         run.controller_model.clone(),
         run.true_model.clone(),
@@ -83,52 +143,33 @@ pub fn run_sim(run: &SimRun, mut keep: impl FnMut(&TickRecord)) -> Result<SimOut
     let n_agents = run.setup.agents.len();
     let n_coils = run.setup.system.coils.len();
     let steps = (run.duration_s / rt.period_s()).round() as usize;
-    let mut sum2 = vec![[0.0f64; 4]; n_agents];
-    let mut maxa = vec![[0.0f64; 4]; n_agents];
-    let mut fell = vec![false; n_agents];
-    let mut peaks: Vec<f64> = Vec::with_capacity(steps);
-    let mut coil_max = vec![0.0f64; n_coils];
-    let mut saturated_ticks = 0;
-    let mut win = 0usize;
-    let mut peak_i2t = 0.0f64;
-    for _ in 0..steps {
-        let status = rt.tick();
-        peak_i2t = rt
-            .safety()
-            .thermal_levels()
-            .iter()
-            .fold(peak_i2t, |m, l| m.max(*l));
-        let r = rt.record();
-        keep(r);
-        for (c, i) in r.i_a.iter().enumerate() {
-            coil_max[c] = coil_max[c].max(i.abs());
-        }
-        if r.sat.iter().any(|&s| s) {
-            saturated_ticks += 1;
-        }
-        for k in 0..n_agents {
-            if r.true_rad[k]
-                .iter()
-                .any(|v| v.abs() > 1.0 || !v.is_finite())
-            {
-                fell[k] = true;
-            }
-        }
-        if r.t_s >= run.judge_from_s {
-            win += 1;
-            for k in 0..n_agents {
-                for j in 0..4 {
-                    let v = r.true_rad[k][j];
-                    sum2[k][j] += v * v;
-                    maxa[k][j] = maxa[k][j].max(v.abs());
-                }
-            }
-            peaks.push(r.i_a.iter().fold(0.0, |m: f64, v| m.max(v.abs())));
-        }
-        if status == TickStatus::Off {
-            break;
-        }
-    }
+    let mut judge = Judge {
+        rt,
+        keep: &mut keep,
+        judge_from_s: run.judge_from_s,
+        sum2: vec![[0.0f64; 4]; n_agents],
+        maxa: vec![[0.0f64; 4]; n_agents],
+        fell: vec![false; n_agents],
+        peaks: Vec::with_capacity(steps),
+        coil_max: vec![0.0f64; n_coils],
+        saturated_ticks: 0,
+        win: 0,
+        peak_i2t: 0.0,
+    };
+    // the judge never halts: the run ends at the duration or when the coils are off
+    let _ = crate::runtime::driver::lockstep(&mut judge, steps);
+    let Judge {
+        mut rt,
+        sum2,
+        maxa,
+        fell,
+        mut peaks,
+        coil_max,
+        saturated_ticks,
+        win,
+        peak_i2t,
+        ..
+    } = judge;
     let end_s = rt.time_s();
     let stopped_early = rt.safety().stop_reason().is_some();
     rt.shutdown(StopReason::Completed);
