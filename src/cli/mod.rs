@@ -77,15 +77,30 @@ impl From<crate::allocation::AllocationError> for CliError {
 struct Cli {
     /// Calibrations folder (systems/, agents/, setups/, msrl/) searched before the checkout's
     /// and the bundled ones (also `EMNS_CALIBRATIONS`; `emns paths` prints the order).
-    #[arg(long, global = true, value_name = "DIR")]
+    #[arg(
+        long,
+        global = true,
+        value_name = "DIR",
+        help_heading = "Where files are found"
+    )]
     calibrations: Option<std::path::PathBuf>,
     /// Experiment-library folder searched for `emns/<name>` imports before the checkout's
     /// `stdlib/` and the bundled one (also `EMNS_STDLIB`).
-    #[arg(long, global = true, value_name = "DIR")]
+    #[arg(
+        long,
+        global = true,
+        value_name = "DIR",
+        help_heading = "Where files are found"
+    )]
     stdlib: Option<std::path::PathBuf>,
     /// Folder of the stores (warm starts, gravity offsets); default `EMNS_STATE_DIR`, else the
     /// user's data folder (`~/.local/share/emns/state` on Linux).
-    #[arg(long, global = true, value_name = "DIR")]
+    #[arg(
+        long,
+        global = true,
+        value_name = "DIR",
+        help_heading = "Where files are found"
+    )]
     state_dir: Option<std::path::PathBuf>,
     #[command(subcommand)]
     command: Command,

@@ -10,6 +10,7 @@ pub mod mocap;
 pub mod protocol;
 #[cfg(feature = "ros")]
 pub mod ros;
+pub mod spec;
 pub mod udp;
 
 use crate::config::setup::Setup;

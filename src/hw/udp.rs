@@ -61,17 +61,9 @@ impl UdpConfig {
             stale_s: 4.0 * period_s,
             connect_timeout_s: 3.0,
         };
-        let ms = |k: &str, v: &str| -> Result<f64, String> {
-            v.parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite() && *x > 0.0)
-                .ok_or_else(|| format!("udp rig: {k}={v} is not a positive number of ms"))
-        };
-        for part in spec.split(',').filter(|p| !p.trim().is_empty()) {
-            let (k, v) = part.split_once('=').ok_or_else(|| {
-                format!("udp rig: `{part}` — write key=value (driver=HOST:PORT,mocap=PORT)")
-            })?;
-            let (k, v) = (k.trim(), v.trim());
+        const RIG: &str = "udp rig";
+        let ms = |k: &str, v: &str| super::spec::positive(RIG, k, v, " of ms");
+        for (k, v) in super::spec::pairs(RIG, spec, "driver=HOST:PORT,mocap=PORT")? {
             match k {
                 "driver" => driver = Some(resolve(v, "driver")?),
                 "mocap" => {
@@ -94,8 +86,18 @@ impl UdpConfig {
                 "stale_ms" => c.stale_s = 1e-3 * ms(k, v)?,
                 "connect_s" => c.connect_timeout_s = ms(k, v)?,
                 _ => {
-                    return Err(format!(
-                        "udp rig: unknown key `{k}` — known: driver, mocap, timeout_ms, link_ms, max_latency_ms, stale_ms, connect_s"
+                    return Err(super::spec::unknown(
+                        RIG,
+                        k,
+                        &[
+                            "driver",
+                            "mocap",
+                            "timeout_ms",
+                            "link_ms",
+                            "max_latency_ms",
+                            "stale_ms",
+                            "connect_s",
+                        ],
                     ))
                 }
             }

@@ -65,17 +65,10 @@ impl RosConfig {
             max_latency_s: 4.0 * period_s,
             connect_timeout_s: 5.0,
         };
-        let num = |k: &str, v: &str| -> Result<f64, String> {
-            v.parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite() && *x > 0.0)
-                .ok_or_else(|| format!("ros1 rig: {k}={v} is not a positive number"))
-        };
-        for part in spec.split(',').filter(|p| !p.trim().is_empty()) {
-            let (k, v) = part.split_once('=').ok_or_else(|| {
-                format!("ros1 rig: `{part}` — write key=value (master=http://HOST:11311)")
-            })?;
-            match (k.trim(), v.trim()) {
+        const RIG: &str = "ros1 rig";
+        let num = |k: &str, v: &str| super::spec::positive(RIG, k, v, "");
+        for (k, v) in super::spec::pairs(RIG, spec, "master=http://HOST:11311")? {
+            match (k, v) {
                 ("master", v) => {
                     if !v.starts_with("http://") {
                         return Err(format!(
@@ -88,8 +81,10 @@ impl RosConfig {
                 ("max_latency_ms", v) => c.max_latency_s = 1e-3 * num("max_latency_ms", v)?,
                 ("connect_s", v) => c.connect_timeout_s = num("connect_s", v)?,
                 (k, _) => {
-                    return Err(format!(
-                        "ros1 rig: unknown key `{k}` — known: master, stale_ms, max_latency_ms, connect_s"
+                    return Err(super::spec::unknown(
+                        RIG,
+                        k,
+                        &["master", "stale_ms", "max_latency_ms", "connect_s"],
                     ))
                 }
             }
