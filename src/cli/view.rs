@@ -7,7 +7,7 @@ use super::window::WindowArgs;
 use super::CliError;
 use crate::record::reader::{field, numbers, Log};
 use crate::record::schema as sch;
-use crate::runtime::sample::{EventKind, RunEvent, TickSample};
+use crate::runtime::sample::{EventKind, RunEvent, SafetyLevel, TickSample};
 use crate::tui::model::RunInfo;
 use crate::tui::playback::{Frame, Playback, MAX_FRAMES};
 use std::collections::VecDeque;
@@ -44,15 +44,6 @@ fn policy_name(name: &str) -> &'static str {
     crate::allocation::SaturationPolicy::from_name(name).map_or("", |p| p.name())
 }
 
-fn safety_code(state: &str) -> u8 {
-    match state {
-        "normal" => 0,
-        "holding" => 1,
-        "ramp_down" => 2,
-        _ => 3,
-    }
-}
-
 fn fill_array(dst: &mut [f64], v: &serde_json::Value, key: &str) {
     if let Some(xs) = numbers(v, key) {
         for (d, x) in dst.iter_mut().zip(xs) {
@@ -81,7 +72,7 @@ pub fn load(log: &Log) -> Result<Playback, CliError> {
         topics.push(sch::agent_control(n));
     }
     // the safety state is recorded every few ticks and at every event
-    let mut safety: Vec<(f64, u8, f64)> = Vec::new();
+    let mut safety: Vec<(f64, SafetyLevel, f64)> = Vec::new();
     let mut events: Vec<RunEvent> = Vec::new();
     let mut side = Vec::new();
     for t in [sch::SAFETY, sch::EVENTS, sch::SCRIPT_LOG] {
@@ -106,7 +97,7 @@ pub fn load(log: &Log) -> Result<Playback, CliError> {
             sch::SAFETY => {
                 safety.push((
                     t,
-                    safety_code(&s("state")),
+                    SafetyLevel::from_name(&s("state")),
                     field(&v, "thermal_max").unwrap_or(0.0),
                 ));
                 let text = s("event");

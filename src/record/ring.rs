@@ -11,7 +11,7 @@
 
 use crate::allocation::saturation::POLICY_NAMES;
 use crate::allocation::STRATEGY_NAMES;
-use crate::runtime::sample::TickSample;
+use crate::runtime::sample::{SafetyLevel, TickSample};
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
 const HEADER_WORDS: usize = 15;
@@ -118,7 +118,7 @@ impl Ring {
             | u64::from(s.field_paradigm) << 1
             | u64::from(s.infeasible) << 2
             | u64::from(s.overrun) << 3
-            | u64::from(s.safety_state) << 8;
+            | u64::from(s.safety_state.code()) << 8;
         c.put_u(s.tick);
         c.put(s.t_s);
         c.put_u(flags);
@@ -186,7 +186,7 @@ impl Ring {
         out.field_paradigm = flags & 2 != 0;
         out.infeasible = flags & 4 != 0;
         out.overrun = flags & 8 != 0;
-        out.safety_state = (flags >> 8) as u8;
+        out.safety_state = SafetyLevel::from_code((flags >> 8) as u8);
         out.strategy = id_name(&STRATEGY_NAMES, c.get_u());
         out.policy = id_name(&POLICY_NAMES, c.get_u());
         out.shadow = id_name(&STRATEGY_NAMES, c.get_u());
@@ -244,7 +244,7 @@ mod tests {
             policy: "box",
             shadow: "",
             norm2_a: 0.25,
-            safety_state: 2,
+            safety_state: SafetyLevel::RampDown,
             overrun: true,
             ..TickSample::default()
         };
@@ -267,7 +267,7 @@ mod tests {
         assert!(out.agents[0].field_t[1].is_nan());
         assert_eq!(out.cmd_a[7], -1.5);
         assert!(out.saturated[3] && out.overrun && out.controlling);
-        assert_eq!(out.safety_state, 2);
+        assert_eq!(out.safety_state, SafetyLevel::RampDown);
         assert!(r.push(&s), "room again");
     }
 }

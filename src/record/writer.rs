@@ -518,8 +518,6 @@ fn put(w: &mut McapWriter, c: &mut Chan, t_s: f64, data: &[u8]) -> mcap::McapRes
     )
 }
 
-const SAFETY_STATES: [&str; 4] = ["normal", "holding", "ramp_down", "off"];
-
 fn write_tick(
     w: &mut McapWriter,
     ch: &mut Channels,
@@ -626,7 +624,7 @@ fn write_tick(
         buf.message(&proto::SAFETY)
             .time("timestamp", t)
             .num("t_s", t)
-            .str("state", SAFETY_STATES[s.safety_state.min(3) as usize])
+            .str("state", s.safety_state.name())
             .num("thermal_max", s.thermal_max)
             .str("event", "")
             .end();
@@ -774,7 +772,7 @@ fn write_loop(
             sum.messages += write_tick(&mut w, &mut ch, &sample, &mut buf).map_err(err)?;
             sum.ticks += 1;
             ticks_in_part += 1;
-            last_state = SAFETY_STATES[sample.safety_state.min(3) as usize];
+            last_state = sample.safety_state.name();
             if sample.thermal_max.is_finite() {
                 last_thermal = sample.thermal_max;
             }

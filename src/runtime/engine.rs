@@ -14,7 +14,7 @@ use super::backend::{Backend, Measurement, SimBackend};
 use super::command::{Command, CommandError};
 use super::controller::{Controller, LoopConfig, LoopError, TickRecord};
 use super::safety::{SafetyConfig, SafetyMonitor, SafetyState, StopReason};
-use super::sample::{EventKind, RecordSink, RunEvent, TickSample};
+use super::sample::{EventKind, RecordSink, RunEvent, SafetyLevel, TickSample};
 use crate::config::setup::Setup;
 use crate::magnetics::FieldModel;
 use crate::sim::rig::{Rig, SimOptions};
@@ -334,10 +334,10 @@ impl Runtime {
         };
         s.shadow_norm2_a = self.record.shadow_norm2_a;
         s.safety_state = match self.safety.state() {
-            SafetyState::Normal => 0,
-            SafetyState::Holding { .. } => 1,
-            SafetyState::RampDown { .. } => 2,
-            SafetyState::Off => 3,
+            SafetyState::Normal => SafetyLevel::Normal,
+            SafetyState::Holding { .. } => SafetyLevel::Holding,
+            SafetyState::RampDown { .. } => SafetyLevel::RampDown,
+            SafetyState::Off => SafetyLevel::Off,
         };
         s.thermal_max = self
             .safety

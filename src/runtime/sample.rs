@@ -5,6 +5,64 @@
 
 use crate::magnetics::mpem::MAX_COILS;
 
+/// The safety monitor's state as a tick reports it — the one type from the tick to the
+/// recording (`/safety` `state`: its [`SafetyLevel::name`]), the ring's packed flags
+/// ([`SafetyLevel::code`]) and the live view.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SafetyLevel {
+    /// Controlling.
+    #[default]
+    Normal,
+    /// Holding the last command (a stale measurement).
+    Holding,
+    /// Ramping the coils down.
+    RampDown,
+    /// Coils at zero.
+    Off,
+}
+
+impl SafetyLevel {
+    /// Every level, in code order.
+    pub const ALL: [SafetyLevel; 4] = [
+        SafetyLevel::Normal,
+        SafetyLevel::Holding,
+        SafetyLevel::RampDown,
+        SafetyLevel::Off,
+    ];
+
+    /// The name a recording stores (`normal`, `holding`, `ramp_down`, `off`).
+    pub fn name(self) -> &'static str {
+        match self {
+            SafetyLevel::Normal => "normal",
+            SafetyLevel::Holding => "holding",
+            SafetyLevel::RampDown => "ramp_down",
+            SafetyLevel::Off => "off",
+        }
+    }
+
+    /// The level a recording's name stands for; an unknown name reads as `Off` (the
+    /// safe reading of a damaged recording).
+    pub fn from_name(name: &str) -> SafetyLevel {
+        Self::ALL
+            .into_iter()
+            .find(|l| l.name() == name)
+            .unwrap_or(SafetyLevel::Off)
+    }
+
+    /// A small code for packed formats (0 normal … 3 off).
+    pub fn code(self) -> u8 {
+        self as u8
+    }
+
+    /// The level of a code; anything above 3 reads as `Off`.
+    pub fn from_code(code: u8) -> SafetyLevel {
+        Self::ALL
+            .get(usize::from(code))
+            .copied()
+            .unwrap_or(SafetyLevel::Off)
+    }
+}
+
 /// Agents a sample holds. Smaller than the allocation's capacity on purpose: the sample is
 /// copied across cores every tick, and its size is most of the recorder's cost on the tick
 /// (a recording of a setup with more agents is refused at its start).
@@ -86,8 +144,8 @@ pub struct TickSample {
     pub shadow: &'static str,
     /// Shadow ‖i‖₂ (A; NaN when none).
     pub shadow_norm2_a: f64,
-    /// Safety state: 0 normal, 1 holding, 2 ramping down, 3 off.
-    pub safety_state: u8,
+    /// The safety monitor's state after this tick.
+    pub safety_state: SafetyLevel,
     /// Highest coil thermal level (fraction of the I²t budget).
     pub thermal_max: f64,
     /// Measured period since the previous tick (s; nominal in lockstep).
@@ -123,7 +181,7 @@ impl Default for TickSample {
             infeasible: false,
             shadow: "",
             shadow_norm2_a: f64::NAN,
-            safety_state: 0,
+            safety_state: SafetyLevel::Normal,
             thermal_max: 0.0,
             period_s: 0.0,
             jitter_s: 0.0,
@@ -182,4 +240,22 @@ pub trait RecordSink: Send {
     fn tick(&mut self, s: &TickSample);
     /// One event.
     fn event(&mut self, e: RunEvent);
+}
+
+#[cfg(test)]
+mod safety_level_tests {
+    use super::SafetyLevel;
+
+    #[test]
+    fn names_and_codes_round_trip_and_unknowns_read_as_off() {
+        for l in SafetyLevel::ALL {
+            assert_eq!(SafetyLevel::from_name(l.name()), l);
+            assert_eq!(SafetyLevel::from_code(l.code()), l);
+        }
+        let names: Vec<&str> = SafetyLevel::ALL.iter().map(|l| l.name()).collect();
+        // the names recordings have always carried
+        assert_eq!(names, ["normal", "holding", "ramp_down", "off"]);
+        assert_eq!(SafetyLevel::from_name("exploded"), SafetyLevel::Off);
+        assert_eq!(SafetyLevel::from_code(200), SafetyLevel::Off);
+    }
 }

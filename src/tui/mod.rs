@@ -97,7 +97,7 @@ mod tests {
     fn a_safety_stop_and_a_trip_show_in_the_header_and_the_agent() {
         let mut m = fixture();
         let mut t = m.tick.expect("fixture tick");
-        t.sample.safety_state = 2;
+        t.sample.safety_state = crate::runtime::sample::SafetyLevel::RampDown;
         t.sample.agents[0].active = false;
         t.seq += 1;
         m.ingest_tick(&t);

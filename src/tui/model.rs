@@ -238,12 +238,13 @@ impl ViewModel {
 }
 
 /// The safety state's word.
-pub fn safety_word(state: u8) -> &'static str {
+pub fn safety_word(state: crate::runtime::sample::SafetyLevel) -> &'static str {
+    use crate::runtime::sample::SafetyLevel;
     match state {
-        0 => "normal",
-        1 => "holding",
-        2 => "ramp-down",
-        _ => "off",
+        SafetyLevel::Normal => "normal",
+        SafetyLevel::Holding => "holding",
+        SafetyLevel::RampDown => "ramp-down",
+        SafetyLevel::Off => "off",
     }
 }
 

@@ -6,6 +6,7 @@
 //! focused agent is added. Units: degrees and mN·m on screen (SI inside), currents in A.
 
 use super::model::{safety_word, Dialog, ViewModel, HISTORY_S};
+use crate::runtime::sample::SafetyLevel;
 use ratatui::layout::{Constraint, Direction, Layout, Rect};
 use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
@@ -34,12 +35,12 @@ fn deg(rad: f64) -> String {
 }
 
 /// The safety state's colour.
-pub fn safety_style(state: u8) -> Style {
+pub fn safety_style(state: SafetyLevel) -> Style {
     let c = match state {
-        0 => Color::Green,
-        1 => Color::Yellow,
-        2 => Color::LightRed,
-        _ => Color::Red,
+        SafetyLevel::Normal => Color::Green,
+        SafetyLevel::Holding => Color::Yellow,
+        SafetyLevel::RampDown => Color::LightRed,
+        SafetyLevel::Off => Color::Red,
     };
     Style::new().fg(c).add_modifier(Modifier::BOLD)
 }
@@ -93,7 +94,9 @@ pub fn header(f: &mut Frame, r: Rect, m: &ViewModel) {
     } else {
         m.script_at.clone()
     };
-    let (t, state) = m.sample().map_or((0.0, 0), |s| (s.t_s, s.safety_state));
+    let (t, state) = m
+        .sample()
+        .map_or((0.0, SafetyLevel::Normal), |s| (s.t_s, s.safety_state));
     let mut l1 = vec![
         Span::raw("safety "),
         Span::styled(safety_word(state), safety_style(state)),
@@ -188,7 +191,7 @@ fn sparkline_row(f: &mut Frame, r: Rect, m: &ViewModel, k: usize, pairs: &[(usiz
 fn integrator_word(m: &ViewModel, on: bool) -> &'static str {
     let holding = m
         .sample()
-        .is_some_and(|s| !s.controlling && s.safety_state != 0);
+        .is_some_and(|s| !s.controlling && s.safety_state != SafetyLevel::Normal);
     match (on, holding) {
         (false, _) => "off",
         (true, true) => "held",
