@@ -10,14 +10,14 @@ repo="$(pwd)"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 # the release build's artifacts are reused (same profile, same lock file)
-cargo install --quiet --path . --locked --root "$tmp/root" --target-dir "$repo/target"
-emns="$tmp/root/bin/emns"
-mkdir -p "$tmp/work" "$tmp/home"
+cargo install --quiet --path . --locked --root "$tmp/install" --target-dir "$repo/target"
+emns="$tmp/install/bin/emns"
+mkdir -p "$tmp/work" "$tmp/user"
 cp experiments/octomag_2x3d_circles.rhai "$tmp/work/experiment.rhai"
 before="$(git -C "$repo" status --porcelain --untracked-files=all)"
 cd "$tmp/work"
 run() { env -u EMNS_CALIBRATIONS -u EMNS_STDLIB -u EMNS_EXPERIMENTS -u EMNS_STATE_DIR \
-  -u EMNS_REFERENCE -u XDG_DATA_HOME HOME="$tmp/home" "$emns" "$@"; }
+  -u EMNS_REFERENCE -u XDG_DATA_HOME HOME="$tmp/user" "$emns" "$@"; }
 echo "== emns paths (from an empty directory)"
 run paths | tee paths.txt
 grep -q "^calibrations:" paths.txt
@@ -26,7 +26,7 @@ if grep -E "^  /" paths.txt | grep -v "emns/state" | grep -q .; then
   echo "an on-disk folder was searched from an empty directory"; exit 1
 fi
 grep -q "bundled:/calibrations  \[bundled in the binary\]" paths.txt
-grep -q "$tmp/home/.local/share/emns/state  \[user data folder\]" paths.txt
+grep -q "$tmp/user/.local/share/emns/state  \[user data folder\]" paths.txt
 echo "== emns script experiment.rhai (a copied experiment, with a recording)"
 run script experiment.rhai --record run.mcap --quiet
 echo "== emns simulate --setup octomag-2x3d"
@@ -43,7 +43,7 @@ wait(3.0);
 warmstart::save([a], "install-check");
 RHAI
 run script stores.rhai --quiet
-test -f "$tmp/home/.local/share/emns/state/warmstart-install-check.toml"
+test -f "$tmp/user/.local/share/emns/state/warmstart-install-check.toml"
 echo "== no absolute path of this machine in the recording (every record, decompressed)"
 python3 - run.mcap "$tmp" "$repo" <<'PY'
 import sys
