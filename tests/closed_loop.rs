@@ -6,7 +6,7 @@ mod common;
 
 use emns::allocation::feasibility::{MarginEvaluator, MarginKind};
 use emns::allocation::SaturationPolicy;
-use emns::config::discovery::find_setup;
+use emns::config::setup::find_setup;
 use emns::config::setup::Setup;
 use emns::magnetics::yaml::load_mpem_yaml;
 use emns::magnetics::FieldModel;

@@ -14,9 +14,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("emns-damaged-{}", std::process::id()));
-    std::fs::create_dir_all(&d).expect("tmp");
-    d.join(name)
+    common::scratch_file("damaged", name)
 }
 
 fn s(p: &Path) -> &str {

@@ -42,9 +42,7 @@ unsafe impl GlobalAlloc for MallocLimit {
 #[global_allocator]
 static ALLOCATOR: MallocLimit = MallocLimit;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
+use common::root;
 
 fn inputs(dir: &Path) -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(dir)

@@ -7,7 +7,7 @@ mod common;
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
-use emns::config::discovery::find_setup;
+use emns::config::setup::find_setup;
 use emns::magnetics::yaml::load_mpem_yaml;
 use emns::runtime::telemetry::Telemetry;
 use emns::script::session::Session;

@@ -98,7 +98,7 @@ fn allocation_every_strategy_and_policy_is_heap_free() {
 
 #[test]
 fn the_closed_loop_tick_is_heap_free() {
-    use emns::config::discovery::find_setup;
+    use emns::config::setup::find_setup;
     use emns::runtime::controller::{LoopConfig, RunParadigm};
     use emns::runtime::engine::Runtime;
     use emns::runtime::safety::SafetyConfig;
@@ -183,7 +183,7 @@ fn a_scripted_session_ticks_without_heap_allocation() {
 
 #[test]
 fn the_tick_with_a_live_recorder_does_not_allocate() {
-    use emns::config::discovery::find_setup;
+    use emns::config::setup::find_setup;
     use emns::record::writer::{Recording, RecordingSpec};
     use emns::runtime::controller::{LoopConfig, RunParadigm};
     use emns::runtime::engine::Runtime;
@@ -241,7 +241,7 @@ fn the_tick_with_a_live_recorder_does_not_allocate() {
 /// status per command) and the motion capture (a frame per period).
 #[test]
 fn the_udp_backend_tick_is_heap_free() {
-    use emns::config::discovery::find_setup;
+    use emns::config::setup::find_setup;
     use emns::hw::protocol::{self, Body, Frame, Header, Packet, Status, MAX_COILS, MAX_PACKET};
     use emns::hw::udp::{UdpBackend, UdpConfig};
     use emns::runtime::controller::{Controller, LoopConfig, RunParadigm};
@@ -349,7 +349,7 @@ fn the_udp_backend_tick_is_heap_free() {
 
 #[test]
 fn the_realtime_driver_ticks_without_heap_allocation() {
-    use emns::config::discovery::find_setup;
+    use emns::config::setup::find_setup;
     use emns::runtime::controller::{LoopConfig, RunParadigm};
     use emns::runtime::driver::{realtime, Driven, LoopTiming, RealtimeDriven};
     use emns::runtime::engine::{Runtime, TickStatus};

@@ -3,7 +3,7 @@
 //! `SyntheticBackend` with a constant upright measurement (the shape a log replay takes). `release()` asks the
 //! operator there.
 
-use emns::config::discovery::find_setup;
+use emns::config::setup::find_setup;
 use emns::runtime::backend::SyntheticBackend;
 use emns::runtime::controller::{Controller, LoopConfig, RunParadigm};
 use emns::runtime::engine::Runtime;

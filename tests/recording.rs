@@ -13,9 +13,7 @@ use emns::record::replay;
 use std::path::{Path, PathBuf};
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("emns-rec-{}", std::process::id()));
-    std::fs::create_dir_all(&d).expect("tmp");
-    d.join(name)
+    common::scratch_file("rec", name)
 }
 
 fn script(name: &str, src: &str) -> PathBuf {

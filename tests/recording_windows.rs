@@ -12,9 +12,7 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("emns-win-{}", std::process::id()));
-    std::fs::create_dir_all(&d).expect("tmp");
-    d.join(name)
+    common::scratch_file("win", name)
 }
 
 fn s(p: &Path) -> &str {

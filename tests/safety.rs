@@ -3,7 +3,7 @@
 //! requests (ramp-down; a second request zeroes at once), limits only tightened.
 
 use emns::allocation::SaturationPolicy;
-use emns::config::discovery::find_setup;
+use emns::config::setup::find_setup;
 use emns::config::setup::Setup;
 use emns::magnetics::system::System;
 use emns::runtime::controller::{LoopConfig, RunParadigm};

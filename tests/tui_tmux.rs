@@ -67,10 +67,7 @@ impl Drop for Tmux {
 }
 
 fn tmp(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("emns-tui-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("tmp dir");
-    d
+    common::fresh_dir("tui", tag)
 }
 
 fn start_in_tmux(t: &Tmux, args: &str, exit_file: &Path, cols: u16, rows: u16) {
@@ -356,12 +353,7 @@ impl Drop for Emulator {
     }
 }
 
-fn free_port() -> u16 {
-    std::net::UdpSocket::bind("127.0.0.1:0")
-        .and_then(|s| s.local_addr())
-        .map(|a| a.port())
-        .expect("a free loopback port")
-}
+use common::free_udp_port as free_port;
 
 #[test]
 fn on_the_udp_rig_the_release_prompt_is_in_the_view_and_r_confirms_it() {

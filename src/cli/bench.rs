@@ -57,7 +57,7 @@ fn bench_loop_config() -> crate::runtime::controller::LoopConfig {
 /// (torque control, one-step allocation, both agents released at 0.5 s; the true field is
 /// `model`), wall time per simulated second, the best of 3 runs each.
 fn sim_speed(model: &FieldModel) -> Result<Vec<(String, f64)>, CliError> {
-    use crate::config::discovery::find_setup;
+    use crate::config::setup::find_setup;
     use crate::runtime::engine::Runtime;
     use crate::runtime::safety::SafetyConfig;
     use crate::sim::rig::SimOptions;
@@ -290,7 +290,7 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
     // the full control tick for 2 agents on the OctoMag (estimate, 2× LQRI, A(p) at both
     // magnets, stacked one-step, limits), without the simulated rig
     {
-        use crate::config::discovery::find_setup;
+        use crate::config::setup::find_setup;
         use crate::runtime::backend::Measurement;
         use crate::runtime::controller::Controller;
         use crate::runtime::safety::SafetyConfig;

@@ -1,7 +1,7 @@
 //! `emns rig-emulator`: the simulated rig behind the UDP protocol, as its own process.
 
 use super::CliError;
-use crate::config::discovery::find_setup;
+use crate::config::setup::find_setup;
 use crate::hw::emulator::{run, EmulatorConfig};
 use crate::hw::faults::FaultSpec;
 use crate::magnetics::yaml::load_mpem_yaml;

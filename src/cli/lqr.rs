@@ -2,7 +2,7 @@
 
 use super::CliError;
 use crate::config::discovery::find_agent;
-use crate::config::discovery::find_setup;
+use crate::config::setup::find_setup;
 use crate::control::design::{design_plane, weights_for, PlaneDesign, WeightOverride};
 use crate::plant::linear::ModelInput;
 use crate::runtime::controller::RunParadigm;

@@ -8,7 +8,7 @@ use super::figure::{render, Panel, Series};
 use super::plot::{heatmap_png, line_png};
 use super::CliError;
 use crate::allocation::feasibility::{margin_map, MarginEvaluator, MarginKind};
-use crate::config::discovery::find_setup;
+use crate::config::setup::find_setup;
 use crate::runtime::controller::RunParadigm;
 use crate::script::envelope::Envelope;
 use crate::script::runner::{run_script, RunOptions};

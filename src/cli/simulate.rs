@@ -5,7 +5,7 @@ use super::parse::floats;
 use super::CliError;
 use crate::allocation::saturation::POLICY_NAMES;
 use crate::allocation::SaturationPolicy;
-use crate::config::discovery::find_setup;
+use crate::config::setup::find_setup;
 use crate::config::setup::Setup;
 use crate::magnetics::yaml::load_mpem_yaml;
 use crate::runtime::controller::{LoopConfig, RunParadigm, TickRecord};

@@ -144,7 +144,7 @@ pub fn load(log: &Log) -> Result<Playback, CliError> {
     events.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
     let run = log.meta("emns.run");
     let get = |k: &str| run.and_then(|m| m.get(k)).cloned().unwrap_or_default();
-    let setup = crate::config::discovery::find_setup(&get("setup")).ok();
+    let setup = crate::config::setup::find_setup(&get("setup")).ok();
     // every coil's I²t level, rebuilt tick by tick from the commanded currents with the
     // safety monitor's own model (a recording keeps only the highest level); unknown
     // (NaN) when the setup is not at hand or the recording does not start with the run

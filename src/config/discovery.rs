@@ -1,10 +1,9 @@
-//! Systems, agents and setups by name or path: a name is looked up file by file down the
+//! Systems and agents by name or path (setups: `super::setup::find_setup`, on top of this): a name is looked up file by file down the
 //! calibration search list of [`super::paths`] (flag, environment, checkout, bundled), a
 //! path (anything ending in `.toml`, or an existing file) is loaded as given. Every "not
 //! found" names the flag and lists the names that would work.
 
 use super::paths::{self, Kind};
-use super::setup::Setup;
 use crate::magnetics::system::System;
 use crate::magnetics::yaml::load_mpem_yaml;
 use crate::magnetics::CalibrationError;
@@ -19,15 +18,15 @@ fn is_path(name_or_path: &str) -> bool {
 
 /// One kind of named calibration file: its sub-folder, the flag or key that names it, and
 /// what to suggest after the shipped names.
-struct Named {
-    sub: &'static str,
-    flag: &'static str,
-    also: &'static str,
+pub(super) struct Named {
+    pub(super) sub: &'static str,
+    pub(super) flag: &'static str,
+    pub(super) also: &'static str,
 }
 
 /// `name_or_path` loaded as a path, or as `calibrations/<sub>/<name>.toml` down the search
 /// list; otherwise an error that names the flag and lists the names that would work.
-fn find_named<T>(
+pub(super) fn find_named<T>(
     name_or_path: &str,
     what: Named,
     load: fn(&Path) -> Result<T, CalibrationError>,
@@ -108,27 +107,13 @@ pub fn find_agent(name_or_path: &str) -> Result<Agent, CalibrationError> {
     find_named(name_or_path, what, Agent::load)
 }
 
-/// Resolve a setup name (`calibrations/setups/NAME.toml`) or a path.
-pub fn find_setup(name_or_path: &str) -> Result<Setup, CalibrationError> {
-    let what = Named {
-        sub: "setups",
-        flag: "--setup",
-        also: "",
-    };
-    find_named(name_or_path, what, Setup::load)
-}
-
-/// Names of the shipped setups.
-pub fn shipped_setup_names() -> Vec<String> {
-    paths::names(Kind::Calibrations, "setups", "toml")
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn bundled_names_resolve_and_unknown_names_list_the_known_ones() {
+        use crate::config::setup::find_setup;
         let s = find_setup("octomag-2x3d").expect("ships");
         assert_eq!(s.agents.len(), 2);
         assert_eq!(find_system("navion").expect("ships").coils.len(), 3);

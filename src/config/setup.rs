@@ -378,3 +378,18 @@ impl Setup {
         })
     }
 }
+
+/// Resolve a setup name (`calibrations/setups/NAME.toml`) or a path.
+pub fn find_setup(name_or_path: &str) -> Result<Setup, CalibrationError> {
+    let what = super::discovery::Named {
+        sub: "setups",
+        flag: "--setup",
+        also: "",
+    };
+    super::discovery::find_named(name_or_path, what, Setup::load)
+}
+
+/// Names of the shipped setups.
+pub fn shipped_setup_names() -> Vec<String> {
+    super::paths::names(super::paths::Kind::Calibrations, "setups", "toml")
+}

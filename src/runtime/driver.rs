@@ -189,7 +189,7 @@ pub fn realtime<D: RealtimeDriven>(d: &mut D, cfg: &RtConfig, pace_s: f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::discovery::find_setup;
+    use crate::config::setup::find_setup;
     use crate::runtime::controller::{LoopConfig, RunParadigm};
     use crate::runtime::safety::SafetyConfig;
     use crate::sim::rig::SimOptions;

@@ -504,7 +504,7 @@ mod tests {
     use crate::runtime::controller::RunParadigm;
 
     fn runtime() -> (Setup, Runtime) {
-        let setup = crate::config::discovery::find_setup("octomag-2x3d").expect("ships");
+        let setup = crate::config::setup::find_setup("octomag-2x3d").expect("ships");
         let model = setup.system.field.clone();
         let cfg = LoopConfig::new(RunParadigm::Torque, setup.agents.len());
         let rt = Runtime::new_sim(

@@ -299,7 +299,7 @@ pub fn preflight(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::config::discovery::find_setup;
+    use crate::config::setup::find_setup;
 
     /// The preflight of `paradigm` (its default strategy) at the setup's start poses.
     fn at_start(setup: &Setup, paradigm: RunParadigm) -> Preflight {

@@ -6,7 +6,7 @@ use super::api::Shared;
 use super::engine::{build, render_eval, render_parse, Sources};
 use super::handle::{drain_jobs, Handle, Job, Snapshot};
 use super::session::{LoopTiming, Session};
-use crate::config::discovery::find_setup;
+use crate::config::setup::find_setup;
 use crate::magnetics::yaml::load_mpem_yaml;
 use crate::runtime::driver::{Driven, RealtimeDriven};
 use crate::runtime::engine::{Runtime, TickStatus};

@@ -131,7 +131,7 @@ fn setup_for(
     name: &str,
     params: &[(String, Level)],
 ) -> Result<crate::config::setup::Setup, String> {
-    let mut setup = crate::config::discovery::find_setup(name).map_err(|e| e.to_string())?;
+    let mut setup = crate::config::setup::find_setup(name).map_err(|e| e.to_string())?;
     for (k, l) in params {
         let Some(rest) = k.strip_prefix("setup.") else {
             continue;

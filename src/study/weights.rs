@@ -9,7 +9,7 @@
 //! with the smallest mean p98 coil current over its torque cases (ties: smaller q_α).
 
 use super::simrun::{run_sim, SimOutcome, SimRun};
-use crate::config::discovery::find_setup;
+use crate::config::setup::find_setup;
 use crate::config::setup::Setup;
 use crate::control::design::WeightOverride;
 use crate::runtime::controller::{LoopConfig, RunParadigm};

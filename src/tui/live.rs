@@ -450,7 +450,7 @@ mod tests {
 
     #[test]
     fn the_live_margin_is_the_preflight_at_the_present_pose() {
-        let setup = crate::config::discovery::find_setup("octomag-2x3d").expect("bundled setup");
+        let setup = crate::config::setup::find_setup("octomag-2x3d").expect("bundled setup");
         let cfg = crate::runtime::telemetry::LiveConfig {
             model: setup.system.field.clone(),
             cfg: crate::runtime::controller::LoopConfig::new(

@@ -1,5 +1,6 @@
 //! Shared helpers of the integration tests: the reference data (`reference/`, copied into
-//! the repository with its provenance note), running the binary, CSV reading.
+//! the repository with its provenance note), scratch folders, one-at-a-time locks, loopback
+//! ports, running the binary, CSV reading.
 #![allow(dead_code)]
 
 use std::path::PathBuf;
@@ -18,6 +19,43 @@ pub fn reference_dir() -> Option<PathBuf> {
         dir.display()
     );
     Some(dir)
+}
+
+/// The repository's root (the tests' working directory).
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// `name` inside this test process's scratch folder `$TMPDIR/emns-PREFIX-PID/` (created).
+pub fn scratch_file(prefix: &str, name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("emns-{prefix}-{}", std::process::id()));
+    std::fs::create_dir_all(&d).expect("scratch folder");
+    d.join(name)
+}
+
+/// A fresh, empty folder `$TMPDIR/emns-PREFIX-TAG-PID/` (an older one of the same name is
+/// removed first).
+pub fn fresh_dir(prefix: &str, tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("emns-{prefix}-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("scratch folder");
+    d
+}
+
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// One test at a time within a test binary (tests that share a daemon, ports or the CPU's
+/// real-time budget); a panicked holder does not poison it for the others.
+pub fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// A UDP port on loopback that was free a moment ago.
+pub fn free_udp_port() -> u16 {
+    std::net::UdpSocket::bind("127.0.0.1:0")
+        .and_then(|s| s.local_addr())
+        .map(|a| a.port())
+        .expect("a free loopback port")
 }
 
 /// A calibration shipped in `calibrations/msrl/` (no reference data needed).
