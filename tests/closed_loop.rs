@@ -10,9 +10,10 @@ use emns::config::setup::find_setup;
 use emns::config::setup::Setup;
 use emns::magnetics::yaml::load_mpem_yaml;
 use emns::magnetics::FieldModel;
-use emns::runtime::controller::{LoopConfig, RunParadigm, TickRecord};
+use emns::runtime::controller::{LoopConfig, RunParadigm};
 use emns::runtime::engine::{Runtime, TickStatus};
 use emns::runtime::safety::SafetyConfig;
+use emns::runtime::sample::TickSample;
 use emns::sim::rig::{PivotMove, SimOptions};
 
 fn calibration(file: &str) -> Option<FieldModel> {
@@ -41,7 +42,7 @@ fn run(
     cfg: &LoopConfig,
     opts: SimOptions,
     duration_s: f64,
-) -> Vec<TickRecord> {
+) -> Vec<TickSample> {
     let mut rt = Runtime::new_sim(
         setup,
         model.clone(),
@@ -55,7 +56,7 @@ fn run(
     let mut rows = Vec::with_capacity(n);
     for _ in 0..n {
         let st = rt.tick();
-        rows.push(rt.record().clone());
+        rows.push(*rt.sample());
         if st != TickStatus::Running {
             break;
         }
@@ -72,26 +73,26 @@ struct Judged {
     complete: bool,
 }
 
-fn judge(rows: &[TickRecord], from_s: f64, expected_ticks: usize) -> Judged {
-    let win: Vec<&TickRecord> = rows.iter().filter(|r| r.t_s >= from_s).collect();
-    let na = rows[0].true_rad.len();
+fn judge(rows: &[TickSample], from_s: f64, expected_ticks: usize) -> Judged {
+    let win: Vec<&TickSample> = rows.iter().filter(|r| r.t_s >= from_s).collect();
+    let na = rows[0].n_agents;
     let mx = |k: usize, i: usize| {
         win.iter()
-            .map(|r| r.true_rad[k][i].abs())
+            .map(|r| r.agents[k].true_rad[i].abs())
             .fold(0.0, f64::max)
             .to_degrees()
     };
-    let mut peak: Vec<f64> = win
-        .iter()
-        .map(|r| r.i_a.iter().fold(0.0, |m: f64, v| m.max(v.abs())))
-        .collect();
+    let mut peak: Vec<f64> = win.iter().map(|r| r.peak_measured_a()).collect();
     peak.sort_by(|a, b| a.total_cmp(b));
     Judged {
         max_pend_deg: (0..na).map(|k| mx(k, 2).max(mx(k, 3))).collect(),
         max_act_deg: (0..na).map(|k| mx(k, 0).max(mx(k, 1))).collect(),
         p98_a: peak[((peak.len() as f64) * 0.98) as usize],
         max_a: *peak.last().expect("rows"),
-        sat_ticks: win.iter().filter(|r| r.sat.iter().any(|&s| s)).count(),
+        sat_ticks: win
+            .iter()
+            .filter(|r| r.saturated[..r.n_coils].iter().any(|&s| s))
+            .count(),
         complete: rows.len() == expected_ticks,
     }
 }
@@ -317,9 +318,9 @@ fn e_navion_far_field_run_agrees_with_the_feasibility_margin() {
             fall = fall.or(Some(y));
             break;
         }
-        let r = lp.record();
-        let up = r.true_rad[0][2].abs() < 2f64.to_radians()
-            && r.true_rad[0][3].abs() < 2f64.to_radians();
+        let r = lp.sample();
+        let up = r.agents[0].true_rad[2].abs() < 2f64.to_radians()
+            && r.agents[0].true_rad[3].abs() < 2f64.to_radians();
         let unconstrained = lp.controller().allocation().unconstrained_a[..3]
             .iter()
             .fold(0.0f64, |m, v| m.max(v.abs()));
@@ -327,9 +328,9 @@ fn e_navion_far_field_run_agrees_with_the_feasibility_margin() {
             first_25 = Some((y, up));
         }
         if first_25.is_none() {
-            torques.push(r.output[0][0].abs().max(r.output[0][1].abs()));
+            torques.push(r.agents[0].output[0].abs().max(r.agents[0].output[1].abs()));
         }
-        if fall.is_none() && r.true_rad[0][2].abs() > 0.2 {
+        if fall.is_none() && r.agents[0].true_rad[2].abs() > 0.2 {
             fall = Some(y);
             break;
         }
@@ -394,15 +395,15 @@ fn integrator_removes_the_tilt_offset_and_the_gravity_correction_zeroes_the_pend
     };
     let setup = find_setup("octomag-1x3d").expect("ships");
     let tilt = [0.8f64.to_radians(), 0.0];
-    let mean = |rows: &[TickRecord], i: usize, meas: bool, from: f64| {
+    let mean = |rows: &[TickSample], i: usize, meas: bool, from: f64| {
         let w: Vec<f64> = rows
             .iter()
             .filter(|r| r.t_s >= from)
             .map(|r| {
                 if meas {
-                    r.meas_rad[0][i]
+                    r.agents[0].meas_rad[i]
                 } else {
-                    r.true_rad[0][i]
+                    r.agents[0].true_rad[i]
                 }
             })
             .collect();

@@ -629,28 +629,46 @@ fn emns_killed_over_ros_the_emulators_driver_timeout_zeroes_the_coils() {
     if !have_ros() {
         return;
     }
-    let (_core, uri) = roscore("sigkill");
-    let emu = emulator("octomag-1x3d", "", &uri, "sigkill.emulator");
-    let s = script("sigkill", &one(30.0));
-    // 40 ms staleness as in the circles test: a VM stall must not end the run before the kill
-    let rig = format!("ros1:master={uri},stale_ms=40");
-    let run = emns(
-        &[
-            "script",
-            s.to_str().expect("utf8"),
-            "--rig",
-            &rig,
-            "--operator",
-            "auto",
-        ],
-        &uri,
-        "sigkill.emns",
+    // the kill must meet live currents: a run whose pendulum fell before it (a CI machine's
+    // stall under two real-time processes on two cores, seen once in 2026-12) ended at zero
+    // on its own and tests nothing here — such an attempt is reported and run again (at
+    // most three attempts; each asserts nothing it did not observe)
+    let mut ended_early = Vec::new();
+    for attempt in 1..=3 {
+        let (_core, uri) = roscore(&format!("sigkill{attempt}"));
+        let emu = emulator("octomag-1x3d", "", &uri, &format!("sigkill{attempt}.emulator"));
+        let s = script(&format!("sigkill{attempt}"), &one(30.0));
+        // 40 ms staleness as in the circles test: a VM stall must not end the run before
+        // the kill
+        let rig = format!("ros1:master={uri},stale_ms=40");
+        let mut run = emns(
+            &[
+                "script",
+                s.to_str().expect("utf8"),
+                "--rig",
+                &rig,
+                "--operator",
+                "auto",
+            ],
+            &uri,
+            &format!("sigkill{attempt}.emns"),
+        );
+        std::thread::sleep(Duration::from_secs(4));
+        if run.child.try_wait().ok().flatten().is_some() {
+            eprintln!("attempt {attempt}: the run ended before the kill:\n{}", run.log());
+            ended_early.push(run.log());
+            continue;
+        }
+        run.signal(libc::SIGKILL);
+        let (line, gap_ms) = common::emulator_timeout(|| emu.log(), || run.log());
+        assert!((50.0..=53.0).contains(&gap_ms), "{line}");
+        eprintln!("MEASURED ros sigkill (attempt {attempt}): {line}");
+        return;
+    }
+    panic!(
+        "three runs ended before the kill (the pendulum did not stay up over ROS):\n{}",
+        ended_early.join("\n---\n")
     );
-    std::thread::sleep(Duration::from_secs(4));
-    run.signal(libc::SIGKILL);
-    let (line, gap_ms) = common::emulator_timeout(|| emu.log(), || run.log());
-    assert!((50.0..=53.0).contains(&gap_ms), "{line}");
-    eprintln!("MEASURED ros sigkill: {line}");
 }
 
 #[test]

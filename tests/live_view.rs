@@ -57,8 +57,8 @@ fn pause_freezes_the_schedule_and_resume_continues_where_it_stood() {
     );
     // two seconds at 0.25 Hz would have moved it by half a turn (0.1 rad in β)
     assert!((circle.eval(3.0)[1] - before[1]).abs() > 0.05);
-    let r = s.rt.record();
-    let [phi, theta] = [r.true_rad[0][2], r.true_rad[0][3]];
+    let r = s.rt.sample();
+    let [phi, theta] = [r.agents[0].true_rad[2], r.agents[0].true_rad[3]];
     assert!(
         phi.abs() < 0.02 && theta.abs() < 0.02,
         "the pendulum stays up while paused: φ {phi}, θ {theta}"

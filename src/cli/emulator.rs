@@ -4,7 +4,6 @@ use super::CliError;
 use crate::config::setup::find_setup;
 use crate::hw::emulator::{run, EmulatorConfig};
 use crate::hw::faults::FaultSpec;
-use crate::magnetics::yaml::load_mpem_yaml;
 use std::io::Write;
 use std::net::{SocketAddr, ToSocketAddrs};
 use std::path::PathBuf;
@@ -72,18 +71,10 @@ fn addr(s: &str, what: &str) -> Result<SocketAddr, CliError> {
 
 pub fn run_cmd(a: EmulatorArgs) -> Result<(), CliError> {
     let setup = find_setup(&a.setup).map_err(|e| CliError::input(e.to_string()))?;
-    let true_model = match &a.calibration {
-        Some(c) => load_mpem_yaml(c).map_err(|e| CliError::input(e.to_string()))?,
-        None => setup.system.field.clone(),
-    };
-    if true_model.n_coils() != setup.system.coils.len() {
-        return Err(CliError::input(format!(
-            "the calibration has {} coils but setup {} uses {}",
-            true_model.n_coils(),
-            setup.name,
-            setup.system.coils.len()
-        )));
-    }
+    // the rig's truth: --calibration, else the setup system's field
+    let true_model = crate::config::models::run_models(&setup, a.calibration.as_deref(), None)
+        .map_err(CliError::input)?
+        .controller;
     if !(a.physics_hz.is_finite() && (100.0..=20_000.0).contains(&a.physics_hz)) {
         return Err(CliError::input("--physics-hz: between 100 and 20000"));
     }

@@ -6,9 +6,9 @@ use super::CliError;
 use crate::record::reader::{field, numbers, Log};
 use crate::record::replay;
 use crate::record::schema as sch;
-use crate::runtime::controller::{RunParadigm, TickRecord};
 use std::collections::VecDeque;
 use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -376,173 +376,33 @@ pub struct ExportArgs {
     channels: Vec<String>,
 }
 
-/// What a recording's ticks are: agent names, coils, paradigm, and the number of ticks
-/// every per-tick channel has.
-pub struct TickShape {
-    /// Agent names (setup order).
-    pub names: Vec<String>,
-    /// Coils (entries of the first command).
-    pub n_coils: usize,
-    /// The paradigm of the last tick (its CSV columns).
-    pub paradigm: RunParadigm,
-    /// Ticks (the shortest per-tick channel).
-    pub ticks: usize,
-}
-
-/// The ticks of a recording as `TickRecord`s (the CSV rows), streamed: a short pass for the
-/// shape (coils from the first command, paradigm from the last aligned control), then one
-/// aligned pass that hands each row to `row`. Memory does not grow with the recording.
-fn tick_topics(names: &[String]) -> Vec<String> {
-    let mut topics = vec![
-        sch::COILS_COMMAND.to_string(),
-        sch::COILS_MEASURED.to_string(),
-        sch::ALLOCATION.to_string(),
-    ];
-    for n in names {
-        topics.push(sch::agent_state(n));
-    }
-    for n in names {
-        topics.push(sch::agent_control(n));
-    }
-    topics
-}
-
-/// The shape of a recording's ticks: a short pass over the commands and the first agent's
-/// controls (coils from the first command, paradigm from the last aligned control).
-pub fn tick_shape(log: &Log) -> Result<TickShape, CliError> {
-    let e = |e: crate::record::reader::ReadError| CliError::input(e.to_string());
-    let names = log.agent_names();
-    let topics = tick_topics(&names);
-    for t in &topics {
-        log.require(t).map_err(e)?;
-    }
-    let ticks = topics.iter().map(|t| log.count_of(t)).min().unwrap_or(0);
-    // the shape: the first command's coils and the last aligned control's paradigm
-    let mut n_coils = None;
-    let mut field_paradigm = false;
-    let mut shape_topics = vec![sch::COILS_COMMAND.to_string()];
-    if let Some(n) = names.first() {
-        shape_topics.push(sch::agent_control(n));
-    }
-    let mut controls_seen = 0usize;
-    log.scan(&shape_topics, |k, m| {
-        if k == 0 {
-            if n_coils.is_none() {
-                n_coils = Some(numbers(&m, "currents_a").map_or(0, |v| v.len()));
-            }
-        } else {
-            if controls_seen + 1 == ticks {
-                field_paradigm = m.get("paradigm").and_then(|p| p.as_str()) == Some("field");
-            }
-            controls_seen += 1;
-        }
-        Ok(())
-    })
-    .map_err(e)?;
-    let n_coils = n_coils.unwrap_or(0);
-    let paradigm = if field_paradigm {
-        RunParadigm::Field(0.0)
-    } else {
-        RunParadigm::Torque
-    };
-    Ok(TickShape {
-        names,
-        n_coils,
-        paradigm,
-        ticks,
-    })
-}
-
-/// The ticks of a recording as `TickRecord`s (the CSV rows), streamed: one aligned pass
-/// that hands each row to `row`. Memory does not grow with the recording.
-pub fn for_each_tick(
-    log: &Log,
-    shape: &TickShape,
-    mut row: impl FnMut(TickRecord) -> Result<(), CliError>,
-) -> Result<(), CliError> {
-    let e = |e: crate::record::reader::ReadError| CliError::input(e.to_string());
-    let (n_coils, ticks) = (shape.n_coils, shape.ticks);
-    let topics = tick_topics(&shape.names);
-    // every row has n_coils entries whatever a (damaged) message holds: missing ones are NaN
-    let arr = |v: &serde_json::Value, k: &str| {
-        let mut x = numbers(v, k).unwrap_or_default();
-        x.resize(n_coils, f64::NAN);
-        x
-    };
-    let ang = |m: &serde_json::Value, k: &str| -> [f64; 4] {
-        ["alpha", "beta", "phi", "theta"].map(|a| field(m, &format!("{k}.{a}")).unwrap_or(f64::NAN))
-    };
-    let na = shape.names.len();
-    let mut failed: Option<CliError> = None;
-    log.aligned(&topics, |i, r| {
-        if i >= ticks {
-            return Ok(());
-        }
-        let (cmd, meas, alloc) = (&r[0], &r[1], &r[2]);
-        let (states, controls) = (&r[3..3 + na], &r[3 + na..3 + 2 * na]);
-        let mut sat: Vec<bool> = alloc
-            .get("saturated")
-            .and_then(|a| a.as_array())
-            .map(|a| a.iter().map(|b| b.as_bool().unwrap_or(false)).collect())
-            .unwrap_or_else(|| vec![false; n_coils]);
-        sat.resize(n_coils, false);
-        let rec = TickRecord {
-            t_s: field(cmd, "t_s").unwrap_or(f64::NAN),
-            true_rad: states.iter().map(|s| ang(s, "true_rad")).collect(),
-            meas_rad: states.iter().map(|s| ang(s, "measured_rad")).collect(),
-            output: controls
-                .iter()
-                .map(|c| {
-                    [
-                        field(c, "u_alpha").unwrap_or(f64::NAN),
-                        field(c, "u_beta").unwrap_or(f64::NAN),
-                    ]
-                })
-                .collect(),
-            i_cmd_a: arr(cmd, "currents_a"),
-            i_a: arr(meas, "currents_a"),
-            sat,
-            norm2_a: field(alloc, "norm2_a").unwrap_or(f64::NAN),
-            shadow_norm2_a: field(alloc, "shadow_norm2_a").unwrap_or(f64::NAN),
-        };
-        if failed.is_none() {
-            if let Err(err) = row(rec) {
-                failed = Some(err);
-            }
-        }
-        Ok(())
-    })
-    .map_err(e)?;
-    match failed {
-        Some(err) => Err(err),
-        None => Ok(()),
-    }
-}
-
 pub fn export(a: ExportArgs) -> Result<(), CliError> {
-    use std::io::Write as _;
     let log = a.window.open(&a.log)?;
     if !a.channels.is_empty() {
         check_channels(&log, &a.channels)?;
         return super::export_channels::export(&log, &a.channels, &a.csv);
     }
-    let werr =
-        |e: std::io::Error| CliError::input(format!("{}: cannot write: {e}", a.csv.display()));
-    let file = std::fs::File::create(&a.csv).map_err(werr)?;
-    let mut w = std::io::BufWriter::with_capacity(1 << 20, file);
-    let shape = tick_shape(&log)?;
-    let (na, nc, paradigm) = (shape.names.len(), shape.n_coils, shape.paradigm);
-    w.write_all(super::simulate::csv_header(&shape.names, nc, paradigm).as_bytes())
-        .map_err(werr)?;
-    let mut line = String::new();
-    let mut n_rows = 0usize;
-    for_each_tick(&log, &shape, |r| {
-        line.clear();
-        super::simulate::csv_row(&mut line, &r, na, nc, paradigm);
-        n_rows += 1;
-        w.write_all(line.as_bytes()).map_err(werr)
-    })?;
-    w.flush().map_err(werr)?;
+    let rerr = |e: crate::record::reader::ReadError| CliError::input(e.to_string());
+    let shape = crate::record::ticks::shape(&log).map_err(rerr)?;
+    let mut csv = crate::record::csv::CsvWriter::create(
+        &a.csv,
+        &shape.names,
+        shape.n_coils,
+        shape.field_paradigm,
+    )
+    .map_err(CliError::input)?;
+    let mut failed = None;
+    crate::record::ticks::for_each_tick(&log, &shape, |r| {
+        if failed.is_none() {
+            failed = csv.push(r).err();
+        }
+        Ok(())
+    })
+    .map_err(rerr)?;
+    if let Some(e) = failed {
+        return Err(CliError::input(e));
+    }
+    let n_rows = csv.finish().map_err(CliError::input)?;
     println!(
         "{}: {} ticks, {} agents, {} coils",
         a.csv.display(),
@@ -720,7 +580,6 @@ pub fn stream_replay(
 
 /// `emns replay`: the statistics, and the CSV written row by row.
 pub fn replay_cmd(a: ReplayArgs) -> Result<(), CliError> {
-    use std::io::Write as _;
     let log = a.window.open(&a.log)?;
     let mut csv: Option<std::io::BufWriter<std::fs::File>> = None;
     let mut line = String::new();

@@ -103,7 +103,10 @@ fn run_experiment_recorded(name: &str, record: Option<PathBuf>) -> Result<Script
                 .as_deref()
                 .unwrap_or(&[])
                 .iter()
-                .map(|r| (r.t_s, r.i_a.clone(), r.norm2_a, r.shadow_norm2_a))
+                .map(|r| {
+                    let i_a = r.meas_a[..r.n_coils].to_vec();
+                    (r.t_s, i_a, r.command_norm2_a(), r.shadow_norm2_a)
+                })
                 .collect();
             Scripted {
                 passed: code == 0,

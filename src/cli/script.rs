@@ -210,10 +210,22 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
         .session
         .local(|g| -> Result<usize, CliError> {
             if let (Some(path), Some(rows)) = (&a.csv, &g.rows) {
-                let text = super::simulate::csv_text(&g.setup, g.loop_cfg.paradigm, rows);
-                std::fs::write(path, text).map_err(|e| {
-                    CliError::input(format!("{}: cannot write: {e}", path.display()))
-                })?;
+                let field = matches!(
+                    g.loop_cfg.paradigm,
+                    crate::runtime::controller::RunParadigm::Field(_)
+                );
+                let names: Vec<String> = g.setup.agents.iter().map(|a| a.name.clone()).collect();
+                let mut csv = crate::record::csv::CsvWriter::create(
+                    path,
+                    &names,
+                    g.setup.system.coils.len(),
+                    field,
+                )
+                .map_err(CliError::input)?;
+                for r in rows {
+                    csv.push(r).map_err(CliError::input)?;
+                }
+                csv.finish().map_err(CliError::input)?;
             }
             let passed = g.expects.iter().filter(|e| e.passed).count();
             let failed = g.expects.len() - passed;

@@ -7,12 +7,10 @@ use crate::allocation::saturation::POLICY_NAMES;
 use crate::allocation::SaturationPolicy;
 use crate::config::setup::find_setup;
 use crate::config::setup::Setup;
-use crate::magnetics::yaml::load_mpem_yaml;
-use crate::runtime::controller::{LoopConfig, RunParadigm, TickRecord};
+use crate::runtime::controller::{LoopConfig, RunParadigm};
 use crate::runtime::engine::{Runtime, TickStatus};
 use crate::runtime::safety::{SafetyConfig, SafetyEvent, SafetyState, StopReason};
 use crate::sim::rig::{PivotMove, Push, SimOptions};
-use std::fmt::Write as _;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -123,31 +121,13 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     a.split.split(a.record.is_some())?;
     a.split.encoding(a.record.is_some())?;
     let setup = find_setup(&a.setup)?;
-    let ctrl_model = match &a.calibration {
-        Some(c) => {
-            let m = load_mpem_yaml(c)?;
-            if m.n_coils() != setup.system.coils.len() {
-                return Err(CliError::input(format!("{}: {} coils, but setup {} uses system {} with {} coils — pass that system's calibration", c.display(), m.n_coils(), setup.name, setup.system.name, setup.system.coils.len())));
-            }
-            m
-        }
-        None => setup.system.field.clone(),
-    };
-    let true_model = match &a.true_calibration {
-        Some(c) => {
-            let m = load_mpem_yaml(c)?;
-            if m.n_coils() != ctrl_model.n_coils() {
-                return Err(CliError::input(format!(
-                    "{}: {} coils, the controller's model has {}",
-                    c.display(),
-                    m.n_coils(),
-                    ctrl_model.n_coils()
-                )));
-            }
-            m
-        }
-        None => ctrl_model.clone(),
-    };
+    let models = crate::config::models::run_models(
+        &setup,
+        a.calibration.as_deref(),
+        a.true_calibration.as_deref(),
+    )
+    .map_err(CliError::input)?;
+    let (ctrl_model, true_model) = (models.controller, models.truth);
     if !(a.duration.is_finite() && a.duration > 0.0 && a.duration <= 3600.0) {
         return Err(CliError::input(format!(
             "--duration {}: give 0 < S ≤ 3600 seconds",
@@ -165,13 +145,6 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
             RunParadigm::Field(a.field_t)
         }
     };
-    let allocation = a.allocation.clone().unwrap_or_else(|| {
-        if paradigm == RunParadigm::Torque {
-            "one_step".into()
-        } else {
-            "field_alignment".into()
-        }
-    });
     let saturation = SaturationPolicy::from_name(&a.saturation).ok_or_else(|| {
         CliError::input(format!(
             "--saturation {}: use one of {}",
@@ -254,19 +227,18 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         driver_delay_periods: a.driver_delay_periods,
         ..SimOptions::default()
     };
-    let cfg = LoopConfig {
-        paradigm,
-        allocation,
-        saturation,
-        integrator_until_s: if a.no_integrator {
-            None
-        } else {
-            Some(a.integrator_until.unwrap_or(f64::INFINITY))
-        },
-        gravity_offset_rad: vec![offset; n_agents],
-        weights: Default::default(),
-        velocity_cutoff_hz: None,
+    // the paradigm's defaults (strategy, weights, raw velocities), then the flags
+    let mut cfg = LoopConfig::new(paradigm, n_agents);
+    if let Some(strategy) = &a.allocation {
+        cfg.allocation = strategy.clone();
+    }
+    cfg.saturation = saturation;
+    cfg.integrator_until_s = if a.no_integrator {
+        None
+    } else {
+        Some(a.integrator_until.unwrap_or(f64::INFINITY))
     };
+    cfg.gravity_offset_rad = vec![offset; n_agents];
     let ctrl_for_hash = ctrl_model.clone();
     let mut rt = Runtime::new_sim(
         &setup,
@@ -334,7 +306,32 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         None => None,
     };
     let steps = (a.duration / rt.period_s()).round() as usize;
-    let rows: Vec<TickRecord> = Vec::with_capacity(steps);
+    let judge_from_s = a
+        .judge_from
+        .unwrap_or(release.iter().cloned().fold(0.0, f64::max) + 4.5);
+    let judgement = crate::study::simrun::Judgement::new(
+        n_agents,
+        setup.system.coils.len(),
+        judge_from_s,
+        steps,
+    );
+    // the CSV is written as the run goes (memory does not grow with the run)
+    let csv = match &a.csv {
+        Some(path) => Some(
+            crate::record::csv::CsvWriter::create(
+                path,
+                &setup
+                    .agents
+                    .iter()
+                    .map(|g| g.name.clone())
+                    .collect::<Vec<_>>(),
+                setup.system.coils.len(),
+                matches!(paradigm, RunParadigm::Field(_)),
+            )
+            .map_err(|e| CliError::input(format!("{e} — check --csv")))?,
+        ),
+        None => None,
+    };
     // --tui: the view beside the run, the ticks paced at --speed × real time; q and z
     // take the Ctrl-C paths (flags checked between ticks)
     let flags = super::script::install_ctrl_c();
@@ -362,7 +359,9 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     // the real-time driver paced at --speed × real time, a plain thread (no privileges)
     let mut run = SimulateRun {
         rt,
-        rows,
+        judgement,
+        csv,
+        csv_error: None,
         flags,
         steps,
         ticks: 0,
@@ -379,7 +378,13 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         run.stop(reason);
     }
     // every path out of a run ends with the coils at zero
-    let SimulateRun { mut rt, rows, .. } = run;
+    let SimulateRun {
+        mut rt,
+        judgement,
+        csv,
+        csv_error,
+        ..
+    } = run;
     rt.shutdown(StopReason::Completed);
     if let Some(v) = view {
         if let Err(e) = v.finish() {
@@ -402,18 +407,14 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
             .map_err(|e| CliError::input(e.to_string()))?;
         println!("{}", super::record_args::report(&r));
     }
-    if let Some(path) = &a.csv {
-        std::fs::write(path, csv_text(&setup, paradigm, &rows)).map_err(|e| {
-            CliError::input(format!(
-                "{}: cannot write: {e} — check --csv",
-                path.display()
-            ))
-        })?;
+    if let Some(e) = csv_error {
+        return Err(CliError::input(format!("{e} — check --csv")));
     }
-    let judge = a
-        .judge_from
-        .unwrap_or(release.iter().cloned().fold(0.0, f64::max) + 4.5);
-    print!("{}", summary(&setup, &rows, judge));
+    if let Some(w) = csv {
+        w.finish()
+            .map_err(|e| CliError::input(format!("{e} — check --csv")))?;
+    }
+    print!("{}", judgement.summary(&setup));
     for line in describe_run(&rt.safety().events, &setup) {
         println!("safety: {line}");
     }
@@ -437,7 +438,10 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
 /// record for the CSV and the summary.
 struct SimulateRun {
     rt: Runtime,
-    rows: Vec<TickRecord>,
+    judgement: crate::study::simrun::Judgement,
+    csv: Option<crate::record::csv::CsvWriter>,
+    /// The first failed CSV write (the run goes on; the command fails at the end).
+    csv_error: Option<String>,
     flags: (
         std::sync::Arc<std::sync::atomic::AtomicBool>,
         std::sync::Arc<std::sync::atomic::AtomicBool>,
@@ -486,7 +490,14 @@ impl crate::runtime::driver::Driven for SimulateRun {
         Ok(())
     }
     fn after_tick(&mut self, _status: TickStatus) -> Result<(), StopReason> {
-        self.rows.push(self.rt.record().clone());
+        let sample = self.rt.sample();
+        self.judgement.push(sample);
+        if let Some(w) = &mut self.csv {
+            if let Err(e) = w.push(sample) {
+                self.csv_error.get_or_insert(e);
+                self.csv = None;
+            }
+        }
         Ok(())
     }
 }
@@ -509,134 +520,4 @@ pub fn describe_run(events: &[SafetyEvent], setup: &Setup) -> Vec<String> {
             .map(|a| a.name.clone())
             .unwrap_or_else(|| k.to_string())
     })
-}
-
-/// CSV of the run (contract columns).
-pub fn csv_text(setup: &Setup, paradigm: RunParadigm, rows: &[TickRecord]) -> String {
-    let names: Vec<String> = setup.agents.iter().map(|a| a.name.clone()).collect();
-    csv_text_named(&names, setup.system.coils.len(), paradigm, rows)
-}
-
-/// CSV of a run from agent names and the number of coils (also `emns export`).
-pub fn csv_text_named(
-    agents: &[String],
-    n_coils: usize,
-    paradigm: RunParadigm,
-    rows: &[TickRecord],
-) -> String {
-    let mut s = csv_header(agents, n_coils, paradigm);
-    for r in rows {
-        csv_row(&mut s, r, agents.len(), n_coils, paradigm);
-    }
-    s
-}
-
-/// The CSV's header line (with its newline).
-pub fn csv_header(agents: &[String], n_coils: usize, paradigm: RunParadigm) -> String {
-    let mut s = String::from("t");
-    let outs = if paradigm == RunParadigm::Torque {
-        ["tau_x", "tau_y"]
-    } else {
-        ["u_alpha", "u_beta"]
-    };
-    for a in agents {
-        for c in ["alpha", "beta", "phi", "theta"] {
-            let _ = write!(s, ",{a}.{c}");
-        }
-        for c in ["alpha", "beta", "phi", "theta"] {
-            let _ = write!(s, ",{a}.meas_{c}");
-        }
-        for c in outs {
-            let _ = write!(s, ",{a}.{c}");
-        }
-    }
-    for k in 0..n_coils {
-        let _ = write!(s, ",coil{k}.i_cmd,coil{k}.i,coil{k}.sat");
-    }
-    s.push('\n');
-    s
-}
-
-/// Append one tick's CSV line to `s`.
-pub fn csv_row(
-    s: &mut String,
-    r: &TickRecord,
-    n_agents: usize,
-    n_coils: usize,
-    paradigm: RunParadigm,
-) {
-    let _ = write!(s, "{}", r.t_s);
-    for k in 0..n_agents {
-        for v in r.true_rad[k].iter().chain(&r.meas_rad[k]) {
-            let _ = write!(s, ",{v}");
-        }
-        // torque: (τx, τy) = (u_β, u_α); field: (u_α, u_β)
-        let o = r.output[k];
-        let (x, y) = if paradigm == RunParadigm::Torque {
-            (o[1], o[0])
-        } else {
-            (o[0], o[1])
-        };
-        let _ = write!(s, ",{x},{y}");
-    }
-    for c in 0..n_coils {
-        let _ = write!(s, ",{},{},{}", r.i_cmd_a[c], r.i_a[c], u8::from(r.sat[c]));
-    }
-    s.push('\n');
-}
-
-/// Summary statistics of a run from `judge_from_s` on.
-pub fn summary(setup: &Setup, rows: &[TickRecord], judge_from_s: f64) -> String {
-    let mut s = String::new();
-    let win: Vec<&TickRecord> = rows.iter().filter(|r| r.t_s >= judge_from_s).collect();
-    let _ = writeln!(
-        s,
-        "setup {} · {} ticks · judged from t = {judge_from_s:.2} s ({} ticks)",
-        setup.name,
-        rows.len(),
-        win.len()
-    );
-    if win.is_empty() {
-        let _ = writeln!(
-            s,
-            "the run ended at t = {:.3} s, before the judging window",
-            rows.last().map(|r| r.t_s).unwrap_or(0.0)
-        );
-        let _ = writeln!(s, "upright: NO");
-        return s;
-    }
-    let mut all_up = true;
-    for (k, a) in setup.agents.iter().enumerate() {
-        let rms = |i: usize| {
-            (win.iter().map(|r| r.true_rad[k][i].powi(2)).sum::<f64>() / win.len().max(1) as f64)
-                .sqrt()
-                .to_degrees()
-        };
-        let max = |i: usize| {
-            win.iter()
-                .map(|r| r.true_rad[k][i].abs())
-                .fold(0.0, f64::max)
-                .to_degrees()
-        };
-        let fell = rows
-            .iter()
-            .any(|r| r.true_rad[k].iter().any(|v| v.abs() > 1.0));
-        let up = !fell && max(2) < 2.0 && max(3) < 2.0 && max(0) < 10.0 && max(1) < 10.0;
-        all_up &= up;
-        let _ = writeln!(s, "agent {}: upright {} · RMS α {:.3}° β {:.3}° φ {:.3}° θ {:.3}° · max |φ| {:.3}° |θ| {:.3}°", a.name, if up { "yes" } else { "NO" }, rms(0), rms(1), rms(2), rms(3), max(2), max(3));
-    }
-    let mut peak: Vec<f64> = win
-        .iter()
-        .map(|r| r.i_a.iter().fold(0.0, |m: f64, v| m.max(v.abs())))
-        .collect();
-    peak.sort_by(|a, b| a.total_cmp(b));
-    let p98 = peak
-        .get(((peak.len() as f64 * 0.98) as usize).min(peak.len().saturating_sub(1)))
-        .copied()
-        .unwrap_or(0.0);
-    let pmax = peak.last().copied().unwrap_or(0.0);
-    let sat_ticks = win.iter().filter(|r| r.sat.iter().any(|&x| x)).count();
-    let _ = writeln!(s, "largest coil current: p98 {p98:.4} A · max {pmax:.4} A · ticks with saturation: {sat_ticks}");
-    let _ = writeln!(s, "upright: {}", if all_up { "yes" } else { "NO" });
-    s
 }

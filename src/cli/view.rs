@@ -5,9 +5,9 @@
 
 use super::window::WindowArgs;
 use super::CliError;
-use crate::record::reader::{field, numbers, Log};
+use crate::record::reader::{field, Log};
 use crate::record::schema as sch;
-use crate::runtime::sample::{EventKind, RunEvent, SafetyLevel, TickSample};
+use crate::runtime::sample::{EventKind, RunEvent};
 use crate::tui::model::RunInfo;
 use crate::tui::playback::{Frame, Playback, MAX_FRAMES};
 use std::collections::VecDeque;
@@ -34,45 +34,15 @@ pub struct ViewArgs {
     png: Option<PathBuf>,
 }
 
-const ANGLES: [&str; 4] = ["alpha", "beta", "phi", "theta"];
-
-fn static_name(name: &str, known: &[&'static str]) -> &'static str {
-    known.iter().find(|k| **k == name).copied().unwrap_or("")
-}
-
-fn policy_name(name: &str) -> &'static str {
-    crate::allocation::SaturationPolicy::from_name(name).map_or("", |p| p.name())
-}
-
-fn fill_array(dst: &mut [f64], v: &serde_json::Value, key: &str) {
-    if let Some(xs) = numbers(v, key) {
-        for (d, x) in dst.iter_mut().zip(xs) {
-            *d = x;
-        }
-    }
-}
-
-/// Read a recording into frames and events (one pass over the per-tick channels, one over
-/// the events, log and safety channels).
+/// Read a recording into frames and events (the tick reader's pass, [`crate::record::ticks`],
+/// and one over the events, log and safety channels).
 pub fn load(log: &Log) -> Result<Playback, CliError> {
     let e = |e: crate::record::reader::ReadError| CliError::input(e.to_string());
     let names = log.agent_names();
     let na = names.len().min(crate::runtime::sample::SAMPLE_MAX_AGENTS);
     let (t0, t1) = log.time_span_s();
     let frame_dt = (0.05f64).max((t1 - t0) / MAX_FRAMES as f64);
-    let mut topics = vec![
-        sch::ALLOCATION.to_string(),
-        sch::COILS_COMMAND.to_string(),
-        sch::COILS_MEASURED.to_string(),
-        sch::LOOP.to_string(),
-    ];
-    for n in &names[..na] {
-        topics.push(sch::agent_state(n));
-        topics.push(sch::agent_setpoint(n));
-        topics.push(sch::agent_control(n));
-    }
-    // the safety state is recorded every few ticks and at every event
-    let mut safety: Vec<(f64, SafetyLevel, f64)> = Vec::new();
+    // the events of the run (safety events with their text come from the safety channel)
     let mut events: Vec<RunEvent> = Vec::new();
     let mut side = Vec::new();
     for t in [sch::SAFETY, sch::EVENTS, sch::SCRIPT_LOG] {
@@ -95,11 +65,6 @@ pub fn load(log: &Log) -> Result<Playback, CliError> {
         };
         match side[k].as_str() {
             sch::SAFETY => {
-                safety.push((
-                    t,
-                    SafetyLevel::from_name(&s("state")),
-                    field(&v, "thermal_max").unwrap_or(0.0),
-                ));
                 let text = s("event");
                 if !text.is_empty() {
                     events.push(RunEvent {
@@ -153,124 +118,25 @@ pub fn load(log: &Log) -> Result<Playback, CliError> {
     let mut next_t = f64::NEG_INFINITY;
     let mut jitter: VecDeque<f64> = VecDeque::with_capacity(201);
     let mut overruns = 0u64;
-    let mut safety_i = 0usize;
-    log.aligned(&topics, |_, row| {
-        let (alloc, cmd, meas, lp) = (&row[0], &row[1], &row[2], &row[3]);
-        let t = field(alloc, "t_s").unwrap_or(0.0);
-        let jit = field(lp, "jitter_s").unwrap_or(0.0);
+    let shape = crate::record::ticks::shape(log).map_err(e)?;
+    crate::record::ticks::for_each_tick(log, &shape, |s| {
+        let t = s.t_s;
         if jitter.len() == 200 {
             jitter.pop_front();
         }
-        jitter.push_back(jit);
-        let overrun = lp.get("overrun").and_then(|b| b.as_bool()).unwrap_or(false);
-        overruns += u64::from(overrun);
-        thermal.step(t, numbers(cmd, "currents_a").as_deref().unwrap_or(&[]));
+        jitter.push_back(s.jitter_s);
+        overruns += u64::from(s.overrun);
+        thermal.step(t, &s.cmd_a[..s.n_coils]);
         if t < next_t {
             return Ok(());
         }
         next_t = t + frame_dt;
-        let mut s = TickSample {
-            t_s: t,
-            tick: field(lp, "tick").unwrap_or(0.0) as u64,
-            n_agents: na,
-            ..TickSample::default()
-        };
-        let str_of = |v: &serde_json::Value, k: &str| {
-            v.get(k).and_then(|x| x.as_str()).unwrap_or("").to_string()
-        };
-        s.strategy = static_name(
-            &str_of(alloc, "strategy"),
-            &crate::allocation::STRATEGY_NAMES,
-        );
-        s.shadow = static_name(
-            &str_of(alloc, "shadow_strategy"),
-            &crate::allocation::STRATEGY_NAMES,
-        );
-        s.policy = policy_name(&str_of(alloc, "policy"));
-        s.controlling = alloc
-            .get("controlling")
-            .and_then(|b| b.as_bool())
-            .unwrap_or(false);
-        s.infeasible = alloc
-            .get("infeasible")
-            .and_then(|b| b.as_bool())
-            .unwrap_or(false);
-        s.norm2_a = field(alloc, "norm2_a").unwrap_or(f64::NAN);
-        s.norm_inf_a = field(alloc, "norm_inf_a").unwrap_or(f64::NAN);
-        s.condition = field(alloc, "condition").unwrap_or(f64::NAN);
-        s.shadow_norm2_a = field(alloc, "shadow_norm2_a").unwrap_or(f64::NAN);
-        fill_array(&mut s.alloc_a, alloc, "currents_a");
-        fill_array(&mut s.limits_a, alloc, "limits_a");
-        if let Some(b) = alloc.get("saturated").and_then(|x| x.as_array()) {
-            for (d, x) in s.saturated.iter_mut().zip(b) {
-                *d = x.as_bool().unwrap_or(false);
-            }
-        }
-        fill_array(&mut s.cmd_a, cmd, "currents_a");
-        fill_array(&mut s.meas_a, meas, "currents_a");
-        s.n_coils = numbers(cmd, "currents_a")
-            .map_or(0, |v| v.len())
-            .min(s.cmd_a.len());
-        s.period_s = field(lp, "period_s").unwrap_or(0.0);
-        s.jitter_s = jit;
-        s.overrun = overrun;
-        s.latency_s = field(lp, "latency_s").unwrap_or(f64::NAN);
-        while safety_i + 1 < safety.len() && safety[safety_i + 1].0 <= t {
-            safety_i += 1;
-        }
-        if let Some((ts, st, th)) = safety.get(safety_i) {
-            if *ts <= t {
-                s.safety_state = *st;
-                s.thermal_max = *th;
-            }
-        }
-        for k in 0..na {
-            let (st, sp, c) = (&row[4 + 3 * k], &row[5 + 3 * k], &row[6 + 3 * k]);
-            let a = &mut s.agents[k];
-            for (i, n) in ANGLES.iter().enumerate() {
-                a.true_rad[i] = field(st, &format!("true_rad.{n}")).unwrap_or(f64::NAN);
-                a.meas_rad[i] = field(st, &format!("measured_rad.{n}")).unwrap_or(f64::NAN);
-                a.rate_rad_s[i] = field(st, &format!("rate_rad_s.{n}")).unwrap_or(f64::NAN);
-            }
-            for (i, n) in ["x", "y", "z"].iter().enumerate() {
-                a.magnet_m[i] = field(st, &format!("magnet_m.{n}")).unwrap_or(f64::NAN);
-            }
-            a.released = st
-                .get("released")
-                .and_then(|b| b.as_bool())
-                .unwrap_or(false);
-            a.active = st.get("active").and_then(|b| b.as_bool()).unwrap_or(false);
-            for (i, n) in ["alpha", "beta", "alpha_rate", "beta_rate"]
-                .iter()
-                .enumerate()
-            {
-                a.setpoint[i] = field(sp, n).unwrap_or(0.0);
-            }
-            a.output = [
-                field(c, "u_alpha").unwrap_or(0.0),
-                field(c, "u_beta").unwrap_or(0.0),
-            ];
-            a.integrator = [
-                field(c, "integrator_alpha").unwrap_or(0.0),
-                field(c, "integrator_beta").unwrap_or(0.0),
-            ];
-            a.integrator_on = c
-                .get("integrator_on")
-                .and_then(|b| b.as_bool())
-                .unwrap_or(false);
-            a.lever_m = field(c, "lever_m").unwrap_or(0.0);
-            a.moment_am2 = field(c, "moment_am2").unwrap_or(0.0);
-            a.field_cmd_t = field(c, "field_cmd_t").unwrap_or(0.0);
-            if k == 0 {
-                s.field_paradigm = c.get("paradigm").and_then(|p| p.as_str()) == Some("field");
-            }
-        }
         let mut v: Vec<f64> = jitter.iter().copied().collect();
         v.sort_by(|a, b| a.total_cmp(b));
         let p99 = v[((v.len() as f64 - 1.0) * 0.99).round() as usize];
         if frames.len() < MAX_FRAMES + 1 {
             frames.push(Frame {
-                sample: s,
+                sample: *s,
                 jitter_p99_s: p99,
                 overruns,
                 thermal: thermal.levels,

@@ -1,10 +1,14 @@
 //! Recording (ARCHITECTURE §9): MCAP files with JSON messages and JSON Schemas (or, with
 //! `--record-encoding protobuf`, protobuf messages and descriptor schemas: [`encode`],
-//! [`proto`]), readable by Foxglove and the Python `mcap` package. [`writer`] is the writer thread behind the
-//! tick's bounded queue; [`reader`] reads (also truncated) recordings back for `emns
-//! inspect`, `plot`, `export`, `replay` and `recover`; [`meta`] collects the run's
-//! provenance.
+//! [`proto`]), readable by Foxglove and the Python `mcap` package. [`channels`] is the one
+//! table of channels and fields everything else is generated from ([`schema`], [`proto`]);
+//! [`writer`] is the writer thread behind the tick's bounded queue; [`reader`] reads (also
+//! truncated) recordings back in bounded memory, [`ticks`] turns them back into the ticks
+//! the writer was given (the writer's inverse) and [`csv`] into the tick CSV; [`meta`]
+//! collects the run's provenance.
 
+pub mod channels;
+pub mod csv;
 pub mod decimate;
 pub mod encode;
 pub mod fields;
@@ -17,4 +21,5 @@ pub mod replay;
 pub mod ring;
 pub mod schema;
 pub mod split;
+pub mod ticks;
 pub mod writer;

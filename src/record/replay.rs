@@ -6,12 +6,13 @@
 //! Replaying the recorded strategy reproduces the recorded currents (to rounding), which
 //! checks the replay itself.
 
-use super::reader::{field, Log, ReadError};
+use super::reader::{Log, ReadError};
 use super::schema as sch;
 use crate::allocation::{
     AgentTask, Allocation, Allocator, FieldTask, SaturationPolicy, TorqueTask, STRATEGY_NAMES,
 };
 use crate::magnetics::FieldModel;
+use crate::runtime::sample::TickSample;
 use nalgebra::Vector3;
 use std::path::Path;
 
@@ -67,86 +68,74 @@ impl StrategyReplay {
     }
 }
 
-fn num(log: &Log, v: &serde_json::Value, topic: &str, path: &str) -> Result<f64, ReadError> {
-    field(v, path).ok_or_else(|| log.content_error(format!("{topic}: no field `{path}`")))
+/// `v`, or an error naming the channel and field a damaged recording lacks.
+fn need(log: &Log, v: f64, topic: &str, field: &str) -> Result<f64, ReadError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(log.content_error(format!("{topic}: no value for `{field}`")))
+    }
 }
 
-fn nums(log: &Log, v: &serde_json::Value, topic: &str, key: &str) -> Result<Vec<f64>, ReadError> {
-    super::reader::numbers(v, key)
-        .ok_or_else(|| log.content_error(format!("{topic}: no array `{key}`")))
+/// The allocation task of agent `k` of tick `s` (its measured state and controller output).
+fn task_of(log: &Log, s: &TickSample, k: usize, name: &str) -> Result<AgentTask, ReadError> {
+    let a = &s.agents[k];
+    let (st, ct) = (sch::agent_state(name), sch::agent_control(name));
+    let magnet = Vector3::new(
+        need(log, a.magnet_m[0], &st, "magnet_m.x")?,
+        need(log, a.magnet_m[1], &st, "magnet_m.y")?,
+        need(log, a.magnet_m[2], &st, "magnet_m.z")?,
+    );
+    let u = [
+        need(log, a.output[0], &ct, "u_alpha")?,
+        need(log, a.output[1], &ct, "u_beta")?,
+    ];
+    Ok(if s.field_paradigm {
+        AgentTask::Field(FieldTask {
+            magnet_m: magnet,
+            field_t: need(log, a.field_cmd_t, &ct, "field_cmd_t")?,
+            u_alpha: u[0],
+            u_beta: u[1],
+        })
+    } else {
+        AgentTask::Torque(TorqueTask {
+            magnet_m: magnet,
+            alpha: need(log, a.meas_rad[0], &st, "measured_rad.alpha")?,
+            beta: need(log, a.meas_rad[1], &st, "measured_rad.beta")?,
+            lever_m: need(log, a.lever_m, &ct, "lever_m")?,
+            moment_am2: need(log, a.moment_am2, &ct, "moment_am2")?,
+            torque_body_nm: [u[1], u[0]],
+        })
+    })
 }
 
-/// The controlling ticks of a recording with their tasks, streamed: one aligned pass over
-/// the allocation and every agent's state and control, `f` per controlling tick.
+/// The controlling ticks of a recording with their tasks, streamed from the tick reader
+/// ([`super::ticks`]): `f` per controlling tick (tripped agents left out).
 pub fn for_each_recorded_tick(
     log: &Log,
     mut f: impl FnMut(RecordedTick) -> Result<(), ReadError>,
 ) -> Result<(), ReadError> {
-    let names = log.agent_names();
-    let na = names.len();
-    let mut topics = vec![sch::ALLOCATION.to_string()];
-    topics.extend(names.iter().map(|n| sch::agent_state(n)));
-    topics.extend(names.iter().map(|n| sch::agent_control(n)));
-    log.aligned(&topics, |_, row| {
-        let a = &row[0];
-        if a.get("controlling").and_then(|v| v.as_bool()) != Some(true) {
+    let shape = super::ticks::shape(log)?;
+    super::ticks::for_each_tick(log, &shape, |s| {
+        if !s.controlling {
             return Ok(());
         }
         let mut tasks = Vec::new();
-        for k in 0..names.len() {
-            let (st, c) = (&row[1 + k], &row[1 + na + k]);
-            let topic = sch::agent_state(&names[k]);
-            if st.get("active").and_then(|v| v.as_bool()) != Some(true) {
-                continue;
+        for (k, name) in shape.names.iter().enumerate() {
+            if s.agents[k].active {
+                tasks.push(task_of(log, s, k, name)?);
             }
-            let magnet = Vector3::new(
-                num(log, st, &topic, "magnet_m.x")?,
-                num(log, st, &topic, "magnet_m.y")?,
-                num(log, st, &topic, "magnet_m.z")?,
-            );
-            let ctopic = sch::agent_control(&names[k]);
-            let u = [
-                num(log, c, &ctopic, "u_alpha")?,
-                num(log, c, &ctopic, "u_beta")?,
-            ];
-            let torque = c.get("paradigm").and_then(|p| p.as_str()) == Some("torque");
-            tasks.push(if torque {
-                AgentTask::Torque(TorqueTask {
-                    magnet_m: magnet,
-                    alpha: num(log, st, &topic, "measured_rad.alpha")?,
-                    beta: num(log, st, &topic, "measured_rad.beta")?,
-                    lever_m: num(log, c, &ctopic, "lever_m")?,
-                    moment_am2: num(log, c, &ctopic, "moment_am2")?,
-                    torque_body_nm: [u[1], u[0]],
-                })
-            } else {
-                AgentTask::Field(FieldTask {
-                    magnet_m: magnet,
-                    field_t: num(log, c, &ctopic, "field_cmd_t")?,
-                    u_alpha: u[0],
-                    u_beta: u[1],
-                })
-            });
         }
-        let policy = a
-            .get("policy")
-            .and_then(|p| p.as_str())
-            .and_then(SaturationPolicy::from_name)
-            .unwrap_or(SaturationPolicy::Report);
+        let n = s.n_coils;
         f(RecordedTick {
-            t_s: num(log, a, sch::ALLOCATION, "t_s")?,
+            t_s: need(log, s.t_s, sch::ALLOCATION, "t_s")?,
             tasks,
-            strategy: a
-                .get("strategy")
-                .and_then(|s| s.as_str())
-                .unwrap_or("")
-                .to_string(),
-            policy,
-            limits_a: nums(log, a, sch::ALLOCATION, "limits_a")?,
-            currents_a: nums(log, a, sch::ALLOCATION, "currents_a")?,
+            strategy: s.strategy.to_string(),
+            policy: SaturationPolicy::from_name(s.policy).unwrap_or(SaturationPolicy::Report),
+            limits_a: s.limits_a[..n].to_vec(),
+            currents_a: s.alloc_a[..n].to_vec(),
         })
-    })?;
-    Ok(())
+    })
 }
 
 /// The controlling ticks of a recording with their tasks, in memory (short recordings;

@@ -14,7 +14,7 @@ use crate::allocation::STRATEGY_NAMES;
 use crate::runtime::sample::{SafetyLevel, TickSample};
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
-const HEADER_WORDS: usize = 15;
+const HEADER_WORDS: usize = 16;
 const AGENT_WORDS: usize = 30;
 const COIL_WORDS: usize = 5;
 
@@ -133,6 +133,7 @@ impl Ring {
             s.thermal_max,
             s.period_s,
             s.jitter_s,
+            s.latency_s,
         ]);
         c.put_u(s.n_agents.min(self.n_agents) as u64);
         c.put_u(s.n_coils.min(self.n_coils) as u64);
@@ -197,6 +198,7 @@ impl Ring {
         out.thermal_max = c.get();
         out.period_s = c.get();
         out.jitter_s = c.get();
+        out.latency_s = c.get();
         out.n_agents = c.get_u() as usize;
         out.n_coils = c.get_u() as usize;
         for a in &mut out.agents[..self.n_agents] {

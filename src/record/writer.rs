@@ -14,6 +14,7 @@
 //! written before the first message and after the last one (an MCAP metadata write
 //! closes the open chunk), never in between.
 
+use super::channels as table;
 use super::encode::{Buffers, Encoding};
 use super::proto;
 use super::schema as sch;
@@ -461,45 +462,59 @@ impl Channels {
             Encoding::Json => Vec::new(),
             Encoding::Protobuf => proto::descriptor_set(),
         };
-        let chan = |w: &mut McapWriter, topic: &str, (name, schema): (&str, serde_json::Value)| {
+        // every channel of the table, in its order: the agents' (state, setpoint, control
+        // per agent), then the run's
+        let mut opened = Vec::new();
+        let per_agent = table::CHANNELS
+            .iter()
+            .filter(|c| matches!(c.topic, table::Topic::Agent(_)));
+        let agent_channels: Vec<_> = agents
+            .iter()
+            .flat_map(|a| per_agent.clone().map(move |c| (c.topic_of(a), c.msg)))
+            .collect();
+        let run_channels = table::CHANNELS.iter().filter_map(|c| match c.topic {
+            table::Topic::Run(t) => Some((t.to_string(), c.msg)),
+            table::Topic::Agent(_) => None,
+        });
+        for (topic, def) in agent_channels.into_iter().chain(run_channels) {
+            let name = def.full_name;
             let sid = match enc {
                 Encoding::Json => {
-                    let data = serde_json::to_vec(&schema).unwrap_or_default();
+                    let data = serde_json::to_vec(&sch::json_schema(def)).unwrap_or_default();
                     w.add_schema(name, enc.schema_encoding(), &data)?
                 }
                 // the JSON schema's title is the protobuf message's full name
                 Encoding::Protobuf => w.add_schema(name, enc.schema_encoding(), &descriptors)?,
             };
-            let id = w.add_channel(sid, topic, enc.message_encoding(), &BTreeMap::new())?;
-            Ok::<Chan, mcap::McapError>(Chan { id, seq: 0 })
+            let id = w.add_channel(sid, &topic, enc.message_encoding(), &BTreeMap::new())?;
+            opened.push((topic, Chan { id, seq: 0 }));
+        }
+        let mut take = |topic: &str| {
+            let k = opened.iter().position(|(t, _)| t == topic);
+            k.map(|k| opened.swap_remove(k).1).ok_or_else(|| {
+                let msg = format!("the channel table has no channel `{topic}`");
+                mcap::McapError::Io(std::io::Error::other(msg))
+            })
         };
         let mut state = Vec::new();
         let mut setpoint = Vec::new();
         let mut control = Vec::new();
         for a in agents {
-            state.push(chan(w, &sch::agent_state(a), sch::agent_state_schema())?);
-            setpoint.push(chan(
-                w,
-                &sch::agent_setpoint(a),
-                sch::agent_setpoint_schema(),
-            )?);
-            control.push(chan(
-                w,
-                &sch::agent_control(a),
-                sch::agent_control_schema(),
-            )?);
+            state.push(take(&sch::agent_state(a))?);
+            setpoint.push(take(&sch::agent_setpoint(a))?);
+            control.push(take(&sch::agent_control(a))?);
         }
         Ok(Channels {
             state,
             setpoint,
             control,
-            command: chan(w, sch::COILS_COMMAND, sch::coils_schema())?,
-            measured: chan(w, sch::COILS_MEASURED, sch::coils_schema())?,
-            allocation: chan(w, sch::ALLOCATION, sch::allocation_schema())?,
-            safety: chan(w, sch::SAFETY, sch::safety_schema())?,
-            lp: chan(w, sch::LOOP, sch::loop_schema())?,
-            log: chan(w, sch::SCRIPT_LOG, sch::log_schema())?,
-            events: chan(w, sch::EVENTS, sch::events_schema())?,
+            command: take(sch::COILS_COMMAND)?,
+            measured: take(sch::COILS_MEASURED)?,
+            allocation: take(sch::ALLOCATION)?,
+            safety: take(sch::SAFETY)?,
+            lp: take(sch::LOOP)?,
+            log: take(sch::SCRIPT_LOG)?,
+            events: take(sch::EVENTS)?,
         })
     }
 }
@@ -529,7 +544,7 @@ fn write_tick(
     let paradigm = if s.field_paradigm { "field" } else { "torque" };
     for k in 0..s.n_agents.min(ch.state.len()) {
         let a = &s.agents[k];
-        buf.message(&proto::AGENT_STATE)
+        buf.message(&table::AGENT_STATE)
             .time("timestamp", t)
             .num("t_s", t)
             .named("true_rad", &ang, &a.true_rad)
@@ -540,7 +555,7 @@ fn write_tick(
             .bool("active", a.active)
             .end();
         put(w, &mut ch.state[k], t, buf.bytes())?;
-        buf.message(&proto::AGENT_SETPOINT)
+        buf.message(&table::AGENT_SETPOINT)
             .time("timestamp", t)
             .num("t_s", t)
             .num("alpha", a.setpoint[0])
@@ -549,7 +564,7 @@ fn write_tick(
             .num("beta_rate", a.setpoint[3])
             .end();
         put(w, &mut ch.setpoint[k], t, buf.bytes())?;
-        buf.message(&proto::AGENT_CONTROL)
+        buf.message(&table::AGENT_CONTROL)
             .time("timestamp", t)
             .num("t_s", t)
             .str("paradigm", paradigm)
@@ -565,13 +580,13 @@ fn write_tick(
         put(w, &mut ch.control[k], t, buf.bytes())?;
     }
     let n = s.n_coils;
-    buf.message(&proto::COIL_CURRENTS)
+    buf.message(&table::COIL_CURRENTS)
         .time("timestamp", t)
         .num("t_s", t)
         .nums("currents_a", &s.cmd_a[..n])
         .end();
     put(w, &mut ch.command, t, buf.bytes())?;
-    buf.message(&proto::COIL_CURRENTS)
+    buf.message(&table::COIL_CURRENTS)
         .time("timestamp", t)
         .num("t_s", t)
         .nums("currents_a", &s.meas_a[..n])
@@ -582,7 +597,7 @@ fn write_tick(
         *f = a.field_t;
     }
     {
-        let mut o = buf.message(&proto::ALLOCATION);
+        let mut o = buf.message(&table::ALLOCATION);
         o.time("timestamp", t)
             .num("t_s", t)
             .str("strategy", s.strategy)
@@ -609,7 +624,7 @@ fn write_tick(
         o.end();
     }
     put(w, &mut ch.allocation, t, buf.bytes())?;
-    buf.message(&proto::LOOP)
+    buf.message(&table::LOOP)
         .time("timestamp", t)
         .num("t_s", t)
         .int("tick", s.tick)
@@ -621,7 +636,7 @@ fn write_tick(
     put(w, &mut ch.lp, t, buf.bytes())?;
     let mut written = 4 + 3 * s.n_agents as u64;
     if s.tick % SAFETY_EVERY_TICKS == 0 {
-        buf.message(&proto::SAFETY)
+        buf.message(&table::SAFETY)
             .time("timestamp", t)
             .num("t_s", t)
             .str("state", s.safety_state.name())
@@ -655,7 +670,7 @@ fn write_event(
     let mut n = 0;
     let kind = match &e.kind {
         EventKind::Log { level, file, line } => {
-            buf.message(&proto::LOG)
+            buf.message(&table::LOG)
                 .time("timestamp", t)
                 .int("level", log_level(level))
                 .str("message", &e.text)
@@ -673,7 +688,7 @@ fn write_event(
         EventKind::Preflight => "preflight",
         EventKind::Expect { .. } => "expect",
         EventKind::Safety => {
-            buf.message(&proto::SAFETY)
+            buf.message(&table::SAFETY)
                 .time("timestamp", t)
                 .num("t_s", t)
                 .str("state", last_state)
@@ -686,7 +701,7 @@ fn write_event(
             "safety"
         }
     };
-    let mut o = buf.message(&proto::EVENT);
+    let mut o = buf.message(&table::EVENT);
     o.time("timestamp", t)
         .num("t_s", t)
         .str("kind", kind)

@@ -63,29 +63,6 @@ impl LoopConfig {
     }
 }
 
-/// One tick's record.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct TickRecord {
-    /// Time (s).
-    pub t_s: f64,
-    /// Per agent true `[α, β, φ, θ]`.
-    pub true_rad: Vec<[f64; 4]>,
-    /// Per agent measured angles.
-    pub meas_rad: Vec<[f64; 4]>,
-    /// Per agent controller output `(u_α, u_β)`: torques (N·m) or field angles (rad).
-    pub output: Vec<[f64; 2]>,
-    /// Commanded currents (A).
-    pub i_cmd_a: Vec<f64>,
-    /// Actual currents (A).
-    pub i_a: Vec<f64>,
-    /// Saturation flags.
-    pub sat: Vec<bool>,
-    /// ‖i‖₂ of the allocation (A).
-    pub norm2_a: f64,
-    /// ‖i‖₂ a shadow strategy would have needed for the same tasks (A; NaN without shadow).
-    pub shadow_norm2_a: f64,
-}
-
 /// Errors building or running the loop.
 #[derive(Debug, thiserror::Error)]
 pub enum LoopError {

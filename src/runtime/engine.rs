@@ -12,7 +12,7 @@
 
 use super::backend::{Backend, Measurement, SimBackend};
 use super::command::{Command, CommandError};
-use super::controller::{Controller, LoopConfig, LoopError, TickRecord};
+use super::controller::{Controller, LoopConfig, LoopError};
 use super::safety::{SafetyConfig, SafetyMonitor, SafetyState, StopReason};
 use super::sample::{EventKind, RecordSink, RunEvent, SafetyLevel, TickSample};
 use crate::config::setup::Setup;
@@ -38,7 +38,6 @@ pub struct Runtime {
     meas: Measurement,
     active: Vec<bool>,
     out: Vec<f64>,
-    record: TickRecord,
     last_error: Option<String>,
     sink: Option<Box<dyn RecordSink>>,
     sample: TickSample,
@@ -68,17 +67,6 @@ impl Runtime {
             meas: Measurement::new(na),
             active: vec![true; na],
             out: vec![0.0; n],
-            record: TickRecord {
-                t_s: 0.0,
-                true_rad: vec![[0.0; 4]; na],
-                meas_rad: vec![[0.0; 4]; na],
-                output: vec![[0.0; 2]; na],
-                i_cmd_a: vec![0.0; n],
-                i_a: vec![0.0; n],
-                sat: vec![false; n],
-                norm2_a: 0.0,
-                shadow_norm2_a: f64::NAN,
-            },
             last_error: None,
             sink: None,
             sample: TickSample::default(),
@@ -125,9 +113,10 @@ impl Runtime {
         self.backend.sim().map(|s| &mut s.rig)
     }
 
-    /// The last tick's record.
-    pub fn record(&self) -> &TickRecord {
-        &self.record
+    /// The last tick: everything it measured, computed and commanded (what a recording,
+    /// the live view, a CSV and a run's statistics read).
+    pub fn sample(&self) -> &TickSample {
+        &self.sample
     }
 
     /// The last command sent to the coils (A).
@@ -302,29 +291,29 @@ impl Runtime {
         }
     }
 
-    /// Fill the preallocated sample from this tick and hand it to the sink; safety events
-    /// since the last tick follow as events (they allocate, but only when they happen).
-    fn push_sample(&mut self, controlling: bool) {
-        if self.sink.is_none() && self.telemetry.is_none() {
-            return;
-        }
+    /// Fill the preallocated sample from this tick (before the backend advances).
+    fn fill_sample(&mut self, t: f64, controlling: bool) {
         let s = &mut self.sample;
         s.tick = self.tick_index;
-        s.t_s = self.record.t_s;
+        s.t_s = t;
         s.n_agents = self.active.len().min(s.agents.len());
         s.n_coils = self.out.len().min(s.cmd_a.len());
+        let sim = self.backend.sim();
         for k in 0..s.n_agents {
             let a = &mut s.agents[k];
-            a.true_rad = self.record.true_rad[k];
-            a.meas_rad = self.record.meas_rad[k];
+            a.meas_rad = self.meas.angles_rad[k];
+            // the simulated rig knows the truth; on hardware it is the measurement
+            a.true_rad = sim.as_ref().map_or(a.meas_rad, |b| b.rig.true_angles(k));
             a.released = self.meas.released[k];
             a.active = self.active[k];
         }
         self.controller.fill_sample(s);
+        let flags = self.controller.allocation().saturation_flags();
+        let measured = self.backend.measured_currents_a();
         for c in 0..s.n_coils {
             s.cmd_a[c] = self.out[c];
-            s.meas_a[c] = self.record.i_a[c];
-            s.saturated[c] = self.record.sat[c];
+            s.meas_a[c] = measured[c];
+            s.saturated[c] = controlling && flags.get(c).copied().unwrap_or(false);
         }
         s.controlling = controlling;
         s.norm2_a = if controlling {
@@ -332,7 +321,17 @@ impl Runtime {
         } else {
             f64::NAN
         };
-        s.shadow_norm2_a = self.record.shadow_norm2_a;
+        s.shadow_norm2_a = if controlling {
+            self.controller.shadow_norm2_a()
+        } else {
+            f64::NAN
+        };
+    }
+
+    /// What the sample learns after the command went out: the safety state (a failed write
+    /// stops the run), the thermal level, the loop timing and the backend's latency.
+    fn finish_sample(&mut self) {
+        let s = &mut self.sample;
         s.safety_state = match self.safety.state() {
             SafetyState::Normal => SafetyLevel::Normal,
             SafetyState::Holding { .. } => SafetyLevel::Holding,
@@ -346,6 +345,15 @@ impl Runtime {
             .fold(0.0, |m: f64, v| m.max(*v));
         (s.period_s, s.jitter_s, s.overrun) = self.loop_timing;
         s.latency_s = self.backend.latency_s();
+    }
+
+    /// Hand the sample to the sink and the live view; safety events since the last tick
+    /// follow as events (they allocate, but only when they happen).
+    fn push_sample(&mut self) {
+        if self.sink.is_none() && self.telemetry.is_none() {
+            return;
+        }
+        let s = &self.sample;
         if let Some(sink) = &mut self.sink {
             sink.tick(s);
         }
@@ -414,42 +422,13 @@ impl Runtime {
             None
         };
         self.safety.filter(t, cmd, &mut self.out);
-        // record before the backend advances
-        self.record.t_s = t;
-        for k in 0..self.meas.angles_rad.len() {
-            self.record.meas_rad[k] = self.meas.angles_rad[k];
-            self.record.output[k] = self.controller.outputs[k];
-        }
-        if let Some(sim) = self.backend.sim() {
-            for k in 0..self.record.true_rad.len() {
-                self.record.true_rad[k] = sim.rig.true_angles(k);
-            }
-        } else {
-            self.record.true_rad.copy_from_slice(&self.meas.angles_rad);
-        }
-        self.record.i_cmd_a.copy_from_slice(&self.out);
-        self.record.norm2_a = self.out.iter().map(|v| v * v).sum::<f64>().sqrt();
-        self.record.shadow_norm2_a = if controlling {
-            self.controller.shadow_norm2_a()
-        } else {
-            f64::NAN
-        };
-        self.record
-            .i_a
-            .copy_from_slice(self.backend.measured_currents_a());
-        let flags = self.controller.allocation().saturation_flags();
-        for (s, f) in self
-            .record
-            .sat
-            .iter_mut()
-            .zip(flags.iter().chain(std::iter::repeat(&false)))
-        {
-            *s = *f && controlling;
-        }
+        // the sample before the backend advances
+        self.fill_sample(t, controlling);
         if let Err(e) = self.backend.write(&self.out) {
             self.backend_failed(t, &e);
         }
-        self.push_sample(controlling);
+        self.finish_sample();
+        self.push_sample();
         self.tick_index += 1;
         match self.safety.state() {
             SafetyState::Normal => TickStatus::Running,

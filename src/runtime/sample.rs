@@ -158,6 +158,24 @@ pub struct TickSample {
     pub latency_s: f64,
 }
 
+impl TickSample {
+    /// ‖i‖₂ of the command the coils got this tick (after the safety filter; A).
+    pub fn command_norm2_a(&self) -> f64 {
+        self.cmd_a[..self.n_coils]
+            .iter()
+            .map(|v| v * v)
+            .sum::<f64>()
+            .sqrt()
+    }
+
+    /// The largest |measured coil current| this tick (A).
+    pub fn peak_measured_a(&self) -> f64 {
+        self.meas_a[..self.n_coils]
+            .iter()
+            .fold(0.0, |m: f64, v| m.max(v.abs()))
+    }
+}
+
 impl Default for TickSample {
     fn default() -> Self {
         TickSample {

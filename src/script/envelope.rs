@@ -49,7 +49,7 @@ impl Envelope {
         let limits = g.setup.system.max_currents_a();
         let coils = (0..limits.len())
             .map(|c| {
-                let mut v: Vec<f64> = rows.iter().map(|r| r.i_a[c].abs()).collect();
+                let mut v: Vec<f64> = rows.iter().map(|r| r.meas_a[c].abs()).collect();
                 v.sort_by(|a, b| a.total_cmp(b));
                 CoilEnvelope {
                     max_a: v.last().copied().unwrap_or(0.0),
@@ -59,7 +59,7 @@ impl Envelope {
                         .unwrap_or(0.0),
                     limit_a: limits[c],
                     peak_thermal: g.peak_thermal.get(c).copied().unwrap_or(0.0),
-                    saturated_ticks: rows.iter().filter(|r| r.sat[c]).count(),
+                    saturated_ticks: rows.iter().filter(|r| r.saturated[c]).count(),
                 }
             })
             .collect();

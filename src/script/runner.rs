@@ -7,7 +7,6 @@ use super::engine::{build, render_eval, render_parse, Sources};
 use super::handle::{drain_jobs, Handle, Job, Snapshot};
 use super::session::{LoopTiming, Session};
 use crate::config::setup::find_setup;
-use crate::magnetics::yaml::load_mpem_yaml;
 use crate::runtime::driver::{Driven, RealtimeDriven};
 use crate::runtime::engine::{Runtime, TickStatus};
 use crate::runtime::safety::StopReason;
@@ -329,25 +328,16 @@ pub fn new_session(src: &str, path: &Path, opts: &RunOptions) -> Result<Shared, 
         }
         _ => e.to_string(),
     })?;
-    let ctrl = match &opts.calibration {
-        Some(c) => load_mpem_yaml(c).map_err(|e| e.to_string())?,
-        None => setup.system.field.clone(),
+    let models = crate::config::models::run_models(
+        &setup,
+        opts.calibration.as_deref(),
+        opts.true_calibration.as_deref(),
+    )?;
+    let ctrl = models.controller;
+    let truth = match &opts.true_perturbation {
+        Some(p) => p.apply(&models.truth),
+        None => models.truth,
     };
-    let mut truth = match &opts.true_calibration {
-        Some(c) => load_mpem_yaml(c).map_err(|e| e.to_string())?,
-        None => ctrl.clone(),
-    };
-    if let Some(p) = &opts.true_perturbation {
-        truth = p.apply(&truth);
-    }
-    if ctrl.n_coils() != setup.system.coils.len() || truth.n_coils() != ctrl.n_coils() {
-        return Err(format!(
-            "the calibration has {} coils but setup {} uses {} — pass that system's calibration",
-            ctrl.n_coils(),
-            setup.name,
-            setup.system.coils.len()
-        ));
-    }
     let hardware = match &opts.backend {
         Some(f) => (f.0)(&setup)?,
         None => None,

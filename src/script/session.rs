@@ -6,12 +6,13 @@ use super::trajectory::Trajectory;
 use crate::config::setup::Setup;
 use crate::magnetics::FieldModel;
 use crate::runtime::command::{Command, CommandError};
-use crate::runtime::controller::{Controller, LoopConfig, RunParadigm, TickRecord};
+use crate::runtime::controller::{Controller, LoopConfig, RunParadigm};
 use crate::runtime::driver::Driven;
 use crate::runtime::engine::{Runtime, TickStatus};
 use crate::runtime::preflight::{preflight, start_poses, Pose, Preflight};
 use crate::runtime::safety::SafetyConfig;
 use crate::runtime::sample::EventKind;
+use crate::runtime::sample::TickSample;
 use crate::sim::rig::SimOptions;
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -44,15 +45,15 @@ impl History {
         }
     }
 
-    fn push(&mut self, r: &TickRecord) {
+    fn push(&mut self, r: &TickSample) {
         let h = self.head;
         for k in 0..self.n_agents {
-            let m = r.meas_rad[k];
-            let o = r.output[k];
+            let m = r.agents[k].meas_rad;
+            let o = r.agents[k].output;
             self.agents[h * self.n_agents + k] = [m[0], m[1], m[2], m[3], o[0], o[1]];
         }
-        self.imax[h] = r.i_a.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
-        self.norms[h] = [r.norm2_a, r.shadow_norm2_a];
+        self.imax[h] = r.peak_measured_a();
+        self.norms[h] = [r.command_norm2_a(), r.shadow_norm2_a];
         self.head = (h + 1) % self.cap;
         self.len = (self.len + 1).min(self.cap);
     }
@@ -155,8 +156,8 @@ pub struct Session {
     pub timing: LoopTiming,
     /// Set when the real-time loop has ended (the run stopped).
     pub stopped: Option<String>,
-    /// Every tick, when a CSV is wanted.
-    pub rows: Option<Vec<TickRecord>>,
+    /// Every tick, when a CSV or the run's envelope is wanted (≈ 1.7 KB per tick).
+    pub rows: Option<Vec<TickSample>>,
     /// Echo the log to stdout.
     pub echo: bool,
     /// Energise even when the preflight says the configuration cannot work (`--force`;
@@ -564,18 +565,13 @@ impl Driven for Session {
         {
             *p = p.max(*l);
         }
-        self.history.push(self.rt.record());
+        let sample = self.rt.sample();
+        self.history.push(sample);
         if let Some(trace) = &mut self.peak_trace_a {
-            let peak = self
-                .rt
-                .record()
-                .i_a
-                .iter()
-                .fold(0.0, |m: f64, i| m.max(i.abs()));
-            trace.push(peak);
+            trace.push(sample.peak_measured_a());
         }
         if let Some(rows) = &mut self.rows {
-            rows.push(self.rt.record().clone());
+            rows.push(*sample);
         }
         if status != TickStatus::Running {
             let why = self

@@ -248,7 +248,7 @@ pub fn single_agent_run(
     };
     let mut peak = Vec::new();
     let outcome = run_sim(&run, |r| {
-        peak.push((r.t_s, r.i_a.iter().fold(0.0, |m: f64, v| m.max(v.abs()))));
+        peak.push((r.t_s, r.peak_measured_a()));
     })
     .map_err(|e| e.to_string())?;
     Ok(ComparedRun {

@@ -7,9 +7,10 @@
 
 use crate::config::setup::Setup;
 use crate::magnetics::FieldModel;
-use crate::runtime::controller::{LoopConfig, LoopError, TickRecord};
+use crate::runtime::controller::{LoopConfig, LoopError};
 use crate::runtime::engine::{Runtime, TickStatus};
 use crate::runtime::safety::{SafetyConfig, StopReason};
+use crate::runtime::sample::TickSample;
 use crate::sim::rig::SimOptions;
 
 /// What to run.
@@ -70,10 +71,12 @@ pub struct SimOutcome {
     pub trips: usize,
 }
 
-/// The judge's running sums over the ticks of a run (the hooks of the lockstep driver).
-struct Judge<'a, K: FnMut(&TickRecord)> {
-    rt: Runtime,
-    keep: &'a mut K,
+/// The running judgement of a run, tick by tick (what `emns simulate` prints and a study
+/// measures): sums and maxima of the true angles in the judging window, whether an agent
+/// ever fell past 1 rad (or lost its angles), the largest coil current per tick in the
+/// window, per coil maxima, saturated ticks. Memory: one number per judged tick.
+#[derive(Clone, Debug)]
+pub struct Judgement {
     judge_from_s: f64,
     sum2: Vec<[f64; 4]>,
     maxa: Vec<[f64; 4]>,
@@ -81,57 +84,165 @@ struct Judge<'a, K: FnMut(&TickRecord)> {
     peaks: Vec<f64>,
     coil_max: Vec<f64>,
     saturated_ticks: usize,
+    saturated_judged: usize,
     win: usize,
+    ticks: usize,
+    last_t_s: f64,
+}
+
+impl Judgement {
+    /// A judgement of `n_agents` on `n_coils` from `judge_from_s` on (`capacity`: the
+    /// expected ticks).
+    pub fn new(n_agents: usize, n_coils: usize, judge_from_s: f64, capacity: usize) -> Judgement {
+        Judgement {
+            judge_from_s,
+            sum2: vec![[0.0f64; 4]; n_agents],
+            maxa: vec![[0.0f64; 4]; n_agents],
+            fell: vec![false; n_agents],
+            peaks: Vec::with_capacity(capacity),
+            coil_max: vec![0.0f64; n_coils],
+            saturated_ticks: 0,
+            saturated_judged: 0,
+            win: 0,
+            ticks: 0,
+            last_t_s: 0.0,
+        }
+    }
+
+    /// Take one tick.
+    pub fn push(&mut self, r: &TickSample) {
+        self.ticks += 1;
+        self.last_t_s = r.t_s;
+        let n = r.n_coils.min(self.coil_max.len());
+        for (m, i) in self.coil_max.iter_mut().zip(&r.meas_a[..n]) {
+            *m = m.max(i.abs());
+        }
+        let saturated = r.saturated[..n].iter().any(|&s| s);
+        self.saturated_ticks += usize::from(saturated);
+        for (k, a) in r.agents[..self.fell.len().min(r.n_agents)]
+            .iter()
+            .enumerate()
+        {
+            if a.true_rad.iter().any(|v| v.abs() > 1.0 || !v.is_finite()) {
+                self.fell[k] = true;
+            }
+        }
+        if r.t_s >= self.judge_from_s {
+            self.win += 1;
+            self.saturated_judged += usize::from(saturated);
+            for (k, a) in r.agents[..self.sum2.len().min(r.n_agents)]
+                .iter()
+                .enumerate()
+            {
+                for j in 0..4 {
+                    let v = a.true_rad[j];
+                    self.sum2[k][j] += v * v;
+                    self.maxa[k][j] = self.maxa[k][j].max(v.abs());
+                }
+            }
+            self.peaks.push(r.peak_measured_a());
+        }
+    }
+
+    /// Per agent: upright (see the module header), RMS and max of the true angles.
+    pub fn agents(&self) -> Vec<AgentOutcome> {
+        let n = self.win.max(1) as f64;
+        let deg2 = 2f64.to_radians();
+        let deg10 = 10f64.to_radians();
+        (0..self.fell.len())
+            .map(|k| {
+                let m = self.maxa[k];
+                AgentOutcome {
+                    upright: self.win > 0
+                        && !self.fell[k]
+                        && m[2] < deg2
+                        && m[3] < deg2
+                        && m[0] < deg10
+                        && m[1] < deg10,
+                    rms_rad: self.sum2[k].map(|s| (s / n).sqrt()),
+                    max_rad: m,
+                }
+            })
+            .collect()
+    }
+
+    /// (p98, max) over the window of the largest |actual coil current| (A).
+    pub fn peak_currents_a(&self) -> (f64, f64) {
+        let mut p = self.peaks.clone();
+        p.sort_by(|a, b| a.total_cmp(b));
+        (
+            percentile_sorted(&p, 0.98),
+            p.last().copied().unwrap_or(0.0),
+        )
+    }
+
+    /// `emns simulate`'s summary: ticks, the window, per agent upright, RMS and max angles
+    /// (degrees), the largest coil current, ticks with saturation in the window, and the
+    /// verdict line `upright: yes|NO`.
+    pub fn summary(&self, setup: &Setup) -> String {
+        use std::fmt::Write as _;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "setup {} · {} ticks · judged from t = {:.2} s ({} ticks)",
+            setup.name, self.ticks, self.judge_from_s, self.win
+        );
+        if self.win == 0 {
+            let _ = writeln!(
+                s,
+                "the run ended at t = {:.3} s, before the judging window",
+                self.last_t_s
+            );
+            let _ = writeln!(s, "upright: NO");
+            return s;
+        }
+        let outcomes = self.agents();
+        for (a, o) in setup.agents.iter().zip(&outcomes) {
+            let rms = o.rms_rad.map(f64::to_degrees);
+            let max = o.max_rad.map(f64::to_degrees);
+            let _ = writeln!(s, "agent {}: upright {} · RMS α {:.3}° β {:.3}° φ {:.3}° θ {:.3}° · max |φ| {:.3}° |θ| {:.3}°", a.name, if o.upright { "yes" } else { "NO" }, rms[0], rms[1], rms[2], rms[3], max[2], max[3]);
+        }
+        let (p98, pmax) = self.peak_currents_a();
+        let _ = writeln!(
+            s,
+            "largest coil current: p98 {p98:.4} A · max {pmax:.4} A · ticks with saturation: {}",
+            self.saturated_judged
+        );
+        let all_up = outcomes.iter().all(|o| o.upright);
+        let _ = writeln!(s, "upright: {}", if all_up { "yes" } else { "NO" });
+        s
+    }
+}
+
+/// The judge over the ticks of a run (the hooks of the lockstep driver).
+struct Judge<'a, K: FnMut(&TickSample)> {
+    rt: Runtime,
+    keep: &'a mut K,
+    judgement: Judgement,
     peak_i2t: f64,
 }
 
-impl<K: FnMut(&TickRecord)> crate::runtime::driver::Driven for Judge<'_, K> {
+impl<K: FnMut(&TickSample)> crate::runtime::driver::Driven for Judge<'_, K> {
     type Halt = std::convert::Infallible;
     fn runtime(&mut self) -> &mut Runtime {
         &mut self.rt
     }
     fn after_tick(&mut self, _status: TickStatus) -> Result<(), Self::Halt> {
-        let n_agents = self.sum2.len();
         self.peak_i2t = self
             .rt
             .safety()
             .thermal_levels()
             .iter()
             .fold(self.peak_i2t, |m, l| m.max(*l));
-        let r = self.rt.record();
+        let r = self.rt.sample();
         (self.keep)(r);
-        for (c, i) in r.i_a.iter().enumerate() {
-            self.coil_max[c] = self.coil_max[c].max(i.abs());
-        }
-        if r.sat.iter().any(|&s| s) {
-            self.saturated_ticks += 1;
-        }
-        for k in 0..n_agents {
-            if r.true_rad[k]
-                .iter()
-                .any(|v| v.abs() > 1.0 || !v.is_finite())
-            {
-                self.fell[k] = true;
-            }
-        }
-        if r.t_s >= self.judge_from_s {
-            self.win += 1;
-            for k in 0..n_agents {
-                for j in 0..4 {
-                    let v = r.true_rad[k][j];
-                    self.sum2[k][j] += v * v;
-                    self.maxa[k][j] = self.maxa[k][j].max(v.abs());
-                }
-            }
-            self.peaks
-                .push(r.i_a.iter().fold(0.0, |m: f64, v| m.max(v.abs())));
-        }
+        self.judgement.push(r);
         Ok(())
     }
 }
 
-/// Run and judge; `keep` receives every tick record (e.g. for a CSV or a figure).
-pub fn run_sim(run: &SimRun, mut keep: impl FnMut(&TickRecord)) -> Result<SimOutcome, LoopError> {
+/// Run and judge; `keep` receives every tick (e.g. for a CSV or a figure).
+pub fn run_sim(run: &SimRun, mut keep: impl FnMut(&TickSample)) -> Result<SimOutcome, LoopError> {
     let rt = Runtime::new_sim(
         &run.setup,
         run.controller_model.clone(),
@@ -146,27 +257,14 @@ pub fn run_sim(run: &SimRun, mut keep: impl FnMut(&TickRecord)) -> Result<SimOut
     let mut judge = Judge {
         rt,
         keep: &mut keep,
-        judge_from_s: run.judge_from_s,
-        sum2: vec![[0.0f64; 4]; n_agents],
-        maxa: vec![[0.0f64; 4]; n_agents],
-        fell: vec![false; n_agents],
-        peaks: Vec::with_capacity(steps),
-        coil_max: vec![0.0f64; n_coils],
-        saturated_ticks: 0,
-        win: 0,
+        judgement: Judgement::new(n_agents, n_coils, run.judge_from_s, steps),
         peak_i2t: 0.0,
     };
     // the judge never halts: the run ends at the duration or when the coils are off
     let _ = crate::runtime::driver::lockstep(&mut judge, steps);
     let Judge {
         mut rt,
-        sum2,
-        maxa,
-        fell,
-        mut peaks,
-        coil_max,
-        saturated_ticks,
-        win,
+        judgement,
         peak_i2t,
         ..
     } = judge;
@@ -186,34 +284,15 @@ pub fn run_sim(run: &SimRun, mut keep: impl FnMut(&TickRecord)) -> Result<SimOut
             )
         })
         .count();
-    let agents: Vec<AgentOutcome> = (0..n_agents)
-        .map(|k| {
-            let n = win.max(1) as f64;
-            let rms = sum2[k].map(|s| (s / n).sqrt());
-            let m = maxa[k];
-            let deg2 = 2f64.to_radians();
-            let deg10 = 10f64.to_radians();
-            AgentOutcome {
-                upright: win > 0
-                    && !fell[k]
-                    && m[2] < deg2
-                    && m[3] < deg2
-                    && m[0] < deg10
-                    && m[1] < deg10,
-                rms_rad: rms,
-                max_rad: m,
-            }
-        })
-        .collect();
-    peaks.sort_by(|a, b| a.total_cmp(b));
-    let p98 = percentile_sorted(&peaks, 0.98);
+    let agents = judgement.agents();
+    let (p98, max_a) = judgement.peak_currents_a();
     Ok(SimOutcome {
         upright: !stopped_early && agents.iter().all(|a| a.upright),
         agents,
         p98_a: p98,
-        max_a: peaks.last().copied().unwrap_or(0.0),
-        coil_max_a: coil_max,
-        saturated_ticks,
+        max_a,
+        coil_max_a: judgement.coil_max.clone(),
+        saturated_ticks: judgement.saturated_ticks,
         stop,
         end_s,
         peak_i2t,

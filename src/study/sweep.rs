@@ -169,18 +169,10 @@ fn run_simulate(plan: &Plan, params: &[(String, Level)], row: &mut RunRow) -> Re
     let n = setup.agents.len();
     let ctrl = setup.system.field.clone();
     let mut truth = match get(params, "calibration.true") {
-        Some(l) => crate::magnetics::yaml::load_mpem_yaml(&calibration_file(&l.text())?)
-            .map_err(|e| e.to_string())?,
+        Some(l) => crate::config::models::load_for(&setup, &calibration_file(&l.text())?)
+            .map_err(|e| format!("calibration.true: {e}"))?,
         None => ctrl.clone(),
     };
-    if truth.n_coils() != ctrl.n_coils() {
-        return Err(format!(
-            "calibration.true has {} coils, setup {} {}",
-            truth.n_coils(),
-            setup.name,
-            ctrl.n_coils()
-        ));
-    }
     let scale = num(params, "calibration.scale", 1.0);
     if scale != 1.0 {
         truth = crate::magnetics::perturb::scaled(&truth, scale);
@@ -236,7 +228,7 @@ fn run_simulate(plan: &Plan, params: &[(String, Level)], row: &mut RunRow) -> Re
     };
     let mut peaks: Vec<f64> = Vec::with_capacity((spec.duration_s / period_s) as usize + 1);
     let out = super::simrun::run_sim(&run, |r| {
-        peaks.push(r.i_a.iter().fold(0.0, |m: f64, i| m.max(i.abs())));
+        peaks.push(r.peak_measured_a());
     })
     .map_err(|e| e.to_string())?;
     peaks.sort_by(f64::total_cmp);
