@@ -636,7 +636,12 @@ fn emns_killed_over_ros_the_emulators_driver_timeout_zeroes_the_coils() {
     let mut ended_early = Vec::new();
     for attempt in 1..=3 {
         let (_core, uri) = roscore(&format!("sigkill{attempt}"));
-        let emu = emulator("octomag-1x3d", "", &uri, &format!("sigkill{attempt}.emulator"));
+        let emu = emulator(
+            "octomag-1x3d",
+            "",
+            &uri,
+            &format!("sigkill{attempt}.emulator"),
+        );
         let s = script(&format!("sigkill{attempt}"), &one(30.0));
         // 40 ms staleness as in the circles test: a VM stall must not end the run before
         // the kill
@@ -655,7 +660,10 @@ fn emns_killed_over_ros_the_emulators_driver_timeout_zeroes_the_coils() {
         );
         std::thread::sleep(Duration::from_secs(4));
         if run.child.try_wait().ok().flatten().is_some() {
-            eprintln!("attempt {attempt}: the run ended before the kill:\n{}", run.log());
+            eprintln!(
+                "attempt {attempt}: the run ended before the kill:\n{}",
+                run.log()
+            );
             ended_early.push(run.log());
             continue;
         }

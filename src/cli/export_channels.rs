@@ -5,12 +5,21 @@
 //! (every field any selected message has, in order of first appearance), the second writes
 //! the rows; memory holds the columns and one row, never the recording.
 
-use super::log::selected;
 use super::CliError;
 use crate::record::reader::Log;
 use std::collections::{BTreeMap, HashMap};
 use std::io::Write as _;
 use std::path::Path;
+
+/// Whether `topic` is one of the `--channels` patterns (exact, or a prefix ending in `*`);
+/// no patterns select every topic.
+pub fn selected(patterns: &[String], topic: &str) -> bool {
+    patterns.is_empty()
+        || patterns.iter().any(|p| match p.strip_suffix('*') {
+            Some(prefix) => topic.starts_with(prefix),
+            None => p == topic,
+        })
+}
 
 /// More columns than this is not a table anyone reads (and a sign of a malformed file).
 const MAX_COLUMNS: usize = 20_000;

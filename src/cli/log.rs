@@ -1,6 +1,7 @@
 //! `emns inspect LOG`, `emns export LOG --csv OUT`, `emns replay LOG --allocation NAME`,
 //! `emns recover BROKEN FIXED`: the recording's readers for people.
 
+use super::export_channels::selected;
 use super::window::WindowArgs;
 use super::CliError;
 use crate::record::reader::{field, numbers, Log};
@@ -23,16 +24,6 @@ pub struct InspectArgs {
     /// `/agent/a/*`) in the channel list and the safety and event sections.
     #[arg(long, value_delimiter = ',')]
     channels: Vec<String>,
-}
-
-/// Whether `topic` is one of the `--channels` patterns (exact, or a prefix ending in `*`);
-/// no patterns select every topic.
-pub fn selected(patterns: &[String], topic: &str) -> bool {
-    patterns.is_empty()
-        || patterns.iter().any(|p| match p.strip_suffix('*') {
-            Some(prefix) => topic.starts_with(prefix),
-            None => p == topic,
-        })
 }
 
 /// Every `--channels` pattern must match a recorded topic (a typo is an error, not an empty
@@ -672,7 +663,7 @@ pub struct RecoverArgs {
 }
 
 pub fn recover(a: RecoverArgs) -> Result<(), CliError> {
-    let (n, damage) = crate::record::reader::recover(&a.broken, &a.fixed)
+    let (n, damage) = crate::record::recover::recover(&a.broken, &a.fixed)
         .map_err(|e| CliError::input(e.to_string()))?;
     println!(
         "{}: {n} messages copied to {} ({})",

@@ -9,6 +9,7 @@ mod emulator;
 mod export_channels;
 mod field;
 mod figure;
+mod interrupt;
 mod log;
 mod lqr;
 mod parse;

@@ -4,8 +4,6 @@ use super::CliError;
 use crate::script::runner::{check_script, run_script, run_test_file, RunOptions, TestResult};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 #[derive(clap::Args, Debug)]
 pub struct ScriptArgs {
@@ -117,24 +115,9 @@ fn parse_sets(sets: &[String]) -> Result<BTreeMap<String, String>, CliError> {
     Ok(m)
 }
 
-/// Ctrl-C, SIGTERM (`kill`) and SIGHUP (the terminal or SSH session went away): the first
-/// sets the abort flag (the script stops, the coils ramp down), the second sets the hard
-/// flag (the coils go to zero at once).
-pub(crate) fn install_ctrl_c() -> (Arc<AtomicBool>, Arc<AtomicBool>) {
-    let abort = Arc::new(AtomicBool::new(false));
-    let hard = Arc::new(AtomicBool::new(false));
-    let (a, h) = (abort.clone(), hard.clone());
-    let _ = ctrlc::set_handler(move || {
-        if a.swap(true, Ordering::SeqCst) {
-            h.store(true, Ordering::SeqCst);
-        }
-    });
-    (abort, hard)
-}
-
 pub fn run(a: ScriptArgs) -> Result<(), CliError> {
     super::tui_run::check_args(a.tui, a.speed)?;
-    let interrupt = install_ctrl_c();
+    let interrupt = super::interrupt::install_ctrl_c();
     let view = if a.tui {
         let clock = if a.realtime {
             "real time".to_string()
@@ -237,7 +220,9 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
             for e in g.expects.iter().filter(|e| !e.passed) {
                 println!("FAILED {}: {}", e.at, e.message);
             }
-            for line in super::simulate::describe_run(&g.rt.safety().events, &g.setup) {
+            for line in crate::runtime::safety::describe_run(&g.rt.safety().events, |k| {
+                g.setup.agent_name(k)
+            }) {
                 println!("safety: {line}");
             }
             if !g.params.is_empty() {
@@ -537,7 +522,7 @@ pub fn run_check(a: CheckArgs) -> Result<(), CliError> {
         seed: a.seed,
         sets: parse_sets(&a.sets)?,
         keep_rows: true,
-        interrupt: Some(install_ctrl_c()),
+        interrupt: Some(super::interrupt::install_ctrl_c()),
         script_path: Some(a.file.clone()),
         ..RunOptions::default()
     };

@@ -9,7 +9,7 @@ use crate::config::setup::find_setup;
 use crate::config::setup::Setup;
 use crate::runtime::controller::{LoopConfig, RunParadigm};
 use crate::runtime::engine::{Runtime, TickStatus};
-use crate::runtime::safety::{SafetyConfig, SafetyEvent, SafetyState, StopReason};
+use crate::runtime::safety::{SafetyConfig, SafetyState, StopReason};
 use crate::sim::rig::{PivotMove, Push, SimOptions};
 use std::path::PathBuf;
 
@@ -334,7 +334,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     };
     // --tui: the view beside the run, the ticks paced at --speed × real time; q and z
     // take the Ctrl-C paths (flags checked between ticks)
-    let flags = super::script::install_ctrl_c();
+    let flags = super::interrupt::install_ctrl_c();
     let view = if a.tui {
         let v = super::tui_run::start(
             std::path::Path::new("simulate"),
@@ -415,7 +415,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
             .map_err(|e| CliError::input(format!("{e} — check --csv")))?;
     }
     print!("{}", judgement.summary(&setup));
-    for line in describe_run(&rt.safety().events, &setup) {
+    for line in crate::runtime::safety::describe_run(&rt.safety().events, |k| setup.agent_name(k)) {
         println!("safety: {line}");
     }
     match rt.safety().stop_reason() {
@@ -509,15 +509,4 @@ impl crate::runtime::driver::RealtimeDriven for SimulateRun {
     fn halted(&mut self, reason: StopReason) {
         self.stop(reason);
     }
-}
-
-/// One line per safety event of a run (a fall after the planned end reads as expected).
-pub fn describe_run(events: &[SafetyEvent], setup: &Setup) -> Vec<String> {
-    crate::runtime::safety::describe_run(events, |k| {
-        setup
-            .agents
-            .get(k)
-            .map(|a| a.name.clone())
-            .unwrap_or_else(|| k.to_string())
-    })
 }

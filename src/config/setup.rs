@@ -215,6 +215,14 @@ pub struct Setup {
 }
 
 impl Setup {
+    /// The name of agent `k` (its index when there is none: a message never panics).
+    pub fn agent_name(&self, k: usize) -> String {
+        self.agents
+            .get(k)
+            .map(|a| a.name.clone())
+            .unwrap_or_else(|| k.to_string())
+    }
+
     /// Load a setup file.
     pub fn load(path: &Path) -> Result<Setup, CalibrationError> {
         let text = read_text(path)?;

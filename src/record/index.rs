@@ -7,12 +7,12 @@
 //! the window.
 //!
 //! Invariants: nothing here trusts a length from the file beyond
-//! [`RECORD_LENGTH_LIMIT`](super::reader::RECORD_LENGTH_LIMIT) or the file's size; a summary
+//! [`RECORD_LENGTH_LIMIT`](super::message::RECORD_LENGTH_LIMIT) or the file's size; a summary
 //! that cannot be read, or that points outside the file, is refused (the caller falls back
 //! to the linear scan, which also reads damaged files); an error met while streaming the
 //! data through the index is kept and reported (never a silent early end).
 
-use super::reader::{ChannelInfo, Msg, RECORD_LENGTH_LIMIT};
+use super::message::{ChannelInfo, Msg, RECORD_LENGTH_LIMIT};
 use mcap::records::Record;
 use mcap::sans_io::indexed_reader::{IndexedReadEvent, IndexedReader, IndexedReaderOptions};
 use mcap::sans_io::summary_reader::{SummaryReadEvent, SummaryReader, SummaryReaderOptions};

@@ -13,6 +13,7 @@
 //! a usable summary (cut short, damaged) is scanned linearly, with the window applied
 //! message by message.
 
+pub use super::message::{ChannelInfo, Msg, RECORD_LENGTH_LIMIT};
 use mcap::records::Record;
 use std::collections::{BTreeMap, VecDeque};
 use std::io::Read;
@@ -40,36 +41,6 @@ pub enum ReadError {
     /// A message or field is not what emns writes.
     #[error("{path}: {msg}")]
     Content { path: PathBuf, msg: String },
-}
-
-/// A channel of the recording.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ChannelInfo {
-    /// Topic.
-    pub topic: String,
-    /// Message encoding (`json` or `protobuf`).
-    pub message_encoding: String,
-    /// Schema name (title).
-    pub schema_name: String,
-    /// Schema encoding (`jsonschema` or `protobuf`).
-    pub schema_encoding: String,
-    /// Schema bytes.
-    pub schema: Vec<u8>,
-}
-
-/// One message.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Msg {
-    /// Channel id.
-    pub channel: u16,
-    /// Sequence number.
-    pub sequence: u32,
-    /// Log time (ns).
-    pub log_time_ns: u64,
-    /// Publish time (ns).
-    pub publish_time_ns: u64,
-    /// Payload.
-    pub data: Vec<u8>,
 }
 
 /// Per-agent per-tick messages of a recording.
@@ -720,11 +691,6 @@ pub fn numbers(v: &serde_json::Value, key: &str) -> Option<Vec<f64>> {
         .map(|a| a.iter().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect())
 }
 
-/// The largest record (and decompressed chunk) a reader accepts: a damaged header's length
-/// is not trusted beyond it. emns's own chunks are about one second of data (< 1 MB for
-/// every shipped setup); attachments are calibration files.
-pub const RECORD_LENGTH_LIMIT: usize = 64 << 20;
-
 /// Every record of an MCAP file in order, chunks unpacked, read from `src` as the `mcap`
 /// crate's sans-io reader asks (one chunk in memory at a time), bounded by
 /// [`RECORD_LENGTH_LIMIT`] and with chunk CRCs checked before a chunk is unpacked (so a
@@ -802,58 +768,4 @@ impl<R: Read> Iterator for BoundedRecords<R> {
         }
         None
     }
-}
-
-/// Copy every readable record of `broken` into a new, properly closed file `fixed`.
-/// Returns (messages copied, the damage found).
-pub fn recover(broken: &Path, fixed: &Path) -> Result<(usize, Option<String>), ReadError> {
-    let log = Log::read_linear(broken, None)?;
-    let io = |e: &dyn std::fmt::Display| ReadError::Io {
-        path: fixed.to_path_buf(),
-        msg: e.to_string(),
-    };
-    let mut rec = BTreeMap::new();
-    rec.insert("source".to_string(), crate::config::paths::portable(broken));
-    rec.insert(
-        "damage".to_string(),
-        log.damage.clone().unwrap_or_else(|| "none".into()),
-    );
-    let mut metadata = log.metadata.clone();
-    metadata.push(("emns.recovered".into(), rec));
-    let mut w = super::writer::create_with_provenance(
-        fixed,
-        &format!("emns {} (recovered)", env!("CARGO_PKG_VERSION")),
-        &metadata,
-        &log.attachments,
-    )
-    .map_err(|e| io(&e))?;
-    let mut ids = BTreeMap::new();
-    for (id, c) in &log.channels {
-        let sid = w
-            .add_schema(&c.schema_name, &c.schema_encoding, &c.schema)
-            .map_err(|e| io(&e))?;
-        let new = w
-            .add_channel(sid, &c.topic, &c.message_encoding, &BTreeMap::new())
-            .map_err(|e| io(&e))?;
-        ids.insert(*id, new);
-    }
-    let mut n = 0;
-    for m in log.messages()? {
-        let Some(&cid) = ids.get(&m.channel) else {
-            continue;
-        };
-        w.write_to_known_channel(
-            &mcap::records::MessageHeader {
-                channel_id: cid,
-                sequence: m.sequence,
-                log_time: m.log_time_ns,
-                publish_time: m.publish_time_ns,
-            },
-            &m.data,
-        )
-        .map_err(|e| io(&e))?;
-        n += 1;
-    }
-    w.finish().map_err(|e| io(&e))?;
-    Ok((n, log.damage))
 }

@@ -14,13 +14,22 @@ use std::path::{Path, PathBuf};
 /// The metadata record that marks a part of a split recording.
 pub const SPLIT_META: &str = "emns.split";
 
+/// The file of part `k` of a split recording given as `base` (`long.mcap` → `long_003.mcap`).
+pub fn part_path(base: &Path, k: usize) -> PathBuf {
+    let stem = base
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "recording".into());
+    base.with_file_name(format!("{stem}_{k:03}.mcap"))
+}
+
 /// The files a command was given: one recording, or the parts of a split one. A single
 /// path that does not exist while `STEM_000.mcap` does stands for all the parts.
 pub fn resolve(paths: &[PathBuf]) -> Vec<PathBuf> {
     if let [one] = paths {
-        if !one.exists() && super::writer::part_path(one, 0).exists() {
+        if !one.exists() && part_path(one, 0).exists() {
             return (0..)
-                .map(|k| super::writer::part_path(one, k))
+                .map(|k| part_path(one, k))
                 .take_while(|p| p.exists())
                 .collect();
         }

@@ -94,15 +94,6 @@ impl Split {
     }
 }
 
-/// The file of part `k` of a split recording given as `base` (`long.mcap` → `long_003.mcap`).
-pub fn part_path(base: &Path, k: usize) -> PathBuf {
-    let stem = base
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "recording".into());
-    base.with_file_name(format!("{stem}_{k:03}.mcap"))
-}
-
 enum Item {
     /// An event and the index of the tick it precedes.
     Event(RunEvent, u64),
@@ -328,6 +319,8 @@ pub fn create_with_provenance(
 struct Chan {
     id: u16,
     seq: u32,
+    /// Message payload written on this channel (bytes, before compression).
+    bytes: u64,
 }
 
 /// The files of a recording: one, or the parts of a split one, with what each repeats.
@@ -360,7 +353,7 @@ impl Parts {
 
     fn path(&self, k: usize) -> PathBuf {
         if self.split.active() {
-            part_path(&self.base, k)
+            super::split::part_path(&self.base, k)
         } else {
             self.base.clone()
         }
@@ -487,7 +480,14 @@ impl Channels {
                 Encoding::Protobuf => w.add_schema(name, enc.schema_encoding(), &descriptors)?,
             };
             let id = w.add_channel(sid, &topic, enc.message_encoding(), &BTreeMap::new())?;
-            opened.push((topic, Chan { id, seq: 0 }));
+            opened.push((
+                topic,
+                Chan {
+                    id,
+                    seq: 0,
+                    bytes: 0,
+                },
+            ));
         }
         let mut take = |topic: &str| {
             let k = opened.iter().position(|(t, _)| t == topic);
@@ -522,6 +522,7 @@ impl Channels {
 fn put(w: &mut McapWriter, c: &mut Chan, t_s: f64, data: &[u8]) -> mcap::McapResult<()> {
     let ns = (t_s.max(0.0) * 1e9).round() as u64;
     c.seq = c.seq.wrapping_add(1);
+    c.bytes += data.len() as u64;
     w.write_to_known_channel(
         &mcap::records::MessageHeader {
             channel_id: c.id,
@@ -890,11 +891,20 @@ pub fn encoding_cost(
     drop(w);
     let ns_per_tick = t0.elapsed().as_nanos() as f64 / ticks;
     let file_bytes = std::fs::metadata(path).map_err(|e| e.to_string())?.len();
-    let log = super::reader::Log::read(path).map_err(|e| e.to_string())?;
-    let mut message_bytes = 0usize;
-    for m in log.messages_of(None).map_err(|e| e.to_string())? {
-        message_bytes += m.data.len();
-    }
+    let message_bytes: u64 = ch
+        .state
+        .iter()
+        .chain(&ch.setpoint)
+        .chain(&ch.control)
+        .chain([
+            &ch.command,
+            &ch.measured,
+            &ch.allocation,
+            &ch.safety,
+            &ch.lp,
+        ])
+        .map(|c| c.bytes)
+        .sum();
     Ok(EncodingCost {
         ns_per_tick,
         message_bytes_per_tick: message_bytes as f64 / ticks,

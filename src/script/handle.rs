@@ -314,3 +314,25 @@ pub fn drain_jobs(rx: &Receiver<Job>, s: &mut Session) {
         }
     }
 }
+
+/// Let `secs` of run time pass: in lockstep by ticking, in real time by sleeping on the
+/// runtime thread's published clock (no round trip, the session is not touched).
+pub fn wait_for(h: &Handle, secs: f64) -> Result<(), String> {
+    if !h.is_realtime() {
+        return h.with(move |s| s.run_for(secs))?;
+    }
+    let snap = h.snapshot();
+    let end_s = snap.time_s() + secs - 0.5 * snap.period_s();
+    loop {
+        if let Some(why) = snap.stopped() {
+            return Err(why);
+        }
+        if h.aborted() {
+            return Err("aborted (Ctrl-C)".into());
+        }
+        if snap.time_s() >= end_s || !h.is_realtime() {
+            return Ok(());
+        }
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
+}

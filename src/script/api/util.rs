@@ -83,7 +83,7 @@ pub fn register(engine: &mut Engine, session: &Shared) {
                 )
                 .into());
             }
-            crate::script::session::wait_for(&s, secs).map_err(|e| e.into())
+            crate::script::handle::wait_for(&s, secs).map_err(|e| e.into())
         },
     );
     let s = session.clone();
@@ -117,7 +117,7 @@ pub fn register(engine: &mut Engine, session: &Shared) {
                 if s.with(|g| g.rt.time_s())? - t0 >= t - 0.5 * dt {
                     return Ok(false);
                 }
-                crate::script::session::wait_for(&s, dt)
+                crate::script::handle::wait_for(&s, dt)
                     .map_err(|e| -> Box<EvalAltResult> { e.into() })?;
             }
         },
