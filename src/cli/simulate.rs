@@ -9,8 +9,9 @@ use crate::config::setup::find_setup;
 use crate::config::setup::Setup;
 use crate::runtime::controller::{LoopConfig, RunParadigm};
 use crate::runtime::engine::{Runtime, TickStatus};
-use crate::runtime::safety::{SafetyConfig, SafetyState, StopReason};
+use crate::runtime::safety::{SafetyState, StopReason};
 use crate::sim::rig::{PivotMove, Push, SimOptions};
+use crate::study::simrun::SimRun;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -115,11 +116,11 @@ fn agent_index(setup: &Setup, name: &str) -> Result<usize, CliError> {
         })
 }
 
-/// Run the simulation; returns the records (used by tests through the CLI only).
-pub fn run(a: SimulateArgs) -> Result<(), CliError> {
-    super::tui_run::check_args(a.tui, a.speed)?;
-    a.split.split(a.record.is_some())?;
-    a.split.encoding(a.record.is_some())?;
+/// The run `emns simulate` asks for, built and checked before anything runs: the setup,
+/// the controller's and the rig's models, the loop configuration, the rig's options, the
+/// duration and the judging window (`study::simrun::SimRun`, the plan sweeps and
+/// `emns reproduce` run too).
+fn plan(a: &SimulateArgs) -> Result<SimRun, CliError> {
     let setup = find_setup(&a.setup)?;
     let models = crate::config::models::run_models(
         &setup,
@@ -239,24 +240,37 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         Some(a.integrator_until.unwrap_or(f64::INFINITY))
     };
     cfg.gravity_offset_rad = vec![offset; n_agents];
-    let ctrl_for_hash = ctrl_model.clone();
-    let mut rt = Runtime::new_sim(
-        &setup,
-        ctrl_model,
+    let judge_from_s = a
+        .judge_from
+        .unwrap_or(release.iter().cloned().fold(0.0, f64::max) + 4.5);
+    Ok(SimRun {
+        setup,
+        controller_model: ctrl_model,
         true_model,
-        &cfg,
+        cfg,
         opts,
-        SafetyConfig::default(),
-    )
-    .map_err(|e| CliError::input(e.to_string()))?;
+        duration_s: a.duration,
+        judge_from_s,
+    })
+}
+
+/// Run the simulation: the plan on the lockstep driver (or, with --tui, paced by the
+/// real-time driver), its CSV and recording written as it goes; then the summary.
+pub fn run(a: SimulateArgs) -> Result<(), CliError> {
+    super::tui_run::check_args(a.tui, a.speed)?;
+    a.split.split(a.record.is_some())?;
+    a.split.encoding(a.record.is_some())?;
+    let plan = plan(&a)?;
+    let (setup, cfg) = (&plan.setup, &plan.cfg);
+    let mut rt = plan.runtime().map_err(|e| CliError::input(e.to_string()))?;
     // preflight: what the coils will have to do, before the first tick (the simulated rig
     // warns; hardware backends refuse)
     let pre = crate::runtime::preflight::preflight(
-        &setup,
-        &ctrl_for_hash,
-        &cfg,
+        setup,
+        &plan.controller_model,
+        cfg,
         &setup.system.max_currents_a(),
-        &crate::runtime::preflight::start_poses(&setup),
+        &crate::runtime::preflight::start_poses(setup),
         "start",
     )?;
     let pre_lines = pre.lines();
@@ -273,11 +287,11 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
                 &crate::record::meta::RunInfo {
                     command: "simulate",
                     script: None,
-                    setup: &setup,
+                    setup,
                     calibration: a.calibration.as_deref(),
                     true_calibration: a.true_calibration.as_deref(),
                     controller_model_hash: crate::magnetics::field_model::model_hash(
-                        &ctrl_for_hash,
+                        &plan.controller_model,
                     ),
                     seed: a.seed,
                     clock: "lockstep",
@@ -305,14 +319,11 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         }
         None => None,
     };
-    let steps = (a.duration / rt.period_s()).round() as usize;
-    let judge_from_s = a
-        .judge_from
-        .unwrap_or(release.iter().cloned().fold(0.0, f64::max) + 4.5);
+    let steps = (plan.duration_s / rt.period_s()).round() as usize;
     let judgement = crate::study::simrun::Judgement::new(
-        n_agents,
+        setup.agents.len(),
         setup.system.coils.len(),
-        judge_from_s,
+        plan.judge_from_s,
         steps,
     );
     // the CSV is written as the run goes (memory does not grow with the run)
@@ -326,7 +337,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
                     .map(|g| g.name.clone())
                     .collect::<Vec<_>>(),
                 setup.system.coils.len(),
-                matches!(paradigm, RunParadigm::Field(_)),
+                matches!(cfg.paradigm, RunParadigm::Field(_)),
             )
             .map_err(|e| CliError::input(format!("{e} — check --csv")))?,
         ),
@@ -345,7 +356,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         rt.set_telemetry(v.board.clone());
         v.board.set_config(crate::runtime::telemetry::LiveConfig {
             setup: setup.clone(),
-            model: ctrl_for_hash.clone(),
+            model: plan.controller_model.clone(),
             cfg: cfg.clone(),
             limits_a: setup.system.max_currents_a(),
             backend: "simulated rig".into(),
@@ -383,6 +394,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         judgement,
         csv,
         csv_error,
+        timing,
         ..
     } = run;
     rt.shutdown(StopReason::Completed);
@@ -393,15 +405,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     }
     if let Some(rec) = recording {
         drop(rt.take_sink());
-        let mut end = std::collections::BTreeMap::new();
-        end.insert("end_time_s".to_string(), rt.time_s().to_string());
-        end.insert(
-            "stop_reason".to_string(),
-            rt.safety()
-                .stop_reason()
-                .map(|r| r.to_string())
-                .unwrap_or_else(|| "none".into()),
-        );
+        let end = crate::record::meta::end_record(&mut rt, &timing);
         let r = rec
             .finish(vec![("emns.end".to_string(), end)])
             .map_err(|e| CliError::input(e.to_string()))?;
@@ -414,7 +418,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         w.finish()
             .map_err(|e| CliError::input(format!("{e} — check --csv")))?;
     }
-    print!("{}", judgement.summary(&setup));
+    print!("{}", judgement.summary(setup));
     for line in crate::runtime::safety::describe_run(&rt.safety().events, |k| setup.agent_name(k)) {
         println!("safety: {line}");
     }

@@ -199,3 +199,40 @@ pub fn start_metadata(info: &RunInfo) -> (Meta, Attachments) {
     meta.push(("emns.calibration".into(), cal));
     (meta, att)
 }
+
+/// The `emns.end` record every run writes (`script`, `simulate`): when it ended and why,
+/// the real-time loop's timing and capture → command latency when measured, the backend and
+/// its link report. Commands add their own keys (a script's parameters and expectations).
+pub fn end_record(
+    rt: &mut crate::runtime::engine::Runtime,
+    timing: &crate::runtime::driver::LoopTiming,
+) -> BTreeMap<String, String> {
+    let mut m = BTreeMap::new();
+    m.insert("end_time_s".into(), rt.time_s().to_string());
+    m.insert(
+        "stop_reason".into(),
+        rt.safety()
+            .stop_reason()
+            .map(|r| r.to_string())
+            .unwrap_or_else(|| "none".into()),
+    );
+    if !timing.jitter_s.is_empty() {
+        let (mean, p99, max) = timing.summary();
+        m.insert("period_mean_s".into(), mean.to_string());
+        m.insert("jitter_p99_s".into(), p99.to_string());
+        m.insert("jitter_max_s".into(), max.to_string());
+        m.insert("overruns".into(), timing.overruns.to_string());
+    }
+    if let Some((p50, p99)) = timing.latency_summary() {
+        m.insert("latency_p50_s".into(), p50.to_string());
+        m.insert("latency_p99_s".into(), p99.to_string());
+    }
+    if let Some(r) = &timing.rt_report {
+        m.insert("realtime".into(), r.clone());
+    }
+    if let Some(r) = rt.backend().link_report() {
+        m.insert("link".into(), r);
+    }
+    m.insert("backend".into(), rt.backend().describe());
+    m
+}

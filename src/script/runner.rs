@@ -253,7 +253,7 @@ fn finish_recording(
 ) -> Result<crate::record::writer::WriteSummary, String> {
     let end = session.local(|g| {
         drop(g.rt.take_sink());
-        let mut m = std::collections::BTreeMap::new();
+        let mut m = crate::record::meta::end_record(&mut g.rt, &g.timing);
         for (k, v) in &g.params {
             m.insert(format!("param.{k}"), v.clone());
         }
@@ -265,35 +265,9 @@ fn finish_recording(
         );
         m.insert("exit_code".into(), exit_code.to_string());
         m.insert("max_duration_s".into(), g.max_duration_s.to_string());
-        m.insert("end_time_s".into(), g.rt.time_s().to_string());
-        m.insert(
-            "stop_reason".into(),
-            g.rt.safety()
-                .stop_reason()
-                .map(|r| r.to_string())
-                .unwrap_or_else(|| "none".into()),
-        );
         if let Some(e) = error {
             m.insert("error".into(), e.to_string());
         }
-        if !g.timing.jitter_s.is_empty() {
-            let (mean, p99, max) = g.timing.summary();
-            m.insert("period_mean_s".into(), mean.to_string());
-            m.insert("jitter_p99_s".into(), p99.to_string());
-            m.insert("jitter_max_s".into(), max.to_string());
-            m.insert("overruns".into(), g.timing.overruns.to_string());
-        }
-        if let Some((p50, p99)) = g.timing.latency_summary() {
-            m.insert("latency_p50_s".into(), p50.to_string());
-            m.insert("latency_p99_s".into(), p99.to_string());
-        }
-        if let Some(r) = &g.timing.rt_report {
-            m.insert("realtime".into(), r.clone());
-        }
-        if let Some(r) = g.rt.backend().link_report() {
-            m.insert("link".into(), r);
-        }
-        m.insert("backend".into(), g.rt.backend().describe());
         vec![("emns.end".to_string(), m)]
     })?;
     rec.finish(end).map_err(|e| e.to_string())

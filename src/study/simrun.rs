@@ -32,6 +32,20 @@ pub struct SimRun {
     pub judge_from_s: f64,
 }
 
+impl SimRun {
+    /// The runtime of this run on the simulated rig (lockstep), controllers designed.
+    pub fn runtime(&self) -> Result<Runtime, LoopError> {
+        Runtime::new_sim(
+            &self.setup,
+            self.controller_model.clone(),
+            self.true_model.clone(),
+            &self.cfg,
+            self.opts.clone(),
+            SafetyConfig::default(),
+        )
+    }
+}
+
 /// Per-agent judged statistics.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AgentOutcome {
@@ -243,14 +257,7 @@ impl<K: FnMut(&TickSample)> crate::runtime::driver::Driven for Judge<'_, K> {
 
 /// Run and judge; `keep` receives every tick (e.g. for a CSV or a figure).
 pub fn run_sim(run: &SimRun, mut keep: impl FnMut(&TickSample)) -> Result<SimOutcome, LoopError> {
-    let rt = Runtime::new_sim(
-        &run.setup,
-        run.controller_model.clone(),
-        run.true_model.clone(),
-        &run.cfg,
-        run.opts.clone(),
-        SafetyConfig::default(),
-    )?;
+    let rt = run.runtime()?;
     let n_agents = run.setup.agents.len();
     let n_coils = run.setup.system.coils.len();
     let steps = (run.duration_s / rt.period_s()).round() as usize;
