@@ -16,7 +16,7 @@
 //! | 7 | [`runtime`] | the tick, backends, safety, preflight, telemetry |
 //! | 8 | [`hw`], [`record`], [`tui`] | backends that leave the process, recordings, live view |
 //! | 9 | [`script`] | the Rhai experiment language and its host API |
-//! | 10 | [`study`] | paper reproduction, sweeps, weight study |
+//! | 10 | [`study`], [`figure`] | paper reproduction, sweeps, weight study; PNG figures of recordings and maps |
 //! | 11 | [`cli`] | the `emns` command: arguments, library calls, printing |
 
 // Index loops mirror the matrix formulas of the paper; iterator chains would hide them.
@@ -30,6 +30,7 @@ pub mod bundled;
 pub mod cli;
 pub mod config;
 pub mod control;
+pub mod figure;
 pub mod hw;
 pub mod magnetics;
 pub mod plant;

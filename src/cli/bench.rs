@@ -206,8 +206,22 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
         return Ok(());
     }
     let mut results: Vec<(String, f64)> = Vec::new();
-    let recorder_drops: u64;
-    let encodings: Vec<(Encoding, EncodingCost)>;
+    micro_benchmarks(&model, &mut results)?;
+    let (recorder_drops, encodings) = tick_benchmarks(&model, &mut results)?;
+    let overruns = realtime_jitter(&mut results)?;
+    print_results(
+        a.json,
+        &source,
+        &results,
+        overruns,
+        recorder_drops,
+        &encodings,
+    );
+    Ok(())
+}
+
+/// Field model, allocation and feasibility-map micro benchmarks (median ns per iteration).
+fn micro_benchmarks(model: &FieldModel, results: &mut Vec<(String, f64)>) -> Result<(), CliError> {
     let p = [0.002, -0.001, 0.003];
     results.push((
         "actuation_matrix_octomag_per_point".into(),
@@ -234,7 +248,7 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
         "one_step_1_agent_incl_A".into(),
         median_ns(20_000, || {
             let _ = alloc.allocate(
-                &model,
+                model,
                 black_box(&one),
                 &lim,
                 SaturationPolicy::Report,
@@ -247,7 +261,7 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
         "one_step_2_agents_incl_A".into(),
         median_ns(20_000, || {
             let _ = alloc.allocate(
-                &model,
+                model,
                 black_box(&two),
                 &lim,
                 SaturationPolicy::Report,
@@ -275,174 +289,192 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
             code: 1,
         })?;
     let t = Instant::now();
-    single.install(|| black_box(margin_map(&model, kind, &lim, None, &pts, &|_| {})));
+    single.install(|| black_box(margin_map(model, kind, &lim, None, &pts, &|_| {})));
     results.push((
         "fm_grid_1_thread_per_point".into(),
         t.elapsed().as_nanos() as f64 / pts.len() as f64,
     ));
     let t = Instant::now();
-    black_box(margin_map(&model, kind, &lim, None, &pts, &|_| {}));
+    black_box(margin_map(model, kind, &lim, None, &pts, &|_| {}));
     let threads = rayon::current_num_threads();
     results.push((
         format!("fm_grid_{threads}_threads_per_point"),
         t.elapsed().as_nanos() as f64 / pts.len() as f64,
     ));
-    // the full control tick for 2 agents on the OctoMag (estimate, 2× LQRI, A(p) at both
-    // magnets, stacked one-step, limits), without the simulated rig
-    {
-        use crate::config::setup::find_setup;
-        use crate::runtime::backend::Measurement;
-        use crate::runtime::controller::Controller;
-        use crate::runtime::safety::SafetyConfig;
-        let setup = find_setup("octomag-2x3d")?;
-        let cfg = bench_loop_config();
-        let err = |e: crate::runtime::controller::LoopError| CliError {
-            message: e.to_string(),
-            code: 1,
-        };
-        let mut ctrl = Controller::new(&setup, model.clone(), &cfg).map_err(err)?;
-        let mut safety =
-            crate::runtime::safety::SafetyMonitor::new(&setup.system, 2, SafetyConfig::default());
-        let mut meas = Measurement::new(2);
-        meas.released = vec![true, true];
-        meas.pivots_m = setup.agents.iter().map(|a| a.pivot_m).collect();
-        let mut active = [true, true];
-        let mut out = [0.0f64; 8];
-        let mut k = 0u64;
-        results.push((
-            "tick_2x3d_octomag".into(),
-            median_ns(20_000, || {
-                k += 1;
-                let t = k as f64 * 5e-3;
-                let w = 1e-4 * ((k % 17) as f64 - 8.0);
-                meas.stamp_s = t;
-                meas.agent_stamp_s.fill(t);
-                meas.agent_capture_s.fill(t);
-                meas.angles_rad[0] = [w, -w, 0.5 * w, 0.2 * w];
-                meas.angles_rad[1] = [-w, w, 0.3 * w, -0.1 * w];
-                safety.check_measurement(
-                    t,
-                    meas.stamp_s,
-                    &meas.angles_rad,
-                    &meas.agent_stamp_s,
-                    &mut active,
-                );
-                let cmd = ctrl.control_step(t, black_box(&meas), &active).ok();
-                safety.filter(t, cmd, &mut out);
-                black_box(&out);
-            }),
-        ));
-        // the whole runtime tick (backend read/write, safety, controller, sample push) on a
-        // synthetic backend, without and with a live recorder: interleaved bursts of 300
-        // ticks of each, with a pause after each pair so the writer thread drains the
-        // queue (no drops); the median burst of each
-        let mk = || -> Result<crate::runtime::engine::Runtime, CliError> {
-            let ctrl = Controller::new(&setup, model.clone(), &cfg).map_err(err)?;
-            // ±0.8 mrad wobble, as in the controller benchmark above
-            let backend = crate::runtime::backend::SyntheticBackend::new(&setup, 8e-4);
-            Ok(crate::runtime::engine::Runtime::new(
-                &setup,
-                Box::new(backend),
-                ctrl,
-                SafetyConfig::default(),
-            ))
-        };
-        let (mut plain, mut recorded) = (mk()?, mk()?);
-        let file = std::env::temp_dir().join(format!("emns-bench-{}.mcap", std::process::id()));
-        let rec_err = |e: crate::record::writer::RecordError| CliError {
-            message: e.to_string(),
-            code: 1,
-        };
-        let (rec, sink) =
-            crate::record::writer::Recording::start(crate::record::writer::RecordingSpec {
-                path: file.clone(),
-                agent_names: setup.agents.iter().map(|a| a.name.clone()).collect(),
-                n_coils: 8,
-                block_when_full: false,
-                ..Default::default()
-            })
-            .map_err(rec_err)?;
-        recorded.set_sink(Box::new(sink));
-        let (mut ta, mut tb) = (Vec::new(), Vec::new());
-        let burst = |rt: &mut crate::runtime::engine::Runtime| {
-            let t = Instant::now();
-            for _ in 0..300 {
-                black_box(rt.tick());
-            }
-            t.elapsed().as_nanos() as f64 / 300.0
-        };
-        for round in 0..81 {
-            let (a, b) = if round % 2 == 0 {
-                let a = burst(&mut plain);
-                (a, burst(&mut recorded))
-            } else {
-                let b = burst(&mut recorded);
-                (burst(&mut plain), b)
-            };
-            if round > 0 {
-                ta.push(a);
-                tb.push(b);
-            }
-            std::thread::sleep(std::time::Duration::from_millis(25));
+    Ok(())
+}
+
+/// The control tick, the whole runtime tick (with and without a recorder), the recording
+/// encodings and the simulator's speed, on the 2×3D OctoMag: (samples the recorder dropped,
+/// the encodings' costs).
+fn tick_benchmarks(
+    model: &FieldModel,
+    results: &mut Vec<(String, f64)>,
+) -> Result<(u64, Vec<(Encoding, EncodingCost)>), CliError> {
+    use crate::config::setup::find_setup;
+    use crate::runtime::backend::Measurement;
+    use crate::runtime::controller::Controller;
+    use crate::runtime::safety::SafetyConfig;
+    let setup = find_setup("octomag-2x3d")?;
+    let cfg = bench_loop_config();
+    let err = |e: crate::runtime::controller::LoopError| CliError {
+        message: e.to_string(),
+        code: 1,
+    };
+    let mut ctrl = Controller::new(&setup, model.clone(), &cfg).map_err(err)?;
+    let mut safety =
+        crate::runtime::safety::SafetyMonitor::new(&setup.system, 2, SafetyConfig::default());
+    let mut meas = Measurement::new(2);
+    meas.released = vec![true, true];
+    meas.pivots_m = setup.agents.iter().map(|a| a.pivot_m).collect();
+    let mut active = [true, true];
+    let mut out = [0.0f64; 8];
+    let mut k = 0u64;
+    results.push((
+        "tick_2x3d_octomag".into(),
+        median_ns(20_000, || {
+            k += 1;
+            let t = k as f64 * 5e-3;
+            let w = 1e-4 * ((k % 17) as f64 - 8.0);
+            meas.stamp_s = t;
+            meas.agent_stamp_s.fill(t);
+            meas.agent_capture_s.fill(t);
+            meas.angles_rad[0] = [w, -w, 0.5 * w, 0.2 * w];
+            meas.angles_rad[1] = [-w, w, 0.3 * w, -0.1 * w];
+            safety.check_measurement(
+                t,
+                meas.stamp_s,
+                &meas.angles_rad,
+                &meas.agent_stamp_s,
+                &mut active,
+            );
+            let cmd = ctrl.control_step(t, black_box(&meas), &active).ok();
+            safety.filter(t, cmd, &mut out);
+            black_box(&out);
+        }),
+    ));
+    // the whole runtime tick (backend read/write, safety, controller, sample push) on a
+    // synthetic backend, without and with a live recorder: interleaved bursts of 300
+    // ticks of each, with a pause after each pair so the writer thread drains the
+    // queue (no drops); the median burst of each
+    let mk = || -> Result<crate::runtime::engine::Runtime, CliError> {
+        let ctrl = Controller::new(&setup, model.clone(), &cfg).map_err(err)?;
+        // ±0.8 mrad wobble, as in the controller benchmark above
+        let backend = crate::runtime::backend::SyntheticBackend::new(&setup, 8e-4);
+        Ok(crate::runtime::engine::Runtime::new(
+            &setup,
+            Box::new(backend),
+            ctrl,
+            SafetyConfig::default(),
+        ))
+    };
+    let (mut plain, mut recorded) = (mk()?, mk()?);
+    let file = std::env::temp_dir().join(format!("emns-bench-{}.mcap", std::process::id()));
+    let rec_err = |e: crate::record::writer::RecordError| CliError {
+        message: e.to_string(),
+        code: 1,
+    };
+    let (rec, sink) =
+        crate::record::writer::Recording::start(crate::record::writer::RecordingSpec {
+            path: file.clone(),
+            agent_names: setup.agents.iter().map(|a| a.name.clone()).collect(),
+            n_coils: 8,
+            block_when_full: false,
+            ..Default::default()
+        })
+        .map_err(rec_err)?;
+    recorded.set_sink(Box::new(sink));
+    let (mut ta, mut tb) = (Vec::new(), Vec::new());
+    let burst = |rt: &mut crate::runtime::engine::Runtime| {
+        let t = Instant::now();
+        for _ in 0..300 {
+            black_box(rt.tick());
         }
-        ta.sort_by(|a, b| a.total_cmp(b));
-        tb.sort_by(|a, b| a.total_cmp(b));
-        results.push(("runtime_tick_2x3d".into(), ta[ta.len() / 2]));
-        results.push(("runtime_tick_2x3d_recording".into(), tb[tb.len() / 2]));
-        drop(recorded.take_sink());
-        recorder_drops = rec.finish(Vec::new()).map_err(rec_err)?.dropped;
-        let _ = std::fs::remove_file(&file);
-        encodings = encoding_costs(&setup, &model, &cfg)?;
-        for (e, c) in &encodings {
-            results.push((
-                format!("recorder_write_tick_2x3d_{}", e.name()),
-                c.ns_per_tick,
-            ));
+        t.elapsed().as_nanos() as f64 / 300.0
+    };
+    for round in 0..81 {
+        let (a, b) = if round % 2 == 0 {
+            let a = burst(&mut plain);
+            (a, burst(&mut recorded))
+        } else {
+            let b = burst(&mut recorded);
+            (burst(&mut plain), b)
+        };
+        if round > 0 {
+            ta.push(a);
+            tb.push(b);
         }
-        results.extend(sim_speed(&model)?);
+        std::thread::sleep(std::time::Duration::from_millis(25));
     }
-    let overruns: u64;
-    // real-time loop jitter: 2 s of the 2×3D rig on the real-time clock with a script attached
-    {
-        use crate::script::runner::{run_script, RunOptions};
-        let f = std::env::temp_dir().join(format!("emns-bench-rt-{}.rhai", std::process::id()));
-        std::fs::write(&f, "// setup: octomag-2x3d\nlet l = rig().agent(\"left\");\nlet r = rig().agent(\"right\");\nl.release(); r.release();\nwait(2.0);\n").map_err(|e| CliError { message: format!("bench: {e}"), code: 1 })?;
-        let mut n_over_total = 0;
-        for recording in [false, true] {
-            let rec =
-                std::env::temp_dir().join(format!("emns-bench-rt-{}.mcap", std::process::id()));
-            let out = run_script(
-                &f,
-                &RunOptions {
-                    realtime: true,
-                    record: recording.then(|| rec.clone()),
-                    ..RunOptions::default()
-                },
-            )
+    ta.sort_by(|a, b| a.total_cmp(b));
+    tb.sort_by(|a, b| a.total_cmp(b));
+    results.push(("runtime_tick_2x3d".into(), ta[ta.len() / 2]));
+    results.push(("runtime_tick_2x3d_recording".into(), tb[tb.len() / 2]));
+    drop(recorded.take_sink());
+    let recorder_drops = rec.finish(Vec::new()).map_err(rec_err)?.dropped;
+    let _ = std::fs::remove_file(&file);
+    let encodings = encoding_costs(&setup, model, &cfg)?;
+    for (e, c) in &encodings {
+        results.push((
+            format!("recorder_write_tick_2x3d_{}", e.name()),
+            c.ns_per_tick,
+        ));
+    }
+    results.extend(sim_speed(model)?);
+    Ok((recorder_drops, encodings))
+}
+
+/// Real-time loop jitter: 2 s of the 2×3D rig on the real-time clock with a script attached,
+/// without and with a recording; returns the overruns of both runs.
+fn realtime_jitter(results: &mut Vec<(String, f64)>) -> Result<u64, CliError> {
+    use crate::script::runner::{run_script, RunOptions};
+    let f = std::env::temp_dir().join(format!("emns-bench-rt-{}.rhai", std::process::id()));
+    std::fs::write(&f, "// setup: octomag-2x3d\nlet l = rig().agent(\"left\");\nlet r = rig().agent(\"right\");\nl.release(); r.release();\nwait(2.0);\n").map_err(|e| CliError { message: format!("bench: {e}"), code: 1 })?;
+    let mut n_over_total = 0;
+    for recording in [false, true] {
+        let rec = std::env::temp_dir().join(format!("emns-bench-rt-{}.mcap", std::process::id()));
+        let out = run_script(
+            &f,
+            &RunOptions {
+                realtime: true,
+                record: recording.then(|| rec.clone()),
+                ..RunOptions::default()
+            },
+        )
+        .map_err(|e| CliError {
+            message: e,
+            code: 1,
+        })?;
+        let (p99, n_over) = out
+            .session
+            .local(|g| (g.timing.summary().1, g.timing.overruns))
             .map_err(|e| CliError {
                 message: e,
                 code: 1,
             })?;
-            let (p99, n_over) = out
-                .session
-                .local(|g| (g.timing.summary().1, g.timing.overruns))
-                .map_err(|e| CliError {
-                    message: e,
-                    code: 1,
-                })?;
-            let name = if recording {
-                "realtime_jitter_p99_2x3d_recording"
-            } else {
-                "realtime_jitter_p99_2x3d"
-            };
-            results.push((name.into(), p99 * 1e9));
-            n_over_total += n_over;
-            let _ = std::fs::remove_file(&rec);
-        }
-        overruns = n_over_total;
-        let _ = std::fs::remove_file(&f);
+        let name = if recording {
+            "realtime_jitter_p99_2x3d_recording"
+        } else {
+            "realtime_jitter_p99_2x3d"
+        };
+        results.push((name.into(), p99 * 1e9));
+        n_over_total += n_over;
+        let _ = std::fs::remove_file(&rec);
     }
-    if a.json {
+    let _ = std::fs::remove_file(&f);
+    Ok(n_over_total)
+}
+
+/// Print the results (a table, or JSON with `json`).
+fn print_results(
+    json: bool,
+    source: &str,
+    results: &[(String, f64)],
+    overruns: u64,
+    recorder_drops: u64,
+    encodings: &[(Encoding, EncodingCost)],
+) {
+    if json {
         let v: Vec<serde_json::Value> = results
             .iter()
             .map(|(n, ns)| serde_json::json!({ "name": n, "ns_per_iter": ns }))
@@ -450,7 +482,7 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
         println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
     } else {
         println!("emns bench — field model: {source}");
-        for (n, ns) in &results {
+        for (n, ns) in results {
             let extra = if n.starts_with("fm_grid") {
                 format!("   ({:.2} M points/s)", 1e3 / ns)
             } else if n.starts_with("realtime_jitter") {
@@ -465,7 +497,7 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
         println!("real-time overruns in 2 × 2 s (800 ticks): {overruns}");
         println!("recorder: {recorder_drops} samples dropped during the recording benchmark");
         println!("recording encodings (2×3D, 20 s of a simulated run, the writer thread's work):");
-        for (e, c) in &encodings {
+        for (e, c) in encodings {
             println!(
                 "  {:<9} {:>8.1} µs/tick   {:>6.0} B/tick of messages   {:>6.0} B/tick on disk ({:.1} MB/h)",
                 e.name(),
@@ -476,5 +508,4 @@ pub fn run(a: BenchArgs) -> Result<(), CliError> {
             );
         }
     }
-    Ok(())
 }

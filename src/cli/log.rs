@@ -88,6 +88,43 @@ struct PendingState {
     angles_rad: [f64; 4],
 }
 
+/// The per-agent, coil and allocation lines of `emns inspect`'s summary.
+fn summary_text(
+    names: &[String],
+    acc: &[AgentAcc],
+    maxes: &mut [f64],
+    strategies: std::collections::BTreeSet<String>,
+    (ctl, sat): (usize, usize),
+) -> String {
+    let mut out = String::new();
+    for (n, a) in names.iter().zip(acc) {
+        let c = a.n.max(1) as f64;
+        let _ = writeln!(
+            out,
+            "  agent {n}: {} balancing samples · max |φ| {:.3}°, max |θ| {:.3}° · RMS α {:.3}°, RMS β {:.3}°",
+            a.n,
+            deg(a.phi),
+            deg(a.theta),
+            deg((a.sum_a2 / c).sqrt()),
+            deg((a.sum_b2 / c).sqrt())
+        );
+    }
+    maxes.sort_by(|a, b| a.total_cmp(b));
+    if let Some(mx) = maxes.last() {
+        let p98 = maxes[((maxes.len() as f64 * 0.98) as usize).min(maxes.len() - 1)];
+        let _ = writeln!(
+            out,
+            "  coils: largest |i| {mx:.3} A, p98 of the largest coil current {p98:.3} A"
+        );
+    }
+    let _ = writeln!(
+        out,
+        "  allocation: {} · {ctl} controlling ticks, {sat} with a saturated coil",
+        strategies.into_iter().collect::<Vec<_>>().join(", ")
+    );
+    out
+}
+
 /// One pass over safety, events, allocation, commands and the agents' states. A state
 /// counts while its agent is released and active and the allocation of the same tick (the
 /// i-th of each) is `controlling` (so the stop ramp is left out).
@@ -229,32 +266,7 @@ fn inspect_pass(log: &Log) -> Result<InspectPass, CliError> {
         ));
         return Err(e(msg));
     }
-    let mut out = String::new();
-    for (n, a) in names.iter().zip(&acc) {
-        let c = a.n.max(1) as f64;
-        let _ = writeln!(
-            out,
-            "  agent {n}: {} balancing samples · max |φ| {:.3}°, max |θ| {:.3}° · RMS α {:.3}°, RMS β {:.3}°",
-            a.n,
-            deg(a.phi),
-            deg(a.theta),
-            deg((a.sum_a2 / c).sqrt()),
-            deg((a.sum_b2 / c).sqrt())
-        );
-    }
-    maxes.sort_by(|a, b| a.total_cmp(b));
-    if let Some(mx) = maxes.last() {
-        let p98 = maxes[((maxes.len() as f64 * 0.98) as usize).min(maxes.len() - 1)];
-        let _ = writeln!(
-            out,
-            "  coils: largest |i| {mx:.3} A, p98 of the largest coil current {p98:.3} A"
-        );
-    }
-    let _ = writeln!(
-        out,
-        "  allocation: {} · {ctl} controlling ticks, {sat} with a saturated coil",
-        strategies.into_iter().collect::<Vec<_>>().join(", ")
-    );
+    let out = summary_text(&names, &acc, &mut maxes, strategies, (ctl, sat));
     Ok(InspectPass {
         safety,
         marks,
@@ -424,157 +436,12 @@ pub struct ReplayArgs {
     window: WindowArgs,
 }
 
-/// The recorded ticks, the recorded strategy recomputed, and each requested strategy.
-pub fn run_replay(
-    log: &Log,
-    calibration: Option<&std::path::Path>,
-    strategies: &[String],
-) -> Result<
-    (
-        Vec<replay::RecordedTick>,
-        replay::StrategyReplay,
-        Vec<replay::StrategyReplay>,
-    ),
-    CliError,
-> {
-    // every error names the recording (a replay that cannot run says which file)
-    let at = |e: String| {
-        let file = log.path.display().to_string();
-        if e.contains(&file) {
-            CliError::input(e)
-        } else {
-            CliError::input(format!("{file}: {e}"))
-        }
-    };
-    for s in strategies {
-        replay::check_strategy(s).map_err(CliError::input)?;
-    }
-    let model = replay::controller_model(log, calibration).map_err(at)?;
-    let ticks = replay::recorded_ticks(log).map_err(|e| at(e.to_string()))?;
-    if ticks.is_empty() {
-        return Err(CliError::input(format!(
-            "{}: no controlling ticks to replay",
-            log.path.display()
-        )));
-    }
-    let recorded = ticks[0].strategy.clone();
-    let base = replay::replay(&ticks, &model, &recorded).map_err(at)?;
-    let mut out = Vec::new();
-    for s in strategies {
-        out.push(replay::replay(&ticks, &model, s).map_err(at)?);
-    }
-    Ok((ticks, base, out))
-}
-
-/// The outcome of a streamed replay: the recorded strategy's and each requested one's
-/// running statistics.
-pub struct ReplayRun {
-    /// The recorded strategy (recomputed) and its statistics.
-    pub base: (String, replay::ReplayStats),
-    /// Each requested strategy and its statistics.
-    pub reps: Vec<(String, replay::ReplayStats)>,
-}
-
-/// One replayed tick as [`stream_replay`] hands it on.
-pub struct ReplayedTick<'a> {
-    /// The recorded tick.
-    pub tick: &'a replay::RecordedTick,
-    /// ‖i‖₂ of the recorded strategy, recomputed (A).
-    pub base_norm2_a: f64,
-    /// Per requested strategy: ‖i‖₂ (A).
-    pub norm2_a: &'a [f64],
-    /// Per requested strategy: the currents (A).
-    pub currents_a: &'a [Vec<f64>],
-}
-
-/// Replay a recording streamed: every controlling tick is recomputed with the recorded
-/// strategy and each of `strategies` as it is read, statistics accumulate, and `on_tick`
-/// sees each tick (the CSV, a plot). Memory does not grow with the recording.
-pub fn stream_replay(
-    log: &Log,
-    calibration: Option<&std::path::Path>,
-    strategies: &[String],
-    mut on_tick: impl FnMut(&ReplayedTick) -> Result<(), String>,
-) -> Result<ReplayRun, CliError> {
-    // every error names the recording (a replay that cannot run says which file)
-    let file = log.path.display().to_string();
-    let at = |e: String| {
-        if e.contains(&file) {
-            CliError::input(e)
-        } else {
-            CliError::input(format!("{file}: {e}"))
-        }
-    };
-    for s in strategies {
-        replay::check_strategy(s).map_err(CliError::input)?;
-    }
-    let model = replay::controller_model(log, calibration).map_err(at)?;
-    let mut reps = strategies
-        .iter()
-        .map(|s| replay::Replayer::new(s).map(|r| (r, replay::ReplayStats::default())))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(at)?;
-    let mut base: Option<(replay::Replayer, replay::ReplayStats)> = None;
-    let mut base_cur = Vec::new();
-    let mut norms = vec![0.0; reps.len()];
-    let mut currents = vec![Vec::new(); reps.len()];
-    replay::for_each_recorded_tick(log, |t| {
-        let fail = |m: String| log.content_error(m);
-        if base.is_none() {
-            base = Some((
-                replay::Replayer::new(&t.strategy).map_err(fail)?,
-                replay::ReplayStats::default(),
-            ));
-        }
-        let Some((b, bs)) = base.as_mut() else {
-            return Ok(());
-        };
-        let (nb, rb) = b.step(&model, &t, &mut base_cur).map_err(fail)?;
-        bs.add(nb, &base_cur, rb);
-        bs.max_deviation_a = t
-            .currents_a
-            .iter()
-            .zip(&base_cur)
-            .map(|(x, y)| (x - y).abs())
-            .fold(bs.max_deviation_a, f64::max);
-        for (k, (r, st)) in reps.iter_mut().enumerate() {
-            let (n, res) = r.step(&model, &t, &mut currents[k]).map_err(fail)?;
-            st.add(n, &currents[k], res);
-            if n.is_finite() && nb.is_finite() && n >= nb * (1.0 - 1e-9) {
-                st.ge_recorded += 1;
-            }
-            norms[k] = n;
-        }
-        on_tick(&ReplayedTick {
-            tick: &t,
-            base_norm2_a: nb,
-            norm2_a: &norms,
-            currents_a: &currents,
-        })
-        .map_err(fail)
-    })
-    .map_err(|e| at(e.to_string()))?;
-    let Some((b, bs)) = base else {
-        return Err(CliError::input(format!(
-            "{}: no controlling ticks to replay",
-            log.path.display()
-        )));
-    };
-    Ok(ReplayRun {
-        base: (b.strategy().to_string(), bs),
-        reps: reps
-            .into_iter()
-            .map(|(r, st)| (r.strategy().to_string(), st))
-            .collect(),
-    })
-}
-
 /// `emns replay`: the statistics, and the CSV written row by row.
 pub fn replay_cmd(a: ReplayArgs) -> Result<(), CliError> {
     let log = a.window.open(&a.log)?;
     let mut csv: Option<std::io::BufWriter<std::fs::File>> = None;
     let mut line = String::new();
-    let run = stream_replay(&log, a.calibration.as_deref(), &a.allocation, |r| {
+    let run = replay::stream_replay(&log, a.calibration.as_deref(), &a.allocation, |r| {
         let Some(p) = &a.csv else {
             return Ok(());
         };
@@ -619,7 +486,7 @@ pub fn replay_cmd(a: ReplayArgs) -> Result<(), CliError> {
                 drop(csv.take());
                 let _ = std::fs::remove_file(p);
             }
-            return Err(e);
+            return Err(CliError::input(e));
         }
     };
     if let (Some(mut w), Some(p)) = (csv.take(), &a.csv) {

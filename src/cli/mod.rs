@@ -13,7 +13,6 @@ mod interrupt;
 mod log;
 mod lqr;
 mod parse;
-mod plot;
 mod record_args;
 mod reproduce;
 mod script;
@@ -59,6 +58,12 @@ impl CliError {
 impl From<crate::magnetics::CalibrationError> for CliError {
     fn from(e: crate::magnetics::CalibrationError) -> Self {
         CliError::input(e.to_string())
+    }
+}
+
+impl From<crate::figure::FigureError> for CliError {
+    fn from(e: crate::figure::FigureError) -> Self {
+        CliError::input(e.0)
     }
 }
 

@@ -115,6 +115,58 @@ fn parse_sets(sets: &[String]) -> Result<BTreeMap<String, String>, CliError> {
     Ok(m)
 }
 
+/// `--csv`: every tick of the session as the tick CSV.
+fn write_csv(
+    path: &std::path::Path,
+    g: &crate::script::session::Session,
+    rows: &[crate::runtime::sample::TickSample],
+) -> Result<(), CliError> {
+    let field = matches!(
+        g.loop_cfg.paradigm,
+        crate::runtime::controller::RunParadigm::Field(_)
+    );
+    let names: Vec<String> = g.setup.agents.iter().map(|a| a.name.clone()).collect();
+    let mut csv =
+        crate::record::csv::CsvWriter::create(path, &names, g.setup.system.coils.len(), field)
+            .map_err(CliError::input)?;
+    for r in rows {
+        csv.push(r).map_err(CliError::input)?;
+    }
+    csv.finish().map_err(CliError::input)?;
+    Ok(())
+}
+
+/// The real-time loop's latency and timing lines of the summary (when measured).
+fn print_timing(g: &mut crate::script::session::Session, a: &ScriptArgs) {
+    if let Some((p50, p99)) = g.timing.latency_summary() {
+        println!(
+            "latency capture → command: p50 {:.2} ms, p99 {:.2} ms",
+            1e3 * p50,
+            1e3 * p99
+        );
+    }
+    if !g.timing.jitter_s.is_empty() {
+        let (mean, p99, max) = g.timing.summary();
+        let sim = g.rt.backend().simulated();
+        let period = if a.tui && !a.realtime && sim {
+            g.rt.period_s() / a.speed // paced by the view
+        } else {
+            g.rt.period_s()
+        };
+        println!(
+            "real time: {} ticks, period mean {:.3} ms (nominal {:.3} ms), \
+             jitter p99 {:.1} µs ({:.1} % of the period), max {:.1} µs, overruns {}",
+            g.timing.ticks,
+            1e3 * mean,
+            1e3 * period,
+            1e6 * p99,
+            100.0 * p99 / period,
+            1e6 * max,
+            g.timing.overruns
+        );
+    }
+}
+
 pub fn run(a: ScriptArgs) -> Result<(), CliError> {
     super::tui_run::check_args(a.tui, a.speed)?;
     let interrupt = super::interrupt::install_ctrl_c();
@@ -193,22 +245,7 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
         .session
         .local(|g| -> Result<usize, CliError> {
             if let (Some(path), Some(rows)) = (&a.csv, &g.rows) {
-                let field = matches!(
-                    g.loop_cfg.paradigm,
-                    crate::runtime::controller::RunParadigm::Field(_)
-                );
-                let names: Vec<String> = g.setup.agents.iter().map(|a| a.name.clone()).collect();
-                let mut csv = crate::record::csv::CsvWriter::create(
-                    path,
-                    &names,
-                    g.setup.system.coils.len(),
-                    field,
-                )
-                .map_err(CliError::input)?;
-                for r in rows {
-                    csv.push(r).map_err(CliError::input)?;
-                }
-                csv.finish().map_err(CliError::input)?;
+                write_csv(path, g, rows)?;
             }
             let passed = g.expects.iter().filter(|e| e.passed).count();
             let failed = g.expects.len() - passed;
@@ -238,33 +275,7 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
             if let Some(r) = g.rt.backend().link_report() {
                 println!("{r}");
             }
-            if let Some((p50, p99)) = g.timing.latency_summary() {
-                println!(
-                    "latency capture → command: p50 {:.2} ms, p99 {:.2} ms",
-                    1e3 * p50,
-                    1e3 * p99
-                );
-            }
-            if !g.timing.jitter_s.is_empty() {
-                let (mean, p99, max) = g.timing.summary();
-                let sim = g.rt.backend().simulated();
-                let period = if a.tui && !a.realtime && sim {
-                    g.rt.period_s() / a.speed // paced by the view
-                } else {
-                    g.rt.period_s()
-                };
-                println!(
-                    "real time: {} ticks, period mean {:.3} ms (nominal {:.3} ms), \
-                     jitter p99 {:.1} µs ({:.1} % of the period), max {:.1} µs, overruns {}",
-                    g.timing.ticks,
-                    1e3 * mean,
-                    1e3 * period,
-                    1e6 * p99,
-                    100.0 * p99 / period,
-                    1e6 * max,
-                    g.timing.overruns
-                );
-            }
+            print_timing(g, &a);
             match &out.recording {
                 Some(Ok(r)) => println!("{}", super::record_args::report(r)),
                 Some(Err(e)) => println!("recording FAILED: {e}"),

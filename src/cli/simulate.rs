@@ -280,45 +280,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     if let Some(v) = pre.verdict() {
         println!("warning: {v}");
     }
-    let recording = match &a.record {
-        Some(path) => {
-            let (rec, sink) = crate::record::writer::start_run(
-                path,
-                &crate::record::meta::RunInfo {
-                    command: "simulate",
-                    script: None,
-                    setup,
-                    calibration: a.calibration.as_deref(),
-                    true_calibration: a.true_calibration.as_deref(),
-                    controller_model_hash: crate::magnetics::field_model::model_hash(
-                        &plan.controller_model,
-                    ),
-                    seed: a.seed,
-                    clock: "lockstep",
-                },
-                a.split.split(true)?,
-                a.split.encoding(true)?,
-            )
-            .map_err(|e| CliError::input(e.to_string()))?;
-            rt.set_sink(Box::new(sink));
-            rt.emit(
-                crate::runtime::sample::EventKind::Preflight,
-                pre_lines.join("\n"),
-            );
-            if let Some(v) = pre.verdict() {
-                rt.emit(
-                    crate::runtime::sample::EventKind::Log {
-                        level: "warn".into(),
-                        file: "preflight".into(),
-                        line: 0,
-                    },
-                    v,
-                );
-            }
-            Some(rec)
-        }
-        None => None,
-    };
+    let recording = start_recording(&a, &plan, &mut rt, &pre)?;
     let steps = (plan.duration_s / rt.period_s()).round() as usize;
     let judgement = crate::study::simrun::Judgement::new(
         setup.agents.len(),
@@ -435,6 +397,53 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
             code: 1,
         }),
     }
+}
+
+/// Start the recording of `--record` (the run's provenance, the preflight as its first
+/// event and, when it warns, a log line) and attach it to the runtime.
+fn start_recording(
+    a: &SimulateArgs,
+    plan: &SimRun,
+    rt: &mut Runtime,
+    pre: &crate::runtime::preflight::Preflight,
+) -> Result<Option<crate::record::writer::Recording>, CliError> {
+    let Some(path) = &a.record else {
+        return Ok(None);
+    };
+    let (rec, sink) = crate::record::writer::start_run(
+        path,
+        &crate::record::meta::RunInfo {
+            command: "simulate",
+            script: None,
+            setup: &plan.setup,
+            calibration: a.calibration.as_deref(),
+            true_calibration: a.true_calibration.as_deref(),
+            controller_model_hash: crate::magnetics::field_model::model_hash(
+                &plan.controller_model,
+            ),
+            seed: a.seed,
+            clock: "lockstep",
+        },
+        a.split.split(true)?,
+        a.split.encoding(true)?,
+    )
+    .map_err(|e| CliError::input(e.to_string()))?;
+    rt.set_sink(Box::new(sink));
+    rt.emit(
+        crate::runtime::sample::EventKind::Preflight,
+        pre.lines().join("\n"),
+    );
+    if let Some(v) = pre.verdict() {
+        rt.emit(
+            crate::runtime::sample::EventKind::Log {
+                level: "warn".into(),
+                file: "preflight".into(),
+                line: 0,
+            },
+            v,
+        );
+    }
+    Ok(Some(rec))
 }
 
 /// `emns simulate`'s work around each tick: the interrupt flags (q, Ctrl-C, SIGTERM,

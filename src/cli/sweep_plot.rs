@@ -4,8 +4,8 @@
 //! numeric column (`p98_current_a`, `peak_i2t`, `report.NAME`, …) over them (the other axes,
 //! seeds included, are pooled).
 
-use super::plot::{err, register_font};
 use super::CliError;
+use crate::figure::draw::{err, register_font};
 use crate::study::sweep::{load_rows, RunRow};
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};

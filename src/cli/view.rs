@@ -34,15 +34,11 @@ pub struct ViewArgs {
     png: Option<PathBuf>,
 }
 
-/// Read a recording into frames and events (the tick reader's pass, [`crate::record::ticks`],
-/// and one over the events, log and safety channels).
-pub fn load(log: &Log) -> Result<Playback, CliError> {
+/// The events of a recording in time order: marks, releases, phases, parameters,
+/// expectations and preflights (`/events`), the script log (`/script/log`) and the safety
+/// events with their text (`/safety`).
+fn events_of(log: &Log) -> Result<Vec<RunEvent>, CliError> {
     let e = |e: crate::record::reader::ReadError| CliError::input(e.to_string());
-    let names = log.agent_names();
-    let na = names.len().min(crate::runtime::sample::SAMPLE_MAX_AGENTS);
-    let (t0, t1) = log.time_span_s();
-    let frame_dt = (0.05f64).max((t1 - t0) / MAX_FRAMES as f64);
-    // the events of the run (safety events with their text come from the safety channel)
     let mut events: Vec<RunEvent> = Vec::new();
     let mut side = Vec::new();
     for t in [sch::SAFETY, sch::EVENTS, sch::SCRIPT_LOG] {
@@ -107,6 +103,18 @@ pub fn load(log: &Log) -> Result<Playback, CliError> {
     })
     .map_err(e)?;
     events.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+    Ok(events)
+}
+
+/// Read a recording into frames and events (the tick reader's pass, [`crate::record::ticks`],
+/// and one over the events, log and safety channels).
+pub fn load(log: &Log) -> Result<Playback, CliError> {
+    let e = |e: crate::record::reader::ReadError| CliError::input(e.to_string());
+    let names = log.agent_names();
+    let na = names.len().min(crate::runtime::sample::SAMPLE_MAX_AGENTS);
+    let (t0, t1) = log.time_span_s();
+    let frame_dt = (0.05f64).max((t1 - t0) / MAX_FRAMES as f64);
+    let events = events_of(log)?;
     let run = log.meta("emns.run");
     let get = |k: &str| run.and_then(|m| m.get(k)).cloned().unwrap_or_default();
     let setup = crate::config::setup::find_setup(&get("setup")).ok();
@@ -258,10 +266,10 @@ fn rgb(c: ratatui::style::Color, default: (u8, u8, u8)) -> (u8, u8, u8) {
 pub fn buffer_png(b: &ratatui::buffer::Buffer, out: &std::path::Path) -> Result<(), CliError> {
     use plotters::prelude::*;
     use plotters::style::text_anchor::{HPos, Pos, VPos};
-    super::plot::register_font();
+    crate::figure::draw::register_font();
     let (cw, ch) = (9u32, 18u32);
     let (w, h) = (u32::from(b.area.width) * cw, u32::from(b.area.height) * ch);
-    let fail = super::plot::err(out);
+    let fail = crate::figure::draw::err(out);
     let root = BitMapBackend::new(out, (w, h)).into_drawing_area();
     let bg0 = (30, 30, 30);
     let fg0 = (212, 212, 212);

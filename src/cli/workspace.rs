@@ -11,9 +11,9 @@
 //! the field model's hash): a folder of another map is refused rather than mixed.
 
 use super::parse::{emit, floats, system_with};
-use super::plot;
 use super::CliError;
 use crate::allocation::feasibility::{margin_map, MarginKind};
+use crate::figure::draw as plot;
 use crate::study::plan::Shard;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::fmt::Write as _;
@@ -325,7 +325,7 @@ fn render_png(out: &Path, map: &Map, points: &[[f64; 3]], fm: &[f64]) -> Result<
         }
     );
     match &map.shape {
-        Shape::Line { .. } => plot::line_png(out, points, fm, &title),
+        Shape::Line { .. } => plot::line_png(out, points, fm, &title)?,
         Shape::Grid(xs, ys, zs) => plot::heatmap_png(
             out,
             xs,
@@ -335,8 +335,9 @@ fn render_png(out: &Path, map: &Map, points: &[[f64; 3]], fm: &[f64]) -> Result<
             map.second,
             &coil_centroids(&map.model),
             &title,
-        ),
+        )?,
     }
+    Ok(())
 }
 
 pub fn run(a: WorkspaceCmd) -> Result<(), CliError> {

@@ -355,3 +355,140 @@ pub fn check_strategy(name: &str) -> Result<(), String> {
         ))
     }
 }
+/// The recorded ticks, the recorded strategy recomputed, and each requested strategy.
+pub fn run_replay(
+    log: &Log,
+    calibration: Option<&std::path::Path>,
+    strategies: &[String],
+) -> Result<(Vec<RecordedTick>, StrategyReplay, Vec<StrategyReplay>), String> {
+    // every error names the recording (a replay that cannot run says which file)
+    let at = |e: String| {
+        let file = log.path.display().to_string();
+        if e.contains(&file) {
+            e
+        } else {
+            format!("{file}: {e}")
+        }
+    };
+    for s in strategies {
+        check_strategy(s)?;
+    }
+    let model = controller_model(log, calibration).map_err(at)?;
+    let ticks = recorded_ticks(log).map_err(|e| at(e.to_string()))?;
+    if ticks.is_empty() {
+        return Err(format!(
+            "{}: no controlling ticks to replay",
+            log.path.display()
+        ));
+    }
+    let recorded = ticks[0].strategy.clone();
+    let base = replay(&ticks, &model, &recorded).map_err(at)?;
+    let mut out = Vec::new();
+    for s in strategies {
+        out.push(replay(&ticks, &model, s).map_err(at)?);
+    }
+    Ok((ticks, base, out))
+}
+
+/// The outcome of a streamed replay: the recorded strategy's and each requested one's
+/// running statistics.
+pub struct ReplayRun {
+    /// The recorded strategy (recomputed) and its statistics.
+    pub base: (String, ReplayStats),
+    /// Each requested strategy and its statistics.
+    pub reps: Vec<(String, ReplayStats)>,
+}
+
+/// One replayed tick as [`stream_replay`] hands it on.
+pub struct ReplayedTick<'a> {
+    /// The recorded tick.
+    pub tick: &'a RecordedTick,
+    /// ‖i‖₂ of the recorded strategy, recomputed (A).
+    pub base_norm2_a: f64,
+    /// Per requested strategy: ‖i‖₂ (A).
+    pub norm2_a: &'a [f64],
+    /// Per requested strategy: the currents (A).
+    pub currents_a: &'a [Vec<f64>],
+}
+
+/// Replay a recording streamed: every controlling tick is recomputed with the recorded
+/// strategy and each of `strategies` as it is read, statistics accumulate, and `on_tick`
+/// sees each tick (the CSV, a plot). Memory does not grow with the recording.
+pub fn stream_replay(
+    log: &Log,
+    calibration: Option<&std::path::Path>,
+    strategies: &[String],
+    mut on_tick: impl FnMut(&ReplayedTick) -> Result<(), String>,
+) -> Result<ReplayRun, String> {
+    // every error names the recording (a replay that cannot run says which file)
+    let file = log.path.display().to_string();
+    let at = |e: String| {
+        if e.contains(&file) {
+            e
+        } else {
+            format!("{file}: {e}")
+        }
+    };
+    for s in strategies {
+        check_strategy(s)?;
+    }
+    let model = controller_model(log, calibration).map_err(at)?;
+    let mut reps = strategies
+        .iter()
+        .map(|s| Replayer::new(s).map(|r| (r, ReplayStats::default())))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(at)?;
+    let mut base: Option<(Replayer, ReplayStats)> = None;
+    let mut base_cur = Vec::new();
+    let mut norms = vec![0.0; reps.len()];
+    let mut currents = vec![Vec::new(); reps.len()];
+    for_each_recorded_tick(log, |t| {
+        let fail = |m: String| log.content_error(m);
+        if base.is_none() {
+            base = Some((
+                Replayer::new(&t.strategy).map_err(fail)?,
+                ReplayStats::default(),
+            ));
+        }
+        let Some((b, bs)) = base.as_mut() else {
+            return Ok(());
+        };
+        let (nb, rb) = b.step(&model, &t, &mut base_cur).map_err(fail)?;
+        bs.add(nb, &base_cur, rb);
+        bs.max_deviation_a = t
+            .currents_a
+            .iter()
+            .zip(&base_cur)
+            .map(|(x, y)| (x - y).abs())
+            .fold(bs.max_deviation_a, f64::max);
+        for (k, (r, st)) in reps.iter_mut().enumerate() {
+            let (n, res) = r.step(&model, &t, &mut currents[k]).map_err(fail)?;
+            st.add(n, &currents[k], res);
+            if n.is_finite() && nb.is_finite() && n >= nb * (1.0 - 1e-9) {
+                st.ge_recorded += 1;
+            }
+            norms[k] = n;
+        }
+        on_tick(&ReplayedTick {
+            tick: &t,
+            base_norm2_a: nb,
+            norm2_a: &norms,
+            currents_a: &currents,
+        })
+        .map_err(fail)
+    })
+    .map_err(|e| at(e.to_string()))?;
+    let Some((b, bs)) = base else {
+        return Err(format!(
+            "{}: no controlling ticks to replay",
+            log.path.display()
+        ));
+    };
+    Ok(ReplayRun {
+        base: (b.strategy().to_string(), bs),
+        reps: reps
+            .into_iter()
+            .map(|(r, st)| (r.strategy().to_string(), st))
+            .collect(),
+    })
+}

@@ -5,6 +5,7 @@
 //! Contains no physics of its own.
 
 pub mod plan;
+pub mod report;
 pub mod reproduce;
 pub mod simrun;
 pub mod sweep;

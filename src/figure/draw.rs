@@ -1,13 +1,14 @@
-//! PNG rendering of workspace maps (plotters, bitmap backend, embedded DejaVu Sans so no
-//! system font is needed at run time).
+//! PNG drawing primitives (plotters, bitmap backend, embedded DejaVu Sans so no system
+//! font is needed at run time): the workspace maps' heatmap and line plots, the font and
+//! the rendering error every figure shares.
 
-use super::CliError;
+use super::FigureError;
 use plotters::prelude::*;
 use std::path::Path;
 
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
-pub(super) fn register_font() {
+pub fn register_font() {
     use std::sync::Once;
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
@@ -15,8 +16,8 @@ pub(super) fn register_font() {
     });
 }
 
-pub(super) fn err<E: std::fmt::Display>(out: &Path) -> impl Fn(E) -> CliError + '_ {
-    move |e| CliError::input(format!("{}: cannot render the PNG: {e}", out.display()))
+pub fn err<E: std::fmt::Display>(out: &Path) -> impl Fn(E) -> FigureError + '_ {
+    move |e| FigureError::input(format!("{}: cannot render the PNG: {e}", out.display()))
 }
 
 /// Colour of a feasible margin in [0, max]: light yellow → dark red (like the paper's maps).
@@ -36,7 +37,7 @@ pub fn heatmap_png(
     second: Option<[f64; 3]>,
     coils: &[[f64; 3]],
     title: &str,
-) -> Result<(), CliError> {
+) -> Result<(), FigureError> {
     register_font();
     let dims = [xs.len(), ys.len(), zs.len()];
     // slice axis: the one with the fewest points
@@ -180,7 +181,12 @@ pub fn heatmap_png(
 }
 
 /// FM along a line against the distance from its start.
-pub fn line_png(out: &Path, points: &[[f64; 3]], fm: &[f64], title: &str) -> Result<(), CliError> {
+pub fn line_png(
+    out: &Path,
+    points: &[[f64; 3]],
+    fm: &[f64],
+    title: &str,
+) -> Result<(), FigureError> {
     register_font();
     let p0 = points[0];
     let dist: Vec<f64> = points

@@ -1,0 +1,19 @@
+//! Figures (floor 10, beside `study`): PNGs of recordings — the panels of `emns plot` and of
+//! the reproduction report, their series read from a recording by field path ([`recording`])
+//! — and the drawing primitives the workspace maps and the live view's PNG use ([`draw`]).
+//! Nothing here runs a loop; everything renders what a recording or a result holds.
+
+pub mod draw;
+pub mod recording;
+
+/// A figure could not be made: what and where (a file, a channel, a field), and the fix.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct FigureError(pub String);
+
+impl FigureError {
+    /// An error with this message.
+    pub fn input(message: impl Into<String>) -> FigureError {
+        FigureError(message.into())
+    }
+}
