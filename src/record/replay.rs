@@ -355,25 +355,38 @@ pub fn check_strategy(name: &str) -> Result<(), String> {
         ))
     }
 }
+
+/// `e`, naming the recording when it does not already (a replay that cannot run says which
+/// file).
+fn naming(log: &Log, e: String) -> String {
+    let file = log.path.display().to_string();
+    if e.contains(&file) {
+        e
+    } else {
+        format!("{file}: {e}")
+    }
+}
+
+/// The strategies checked and the controller's model of a replay of `log`.
+fn prepare(
+    log: &Log,
+    calibration: Option<&std::path::Path>,
+    strategies: &[String],
+) -> Result<FieldModel, String> {
+    for s in strategies {
+        check_strategy(s)?;
+    }
+    controller_model(log, calibration).map_err(|e| naming(log, e))
+}
+
 /// The recorded ticks, the recorded strategy recomputed, and each requested strategy.
 pub fn run_replay(
     log: &Log,
     calibration: Option<&std::path::Path>,
     strategies: &[String],
 ) -> Result<(Vec<RecordedTick>, StrategyReplay, Vec<StrategyReplay>), String> {
-    // every error names the recording (a replay that cannot run says which file)
-    let at = |e: String| {
-        let file = log.path.display().to_string();
-        if e.contains(&file) {
-            e
-        } else {
-            format!("{file}: {e}")
-        }
-    };
-    for s in strategies {
-        check_strategy(s)?;
-    }
-    let model = controller_model(log, calibration).map_err(at)?;
+    let at = |e: String| naming(log, e);
+    let model = prepare(log, calibration, strategies)?;
     let ticks = recorded_ticks(log).map_err(|e| at(e.to_string()))?;
     if ticks.is_empty() {
         return Err(format!(
@@ -420,19 +433,8 @@ pub fn stream_replay(
     strategies: &[String],
     mut on_tick: impl FnMut(&ReplayedTick) -> Result<(), String>,
 ) -> Result<ReplayRun, String> {
-    // every error names the recording (a replay that cannot run says which file)
-    let file = log.path.display().to_string();
-    let at = |e: String| {
-        if e.contains(&file) {
-            e
-        } else {
-            format!("{file}: {e}")
-        }
-    };
-    for s in strategies {
-        check_strategy(s)?;
-    }
-    let model = controller_model(log, calibration).map_err(at)?;
+    let at = |e: String| naming(log, e);
+    let model = prepare(log, calibration, strategies)?;
     let mut reps = strategies
         .iter()
         .map(|s| Replayer::new(s).map(|r| (r, ReplayStats::default())))
