@@ -79,10 +79,16 @@ fn plane_json(d: &PlaneDesign) -> Value {
     })
 }
 
-pub fn run(a: LqrArgs) -> Result<(), CliError> {
-    if a.study {
-        return run_study(&a);
-    }
+/// An agent's plane design as the flags ask for it: the agent, the paradigm's name, the
+/// rate (Hz) and the design.
+struct Designed {
+    agent: crate::plant::agent::Agent,
+    paradigm: String,
+    rate_hz: f64,
+    design: PlaneDesign,
+}
+
+fn design(a: &LqrArgs) -> Result<Designed, CliError> {
     let setup = a.setup.as_deref().map(find_setup).transpose()?;
     let agent = match (&a.agent, &setup) {
         (Some(n), _) => find_agent(n)?,
@@ -111,6 +117,23 @@ pub fn run(a: LqrArgs) -> Result<(), CliError> {
     let w = weights_for(&agent, input, over);
     let d = design_plane(&agent, input, 9.81, rate_hz, &w)
         .map_err(|e| CliError::input(format!("{}: {e}", agent.path.display())))?;
+    Ok(Designed {
+        agent,
+        paradigm,
+        rate_hz,
+        design: d,
+    })
+}
+
+/// What `emns lqr --json` prints: the parameters and both planes' design (Python's
+/// `emns.lqr` reads it too).
+pub fn design_json(a: &LqrArgs) -> Result<Value, CliError> {
+    let Designed {
+        agent,
+        paradigm,
+        rate_hz,
+        design: d,
+    } = design(a)?;
     // the β plane has the same model (symmetric joints)
     let params = json!({
         "agent": agent.name,
@@ -131,11 +154,29 @@ pub fn run(a: LqrArgs) -> Result<(), CliError> {
         "state": ["angle_actuator", "angle_pendulum", "rate_actuator", "rate_pendulum"],
         "control_law": "u = -K x (+ k_i * integral of (setpoint - actuator angle))",
     });
-    let v = json!({ "parameters": params, "planes": { "alpha": plane_json(&d), "beta": plane_json(&d) } });
+    Ok(
+        json!({ "parameters": params, "planes": { "alpha": plane_json(&d), "beta": plane_json(&d) } }),
+    )
+}
+
+pub fn run(a: LqrArgs) -> Result<(), CliError> {
+    if a.study {
+        return run_study(&a);
+    }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&design_json(&a)?).unwrap_or_default()
+        );
         return Ok(());
     }
+    let Designed {
+        agent,
+        paradigm,
+        rate_hz,
+        design: d,
+    } = design(&a)?;
+    let w = &d.weights;
     println!(
         "agent {} · {} paradigm · {} Hz",
         agent.name, paradigm, rate_hz

@@ -1,7 +1,6 @@
 //! Small parsers shared by the commands (vectors, CSV positions, model selection).
 
 use super::CliError;
-use crate::config::discovery::{find_system, system_for_calibration};
 use crate::magnetics::system::System;
 use crate::magnetics::yaml::load_mpem_yaml;
 use crate::magnetics::FieldModel;
@@ -103,15 +102,7 @@ pub fn system_with(
     calibration: &Option<PathBuf>,
     system: &Option<String>,
 ) -> Result<System, CliError> {
-    let e = |e: crate::magnetics::CalibrationError| CliError::input(e.to_string());
-    match (calibration, system) {
-        (Some(c), Some(s)) => find_system(s).map_err(e)?.with_calibration(c).map_err(e),
-        (None, Some(s)) => find_system(s).map_err(e),
-        (Some(c), None) => system_for_calibration(c).map_err(e),
-        (None, None) => Err(CliError::input(
-            "no system: give --system NAME (e.g. octomag, navion) and/or --calibration FILE",
-        )),
-    }
+    crate::config::discovery::system_with(calibration, system).map_err(CliError::input)
 }
 
 /// Write text to `--out FILE` or stdout.

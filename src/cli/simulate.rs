@@ -10,6 +10,7 @@ use crate::config::setup::Setup;
 use crate::runtime::controller::{LoopConfig, RunParadigm};
 use crate::runtime::engine::{Runtime, TickStatus};
 use crate::runtime::safety::{SafetyState, StopReason};
+use crate::runtime::sample::TickSample;
 use crate::sim::rig::{PivotMove, Push, SimOptions};
 use crate::study::simrun::SimRun;
 use std::path::PathBuf;
@@ -120,7 +121,7 @@ fn agent_index(setup: &Setup, name: &str) -> Result<usize, CliError> {
 /// the controller's and the rig's models, the loop configuration, the rig's options, the
 /// duration and the judging window (`study::simrun::SimRun`, the plan sweeps and
 /// `emns reproduce` run too).
-fn plan(a: &SimulateArgs) -> Result<SimRun, CliError> {
+pub fn plan(a: &SimulateArgs) -> Result<SimRun, CliError> {
     let setup = find_setup(&a.setup)?;
     let models = crate::config::models::run_models(
         &setup,
@@ -254,13 +255,93 @@ fn plan(a: &SimulateArgs) -> Result<SimRun, CliError> {
     })
 }
 
-/// Run the simulation: the plan on the lockstep driver (or, with --tui, paced by the
-/// real-time driver), its CSV and recording written as it goes; then the summary.
+/// What a caller of [`execute`] does around the run (the command prints; Python keeps the
+/// ticks and lets its own Ctrl-C in). Every method has a do-nothing default.
+pub trait SimulateHooks {
+    /// Install the process's Ctrl-C/SIGTERM/SIGHUP handler for the run (the command does;
+    /// an embedding interpreter keeps its own and answers [`interrupt`](Self::interrupt)).
+    fn signal_handlers(&self) -> bool {
+        false
+    }
+    /// Before the first tick: the preflight's lines and, when it warns, its verdict.
+    fn preflight(&mut self, _lines: &[String], _verdict: Option<&str>) {}
+    /// Before the first tick: the tick table's agents, coils and paradigm.
+    fn started(&mut self, _agents: &[String], _n_coils: usize, _field_paradigm: bool) {}
+    /// After every tick: its sample.
+    fn tick(&mut self, _sample: &TickSample) {}
+    /// Before every tick: `Some(false)` ramps the run down (Ctrl-C), `Some(true)` zeroes
+    /// the coils at once (a second Ctrl-C).
+    fn interrupt(&mut self) -> Option<bool> {
+        None
+    }
+}
+
+/// A finished `emns simulate` run: what the command prints, and the judged numbers.
+#[derive(Clone, Debug)]
+pub struct Simulated {
+    /// The preflight's lines.
+    pub preflight: Vec<String>,
+    /// The summary the command prints.
+    pub summary: String,
+    /// Every agent upright in the judging window.
+    pub upright: bool,
+    /// The judged numbers (JSON: per agent upright, RMS and max true angles in degrees;
+    /// p98 and max of the largest coil current in A; ticks; the judging window's start).
+    pub outcome: serde_json::Value,
+    /// One line per safety event.
+    pub safety: Vec<String>,
+    /// Why the run stopped (`completed` for the planned end).
+    pub stop: Option<String>,
+    /// The recording's report line (with `--record`).
+    pub recording: Option<String>,
+    /// Set when the run stopped before its planned end (the command exits 1 with it).
+    pub error: Option<String>,
+}
+
+/// The hooks of the command: the preflight printed before the run, the process's signal
+/// handlers.
+struct PrintHooks;
+
+impl SimulateHooks for PrintHooks {
+    fn signal_handlers(&self) -> bool {
+        true
+    }
+    fn preflight(&mut self, lines: &[String], verdict: Option<&str>) {
+        for l in lines {
+            println!("{l}");
+        }
+        if let Some(v) = verdict {
+            println!("warning: {v}");
+        }
+    }
+}
+
+/// `emns simulate`: the run, then its recording's report, the summary and the safety
+/// events; exit 1 when it stopped early.
 pub fn run(a: SimulateArgs) -> Result<(), CliError> {
+    let done = execute(&a, &mut PrintHooks)?;
+    if let Some(r) = &done.recording {
+        println!("{r}");
+    }
+    print!("{}", done.summary);
+    for line in &done.safety {
+        println!("safety: {line}");
+    }
+    match done.error {
+        None => Ok(()),
+        Some(message) => Err(CliError { message, code: 1 }),
+    }
+}
+
+/// Run the simulation: the plan on the lockstep driver (or, with --tui, paced by the
+/// real-time driver), its CSV and recording written as it goes, `hooks` told of the
+/// preflight and of every tick; every path out ends with the coils at zero and the
+/// recording finalized.
+pub fn execute(a: &SimulateArgs, hooks: &mut dyn SimulateHooks) -> Result<Simulated, CliError> {
     super::tui_run::check_args(a.tui, a.speed)?;
     a.split.split(a.record.is_some())?;
     a.split.encoding(a.record.is_some())?;
-    let plan = plan(&a)?;
+    let plan = plan(a)?;
     let (setup, cfg) = (&plan.setup, &plan.cfg);
     let mut rt = plan.runtime().map_err(|e| CliError::input(e.to_string()))?;
     // preflight: what the coils will have to do, before the first tick (the simulated rig
@@ -274,13 +355,8 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         "start",
     )?;
     let pre_lines = pre.lines();
-    for l in &pre_lines {
-        println!("{l}");
-    }
-    if let Some(v) = pre.verdict() {
-        println!("warning: {v}");
-    }
-    let recording = start_recording(&a, &plan, &mut rt, &pre)?;
+    hooks.preflight(&pre_lines, pre.verdict().as_deref());
+    let recording = start_recording(a, &plan, &mut rt, &pre)?;
     let steps = (plan.duration_s / rt.period_s()).round() as usize;
     let judgement = crate::study::simrun::Judgement::new(
         setup.agents.len(),
@@ -288,18 +364,17 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         plan.judge_from_s,
         steps,
     );
+    let names: Vec<String> = setup.agents.iter().map(|g| g.name.clone()).collect();
+    let field_paradigm = matches!(cfg.paradigm, RunParadigm::Field(_));
+    hooks.started(&names, setup.system.coils.len(), field_paradigm);
     // the CSV is written as the run goes (memory does not grow with the run)
     let csv = match &a.csv {
         Some(path) => Some(
             crate::record::csv::CsvWriter::create(
                 path,
-                &setup
-                    .agents
-                    .iter()
-                    .map(|g| g.name.clone())
-                    .collect::<Vec<_>>(),
+                &names,
                 setup.system.coils.len(),
-                matches!(cfg.paradigm, RunParadigm::Field(_)),
+                field_paradigm,
             )
             .map_err(|e| CliError::input(format!("{e} — check --csv")))?,
         ),
@@ -307,7 +382,11 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     };
     // --tui: the view beside the run, the ticks paced at --speed × real time; q and z
     // take the Ctrl-C paths (flags checked between ticks)
-    let flags = super::interrupt::install_ctrl_c();
+    let flags = if hooks.signal_handlers() {
+        super::interrupt::install_ctrl_c()
+    } else {
+        Default::default()
+    };
     let view = if a.tui {
         let v = super::tui_run::start(
             std::path::Path::new("simulate"),
@@ -336,6 +415,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         csv,
         csv_error: None,
         flags,
+        hooks,
         steps,
         ticks: 0,
         timing: crate::runtime::driver::LoopTiming::default(),
@@ -365,13 +445,14 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
             eprintln!("warning: {e}");
         }
     }
+    let mut report = None;
     if let Some(rec) = recording {
         drop(rt.take_sink());
         let end = crate::record::meta::end_record(&mut rt, &timing);
         let r = rec
             .finish(vec![("emns.end".to_string(), end)])
             .map_err(|e| CliError::input(e.to_string()))?;
-        println!("{}", super::record_args::report(&r));
+        report = Some(super::record_args::report(&r));
     }
     if let Some(e) = csv_error {
         return Err(CliError::input(format!("{e} — check --csv")));
@@ -380,24 +461,47 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         w.finish()
             .map_err(|e| CliError::input(format!("{e} — check --csv")))?;
     }
-    print!("{}", judgement.summary(setup));
-    for line in crate::runtime::safety::describe_run(&rt.safety().events, |k| setup.agent_name(k)) {
-        println!("safety: {line}");
-    }
-    match rt.safety().stop_reason() {
-        Some(StopReason::Completed) | None => Ok(()),
-        Some(r) => Err(CliError {
-            message: format!(
-                "the run stopped early: {r}{} (coils ramped to zero)",
-                rt.last_error()
-                    .as_ref()
-                    .map(|m| format!(" — {m}"))
-                    .unwrap_or_default()
-            ),
-            code: 1,
-        }),
-    }
+    let agents = judgement.agents();
+    let (p98_a, max_a) = judgement.peak_currents_a();
+    let outcome = serde_json::json!({
+        "agents": setup.agents.iter().zip(&agents).map(|(g, o)| serde_json::json!({
+            "name": g.name,
+            "upright": o.upright,
+            "rms_deg": o.rms_rad.map(f64::to_degrees),
+            "max_deg": o.max_rad.map(f64::to_degrees),
+        })).collect::<Vec<_>>(),
+        "angles": ANGLE_ORDER,
+        "p98_largest_current_a": p98_a,
+        "max_largest_current_a": max_a,
+        "judge_from_s": plan.judge_from_s,
+        "ticks": judgement.ticks(),
+        "saturated_ticks_judged": judgement.saturated_ticks_judged(),
+    });
+    let stop = rt.safety().stop_reason();
+    let error = match &stop {
+        Some(StopReason::Completed) | None => None,
+        Some(r) => Some(format!(
+            "the run stopped early: {r}{} (coils ramped to zero)",
+            rt.last_error()
+                .as_ref()
+                .map(|m| format!(" — {m}"))
+                .unwrap_or_default()
+        )),
+    };
+    Ok(Simulated {
+        preflight: pre_lines,
+        summary: judgement.summary(setup),
+        upright: judgement.upright(),
+        outcome,
+        safety: crate::runtime::safety::describe_run(&rt.safety().events, |k| setup.agent_name(k)),
+        stop: stop.map(|r| r.to_string()),
+        recording: report,
+        error,
+    })
 }
+
+/// The order of the four angles in the outcome's per-agent arrays.
+const ANGLE_ORDER: [&str; 4] = ["alpha", "beta", "phi", "theta"];
 
 /// Start the recording of `--record` (the run's provenance, the preflight as its first
 /// event and, when it warns, a log line) and attach it to the runtime.
@@ -449,8 +553,10 @@ fn start_recording(
 /// `emns simulate`'s work around each tick: the interrupt flags (q, Ctrl-C, SIGTERM,
 /// SIGHUP: ramp down; z or a second Ctrl-C: zero at once), the planned end, every tick's
 /// record for the CSV and the summary.
-struct SimulateRun {
+struct SimulateRun<'h> {
     rt: Runtime,
+    /// The caller's hooks (ticks, interrupts).
+    hooks: &'h mut dyn SimulateHooks,
     judgement: crate::study::simrun::Judgement,
     csv: Option<crate::record::csv::CsvWriter>,
     /// The first failed CSV write (the run goes on; the command fails at the end).
@@ -466,7 +572,7 @@ struct SimulateRun {
     timing: crate::runtime::driver::LoopTiming,
 }
 
-impl SimulateRun {
+impl SimulateRun<'_> {
     /// End the controlled phase for `reason` (the ramp-down follows; a stop already under
     /// way keeps its reason).
     fn stop(&mut self, reason: StopReason) {
@@ -479,7 +585,7 @@ impl SimulateRun {
     }
 }
 
-impl crate::runtime::driver::Driven for SimulateRun {
+impl crate::runtime::driver::Driven for SimulateRun<'_> {
     type Halt = StopReason;
     fn runtime(&mut self) -> &mut Runtime {
         &mut self.rt
@@ -489,13 +595,14 @@ impl crate::runtime::driver::Driven for SimulateRun {
         if self.ticks >= self.steps {
             return Err(StopReason::Completed);
         }
-        if self.flags.1.load(Ordering::SeqCst) {
+        let asked = self.hooks.interrupt();
+        if asked == Some(true) || self.flags.1.load(Ordering::SeqCst) {
             // z or a second Ctrl-C: zero at once
             self.rt.request_stop(StopReason::Interrupt);
             self.rt.request_stop(StopReason::Interrupt);
             return Err(StopReason::Interrupt);
         }
-        if self.flags.0.load(Ordering::SeqCst) {
+        if asked.is_some() || self.flags.0.load(Ordering::SeqCst) {
             // q, Ctrl-C, SIGTERM, SIGHUP: ramp down, keep the recording
             return Err(StopReason::Interrupt);
         }
@@ -505,6 +612,7 @@ impl crate::runtime::driver::Driven for SimulateRun {
     fn after_tick(&mut self, _status: TickStatus) -> Result<(), StopReason> {
         let sample = self.rt.sample();
         self.judgement.push(sample);
+        self.hooks.tick(sample);
         if let Some(w) = &mut self.csv {
             if let Err(e) = w.push(sample) {
                 self.csv_error.get_or_insert(e);
@@ -515,7 +623,7 @@ impl crate::runtime::driver::Driven for SimulateRun {
     }
 }
 
-impl crate::runtime::driver::RealtimeDriven for SimulateRun {
+impl crate::runtime::driver::RealtimeDriven for SimulateRun<'_> {
     fn timing(&mut self) -> &mut crate::runtime::driver::LoopTiming {
         &mut self.timing
     }

@@ -8,7 +8,7 @@ use crate::magnetics::system::System;
 use crate::magnetics::yaml::load_mpem_yaml;
 use crate::magnetics::CalibrationError;
 use crate::plant::agent::Agent;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// A user's argument names a file (rather than a shipped name).
 fn is_path(name_or_path: &str) -> bool {
@@ -133,5 +133,23 @@ mod tests {
             crate::magnetics::field_model::model_hash(&sys.field),
             crate::magnetics::field_model::model_hash(&disk.field)
         );
+    }
+}
+
+/// A system by name (with `calibration` replacing its field model), or the system a bare
+/// calibration file belongs to — what `--system`/`--calibration` and the allocation
+/// request's `system`/`calibration` keys select.
+pub fn system_with(
+    calibration: &Option<PathBuf>,
+    system: &Option<String>,
+) -> Result<System, String> {
+    let e = |e: CalibrationError| e.to_string();
+    match (calibration, system) {
+        (Some(c), Some(s)) => find_system(s).map_err(e)?.with_calibration(c).map_err(e),
+        (None, Some(s)) => find_system(s).map_err(e),
+        (Some(c), None) => system_for_calibration(c).map_err(e),
+        (None, None) => Err(
+            "no system: give --system NAME (e.g. octomag, navion) and/or --calibration FILE".into(),
+        ),
     }
 }

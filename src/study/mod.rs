@@ -1,9 +1,11 @@
 //! Studies that compose the simulated rig, allocation and runtime (ARCHITECTURE §2 `study`):
+//! the allocation calculator of `emns allocate` and Python ([`allocate`]),
 //! headless closed-loop runs with a judged outcome ([`simrun`]), the LQR weight study
 //! ([`weights`]), the numbers of the paper reproduction report ([`reproduce`]) and the
 //! studies of `emns sweep`: plans ([`plan`]), runs ([`sweep`]) and their table ([`table`]).
 //! Contains no physics of its own.
 
+pub mod allocate;
 pub mod plan;
 pub mod report;
 pub mod reproduce;

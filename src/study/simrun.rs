@@ -158,6 +158,22 @@ impl Judgement {
         }
     }
 
+    /// Ticks taken.
+    pub fn ticks(&self) -> usize {
+        self.ticks
+    }
+
+    /// Ticks in the judging window with a saturated coil.
+    pub fn saturated_ticks_judged(&self) -> usize {
+        self.saturated_judged
+    }
+
+    /// Every agent upright in a judging window the run reached (what the summary's last
+    /// line says).
+    pub fn upright(&self) -> bool {
+        self.win > 0 && self.agents().iter().all(|o| o.upright)
+    }
+
     /// Per agent: upright (see the module header), RMS and max of the true angles.
     pub fn agents(&self) -> Vec<AgentOutcome> {
         let n = self.win.max(1) as f64;

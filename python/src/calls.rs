@@ -1,0 +1,296 @@
+//! The calls that mirror `emns` commands: `allocate`, `lqr`, `simulate`, `run_script`. Each
+//! parses its options with the command's own argument parser (the Python layer writes the
+//! keywords as the command's flags), runs the command's library function, and hands back
+//! what the command prints with `--json` — or, for runs, the ticks as one `(T, C)` array with
+//! the `--csv` column names. One parser, one run assembly, one message for each mistake:
+//! what the CLI says, Python raises.
+//!
+//! Long calls release the interpreter; every 20 ticks the run re-attaches for an instant
+//! to let Python handle a signal: a Ctrl-C (KeyboardInterrupt) ramps the run down as
+//! the CLI's Ctrl-C does — coils at zero, the recording finalized — and is raised after.
+
+use crate::errors::{cli_error, value_error, RunError};
+use clap::Parser;
+use emns::runtime::sample::TickSample;
+use numpy::ndarray::Array2;
+use numpy::IntoPyArray;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+/// Ticks between two looks at Python's signal handlers (0.1 s of 200 Hz run time).
+const SIGNAL_EVERY_TICKS: usize = 20;
+
+/// Parse `argv` (flags only) with a command's clap parser; a mistake is a `ValueError` with
+/// clap's message.
+fn parse<P: Parser>(command: &str, argv: Vec<String>) -> PyResult<P> {
+    let mut full = vec![format!("emns {command}")];
+    full.extend(argv);
+    P::try_parse_from(full).map_err(|e| value_error(e.render().to_string().trim().to_string()))
+}
+
+/// A JSON value as a Python object (via the `json` module: dicts, lists, floats).
+fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    let text = serde_json::to_string(v).map_err(|e| value_error(e.to_string()))?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+#[derive(Parser)]
+struct LqrCmd {
+    #[command(flatten)]
+    args: emns::cli::lqr::LqrArgs,
+}
+
+/// `emns lqr --json`: the plane models, gains and eigenvalues (flags as for the command).
+#[pyfunction]
+pub fn _lqr<'py>(py: Python<'py>, argv: Vec<String>) -> PyResult<Bound<'py, PyAny>> {
+    let cmd: LqrCmd = parse("lqr", argv)?;
+    let v = py
+        .detach(|| emns::cli::lqr::design_json(&cmd.args))
+        .map_err(cli_error)?;
+    json_to_py(py, &v)
+}
+
+/// `emns allocate --json` for a request (its JSON text; `origin` names it in errors and
+/// resolves relative calibration paths).
+#[pyfunction]
+pub fn _allocate<'py>(
+    py: Python<'py>,
+    request_json: String,
+    origin: std::path::PathBuf,
+) -> PyResult<Bound<'py, PyAny>> {
+    let v = py
+        .detach(|| emns::study::allocate::evaluate(&request_json, &origin).map(|o| o.to_json()))
+        .map_err(crate::errors::input_error)?;
+    json_to_py(py, &v)
+}
+
+/// The ticks as they come: one row of the `--csv` columns per tick.
+struct Columns {
+    names: Vec<String>,
+    field_paradigm: bool,
+    values: Vec<f64>,
+    rows: usize,
+}
+
+impl Columns {
+    fn new(names: Vec<String>, field_paradigm: bool) -> Columns {
+        Columns {
+            names,
+            field_paradigm,
+            values: Vec::new(),
+            rows: 0,
+        }
+    }
+
+    fn push(&mut self, s: &TickSample) {
+        emns::record::csv::values(s, self.field_paradigm, &mut self.values);
+        self.rows += 1;
+    }
+
+    /// `(names, array (T, C))`, the array moved to NumPy without a copy.
+    fn into_py<'py>(self, py: Python<'py>) -> PyResult<(Vec<String>, Bound<'py, PyAny>)> {
+        let cols = self.names.len();
+        let arr = Array2::from_shape_vec((self.rows, cols), self.values)
+            .map_err(|e| value_error(format!("internal: tick columns: {e}")))?;
+        Ok((self.names, arr.into_pyarray(py).into_any()))
+    }
+}
+
+/// What `emns simulate` does around its run, for Python: keep the ticks, let Ctrl-C in.
+struct PyHooks {
+    columns: Option<Columns>,
+    keep: bool,
+    ticks: usize,
+    interrupted: Option<PyErr>,
+}
+
+impl emns::cli::simulate::SimulateHooks for PyHooks {
+    fn started(&mut self, agents: &[String], n_coils: usize, field_paradigm: bool) {
+        if self.keep {
+            let names = emns::record::csv::columns(agents, n_coils, field_paradigm);
+            self.columns = Some(Columns::new(names, field_paradigm));
+        }
+    }
+
+    fn tick(&mut self, s: &TickSample) {
+        if let Some(c) = &mut self.columns {
+            c.push(s);
+        }
+    }
+
+    fn interrupt(&mut self) -> Option<bool> {
+        if self.interrupted.is_some() {
+            return Some(false);
+        }
+        self.ticks += 1;
+        if self.ticks % SIGNAL_EVERY_TICKS != 0 {
+            return None;
+        }
+        match Python::attach(|py| py.check_signals()) {
+            Ok(()) => None,
+            Err(e) => {
+                // KeyboardInterrupt (or whatever a handler raised): ramp down, as Ctrl-C
+                self.interrupted = Some(e);
+                Some(false)
+            }
+        }
+    }
+}
+
+#[derive(Parser)]
+struct SimulateCmd {
+    #[command(flatten)]
+    args: emns::cli::simulate::SimulateArgs,
+}
+
+/// `emns simulate` (flags as for the command): a dict with the summary, the outcome, the
+/// safety lines, the preflight, the recording's report and (with `keep_ticks`) the tick
+/// columns and array. A run that stopped early raises `RunError` (coils at zero); a
+/// KeyboardInterrupt during the run ramps it down and is raised.
+#[pyfunction]
+#[pyo3(signature = (argv, keep_ticks = true))]
+pub fn _simulate<'py>(
+    py: Python<'py>,
+    argv: Vec<String>,
+    keep_ticks: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let cmd: SimulateCmd = parse("simulate", argv)?;
+    let mut hooks = PyHooks {
+        columns: None,
+        keep: keep_ticks,
+        ticks: 0,
+        interrupted: None,
+    };
+    let done = py.detach(|| emns::cli::simulate::execute(&cmd.args, &mut hooks));
+    if let Some(e) = hooks.interrupted.take() {
+        return Err(e);
+    }
+    let done = done.map_err(cli_error)?;
+    let d = PyDict::new(py);
+    d.set_item("summary", &done.summary)?;
+    d.set_item("preflight", &done.preflight)?;
+    d.set_item("safety", &done.safety)?;
+    d.set_item("recording", &done.recording)?;
+    d.set_item("upright", done.upright)?;
+    d.set_item("stop", &done.stop)?;
+    d.set_item("outcome", json_to_py(py, &done.outcome)?)?;
+    if let Some(c) = hooks.columns.take() {
+        let (names, arr) = c.into_py(py)?;
+        d.set_item("columns", names)?;
+        d.set_item("ticks", arr)?;
+    }
+    if let Some(msg) = &done.error {
+        let e = RunError::new_err(msg.clone());
+        e.value(py).setattr("result", &d)?;
+        return Err(e);
+    }
+    Ok(d)
+}
+
+/// The ticks of a recording (or the parts of a split one) between two run times
+/// (inclusive; None: its start/end), read chunk by chunk: `(columns, array (T, C))` with the
+/// `emns export` columns.
+#[pyfunction]
+#[pyo3(signature = (paths, from_s = None, to_s = None))]
+pub fn _recording_ticks<'py>(
+    py: Python<'py>,
+    paths: Vec<std::path::PathBuf>,
+    from_s: Option<f64>,
+    to_s: Option<f64>,
+) -> PyResult<(Vec<String>, Bound<'py, PyAny>)> {
+    let window = emns::cli::window::WindowArgs {
+        from: from_s,
+        to: to_s,
+    };
+    let cols = py
+        .detach(|| -> Result<Columns, String> {
+            let log = window.open(&paths).map_err(|e| e.message)?;
+            let shape = emns::record::ticks::shape(&log).map_err(|e| e.to_string())?;
+            let names =
+                emns::record::csv::columns(&shape.names, shape.n_coils, shape.field_paradigm);
+            let mut c = Columns::new(names, shape.field_paradigm);
+            c.values.reserve(shape.ticks * c.names.len());
+            emns::record::ticks::for_each_tick(&log, &shape, |s| {
+                c.push(s);
+                Ok(())
+            })
+            .map_err(|e| e.to_string())?;
+            Ok(c)
+        })
+        .map_err(crate::errors::input_error)?;
+    cols.into_py(py)
+}
+
+/// A recording's header: its file(s), channels (topic, schema, encoding, messages),
+/// metadata records, time span, whether it was closed properly and any damage.
+#[pyfunction]
+pub fn _recording_info<'py>(
+    py: Python<'py>,
+    paths: Vec<std::path::PathBuf>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let log = py
+        .detach(|| emns::cli::window::WindowArgs::default().open(&paths))
+        .map_err(cli_error)?;
+    let channels: Vec<serde_json::Value> = log
+        .channels
+        .iter()
+        .map(|(id, c)| {
+            serde_json::json!({
+                "topic": c.topic,
+                "schema": c.schema_name,
+                "message_encoding": c.message_encoding,
+                "messages": log.message_counts.get(id).copied().unwrap_or(0),
+            })
+        })
+        .collect();
+    let metadata: serde_json::Map<String, serde_json::Value> = log
+        .metadata
+        .iter()
+        .map(|(name, m)| (name.clone(), serde_json::json!(m)))
+        .collect();
+    let (t0, t1) = log.time_span_s();
+    let v = serde_json::json!({
+        "name": log.name(),
+        "channels": channels,
+        "metadata": metadata,
+        "attachments": log.attachments.iter().map(|(n, media, _)| serde_json::json!({"name": n, "media_type": media})).collect::<Vec<_>>(),
+        "messages": log.message_total,
+        "time_span_s": [t0, t1],
+        "complete": log.complete,
+        "damage": log.damage,
+        "agents": log.agent_names(),
+    });
+    json_to_py(py, &v)
+}
+
+/// The decoded messages of one channel of a recording (a list of dicts, with `log_time_s`).
+#[pyfunction]
+#[pyo3(signature = (paths, topic, from_s = None, to_s = None))]
+pub fn _recording_channel<'py>(
+    py: Python<'py>,
+    paths: Vec<std::path::PathBuf>,
+    topic: String,
+    from_s: Option<f64>,
+    to_s: Option<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let window = emns::cli::window::WindowArgs {
+        from: from_s,
+        to: to_s,
+    };
+    let v = py
+        .detach(|| -> Result<serde_json::Value, String> {
+            let log = window.open(&paths).map_err(|e| e.message)?;
+            log.require(&topic).map_err(|e| e.to_string())?;
+            Ok(serde_json::Value::Array(
+                log.json(&topic).map_err(|e| e.to_string())?,
+            ))
+        })
+        .map_err(crate::errors::input_error)?;
+    json_to_py(py, &v)
+}
+
+/// What `emns paths` prints: version, commit, where files are found and in which order.
+#[pyfunction]
+pub fn _paths_report() -> String {
+    emns::config::paths::report()
+}

@@ -1,0 +1,266 @@
+"""The Python API against the command line it mirrors (same input → same output) and
+against the external references (the reference C++ MPEM's golden values), the bad-input
+table, interrupts and threads."""
+
+from __future__ import annotations
+
+import _thread
+import io
+import json
+import os
+import shutil
+import subprocess
+import threading
+import time
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import emns
+
+ROOT = Path(__file__).resolve().parents[2]
+OCTOMAG = ROOT / "calibrations/msrl/OctoMag_Calibration.yaml"
+CMAG = ROOT / "calibrations/msrl/C_Mag_Calibration_06-25-2015.yaml"
+
+
+def emns_bin() -> str:
+    """The `emns` binary the tests compare with: $EMNS_BIN, else the checkout's release
+    build, else one on PATH."""
+    env = os.environ.get("EMNS_BIN")
+    if env:
+        return env
+    built = ROOT / "target/release/emns"
+    if built.exists():
+        return str(built)
+    found = shutil.which("emns")
+    if found is None:
+        pytest.skip("no emns binary (set EMNS_BIN)")
+    return found
+
+
+def cli(*args: str, cwd: Path | None = None) -> str:
+    out = subprocess.run(
+        [emns_bin(), *args], cwd=cwd, capture_output=True, text=True, timeout=600
+    )
+    assert out.returncode == 0, out.stderr + out.stdout
+    return out.stdout
+
+
+# --- field models -------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "cal, golden",
+    [
+        (OCTOMAG, "octomag_mpem_golden.csv"),
+        (ROOT / "calibrations/msrl/Navion_2-1_Calibration_25-05-2022.yaml", "navion_2-1_mpem_golden.csv"),
+        (CMAG, "cmag_2015_offset_mpem_golden.csv"),
+    ],
+)
+def test_actuation_matrices_equal_the_reference_mpem(cal: Path, golden: str) -> None:
+    g = pd.read_csv(ROOT / "reference/mpem" / golden)
+    m = emns.FieldModel.from_file(cal)
+    pts = g[["px", "py", "pz"]].to_numpy()
+    a = m.actuation_matrix(pts)
+    assert a.shape == (len(g), 8, m.n_coils)
+    keys = ["x", "y", "z", "_xx", "_xy", "_xz", "_yy", "_yz"]
+    for j in range(m.n_coils):
+        cols = [f"b{j}{k}" if i < 3 else f"g{j}{k}" for i, k in enumerate(keys)]
+        ref = g[cols].to_numpy()
+        np.testing.assert_allclose(a[:, :, j], ref, rtol=1e-9, atol=1e-12)
+    if "off_bx" in g:
+        off = g[[c for c in g.columns if c.startswith("off_")]].to_numpy()
+        np.testing.assert_allclose(m.offset(pts), off, rtol=1e-9, atol=1e-12)
+
+
+def test_actuation_matrices_equal_emns_field_csv(tmp_path: Path) -> None:
+    rng = np.random.default_rng(1)
+    pts = rng.uniform(-0.04, 0.04, size=(200, 3))
+    pos = tmp_path / "p.csv"
+    pd.DataFrame(pts, columns=["px", "py", "pz"]).to_csv(pos, index=False, float_format="%.17g")
+    text = cli("field", "--calibration", str(CMAG), "--positions", str(pos))
+    table = pd.read_csv(io.StringIO(text))
+    m = emns.FieldModel.from_file(CMAG)
+    a = m.actuation_matrix(table[["px", "py", "pz"]].to_numpy())
+    flat = a.transpose(0, 2, 1).reshape(len(table), -1)
+    assert np.array_equal(flat, table.iloc[:, 3 : 3 + 8 * m.n_coils].to_numpy())
+
+
+def test_field_and_gradient_satisfy_maxwell_and_superpose() -> None:
+    m = emns.FieldModel.system("octomag")
+    rng = np.random.default_rng(2)
+    pts = rng.uniform(-0.03, 0.03, size=(500, 3))
+    cur = rng.uniform(-8, 8, size=(500, m.n_coils))
+    g = m.gradient(pts, cur)
+    a = m.actuation_matrix(pts)
+    # the scale of the sum: every coil's gradient times its current (as tests/identities.rs
+    # bounds each coil's: 1e-9 of the magnitudes summed)
+    size = np.einsum("mn,mn->m", np.abs(a[:, 3:]).max(axis=1), np.abs(cur))
+    assert (np.abs(g - g.transpose(0, 2, 1)).max(axis=(1, 2)) <= 1e-9 * size).all()
+    assert (np.abs(np.trace(g, axis1=1, axis2=2)) <= 1e-9 * size).all()
+    fg = m.field_gradient5(pts, cur)
+    np.testing.assert_allclose(fg, np.einsum("mrn,mn->mr", a, cur) + m.offset(pts), rtol=1e-12, atol=1e-15)
+    np.testing.assert_array_equal(m.field(pts, cur), fg[:, :3])
+    one = m.field(pts[0], cur[0])
+    assert one.shape == (3,)
+    assert m.actuation_matrix(pts[0]).shape == (8, m.n_coils)
+    assert len(m.model_hash) == 16 and m.n_coils == 8 and len(m.coil_names) == 8
+
+
+def test_results_are_moved_not_copied_and_lists_work() -> None:
+    m = emns.FieldModel.system("navion")
+    pts = np.zeros((10, 3))
+    a = m.actuation_matrix(pts)
+    # the result wraps the buffer Rust computed (moved to NumPy, not copied into its own)
+    assert a.flags["C_CONTIGUOUS"] and not a.flags["OWNDATA"]
+    # lists and transposed (non-contiguous) views give the same numbers
+    np.testing.assert_array_equal(m.actuation_matrix(pts.tolist()), a)
+    np.testing.assert_array_equal(m.actuation_matrix(np.zeros((3, 10)).T), a)
+
+
+# --- allocation, LQR ----------------------------------------------------------------
+
+
+def test_allocate_equals_emns_allocate_json() -> None:
+    req = ROOT / "experiments/allocate_octomag_upright.json"
+    ref = json.loads(cli("allocate", "--request", str(req), "--json"))
+    got = emns.allocate(req)
+    assert got.raw == ref
+    np.testing.assert_array_equal(got.currents_a, np.array(ref["currents_a"]))
+    assert got.torque_nm.shape == (len(ref["agents"]), 3)
+    # the same request as keywords (the calibration made absolute)
+    body = json.loads(req.read_text())
+    if "calibration" in body:
+        body["calibration"] = str((req.parent / body["calibration"]).resolve())
+    again = emns.allocate(**body)
+    np.testing.assert_array_equal(again.currents_a, got.currents_a)
+
+
+def test_lqr_equals_emns_lqr_json() -> None:
+    ref = json.loads(cli("lqr", "--agent", "octomag_pendulum", "--paradigm", "torque", "--rate-hz", "200", "--json"))
+    d = emns.lqr("octomag_pendulum", paradigm="torque", rate_hz=200)
+    np.testing.assert_array_equal(d.alpha.K, np.array(ref["planes"]["alpha"]["K"]))
+    np.testing.assert_array_equal(d.alpha.Ad, np.array(ref["planes"]["alpha"]["Ad"]))
+    assert d.alpha.spectral_radius == ref["planes"]["alpha"]["spectral_radius"]
+    assert d.parameters == ref["parameters"]
+    # the closed loop is stable: every eigenvalue inside the unit circle
+    assert np.abs(d.alpha.closed_loop_eigenvalues).max() < 1
+    s = emns.lqr(setup="octomag-2x3d")
+    assert s.parameters["rate_hz"] == 200
+
+
+# --- simulated runs -----------------------------------------------------------------
+
+
+def test_simulate_equals_emns_simulate_csv_row_for_row(tmp_path: Path) -> None:
+    csv = tmp_path / "cli.csv"
+    out = cli("simulate", "--setup", "octomag-2x3d", "--paradigm", "torque", "--duration", "8",
+              "--seed", "3", "--csv", str(csv))
+    r = emns.simulate("octomag-2x3d", paradigm="torque", duration_s=8, seed=3)
+    ref = pd.read_csv(csv)
+    assert list(r.ticks.columns) == list(ref.columns)
+    assert np.array_equal(r.ticks.to_numpy(), ref.to_numpy().astype(float))
+    assert r.summary in out
+    assert r.upright and r.stop == "completed"
+    for line in r.safety:
+        assert f"safety: {line}" in out
+
+
+def test_simulate_options_reach_the_run_and_bad_ones_are_the_commands_errors() -> None:
+    r = emns.simulate("octomag-1x3d", paradigm="field", duration_s=2, no_integrator=True,
+                      push=["a:1.0:0.001,0:0.1"], tilt_deg=(0.5, -0.25), keep_ticks=False)
+    assert r.tick_array.size == 0 and "setup octomag-1x3d" in r.summary
+    with pytest.raises(ValueError, match="--duration"):
+        emns.simulate("octomag-1x3d", duration_s=-1)
+    with pytest.raises(ValueError, match="--push"):
+        emns.simulate("octomag-1x3d", duration_s=1, push=["nonsense"])
+    with pytest.raises(ValueError, match="nosuchsetup"):
+        emns.simulate("nosuchsetup", duration_s=1)
+
+
+def test_a_run_in_a_thread_leaves_the_interpreter_free() -> None:
+    done: list[emns.Simulation] = []
+    t = threading.Thread(target=lambda: done.append(emns.simulate("octomag-2x3d", duration_s=30)))
+    t.start()
+    ticks = 0
+    while t.is_alive():
+        ticks += 1
+        time.sleep(0.001)
+    t.join()
+    assert done and done[0].upright
+    # the main thread ran all along (with the interpreter held, it would barely have)
+    assert ticks > 50
+
+
+def test_ctrl_c_ramps_the_run_down_and_finalizes_the_recording(tmp_path: Path) -> None:
+    rec = tmp_path / "interrupted.mcap"
+    timer = threading.Timer(1.0, _thread.interrupt_main)
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        emns.simulate("octomag-2x3d", duration_s=3000, record=rec)
+    timer.cancel()
+    r = emns.Recording(rec)
+    assert r.complete
+    assert "interrupt" in r.metadata["emns.end"]["stop_reason"].lower()
+    last = r.channel("/coils/command")[-1]
+    assert all(c == 0.0 for c in last["currents_a"])
+
+
+# --- recordings ---------------------------------------------------------------------
+
+
+def test_recording_ticks_equal_emns_export_and_read_in_a_window(tmp_path: Path) -> None:
+    rec = tmp_path / "run.mcap"
+    emns.simulate("octomag-2x3d", duration_s=6, record=rec, keep_ticks=False)
+    full = tmp_path / "all.csv"
+    cli("export", str(rec), "--csv", str(full))
+    r = emns.Recording(rec)
+    ref = pd.read_csv(full)
+    ticks = r.ticks()
+    assert list(ticks.columns) == list(ref.columns)
+    assert np.array_equal(ticks.to_numpy(), ref.to_numpy().astype(float))
+    win = r.ticks(from_s=2.0, to_s=3.0)
+    assert win["t"].min() >= 2.0 - 1e-9 and win["t"].max() <= 3.0 + 1e-9
+    assert 190 <= len(win) <= 202
+    assert r.agents == ["left", "right"] and r.complete and r.damage is None
+    assert "/coils/command" in r.topics
+    assert r.metadata["emns.run"]["command"] == "simulate"
+    assert r.events()
+
+
+# --- bad input: an exception with the command's message, never a crash --------------
+
+BAD: list[tuple[str, Callable[[], Any], type[BaseException], str]] = [
+    ("missing calibration", lambda: emns.FieldModel.from_file("/nonexistent/cal.yaml"), FileNotFoundError, "cal.yaml"),
+    ("unknown system", lambda: emns.FieldModel.system("nosuchsystem"), ValueError, "nosuchsystem"),
+    ("points of the wrong width", lambda: emns.FieldModel.system("octomag").actuation_matrix(np.zeros((4, 2))), ValueError, "points"),
+    ("a NaN position", lambda: emns.FieldModel.system("octomag").actuation_matrix([np.nan, 0, 0]), ValueError, "finite"),
+    ("currents of the wrong length", lambda: emns.FieldModel.system("octomag").field([0, 0, 0], np.ones(7)), ValueError, "currents"),
+    ("per-point currents for other points", lambda: emns.FieldModel.system("octomag").field(np.zeros((3, 3)), np.ones((2, 8))), ValueError, "currents"),
+    ("an unknown allocation key", lambda: emns.allocate(system="octomag", agents=[], bogus=1), ValueError, "bogus"),
+    ("no agents", lambda: emns.allocate(system="octomag", agents=[]), ValueError, "agents"),
+    ("an unknown strategy", lambda: emns.allocate(system="octomag", strategy="magic", agents=[{"magnet": [0, 0, 0], "field_t": 0.02}]), ValueError, "strategy"),
+    ("an LQR without agent or setup", lambda: emns.lqr(paradigm="torque", rate_hz=200), ValueError, "agent"),
+    ("a recording that is not there", lambda: emns.Recording("/nonexistent/run.mcap"), FileNotFoundError, "run.mcap"),
+]
+
+
+@pytest.mark.parametrize("what, call, exc, needle", BAD, ids=[b[0] for b in BAD])
+def test_bad_input_raises(what: str, call: Callable[[], Any], exc: type[BaseException], needle: str) -> None:
+    with pytest.raises(exc, match=needle):
+        call()
+
+
+def test_a_malformed_calibration_names_file_line_and_key(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.yaml"
+    text = OCTOMAG.read_text().replace("Coil_List:", "Coil_Lizt:", 1)
+    bad.write_text(text)
+    with pytest.raises(ValueError, match="bad.yaml"):
+        emns.FieldModel.from_file(bad)
+
+
+def test_paths_report_names_the_precedence() -> None:
+    assert "precedence" in emns.paths()
