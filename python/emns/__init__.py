@@ -49,6 +49,11 @@ __all__ = [
     "Simulation",
     "simulate",
     "Recording",
+    "workspace_map",
+    "feasibility_margin",
+    "ScriptRun",
+    "run_script",
+    "sweep",
     "RunError",
     "ScriptError",
     "paths",
@@ -535,7 +540,7 @@ def simulate(
     except RunError as e:
         result = getattr(e, "result", None)
         if result is not None:
-            e.result = _simulation(result)  # type: ignore[attr-defined]
+            setattr(e, "result", _simulation(result))
         raise
     return _simulation(d)
 
@@ -635,3 +640,250 @@ class Recording:
     def __repr__(self) -> str:
         t0, t1 = self.time_span_s
         return f"Recording({self.name!r}, {len(self.channels)} channels, {t0:.3f}–{t1:.3f} s)"
+
+
+# --- workspace maps -----------------------------------------------------------------
+
+
+def _map_argv(
+    system: str | None,
+    calibration: PathLike | None,
+    paradigm: str,
+    moment_am2: float,
+    lever_m: float,
+    tau_max_nm: float,
+    field_t: float,
+    i_max_a: float | None,
+    second_agent_m: Sequence[float] | None,
+) -> list[str]:
+    argv = ["--paradigm", paradigm, "--moment", _num(moment_am2), "--lever", _num(lever_m)]
+    argv += ["--tau-max", _num(tau_max_nm), "--field-t", _num(field_t), "--quiet"]
+    if system is not None:
+        argv += ["--system", system]
+    if calibration is not None:
+        argv += ["--calibration", _os.fspath(calibration)]
+    if i_max_a is not None:
+        argv += ["--i-max", _num(i_max_a)]
+    if second_agent_m is not None:
+        argv += ["--second-agent", _nums(second_agent_m)]
+    return argv
+
+
+def _progress_bar(total: int, show: bool | None) -> Any:
+    """A tqdm bar when tqdm is installed (and ``show`` is not False), else None."""
+    if show is False:
+        return None
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        return None
+    return tqdm(total=total, unit="pt", desc="feasibility margin", leave=False)
+
+
+def workspace_map(
+    *,
+    system: str | None = None,
+    calibration: PathLike | None = None,
+    paradigm: str,
+    line: Union[str, tuple[Sequence[float], Sequence[float], int], None] = None,
+    grid: Sequence[float] | None = None,
+    step: float | None = None,
+    moment_am2: float = 1.8,
+    lever_m: float = 0.033,
+    tau_max_nm: float = 0.01,
+    field_t: float = 0.025,
+    i_max_a: float | None = None,
+    second_agent_m: Sequence[float] | None = None,
+    progress: bool | None = None,
+) -> "pandas.DataFrame":
+    """The feasibility margin over a line or a grid — ``emns workspace`` as a DataFrame with
+    its CSV columns ``px, py, pz`` (m) and ``fm_a`` (A): FM_τ (``paradigm="torque"``: a
+    moment ``moment_am2`` at ``lever_m`` from its pivot, torques up to ``tau_max_nm``) or
+    FM_b (``"field"``: fields of ``field_t``), under the system's current limits or
+    ``i_max_a``.
+
+    ``line``: ``((x0, y0, z0), (x1, y1, z1), N)`` or the flag's text; ``grid``: ``(xmin,
+    xmax, ymin, ymax, zmin, zmax)`` with ``step`` (m). A progress bar shows when tqdm is
+    installed; Ctrl-C stops the map (KeyboardInterrupt, nothing returned)."""
+    argv = _map_argv(system, calibration, paradigm, moment_am2, lever_m, tau_max_nm,
+                     field_t, i_max_a, second_agent_m)
+    if line is not None:
+        if isinstance(line, str):
+            argv += ["--line", line]
+        else:
+            p0, p1, n = line
+            argv += ["--line", f"{_nums(p0)}:{_nums(p1)}:{int(n)}"]
+    if grid is not None:
+        argv += ["--grid", _nums(grid)]
+    if step is not None:
+        argv += ["--step", _num(step)]
+    bar = _progress_bar(0, progress)
+
+    def tick(done: int, total: int) -> None:
+        if bar is not None:
+            bar.total = total
+            bar.n = done
+            bar.refresh()
+
+    try:
+        pts, fm = _emns._workspace(argv, None, tick)
+    finally:
+        if bar is not None:
+            bar.close()
+    data = _np.column_stack([pts, fm])
+    return _frame(["px", "py", "pz", "fm_a"], data)
+
+
+def feasibility_margin(
+    points: ArrayLike,
+    *,
+    system: str | None = None,
+    calibration: PathLike | None = None,
+    paradigm: str,
+    moment_am2: float = 1.8,
+    lever_m: float = 0.033,
+    tau_max_nm: float = 0.01,
+    field_t: float = 0.025,
+    i_max_a: float | None = None,
+    second_agent_m: Sequence[float] | None = None,
+) -> F64:
+    """The feasibility margin (A) at each of ``points`` (M, 3) or one point (3,) — the
+    numbers of ``workspace_map`` (same options) at positions of your choosing."""
+    p, one = _points(points)
+    argv = _map_argv(system, calibration, paradigm, moment_am2, lever_m, tau_max_nm,
+                     field_t, i_max_a, second_agent_m)
+    # the map's own points are not used: any one-point line defines the model and limits
+    argv += ["--line", "0,0,0:0,0,0:2"]
+    _, fm = _emns._workspace(argv, p, None)
+    out: F64 = fm
+    return out[:1] if one else out
+
+
+# --- scripts ------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ScriptRun:
+    """A scripted run on the simulated rig, as ``emns script`` reports it.
+
+    ``expectations``: per ``expect``/``check`` call ``passed``, ``at`` (file:line),
+    ``message``; ``reports``: what the script ``report``-ed; ``parameters``: the declared
+    parameters and their values; ``preflights``: the lines of every preflight of the run
+    (the envelope of what the coils had to do); ``log``: the run log; ``safety``: one line
+    per safety event; ``ticks``: the ``--csv`` columns as a DataFrame."""
+
+    exit_code: int
+    passed: bool
+    expectations: list[dict[str, Any]]
+    reports: dict[str, Any]
+    parameters: dict[str, str]
+    preflights: list[list[str]]
+    log: list[str]
+    safety: list[str]
+    end_s: float
+    coils_at_zero: bool
+    recording: str | None
+    error: str | None
+    tick_columns: list[str]
+    tick_array: F64 = _field(repr=False)
+
+    @property
+    def ticks(self) -> "pandas.DataFrame":
+        """Every tick as a DataFrame (``keep_ticks=True``)."""
+        return _frame(self.tick_columns, self.tick_array)
+
+
+def _script_run(d: Mapping[str, Any]) -> ScriptRun:
+    ex = list(d["expectations"])
+    return ScriptRun(
+        exit_code=int(d["exit_code"]),
+        passed=int(d["exit_code"]) == 0,
+        expectations=ex,
+        reports=dict(d["reports"]),
+        parameters=dict(d["parameters"]),
+        preflights=[list(p) for p in d["preflights"]],
+        log=list(d["log"]),
+        safety=list(d["safety"]),
+        end_s=float(d["end_s"]),
+        coils_at_zero=bool(d["coils_at_zero"]),
+        recording=d["recording"],
+        error=d["error"],
+        tick_columns=list(d.get("columns", [])),
+        tick_array=d.get("ticks", _np.zeros((0, 0))),
+    )
+
+
+def run_script(
+    path: PathLike,
+    params: Mapping[str, Any] | None = None,
+    *,
+    seed: int = 1,
+    setup: str | None = None,
+    calibration: PathLike | None = None,
+    true_calibration: PathLike | None = None,
+    perturb: str | None = None,
+    record: PathLike | None = None,
+    record_encoding: str | None = None,
+    max_duration_s: float | None = None,
+    keep_ticks: bool = True,
+) -> ScriptRun:
+    """Run an experiment script on the simulated rig — ``emns script`` with ``params`` as
+    its ``--set name=value`` overrides, ``perturb`` as ``--perturb-true`` (e.g.
+    ``"gain=0.03,shift_mm=1,seed=4"``).
+
+    Failed expectations are a result (``passed`` False, ``exit_code`` 1); a script error
+    raises ``ScriptError`` (``file``, ``line``, and ``result``: the ScriptRun); a safety
+    stop raises ``RunError`` (``result``). Ctrl-C aborts the script as the command's does —
+    the coils ramp to zero, the recording is finalized — and raises KeyboardInterrupt."""
+    argv = [_os.fspath(path), "--quiet", "--seed", str(int(seed))]
+    for k, v in (params or {}).items():
+        argv += ["--set", f"{k}={v}"]
+    for flag, value in (
+        ("--setup", setup),
+        ("--calibration", calibration),
+        ("--true-calibration", true_calibration),
+        ("--record", record),
+    ):
+        if value is not None:
+            argv += [flag, _os.fspath(value)]
+    if perturb is not None:
+        argv += ["--perturb-true", perturb]
+    if record_encoding is not None:
+        argv += ["--record-encoding", record_encoding]
+    if max_duration_s is not None:
+        argv += ["--max-duration", _num(max_duration_s)]
+    try:
+        d = _emns._run_script(argv, keep_ticks)
+    except (ScriptError, RunError) as e:
+        result = getattr(e, "result", None)
+        if result is not None:
+            setattr(e, "result", _script_run(result))
+        raise
+    return _script_run(d)
+
+
+# --- sweeps -------------------------------------------------------------------------
+
+
+class sweep:
+    """Studies of ``emns sweep``: ``sweep.run(plan, out, jobs)`` runs a plan's runs into a
+    folder (resumable; what the command prints goes to stdout), ``sweep.read(out)`` gives
+    its table (``results.parquet``) as a DataFrame."""
+
+    @staticmethod
+    def run(plan: PathLike, out: PathLike, jobs: int | None = None, quiet: bool = True) -> None:
+        argv = ["run", _os.fspath(plan), "--out", _os.fspath(out)]
+        if jobs is not None:
+            argv += ["--jobs", str(int(jobs))]
+        if quiet:
+            argv += ["--quiet"]
+        _emns._sweep(argv)
+
+    @staticmethod
+    def read(out: PathLike) -> "pandas.DataFrame":
+        import pandas
+
+        path = _Path(out) / "results.parquet"
+        if not path.exists():
+            raise FileNotFoundError(f"{path}: no study table — run `emns.sweep.run(plan, {str(out)!r})` first")
+        return pandas.read_parquet(path)

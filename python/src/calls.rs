@@ -294,3 +294,209 @@ pub fn _recording_channel<'py>(
 pub fn _paths_report() -> String {
     emns::config::paths::report()
 }
+
+#[derive(Parser)]
+struct WorkspaceCmd {
+    #[command(flatten)]
+    args: emns::cli::workspace::WorkspaceArgs,
+}
+
+/// Points computed between two looks at Ctrl-C and the progress callback.
+const MARGIN_CHUNK: usize = 20_000;
+
+/// `emns workspace` (flags as for the command; `--line` or `--grid`): the map's points
+/// (M, 3) and margins (M,) in A. With `points` (M, 3), the margins at those points under
+/// the map's model, limits and kind instead. `progress(done, total)` is called between
+/// chunks; a KeyboardInterrupt stops the map (nothing is returned).
+#[pyfunction]
+#[pyo3(signature = (argv, points = None, progress = None))]
+pub fn _workspace<'py>(
+    py: Python<'py>,
+    argv: Vec<String>,
+    points: Option<numpy::PyReadonlyArray2<'py, f64>>,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let cmd: WorkspaceCmd = parse("workspace", argv)?;
+    let def = emns::cli::workspace::MapDef::from_args(&cmd.args).map_err(cli_error)?;
+    let pts: Vec<[f64; 3]> = match &points {
+        Some(p) => {
+            let a = p.as_array();
+            if a.ncols() != 3 {
+                return Err(value_error(format!(
+                    "points: shape {:?} — expected (M, 3) positions in m",
+                    a.shape()
+                )));
+            }
+            a.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect()
+        }
+        None => py.detach(|| def.points(0..def.len())),
+    };
+    let total = pts.len();
+    let mut fm = Vec::with_capacity(total);
+    for chunk in pts.chunks(MARGIN_CHUNK) {
+        let part = py.detach(|| def.margins(chunk, &|_| {}));
+        fm.extend(part);
+        py.check_signals()?;
+        if let Some(cb) = &progress {
+            cb.call1((fm.len(), total))?;
+        }
+    }
+    let flat: Vec<f64> = pts.iter().flatten().copied().collect();
+    let p = Array2::from_shape_vec((total, 3), flat).map_err(|e| value_error(e.to_string()))?;
+    Ok((
+        p.into_pyarray(py).into_any(),
+        numpy::ndarray::Array1::from_vec(fm)
+            .into_pyarray(py)
+            .into_any(),
+    ))
+}
+
+#[derive(Parser)]
+struct ScriptCmd {
+    #[command(flatten)]
+    args: emns::cli::script::ScriptArgs,
+}
+
+/// `file:line` of a rendered script error (`  --> FILE:LINE:COL`).
+fn error_location(text: &str) -> (Option<String>, Option<u64>) {
+    let Some(rest) = text
+        .lines()
+        .rev()
+        .find_map(|l| l.trim().strip_prefix("--> "))
+    else {
+        return (None, None);
+    };
+    let mut parts = rest.rsplitn(3, ':');
+    let (_col, line, file) = (parts.next(), parts.next(), parts.next());
+    match (file, line.and_then(|l| l.parse().ok())) {
+        (Some(f), Some(l)) => (Some(f.to_string()), Some(l)),
+        _ => (Some(rest.to_string()), None),
+    }
+}
+
+/// `emns script FILE` on the simulated rig (flags as for the command, the run log not
+/// echoed): a dict with the expectations, reports, parameters, the preflights, the run log,
+/// the safety lines, the recording's report, the exit code and (with `keep_ticks`) the
+/// tick columns and array. Failed expectations are a result (exit code 1); a script error
+/// raises `ScriptError` (attributes `file`, `line`, `result`), a safety stop `RunError`;
+/// Ctrl-C aborts the script as the command's does (coils ramped to zero, the recording
+/// finalized) and raises KeyboardInterrupt.
+#[pyfunction]
+#[pyo3(signature = (argv, keep_ticks = true))]
+pub fn _run_script<'py>(
+    py: Python<'py>,
+    argv: Vec<String>,
+    keep_ticks: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    use std::sync::atomic::AtomicBool;
+    use std::sync::Arc;
+    let cmd: ScriptCmd = parse("script", argv)?;
+    let (abort, hard) = (
+        Arc::new(AtomicBool::new(false)),
+        Arc::new(AtomicBool::new(false)),
+    );
+    let mut opts = emns::cli::script::options(&cmd.args, Some((abort.clone(), hard.clone())))
+        .map_err(cli_error)?;
+    opts.echo = false;
+    opts.keep_rows = keep_ticks;
+    let file = opts
+        .script_path
+        .clone()
+        .ok_or_else(|| value_error("internal: no script path"))?;
+    let guard = crate::sigint::SigintGuard::install(abort, hard);
+    let out = py.detach(|| emns::script::runner::run_script(&file, &opts));
+    if guard.restore() {
+        return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err(
+            "the script was aborted (Ctrl-C): the coils were ramped to zero",
+        ));
+    }
+    let out = out.map_err(crate::errors::input_error)?;
+    let d = PyDict::new(py);
+    let taken = out
+        .session
+        .local(|g| -> PyResult<()> {
+            let ex: Vec<serde_json::Value> = g
+                .expects
+                .iter()
+                .map(|e| serde_json::json!({"passed": e.passed, "at": e.at, "message": e.message}))
+                .collect();
+            d.set_item(
+                "expectations",
+                json_to_py(py, &serde_json::Value::Array(ex))?,
+            )?;
+            d.set_item("reports", json_to_py(py, &serde_json::json!(g.reports))?)?;
+            d.set_item("parameters", json_to_py(py, &serde_json::json!(g.params))?)?;
+            let pre: Vec<Vec<String>> = g.preflights.iter().map(|p| p.lines()).collect();
+            d.set_item("preflights", pre)?;
+            d.set_item("log", g.log.clone())?;
+            d.set_item(
+                "safety",
+                emns::runtime::safety::describe_run(&g.rt.safety().events, |k| {
+                    g.setup.agent_name(k)
+                }),
+            )?;
+            d.set_item("end_s", g.rt.time_s())?;
+            d.set_item(
+                "coils_at_zero",
+                g.rt.last_command().iter().all(|&i| i == 0.0),
+            )?;
+            if let Some(rows) = &g.rows {
+                let names: Vec<String> = g.setup.agents.iter().map(|a| a.name.clone()).collect();
+                let field = matches!(
+                    g.loop_cfg.paradigm,
+                    emns::runtime::controller::RunParadigm::Field(_)
+                );
+                let n_coils = rows
+                    .first()
+                    .map_or(g.setup.system.coils.len(), |r| r.n_coils);
+                let mut c = Columns::new(emns::record::csv::columns(&names, n_coils, field), field);
+                for r in rows {
+                    c.push(r);
+                }
+                let (names, arr) = c.into_py(py)?;
+                d.set_item("columns", names)?;
+                d.set_item("ticks", arr)?;
+            }
+            Ok(())
+        })
+        .map_err(value_error)?;
+    taken?;
+    d.set_item("exit_code", out.exit_code)?;
+    d.set_item(
+        "recording",
+        match &out.recording {
+            Some(Ok(r)) => Some(emns::cli::record_args::report(r)),
+            Some(Err(e)) => Some(format!("recording FAILED: {e}")),
+            None => None,
+        },
+    )?;
+    d.set_item("error", &out.error)?;
+    if let Some(text) = &out.error {
+        let e = if out.exit_code == 2 {
+            let (file, line) = error_location(text);
+            let e = crate::errors::ScriptError::new_err(text.clone());
+            e.value(py).setattr("file", file)?;
+            e.value(py).setattr("line", line)?;
+            e
+        } else {
+            RunError::new_err(text.clone())
+        };
+        e.value(py).setattr("result", &d)?;
+        return Err(e);
+    }
+    Ok(d)
+}
+
+#[derive(Parser)]
+struct SweepCmd {
+    #[command(flatten)]
+    args: emns::cli::sweep::SweepArgs,
+}
+
+/// `emns sweep run PLAN --out DIR [--jobs N]` (what the command prints goes to stdout).
+#[pyfunction]
+pub fn _sweep(py: Python<'_>, argv: Vec<String>) -> PyResult<()> {
+    let cmd: SweepCmd = parse("sweep", argv)?;
+    py.detach(|| emns::cli::sweep::run(cmd.args))
+        .map_err(cli_error)
+}

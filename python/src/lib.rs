@@ -9,6 +9,7 @@
 mod calls;
 mod errors;
 mod field;
+mod sigint;
 
 use pyo3::prelude::*;
 
@@ -27,5 +28,8 @@ fn _emns(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(calls::_recording_info, m)?)?;
     m.add_function(wrap_pyfunction!(calls::_recording_channel, m)?)?;
     m.add_function(wrap_pyfunction!(calls::_paths_report, m)?)?;
+    m.add_function(wrap_pyfunction!(calls::_workspace, m)?)?;
+    m.add_function(wrap_pyfunction!(calls::_run_script, m)?)?;
+    m.add_function(wrap_pyfunction!(calls::_sweep, m)?)?;
     Ok(())
 }

@@ -5,6 +5,7 @@ table, interrupts and threads."""
 from __future__ import annotations
 
 import _thread
+import signal
 import io
 import json
 import os
@@ -197,7 +198,7 @@ def test_a_run_in_a_thread_leaves_the_interpreter_free() -> None:
 
 def test_ctrl_c_ramps_the_run_down_and_finalizes_the_recording(tmp_path: Path) -> None:
     rec = tmp_path / "interrupted.mcap"
-    timer = threading.Timer(1.0, _thread.interrupt_main)
+    timer = threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
     with pytest.raises(KeyboardInterrupt):
         emns.simulate("octomag-2x3d", duration_s=3000, record=rec)
@@ -205,7 +206,9 @@ def test_ctrl_c_ramps_the_run_down_and_finalizes_the_recording(tmp_path: Path) -
     r = emns.Recording(rec)
     assert r.complete
     assert "interrupt" in r.metadata["emns.end"]["stop_reason"].lower()
-    last = r.channel("/coils/command")[-1]
+    t_end = r.time_span_s[1]
+    assert t_end < 600, f"the run went on to {t_end} s"
+    last = r.channel("/coils/command", from_s=t_end - 0.5)[-1]
     assert all(c == 0.0 for c in last["currents_a"])
 
 
@@ -264,3 +267,132 @@ def test_a_malformed_calibration_names_file_line_and_key(tmp_path: Path) -> None
 
 def test_paths_report_names_the_precedence() -> None:
     assert "precedence" in emns.paths()
+
+
+# --- workspace maps, scripts, sweeps ------------------------------------------------
+
+
+def test_workspace_map_equals_emns_workspace_csv(tmp_path: Path) -> None:
+    out = tmp_path / "map.csv"
+    cli("workspace", "--system", "octomag", "--paradigm", "torque", "--grid",
+        "-0.02,0.02,-0.02,0.02,0,0.004", "--step", "0.004", "--out", str(out), "--quiet")
+    ref = pd.read_csv(out)
+    got = emns.workspace_map(system="octomag", paradigm="torque",
+                             grid=(-0.02, 0.02, -0.02, 0.02, 0, 0.004), step=0.004, progress=False)
+    assert list(got.columns) == ["px", "py", "pz", "fm_a"]
+    assert np.array_equal(got.to_numpy(), ref.to_numpy())
+    # the same margins at points of one's own choosing
+    fm = emns.feasibility_margin(got[["px", "py", "pz"]].to_numpy(), system="octomag", paradigm="torque")
+    assert np.array_equal(fm, got["fm_a"].to_numpy())
+    line = emns.workspace_map(system="navion", paradigm="field", line=((0, 0, -0.05), (0, 0, 0.05), 11))
+    assert len(line) == 11 and np.isfinite(line["fm_a"]).all()
+    np.testing.assert_allclose(line["pz"], np.linspace(-0.05, 0.05, 11), atol=1e-15)
+    calls: list[tuple[int, int]] = []
+    emns._emns._workspace(["--system", "octomag", "--paradigm", "field", "--line", "0,0,0:0.01,0,0:5"],
+                          None, lambda done, total: calls.append((done, total)))
+    assert calls == [(5, 5)]
+
+
+def test_run_script_equals_emns_script(tmp_path: Path) -> None:
+    exp = ROOT / "experiments/octomag_single_torque.rhai"
+    csv = tmp_path / "cli.csv"
+    out = cli("script", str(exp), "--quiet", "--csv", str(csv))
+    r = emns.run_script(exp)
+    assert r.passed and r.exit_code == 0 and r.coils_at_zero
+    n = len(r.expectations)
+    assert f"expectations: {n} passed, 0 failed" in out
+    ref = pd.read_csv(csv)
+    assert list(r.ticks.columns) == list(ref.columns)
+    assert np.array_equal(r.ticks.to_numpy(), ref.to_numpy().astype(float))
+    assert r.preflights and all(isinstance(line, str) for line in r.preflights[0])
+
+
+def test_run_script_params_failed_expectations_and_script_errors(tmp_path: Path) -> None:
+    s = tmp_path / "p.rhai"
+    s.write_text(
+        'let amp = param("amp", 1.0);\nlet a = rig().agent("a");\na.release();\nwait(1.0);\n'
+        'expect(amp < 2.0, "amp is small");\nreport(#{ amp: amp });\n'
+    )
+    ok = emns.run_script(s, {"amp": 1.5})
+    assert ok.passed and ok.reports == {"amp": 1.5} and ok.parameters == {"amp": "1.5"}
+    failed = emns.run_script(s, {"amp": 3})
+    assert not failed.passed and failed.exit_code == 1
+    assert failed.expectations[0]["passed"] is False and "p.rhai" in failed.expectations[0]["at"]
+    bad = tmp_path / "bad.rhai"
+    bad.write_text('let a = rig().agent("a");\na.release();\nwait(0.5);\nnot_a_function(1);\n')
+    with pytest.raises(emns.ScriptError) as e:
+        emns.run_script(bad)
+    assert e.value.file is not None and e.value.file.endswith("bad.rhai")  # type: ignore[attr-defined]
+    assert e.value.line == 4  # type: ignore[attr-defined]
+    assert e.value.result.coils_at_zero  # type: ignore[attr-defined]
+    with pytest.raises(FileNotFoundError):
+        emns.run_script(tmp_path / "missing.rhai")
+
+
+def test_ctrl_c_aborts_a_script_and_finalizes_its_recording(tmp_path: Path) -> None:
+    s = tmp_path / "long.rhai"
+    s.write_text('let a = rig().agent("a");\na.release();\nwait(3000.0);\n')
+    rec = tmp_path / "script.mcap"
+    # a real SIGINT, as Jupyter's "interrupt the kernel" sends
+    timer = threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        emns.run_script(s, record=rec)
+    timer.cancel()
+    r = emns.Recording(rec)
+    assert r.complete
+    t_end = r.time_span_s[1]
+    # the lockstep run goes about 200× faster than real time: stopped well before its end
+    assert t_end < 2000, f"the script ran {t_end} s: the interrupt did not stop it"
+    assert "aborted (Ctrl-C)" in r.metadata["emns.end"].get("error", "")
+    last = r.channel("/coils/command", from_s=t_end - 0.5)[-1]
+    assert all(c == 0.0 for c in last["currents_a"])
+    # Python's own handler is back: a second interrupt is an ordinary KeyboardInterrupt
+    with pytest.raises(KeyboardInterrupt):
+        _thread.interrupt_main()
+        time.sleep(0.5)
+
+
+def test_sweep_run_and_read_equal_the_command(tmp_path: Path) -> None:
+    plan = ROOT / "tests/fixtures/sweep_check.toml"
+    emns.sweep.run(plan, tmp_path / "py", jobs=2)
+    cli("sweep", "run", str(plan), "--out", str(tmp_path / "cli"), "--jobs", "2", "--quiet")
+    a, b = emns.sweep.read(tmp_path / "py"), emns.sweep.read(tmp_path / "cli")
+    timing = [c for c in a.columns if "wall" in c or "time_s" in c and "run" in c]
+    pd.testing.assert_frame_equal(a.drop(columns=timing), b.drop(columns=timing))
+    with pytest.raises(FileNotFoundError):
+        emns.sweep.read(tmp_path / "nothing")
+
+
+def test_a_long_recording_is_read_in_bounded_memory(tmp_path: Path) -> None:
+    """A 10-minute 2×3D recording (about 120 MB): opening it and reading a 10-s window of
+    ticks and a channel needs less memory than the CLI's bound of 150 MB for the same reads
+    (.ci/memcheck.py) — counted above what the interpreter holds with emns and pandas
+    imported (about 100 MB before any recording; the readers stream and decode only the
+    window's chunks)."""
+    import sys
+
+    rec = tmp_path / "long.mcap"
+    cli("simulate", "--setup", "octomag-2x3d", "--paradigm", "torque", "--integrator-until", "1000",
+        "--duration", "600", "--record", str(rec))
+    assert rec.stat().st_size > 80e6
+    base = (
+        "import resource, emns, pandas\n"
+        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n"
+    )
+    code = (
+        "import resource, emns, pandas\n"
+        f"r = emns.Recording({str(rec)!r})\n"
+        "t = r.ticks(from_s=300, to_s=310)\n"
+        "c = r.channel('/coils/command', from_s=300, to_s=301)\n"
+        "assert 1990 <= len(t) <= 2010 and 190 <= len(c) <= 210, (len(t), len(c))\n"
+        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n"
+    )
+    def peak_mb(src: str) -> float:
+        out = subprocess.run([sys.executable, "-c", src], capture_output=True, text=True, timeout=300)
+        assert out.returncode == 0, out.stderr
+        return int(out.stdout.strip().splitlines()[-1]) / 1024
+
+    before, after = peak_mb(base), peak_mb(code)
+    assert after - before < 150, f"reading took {after - before:.0f} MB ({before:.0f} MB before)"
+    print(f"MEASURED recording window read: +{after - before:.1f} MB over {before:.1f} MB")

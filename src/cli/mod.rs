@@ -13,17 +13,17 @@ mod interrupt;
 mod log;
 pub mod lqr;
 mod parse;
-mod record_args;
+pub mod record_args;
 mod reproduce;
-mod script;
+pub mod script;
 pub mod simulate;
 mod slurm_job;
-mod sweep;
+pub mod sweep;
 mod sweep_plot;
 mod tui_run;
 mod view;
 pub mod window;
-mod workspace;
+pub mod workspace;
 
 use clap::{Parser, Subcommand};
 

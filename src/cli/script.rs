@@ -167,6 +167,53 @@ fn print_timing(g: &mut crate::script::session::Session, a: &ScriptArgs) {
     }
 }
 
+/// The run options `emns script`'s flags ask for (the interrupt flags the caller watches;
+/// Python's `emns.run_script` builds its options here too).
+pub fn options(
+    a: &ScriptArgs,
+    interrupt: Option<(
+        std::sync::Arc<std::sync::atomic::AtomicBool>,
+        std::sync::Arc<std::sync::atomic::AtomicBool>,
+    )>,
+) -> Result<RunOptions, CliError> {
+    if !(a.max_duration.is_finite() && a.max_duration > 0.0) {
+        return Err(CliError::input(format!(
+            "--max-duration {}: a positive number of seconds",
+            a.max_duration
+        )));
+    }
+    Ok(RunOptions {
+        filter: None,
+        force: a.force,
+        true_perturbation: a
+            .perturb_true
+            .as_deref()
+            .map(crate::magnetics::perturb::Perturbation::parse)
+            .transpose()
+            .map_err(|e| CliError::input(format!("--perturb-true: {e}")))?,
+        setup: a.setup.clone(),
+        calibration: a.calibration.clone(),
+        true_calibration: a.true_calibration.clone(),
+        seed: a.seed,
+        sets: parse_sets(&a.sets)?,
+        keep_rows: a.csv.is_some(),
+        echo: !a.quiet && !a.tui,
+        realtime: a.realtime,
+        interrupt,
+        record: a.record.clone(),
+        record_split: a.split.split(a.record.is_some())?,
+        record_encoding: a.split.encoding(a.record.is_some())?,
+        script_path: Some(a.file.clone()),
+        backend: Some(backend_factory(a.rig.clone())),
+        auto_release: a.operator == "auto",
+        rt: Some(a.rt.config()),
+        max_duration_s: Some(a.max_duration),
+        trace_peaks: false,
+        telemetry: None,
+        pace_speed: None,
+    })
+}
+
 pub fn run(a: ScriptArgs) -> Result<(), CliError> {
     super::tui_run::check_args(a.tui, a.speed)?;
     let interrupt = super::interrupt::install_ctrl_c();
@@ -185,42 +232,7 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
     } else {
         None
     };
-    let mut opts = RunOptions {
-        filter: None,
-        force: a.force,
-        true_perturbation: a
-            .perturb_true
-            .as_deref()
-            .map(crate::magnetics::perturb::Perturbation::parse)
-            .transpose()
-            .map_err(|e| CliError::input(format!("--perturb-true: {e}")))?,
-        setup: a.setup.clone(),
-        calibration: a.calibration.clone(),
-        true_calibration: a.true_calibration.clone(),
-        seed: a.seed,
-        sets: parse_sets(&a.sets)?,
-        keep_rows: a.csv.is_some(),
-        echo: !a.quiet && !a.tui,
-        realtime: a.realtime,
-        interrupt: Some(interrupt),
-        record: a.record.clone(),
-        record_split: a.split.split(a.record.is_some())?,
-        record_encoding: a.split.encoding(a.record.is_some())?,
-        script_path: Some(a.file.clone()),
-        backend: Some(backend_factory(a.rig.clone())),
-        auto_release: a.operator == "auto",
-        rt: Some(a.rt.config()),
-        max_duration_s: Some(a.max_duration),
-        trace_peaks: false,
-        telemetry: None,
-        pace_speed: None,
-    };
-    if !(a.max_duration.is_finite() && a.max_duration > 0.0) {
-        return Err(CliError::input(format!(
-            "--max-duration {}: a positive number of seconds",
-            a.max_duration
-        )));
-    }
+    let mut opts = options(&a, Some(interrupt))?;
     if let Some(v) = &view {
         opts.telemetry = Some(v.board.clone());
         opts.pace_speed = Some(a.speed);

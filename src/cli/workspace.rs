@@ -267,6 +267,46 @@ fn prepare(a: &WorkspaceArgs) -> Result<Map, CliError> {
     })
 }
 
+/// A workspace map as its flags define it, for the library's other faces (Python's
+/// `emns.workspace_map` and `emns.feasibility_margin`): the same checks, points and
+/// margins as `emns workspace`.
+pub struct MapDef(Map);
+
+impl MapDef {
+    /// Resolve and check the map's flags (the command's errors).
+    pub fn from_args(a: &WorkspaceArgs) -> Result<MapDef, CliError> {
+        prepare(a).map(MapDef)
+    }
+
+    /// Points of the map.
+    pub fn len(&self) -> usize {
+        self.0.shape.len()
+    }
+
+    /// Whether the map has no point.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Points `range` of the map (grid order: x fastest, then y, then z), in m.
+    pub fn points(&self, range: std::ops::Range<usize>) -> Vec<[f64; 3]> {
+        self.0.shape.points(range)
+    }
+
+    /// The feasibility margins (A) at `points` under this map's model, limits and kind;
+    /// `progress` gets the points done as they are.
+    pub fn margins(&self, points: &[[f64; 3]], progress: &(dyn Fn(u64) + Sync)) -> Vec<f64> {
+        margin_map(
+            &self.0.model,
+            self.0.kind,
+            &self.0.limits,
+            self.0.second,
+            points,
+            progress,
+        )
+    }
+}
+
 /// Points of one map (a 3D grid of millions shards across machines).
 const MAX_POINTS: usize = 200_000_000;
 

@@ -107,6 +107,24 @@ pub fn find_agent(name_or_path: &str) -> Result<Agent, CalibrationError> {
     find_named(name_or_path, what, Agent::load)
 }
 
+/// A system by name (with `calibration` replacing its field model), or the system a bare
+/// calibration file belongs to — what `--system`/`--calibration` and the allocation
+/// request's `system`/`calibration` keys select.
+pub fn system_with(
+    calibration: &Option<PathBuf>,
+    system: &Option<String>,
+) -> Result<System, String> {
+    let e = |e: CalibrationError| e.to_string();
+    match (calibration, system) {
+        (Some(c), Some(s)) => find_system(s).map_err(e)?.with_calibration(c).map_err(e),
+        (None, Some(s)) => find_system(s).map_err(e),
+        (Some(c), None) => system_for_calibration(c).map_err(e),
+        (None, None) => Err(
+            "no system: give --system NAME (e.g. octomag, navion) and/or --calibration FILE".into(),
+        ),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -133,23 +151,5 @@ mod tests {
             crate::magnetics::field_model::model_hash(&sys.field),
             crate::magnetics::field_model::model_hash(&disk.field)
         );
-    }
-}
-
-/// A system by name (with `calibration` replacing its field model), or the system a bare
-/// calibration file belongs to — what `--system`/`--calibration` and the allocation
-/// request's `system`/`calibration` keys select.
-pub fn system_with(
-    calibration: &Option<PathBuf>,
-    system: &Option<String>,
-) -> Result<System, String> {
-    let e = |e: CalibrationError| e.to_string();
-    match (calibration, system) {
-        (Some(c), Some(s)) => find_system(s).map_err(e)?.with_calibration(c).map_err(e),
-        (None, Some(s)) => find_system(s).map_err(e),
-        (Some(c), None) => system_for_calibration(c).map_err(e),
-        (None, None) => Err(
-            "no system: give --system NAME (e.g. octomag, navion) and/or --calibration FILE".into(),
-        ),
     }
 }
