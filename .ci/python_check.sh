@@ -60,7 +60,8 @@ print(f"notebook: {sum(c.cell_type == 'code' for c in nb.cells)} code cells ran"
 PY
 
 python3 -m venv "$WORK/np1"
-"$WORK/np1/bin/pip" install $PIP "numpy<2" "pandas<2.3" pyarrow pytest pytest-xdist mag-manip==3.0.0
+# pyarrow 21 and later need NumPy 2
+"$WORK/np1/bin/pip" install $PIP "numpy<2" "pandas<2.3" "pyarrow<21" pytest pytest-xdist mag-manip==3.0.0
 "$WORK/np1/bin/pip" install $PIP --no-deps "$WORK"/wheels/emns-*.whl
 "$WORK/np1/bin/python" -c "import numpy, mag_manip.mag_manip; print('numpy', numpy.__version__, '· mag_manip imported')"
 EMNS_REQUIRE_MAG_MANIP=1 run_pytest "$WORK/np1/bin/python" -n 2 python/tests/test_mag_manip_oracle.py

@@ -62,7 +62,7 @@ def cli(*args: str, cwd: Path | None = None) -> str:
     ],
 )
 def test_actuation_matrices_equal_the_reference_mpem(cal: Path, golden: str) -> None:
-    g = pd.read_csv(ROOT / "reference/mpem" / golden)
+    g = pd.read_csv(ROOT / "reference/mpem" / golden, float_precision="round_trip")
     m = emns.FieldModel.from_file(cal)
     pts = g[["px", "py", "pz"]].to_numpy()
     a = m.actuation_matrix(pts)
@@ -83,7 +83,7 @@ def test_actuation_matrices_equal_emns_field_csv(tmp_path: Path) -> None:
     pos = tmp_path / "p.csv"
     pd.DataFrame(pts, columns=["px", "py", "pz"]).to_csv(pos, index=False, float_format="%.17g")
     text = cli("field", "--calibration", str(CMAG), "--positions", str(pos))
-    table = pd.read_csv(io.StringIO(text))
+    table = pd.read_csv(io.StringIO(text), float_precision="round_trip")
     m = emns.FieldModel.from_file(CMAG)
     a = m.actuation_matrix(table[["px", "py", "pz"]].to_numpy())
     flat = a.transpose(0, 2, 1).reshape(len(table), -1)
@@ -161,7 +161,7 @@ def test_simulate_equals_emns_simulate_csv_row_for_row(tmp_path: Path) -> None:
     out = cli("simulate", "--setup", "octomag-2x3d", "--paradigm", "torque", "--duration", "8",
               "--seed", "3", "--csv", str(csv))
     r = emns.simulate("octomag-2x3d", paradigm="torque", duration_s=8, seed=3)
-    ref = pd.read_csv(csv)
+    ref = pd.read_csv(csv, float_precision="round_trip")
     assert list(r.ticks.columns) == list(ref.columns)
     assert np.array_equal(r.ticks.to_numpy(), ref.to_numpy().astype(float))
     assert r.summary in out
@@ -221,7 +221,7 @@ def test_recording_ticks_equal_emns_export_and_read_in_a_window(tmp_path: Path) 
     full = tmp_path / "all.csv"
     cli("export", str(rec), "--csv", str(full))
     r = emns.Recording(rec)
-    ref = pd.read_csv(full)
+    ref = pd.read_csv(full, float_precision="round_trip")
     ticks = r.ticks()
     assert list(ticks.columns) == list(ref.columns)
     assert np.array_equal(ticks.to_numpy(), ref.to_numpy().astype(float))
@@ -276,7 +276,7 @@ def test_workspace_map_equals_emns_workspace_csv(tmp_path: Path) -> None:
     out = tmp_path / "map.csv"
     cli("workspace", "--system", "octomag", "--paradigm", "torque", "--grid",
         "-0.02,0.02,-0.02,0.02,0,0.004", "--step", "0.004", "--out", str(out), "--quiet")
-    ref = pd.read_csv(out)
+    ref = pd.read_csv(out, float_precision="round_trip")
     got = emns.workspace_map(system="octomag", paradigm="torque",
                              grid=(-0.02, 0.02, -0.02, 0.02, 0, 0.004), step=0.004, progress=False)
     assert list(got.columns) == ["px", "py", "pz", "fm_a"]
@@ -301,7 +301,7 @@ def test_run_script_equals_emns_script(tmp_path: Path) -> None:
     assert r.passed and r.exit_code == 0 and r.coils_at_zero
     n = len(r.expectations)
     assert f"expectations: {n} passed, 0 failed" in out
-    ref = pd.read_csv(csv)
+    ref = pd.read_csv(csv, float_precision="round_trip")
     assert list(r.ticks.columns) == list(ref.columns)
     assert np.array_equal(r.ticks.to_numpy(), ref.to_numpy().astype(float))
     assert r.preflights and all(isinstance(line, str) for line in r.preflights[0])
