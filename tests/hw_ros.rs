@@ -485,7 +485,6 @@ fn the_two_agent_circles_experiment_passes_through_a_ros_master_on_the_emulator(
     if !have_ros() {
         return;
     }
-    let (_core, uri) = roscore("circles");
     // the shipped 2×3D setup with the drivers' measured currents on a topic (the emulator
     // publishes them; without one emns takes the commands as measured)
     let setup = tmp("octomag-2x3d-ros.toml");
@@ -500,41 +499,57 @@ fn the_two_agent_circles_experiment_passes_through_a_ros_master_on_the_emulator(
     )
     .expect("setup");
     let setup = setup.to_str().expect("utf8").to_string();
-    let _emu = emulator(&setup, "", &uri, "circles.emulator");
     let src = std::fs::read_to_string(root().join("experiments/octomag_2x3d_circles.rhai"))
         .expect("experiment");
-    let s = script("circles", &src);
-    let rec = tmp("circles.mcap");
-    // 40 ms staleness: this CI VM stalls processes for up to ~20 ms (see tests/hw_udp.rs)
-    let rig = format!("ros1:master={uri},stale_ms=40");
-    let mut run = emns(
-        &[
-            "script",
-            s.to_str().expect("utf8"),
-            "--rig",
-            &rig,
-            "--operator",
-            "auto",
-            "--record",
-            rec.to_str().expect("utf8"),
-            "--setup",
-            &setup,
-        ],
-        &uri,
-        "circles.emns",
-    );
-    let code = run.wait_for(Duration::from_secs(90));
-    let out = run.log();
-    assert_eq!(code, 0, "{out}");
-    assert!(out.contains("expectations: 4 passed, 0 failed"), "{out}");
-    assert!(out.contains("coils at zero: yes"), "{out}");
-    let end = Log::read(&rec)
-        .expect("rec")
-        .meta("emns.end")
-        .cloned()
-        .expect("end");
-    assert!(end["backend"].starts_with("ros1"), "{end:?}");
-    assert!(end.contains_key("latency_p99_s"), "{end:?}");
+    // a run the machine stalled (its own timing report says so: common::stalled) measures
+    // the VM, not emns — it is reported and run again, at most three times; every other
+    // outcome is judged as it is
+    let mut stalls = Vec::new();
+    for attempt in 1..=3 {
+        let (_core, uri) = roscore(&format!("circles{attempt}"));
+        let _emu = emulator(&setup, "", &uri, &format!("circles{attempt}.emulator"));
+        let s = script(&format!("circles{attempt}"), &src);
+        let rec = tmp(&format!("circles{attempt}.mcap"));
+        // 40 ms staleness: this CI VM stalls processes for up to ~20 ms (see tests/hw_udp.rs)
+        let rig = format!("ros1:master={uri},stale_ms=40");
+        let mut run = emns(
+            &[
+                "script",
+                s.to_str().expect("utf8"),
+                "--rig",
+                &rig,
+                "--operator",
+                "auto",
+                "--record",
+                rec.to_str().expect("utf8"),
+                "--setup",
+                &setup,
+            ],
+            &uri,
+            &format!("circles{attempt}.emns"),
+        );
+        let code = run.wait_for(Duration::from_secs(90));
+        let out = run.log();
+        if code != 0 {
+            if let Some(line) = common::stalled(&out) {
+                eprintln!("attempt {attempt}: the machine stalled the run ({line}):\n{out}");
+                stalls.push(line);
+                continue;
+            }
+        }
+        assert_eq!(code, 0, "{out}");
+        assert!(out.contains("expectations: 4 passed, 0 failed"), "{out}");
+        assert!(out.contains("coils at zero: yes"), "{out}");
+        let end = Log::read(&rec)
+            .expect("rec")
+            .meta("emns.end")
+            .cloned()
+            .expect("end");
+        assert!(end["backend"].starts_with("ros1"), "{end:?}");
+        assert!(end.contains_key("latency_p99_s"), "{end:?}");
+        return;
+    }
+    panic!("the machine stalled all three runs:\n{}", stalls.join("\n"));
 }
 
 /// emns on the emulator through the master with an ECB recorder listening; returns

@@ -146,3 +146,39 @@ pub fn emulator_timeout(log: impl Fn() -> String, emns_log: impl Fn() -> String)
         .expect("the gap in ms");
     (line, gap_ms)
 }
+
+/// Whether a real-time run's own timing report (`real time: … jitter p99 X µs (Y % of the
+/// period), … overruns N`) says the machine stalled it: a p99 wake-up lateness above half the
+/// period, or more than 10 overruns. Such a run measures the VM, not emns (seen on the
+/// 2-core CI VMs: p99 4.4 ms of a 5 ms period, 82 overruns, in 2026-12); `Some(line)` then.
+pub fn stalled(out: &str) -> Option<String> {
+    let line = out.lines().find(|l| l.starts_with("real time:"))?;
+    let pct = line
+        .split(" % of the period")
+        .next()?
+        .rsplit('(')
+        .next()?
+        .trim()
+        .parse::<f64>()
+        .ok()?;
+    let overruns = line
+        .rsplit("overruns ")
+        .next()?
+        .trim()
+        .trim_end_matches(|c: char| !c.is_ascii_digit())
+        .parse::<u64>()
+        .ok()?;
+    (pct > 50.0 || overruns > 10).then(|| line.to_string())
+}
+
+#[cfg(test)]
+mod stall_tests {
+    #[test]
+    fn a_stalled_run_is_told_from_a_slow_one() {
+        let bad = "real time: 7553 ticks, period mean 5.000 ms (nominal 5.000 ms), jitter p99 4442.3 µs (88.8 % of the period), max 10281.7 µs, overruns 82";
+        let ok = "real time: 260 ticks, period mean 5.000 ms (nominal 5.000 ms), jitter p99 342.9 µs (6.9 % of the period), max 422.6 µs, overruns 0";
+        assert!(super::stalled(bad).is_some());
+        assert!(super::stalled(ok).is_none());
+        assert!(super::stalled("no timing line").is_none());
+    }
+}
