@@ -26,7 +26,7 @@ import json as _json
 import os as _os
 from dataclasses import dataclass, field as _field
 from pathlib import Path as _Path
-from typing import TYPE_CHECKING, Any, Iterable, Mapping, Sequence, Union
+from typing import TYPE_CHECKING, Any, Callable, Iterable, Iterator, Mapping, Sequence, Union
 
 import numpy as _np
 from numpy.typing import ArrayLike, NDArray
@@ -492,6 +492,7 @@ def simulate(
     record: PathLike | None = None,
     record_encoding: str | None = None,
     keep_ticks: bool = True,
+    progress: bool | None = None,
 ) -> Simulation:
     """Run a setup's closed loop on the simulated rig — ``emns simulate`` with the same
     options (``duration_s`` is ``--duration``; pushes ``"agent:t:τx,τy:dur"`` and pivot
@@ -501,7 +502,8 @@ def simulate(
     command's Ctrl-C does (coils to zero, the recording finalized) and is re-raised — the
     ticks computed so far are discarded. A run that stops early (a safety stop) raises
     ``RunError``; its ``result`` attribute holds the Simulation. Bad options raise
-    ``ValueError`` with the command's message."""
+    ``ValueError`` with the command's message. A progress bar (run time in s of
+    ``duration_s``) shows when tqdm is installed and ``progress`` is not False."""
     argv = ["--setup", setup, "--paradigm", paradigm, "--duration", _num(duration_s)]
     argv += ["--seed", str(int(seed)), "--field-t", _num(field_t)]
     argv += ["--saturation", saturation, "--release-at", _nums(release_at)]
@@ -535,14 +537,25 @@ def simulate(
         argv += ["--no-interaction"]
     if record_encoding is not None:
         argv += ["--record-encoding", record_encoding]
+    bar = _progress_bar(round(float(duration_s), 3), progress, "s", "simulate")
     try:
-        d = _emns._simulate(argv, keep_ticks)
+        d = _emns._simulate(argv, keep_ticks, _run_time_to(bar))
     except RunError as e:
         result = getattr(e, "result", None)
         if result is not None:
             setattr(e, "result", _simulation(result))
         raise
+    finally:
+        if bar is not None:
+            bar.close()
     return _simulation(d)
+
+
+def _run_time_to(bar: Any) -> Callable[[float], None] | None:
+    """The progress callback of a run: the bar follows the run time (s)."""
+    if bar is None:
+        return None
+    return lambda t_s: _bar_to(bar, round(t_s, 3))
 
 
 # --- recordings ---------------------------------------------------------------------
@@ -637,6 +650,38 @@ class Recording:
         cols, arr = self.tick_array(from_s, to_s)
         return _frame(cols, arr)
 
+    def iter_ticks(
+        self, chunk_s: float = 60.0, from_s: float | None = None, to_s: float | None = None
+    ) -> Iterator["pandas.DataFrame"]:
+        """The ticks in consecutive windows of ``chunk_s`` seconds of run time, each a
+        DataFrame (windows ``[t, t + chunk_s)``, the last one up to ``to_s`` inclusive): a
+        whole recording of any length, processed in the memory of one window.
+
+        >>> peak_a = max(df["coil0.i"].abs().max() for df in rec.iter_ticks(chunk_s=120))"""
+        if not chunk_s > 0:
+            raise ValueError(f"chunk_s = {chunk_s}: a window length in s, > 0")
+        t0, t1 = self.time_span_s
+        start = t0 if from_s is None else max(float(from_s), t0)
+        end = t1 if to_s is None else min(float(to_s), t1)
+        # each window is read with a margin (under a period) and cut on the ticks' own
+        # times, so no tick falls between two windows or into both
+        margin_s = 1e-3
+        first = True
+        while start <= end:
+            stop = start + chunk_s
+            last = stop > end
+            cols, arr = self.tick_array(max(start - margin_s, 0.0), end if last else stop + margin_s)
+            keep = _np.ones(arr.shape[0], dtype=bool)
+            if arr.shape[0]:
+                if not first or from_s is not None:
+                    keep &= arr[:, 0] >= start
+                if not last:
+                    keep &= arr[:, 0] < stop
+            yield _frame(cols, arr[keep])
+            if last:
+                return
+            start, first = stop, False
+
     def __repr__(self) -> str:
         t0, t1 = self.time_span_s
         return f"Recording({self.name!r}, {len(self.channels)} channels, {t0:.3f}–{t1:.3f} s)"
@@ -669,7 +714,7 @@ def _map_argv(
     return argv
 
 
-def _progress_bar(total: int, show: bool | None) -> Any:
+def _progress_bar(total: float | None, show: bool | None, unit: str, desc: str) -> Any:
     """A tqdm bar when tqdm is installed (and ``show`` is not False), else None."""
     if show is False:
         return None
@@ -677,7 +722,17 @@ def _progress_bar(total: int, show: bool | None) -> Any:
         from tqdm.auto import tqdm
     except ImportError:
         return None
-    return tqdm(total=total, unit="pt", desc="feasibility margin", leave=False)
+    return tqdm(total=total, unit=unit, desc=desc, leave=False)
+
+
+def _bar_to(bar: Any, value: float, total: float | None = None) -> None:
+    """Move a bar (or nothing) to ``value`` (of ``total`` when given)."""
+    if bar is None:
+        return
+    if total is not None:
+        bar.total = total
+    bar.n = value
+    bar.refresh()
 
 
 def workspace_map(
@@ -717,13 +772,10 @@ def workspace_map(
         argv += ["--grid", _nums(grid)]
     if step is not None:
         argv += ["--step", _num(step)]
-    bar = _progress_bar(0, progress)
+    bar = _progress_bar(0, progress, "pt", "feasibility margin")
 
     def tick(done: int, total: int) -> None:
-        if bar is not None:
-            bar.total = total
-            bar.n = done
-            bar.refresh()
+        _bar_to(bar, done, total)
 
     try:
         pts, fm = _emns._workspace(argv, None, tick)
@@ -826,6 +878,7 @@ def run_script(
     record_encoding: str | None = None,
     max_duration_s: float | None = None,
     keep_ticks: bool = True,
+    progress: bool | None = None,
 ) -> ScriptRun:
     """Run an experiment script on the simulated rig — ``emns script`` with ``params`` as
     its ``--set name=value`` overrides, ``perturb`` as ``--perturb-true`` (e.g.
@@ -834,7 +887,10 @@ def run_script(
     Failed expectations are a result (``passed`` False, ``exit_code`` 1); a script error
     raises ``ScriptError`` (``file``, ``line``, and ``result``: the ScriptRun); a safety
     stop raises ``RunError`` (``result``). Ctrl-C aborts the script as the command's does —
-    the coils ramp to zero, the recording is finalized — and raises KeyboardInterrupt."""
+    the coils ramp to zero, the recording is finalized — and raises KeyboardInterrupt (a
+    second Ctrl-C zeroes the coils at once). A progress bar of the run time (s; of
+    ``max_duration_s`` when given) shows when tqdm is installed and ``progress`` is not
+    False."""
     argv = [_os.fspath(path), "--quiet", "--seed", str(int(seed))]
     for k, v in (params or {}).items():
         argv += ["--set", f"{k}={v}"]
@@ -852,13 +908,17 @@ def run_script(
         argv += ["--record-encoding", record_encoding]
     if max_duration_s is not None:
         argv += ["--max-duration", _num(max_duration_s)]
+    bar = _progress_bar(max_duration_s, progress, "s", _Path(path).name)
     try:
-        d = _emns._run_script(argv, keep_ticks)
+        d = _emns._run_script(argv, keep_ticks, _run_time_to(bar))
     except (ScriptError, RunError) as e:
         result = getattr(e, "result", None)
         if result is not None:
             setattr(e, "result", _script_run(result))
         raise
+    finally:
+        if bar is not None:
+            bar.close()
     return _script_run(d)
 
 
@@ -871,13 +931,25 @@ class sweep:
     its table (``results.parquet``) as a DataFrame."""
 
     @staticmethod
-    def run(plan: PathLike, out: PathLike, jobs: int | None = None, quiet: bool = True) -> None:
-        argv = ["run", _os.fspath(plan), "--out", _os.fspath(out)]
+    def run(
+        plan: PathLike,
+        out: PathLike,
+        jobs: int | None = None,
+        progress: bool | None = None,
+    ) -> None:
+        """Run the plan's runs not yet in ``out`` on ``jobs`` threads (default: every core).
+        A progress bar (runs) shows when tqdm is installed and ``progress`` is not False.
+        Ctrl-C starts no new run, lets the running ones finish — every finished run is kept,
+        the same call resumes — and raises KeyboardInterrupt."""
+        argv = ["run", _os.fspath(plan), "--out", _os.fspath(out), "--quiet"]
         if jobs is not None:
             argv += ["--jobs", str(int(jobs))]
-        if quiet:
-            argv += ["--quiet"]
-        _emns._sweep(argv)
+        bar = _progress_bar(None, progress, "run", "sweep")
+        try:
+            _emns._sweep(argv, None if bar is None else lambda done, todo: _bar_to(bar, done, todo))
+        finally:
+            if bar is not None:
+                bar.close()
 
     @staticmethod
     def read(out: PathLike) -> "pandas.DataFrame":

@@ -5,9 +5,10 @@
 //! the `--csv` column names. One parser, one run assembly, one message for each mistake:
 //! what the CLI says, Python raises.
 //!
-//! Long calls release the interpreter; every 20 ticks the run re-attaches for an instant
-//! to let Python handle a signal: a Ctrl-C (KeyboardInterrupt) ramps the run down as
-//! the CLI's Ctrl-C does — coils at zero, the recording finalized — and is raised after.
+//! Long calls (`simulate`, `run_script`, `sweep`) run off the interpreter's lock on a worker
+//! thread while the calling thread polls Python's signals and the progress callback
+//! ([`crate::poll`]): a Ctrl-C (KeyboardInterrupt) ramps the run down as the CLI's Ctrl-C
+//! does — coils at zero, the recording finalized — and is raised after.
 
 use crate::errors::{cli_error, value_error, RunError};
 use clap::Parser;
@@ -16,9 +17,6 @@ use numpy::ndarray::Array2;
 use numpy::IntoPyArray;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-
-/// Ticks between two looks at Python's signal handlers (0.1 s of 200 Hz run time).
-const SIGNAL_EVERY_TICKS: usize = 20;
 
 /// Parse `argv` (flags only) with a command's clap parser; a mistake is a `ValueError` with
 /// clap's message.
@@ -96,12 +94,15 @@ impl Columns {
     }
 }
 
-/// What `emns simulate` does around its run, for Python: keep the ticks, let Ctrl-C in.
+/// What `emns simulate` does around its run, for Python: keep the ticks, publish the run
+/// time, take the poller's Ctrl-C.
 struct PyHooks {
     columns: Option<Columns>,
     keep: bool,
-    ticks: usize,
-    interrupted: Option<PyErr>,
+    /// Presses of Ctrl-C seen by the poller (1: ramp down, 2: zero at once).
+    presses: std::sync::Arc<std::sync::atomic::AtomicUsize>,
+    /// The last tick's run time (s, as `f64` bits).
+    t_bits: std::sync::Arc<std::sync::atomic::AtomicU64>,
 }
 
 impl emns::cli::simulate::SimulateHooks for PyHooks {
@@ -116,23 +117,15 @@ impl emns::cli::simulate::SimulateHooks for PyHooks {
         if let Some(c) = &mut self.columns {
             c.push(s);
         }
+        self.t_bits
+            .store(s.t_s.to_bits(), std::sync::atomic::Ordering::Relaxed);
     }
 
     fn interrupt(&mut self) -> Option<bool> {
-        if self.interrupted.is_some() {
-            return Some(false);
-        }
-        self.ticks += 1;
-        if self.ticks % SIGNAL_EVERY_TICKS != 0 {
-            return None;
-        }
-        match Python::attach(|py| py.check_signals()) {
-            Ok(()) => None,
-            Err(e) => {
-                // KeyboardInterrupt (or whatever a handler raised): ramp down, as Ctrl-C
-                self.interrupted = Some(e);
-                Some(false)
-            }
+        match self.presses.load(std::sync::atomic::Ordering::SeqCst) {
+            0 => None,
+            1 => Some(false),
+            _ => Some(true),
         }
     }
 }
@@ -145,26 +138,42 @@ struct SimulateCmd {
 
 /// `emns simulate` (flags as for the command): a dict with the summary, the outcome, the
 /// safety lines, the preflight, the recording's report and (with `keep_ticks`) the tick
-/// columns and array. A run that stopped early raises `RunError` (coils at zero); a
-/// KeyboardInterrupt during the run ramps it down and is raised.
+/// columns and array. `progress(t_s)` gets the run time as it goes. A run that stopped
+/// early raises `RunError` (coils at zero); a KeyboardInterrupt during the run ramps it
+/// down (a second one zeroes the coils at once) and is raised.
 #[pyfunction]
-#[pyo3(signature = (argv, keep_ticks = true))]
+#[pyo3(signature = (argv, keep_ticks = true, progress = None))]
 pub fn _simulate<'py>(
     py: Python<'py>,
     argv: Vec<String>,
     keep_ticks: bool,
+    progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    use std::sync::atomic::Ordering;
     let cmd: SimulateCmd = parse("simulate", argv)?;
     let mut hooks = PyHooks {
         columns: None,
         keep: keep_ticks,
-        ticks: 0,
-        interrupted: None,
+        presses: Default::default(),
+        t_bits: Default::default(),
     };
-    let done = py.detach(|| emns::cli::simulate::execute(&cmd.args, &mut hooks));
-    if let Some(e) = hooks.interrupted.take() {
-        return Err(e);
-    }
+    let (presses, t_bits) = (hooks.presses.clone(), hooks.t_bits.clone());
+    let mut shown = 0u64;
+    let done = crate::poll::run_polled(
+        py,
+        || emns::cli::simulate::execute(&cmd.args, &mut hooks),
+        |_| {
+            let bits = t_bits.load(Ordering::Relaxed);
+            match &progress {
+                Some(cb) if bits != shown => {
+                    shown = bits;
+                    cb.call1((f64::from_bits(bits),)).map(|_| ())
+                }
+                _ => Ok(()),
+            }
+        },
+        |n| presses.store(n, Ordering::SeqCst),
+    )?;
     let done = done.map_err(cli_error)?;
     let d = PyDict::new(py);
     d.set_item("summary", &done.summary)?;
@@ -317,7 +326,7 @@ pub fn _workspace<'py>(
     progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     let cmd: WorkspaceCmd = parse("workspace", argv)?;
-    let def = emns::cli::workspace::MapDef::from_args(&cmd.args).map_err(cli_error)?;
+    let def = emns::cli::workspace::map_from_args(&cmd.args).map_err(cli_error)?;
     let pts: Vec<[f64; 3]> = match &points {
         Some(p) => {
             let a = p.as_array();
@@ -329,7 +338,7 @@ pub fn _workspace<'py>(
             }
             a.rows().into_iter().map(|r| [r[0], r[1], r[2]]).collect()
         }
-        None => py.detach(|| def.points(0..def.len())),
+        None => py.detach(|| def.shape.points(0..def.shape.len())),
     };
     let total = pts.len();
     let mut fm = Vec::with_capacity(total);
@@ -382,13 +391,14 @@ fn error_location(text: &str) -> (Option<String>, Option<u64>) {
 /// Ctrl-C aborts the script as the command's does (coils ramped to zero, the recording
 /// finalized) and raises KeyboardInterrupt.
 #[pyfunction]
-#[pyo3(signature = (argv, keep_ticks = true))]
+#[pyo3(signature = (argv, keep_ticks = true, progress = None))]
 pub fn _run_script<'py>(
     py: Python<'py>,
     argv: Vec<String>,
     keep_ticks: bool,
+    progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use std::sync::atomic::AtomicBool;
+    use std::sync::atomic::{AtomicBool, Ordering};
     use std::sync::Arc;
     let cmd: ScriptCmd = parse("script", argv)?;
     let (abort, hard) = (
@@ -399,17 +409,44 @@ pub fn _run_script<'py>(
         .map_err(cli_error)?;
     opts.echo = false;
     opts.keep_rows = keep_ticks;
+    // the live view's board, read here for the progress callback (run time of the last tick)
+    let board = Arc::new(emns::runtime::telemetry::Telemetry::new());
+    if progress.is_some() {
+        opts.telemetry = Some(board.clone());
+    }
     let file = opts
         .script_path
         .clone()
         .ok_or_else(|| value_error("internal: no script path"))?;
-    let guard = crate::sigint::SigintGuard::install(abort, hard);
-    let out = py.detach(|| emns::script::runner::run_script(&file, &opts));
-    if guard.restore() {
-        return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err(
-            "the script was aborted (Ctrl-C): the coils were ramped to zero",
-        ));
-    }
+    let mut seen = 0u64;
+    let out = crate::poll::run_polled(
+        py,
+        || emns::script::runner::run_script(&file, &opts),
+        |_| match (&progress, board.latest_after(seen)) {
+            (Some(cb), Some(t)) => {
+                seen = t.seq;
+                cb.call1((t.sample.t_s,)).map(|_| ())
+            }
+            _ => Ok(()),
+        },
+        // the command line's Ctrl-C: the first press aborts the script and ramps down, the
+        // second zeroes the coils at once
+        |presses| {
+            abort.store(true, Ordering::SeqCst);
+            if presses > 1 {
+                hard.store(true, Ordering::SeqCst);
+            }
+        },
+    );
+    let out = match out {
+        Ok(out) => out,
+        Err(e) if e.is_instance_of::<pyo3::exceptions::PyKeyboardInterrupt>(py) => {
+            return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err(
+                "the script was aborted (Ctrl-C): the coils were ramped to zero",
+            ))
+        }
+        Err(e) => return Err(e),
+    };
     let out = out.map_err(crate::errors::input_error)?;
     let d = PyDict::new(py);
     let taken = out
@@ -493,10 +530,67 @@ struct SweepCmd {
     args: emns::cli::sweep::SweepArgs,
 }
 
+/// The Python side of a sweep's control: counters read by the polling thread, a flag set
+/// by its Ctrl-C.
+#[derive(Default)]
+struct PySweepControl {
+    stop: std::sync::atomic::AtomicBool,
+    todo: std::sync::atomic::AtomicUsize,
+    done: std::sync::atomic::AtomicUsize,
+}
+
+impl emns::cli::sweep::SweepControl for PySweepControl {
+    fn start(&self, todo: usize) {
+        self.todo.store(todo, std::sync::atomic::Ordering::SeqCst);
+    }
+    fn run_done(&self) {
+        self.done.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+    }
+    fn stopped(&self) -> bool {
+        self.stop.load(std::sync::atomic::Ordering::SeqCst)
+    }
+}
+
 /// `emns sweep run PLAN --out DIR [--jobs N]` (what the command prints goes to stdout).
+/// `progress(done, todo)` is called as runs finish; Ctrl-C starts no new run, lets the
+/// running ones finish (they are kept: the same call resumes) and raises
+/// KeyboardInterrupt.
 #[pyfunction]
-pub fn _sweep(py: Python<'_>, argv: Vec<String>) -> PyResult<()> {
+#[pyo3(signature = (argv, progress = None))]
+pub fn _sweep(
+    py: Python<'_>,
+    argv: Vec<String>,
+    progress: Option<Bound<'_, PyAny>>,
+) -> PyResult<()> {
+    use std::sync::atomic::Ordering;
     let cmd: SweepCmd = parse("sweep", argv)?;
-    py.detach(|| emns::cli::sweep::run(cmd.args))
-        .map_err(cli_error)
+    let control = PySweepControl::default();
+    let mut shown = usize::MAX;
+    let out = crate::poll::run_polled(
+        py,
+        || emns::cli::sweep::run_with(cmd.args, Some(&control)),
+        |_| {
+            let done = control.done.load(Ordering::SeqCst);
+            match &progress {
+                Some(cb) if done != shown => {
+                    shown = done;
+                    cb.call1((done, control.todo.load(Ordering::SeqCst)))
+                        .map(|_| ())
+                }
+                _ => Ok(()),
+            }
+        },
+        |_| control.stop.store(true, Ordering::SeqCst),
+    );
+    match out {
+        Ok(r) => r.map_err(cli_error),
+        Err(e) if e.is_instance_of::<pyo3::exceptions::PyKeyboardInterrupt>(py) => {
+            let done = control.done.load(Ordering::SeqCst);
+            Err(pyo3::exceptions::PyKeyboardInterrupt::new_err(format!(
+                "the sweep was stopped (Ctrl-C) after {done} of {} runs; they are kept — the same call resumes",
+                control.todo.load(Ordering::SeqCst)
+            )))
+        }
+        Err(e) => Err(e),
+    }
 }

@@ -9,7 +9,7 @@
 mod calls;
 mod errors;
 mod field;
-mod sigint;
+mod poll;
 
 use pyo3::prelude::*;
 

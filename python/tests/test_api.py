@@ -212,6 +212,41 @@ def test_ctrl_c_ramps_the_run_down_and_finalizes_the_recording(tmp_path: Path) -
     assert all(c == 0.0 for c in last["currents_a"])
 
 
+
+def test_a_run_reports_its_run_time_as_it_goes(tmp_path: Path) -> None:
+    seen: list[float] = []
+    emns._emns._simulate(["--setup", "octomag-1x3d", "--paradigm", "torque", "--duration", "20"], False, seen.append)
+    assert seen, "the progress callback was never called"
+    assert all(b > a for a, b in zip(seen, seen[1:])), seen
+    assert seen[-1] == pytest.approx(20.0, abs=0.011)
+    s = tmp_path / "short.rhai"
+    s.write_text('let a = rig().agent("a");\na.release();\nwait(12.0);\n')
+    seen.clear()
+    emns._emns._run_script([str(s), "--quiet"], False, seen.append)
+    assert seen and all(b > a for a, b in zip(seen, seen[1:])), seen
+    assert seen[-1] == pytest.approx(12.0, abs=0.5)
+    # the public calls take progress=True/False (a tqdm bar where tqdm is installed)
+    assert emns.simulate("octomag-1x3d", duration_s=20, progress=True).upright
+    assert emns.run_script(s, progress=True, max_duration_s=60).passed
+
+
+def test_an_error_in_the_progress_callback_stops_the_run_safely(tmp_path: Path) -> None:
+    rec = tmp_path / "stopped.mcap"
+
+    def boom(t_s: float) -> None:
+        if t_s > 1.0:
+            raise ValueError("stop here")
+
+    with pytest.raises(ValueError, match="stop here"):
+        emns._emns._simulate(["--setup", "octomag-1x3d", "--paradigm", "torque", "--duration", "3000",
+                              "--record", str(rec)],
+                             False, boom)
+    r = emns.Recording(rec)
+    assert r.complete and r.time_span_s[1] < 600
+    last = r.channel("/coils/command", from_s=r.time_span_s[1] - 0.5)[-1]
+    assert all(c == 0.0 for c in last["currents_a"])
+
+
 # --- recordings ---------------------------------------------------------------------
 
 
@@ -364,6 +399,33 @@ def test_sweep_run_and_read_equal_the_command(tmp_path: Path) -> None:
         emns.sweep.read(tmp_path / "nothing")
 
 
+def test_ctrl_c_stops_a_sweep_and_the_same_call_resumes(tmp_path: Path) -> None:
+    shutil.copy(ROOT / "tests/fixtures/sweep_check.rhai", tmp_path / "sweep_check.rhai")
+    plan = tmp_path / "plan.toml"
+    plan.write_text(
+        '[study]\nname = "interrupted"\nseed = 3\n[run]\nkind = "script"\nscript = "sweep_check.rhai"\n'
+        "[[axis]]\nkey = \"seed\"\nvalues = [" + ", ".join(str(k) for k in range(1, 41)) + "]\n"
+    )
+    out = tmp_path / "study"
+    fired: list[int] = []
+
+    def progress(done: int, todo: int) -> None:
+        assert todo == 40
+        if done >= 1 and not fired:
+            fired.append(done)
+            os.kill(os.getpid(), signal.SIGINT)  # as Jupyter's "interrupt the kernel"
+
+    with pytest.raises(KeyboardInterrupt, match="kept"):
+        emns._emns._sweep(["run", str(plan), "--out", str(out), "--jobs", "1", "--quiet"], progress)
+    kept = len(list((out / "runs").iterdir()))
+    assert 1 <= kept < 40, kept
+    assert not (out / "results.parquet").exists()
+    # Python's handler is in force again, and the same call resumes the study
+    emns.sweep.run(plan, out, jobs=2, progress=False)
+    table = emns.sweep.read(out)
+    assert sorted(table["run"]) == list(range(40))
+
+
 def test_a_long_recording_is_read_in_bounded_memory(tmp_path: Path) -> None:
     """A 10-minute 2×3D recording (about 120 MB): opening it and reading a 10-s window of
     ticks and a channel needs less memory than the CLI's bound of 150 MB for the same reads
@@ -393,6 +455,21 @@ def test_a_long_recording_is_read_in_bounded_memory(tmp_path: Path) -> None:
         assert out.returncode == 0, out.stderr
         return int(out.stdout.strip().splitlines()[-1]) / 1024
 
-    before, after = peak_mb(base), peak_mb(code)
+    # the whole recording in one-minute windows: every tick once, in order
+    whole = (
+        "import resource, emns, numpy\n"
+        f"r = emns.Recording({str(rec)!r})\n"
+        "n, last = 0, -1.0\n"
+        "for df in r.iter_ticks(chunk_s=60):\n"
+        "    t = df['t'].to_numpy()\n"
+        "    assert len(t) and (numpy.abs(numpy.diff(t) - 0.005) < 1e-6).all()\n"
+        "    assert last < 0 or abs(t[0] - last - 0.005) < 1e-6, (t[0], last)  # no gap, no repeat\n"
+        "    n, last = n + len(t), t[-1]\n"
+        "assert 120000 <= n <= 120400 and last >= 600, (n, last)  # 600 s and the ramp-down\n"
+        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n"
+    )
+    before, after, all_ticks = peak_mb(base), peak_mb(code), peak_mb(whole)
     assert after - before < 150, f"reading took {after - before:.0f} MB ({before:.0f} MB before)"
-    print(f"MEASURED recording window read: +{after - before:.1f} MB over {before:.1f} MB")
+    assert all_ticks - before < 150, f"iter_ticks took {all_ticks - before:.0f} MB"
+    print(f"MEASURED recording window read: +{after - before:.1f} MB over {before:.1f} MB; "
+          f"every tick in 60-s windows: +{all_ticks - before:.1f} MB")

@@ -4,7 +4,6 @@
 
 mod allocate;
 mod bench;
-mod bench_rt;
 mod emulator;
 mod export_channels;
 mod field;

@@ -89,8 +89,79 @@ struct ShowArgs {
 }
 
 pub fn run(a: SweepArgs) -> Result<(), CliError> {
+    run_with(a, None)
+}
+
+/// How a running sweep reports and is stopped: by default the command's progress bar and
+/// Ctrl-C handler ([`CommandControl`]); the Python package gives its own (no process-wide
+/// signal handler there).
+pub trait SweepControl: Sync {
+    /// The runs left to do, before the first starts.
+    fn start(&self, _todo: usize) {}
+    /// One run finished (called from any worker thread).
+    fn run_done(&self) {}
+    /// True once no new run may start (those running finish and are kept).
+    fn stopped(&self) -> bool;
+    /// The bar is done (before the summary is printed).
+    fn finish(&self) {}
+}
+
+/// The command's control: an indicatif bar (hidden with `--quiet`) and a Ctrl-C handler —
+/// the first press starts no new runs, a second leaves at once (every finished run is
+/// already a whole file).
+struct CommandControl {
+    stop: Arc<AtomicBool>,
+    bar: indicatif::ProgressBar,
+}
+
+impl CommandControl {
+    fn install(quiet: bool) -> CommandControl {
+        let stop = Arc::new(AtomicBool::new(false));
+        let s = stop.clone();
+        let _ = ctrlc::set_handler(move || {
+            if s.swap(true, Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+        });
+        let bar = if quiet {
+            indicatif::ProgressBar::hidden()
+        } else {
+            indicatif::ProgressBar::new(0)
+        };
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{bar:40} {pos}/{len} runs · {per_sec} · {elapsed} · ETA {eta} {msg}",
+        ) {
+            bar.set_style(style);
+        }
+        CommandControl { stop, bar }
+    }
+}
+
+impl SweepControl for CommandControl {
+    fn start(&self, todo: usize) {
+        self.bar.set_length(todo as u64);
+    }
+    fn run_done(&self) {
+        self.bar.inc(1);
+    }
+    fn stopped(&self) -> bool {
+        self.stop.load(Ordering::SeqCst)
+    }
+    fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
+/// `emns sweep …` with a given control for `run` (`None`: the command's own).
+pub fn run_with(a: SweepArgs, control: Option<&dyn SweepControl>) -> Result<(), CliError> {
     match a.command {
-        SweepCommand::Run(a) => run_cmd(a),
+        SweepCommand::Run(a) => match control {
+            Some(c) => run_cmd(a, c),
+            None => {
+                let c = CommandControl::install(a.quiet);
+                run_cmd(a, &c)
+            }
+        },
         SweepCommand::Merge(a) => merge_cmd(a),
         SweepCommand::Slurm(a) => slurm_cmd(a),
         SweepCommand::Show(a) => show_cmd(a),
@@ -149,7 +220,7 @@ fn counts(rows: &[RunRow]) -> String {
     )
 }
 
-fn run_cmd(a: RunArgs) -> Result<(), CliError> {
+fn run_cmd(a: RunArgs, control: &dyn SweepControl) -> Result<(), CliError> {
     let plan = Plan::load(&a.plan).map_err(CliError::input)?;
     let shard = match &a.shard {
         Some(s) => Shard::parse(s).map_err(CliError::input)?,
@@ -201,27 +272,7 @@ fn run_cmd(a: RunArgs) -> Result<(), CliError> {
         todo.len(),
         a.out.display()
     );
-    let stop = Arc::new(AtomicBool::new(false));
-    {
-        let s = stop.clone();
-        // the first Ctrl-C: no new runs, the ones running finish and are kept; a second:
-        // leave at once (every finished run is already a whole file)
-        let _ = ctrlc::set_handler(move || {
-            if s.swap(true, Ordering::SeqCst) {
-                std::process::exit(130);
-            }
-        });
-    }
-    let pb = if a.quiet {
-        indicatif::ProgressBar::hidden()
-    } else {
-        indicatif::ProgressBar::new(todo.len() as u64)
-    };
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "{bar:40} {pos}/{len} runs · {per_sec} · {elapsed} · ETA {eta} {msg}",
-    ) {
-        pb.set_style(style);
-    }
+    control.start(todo.len());
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .build()
@@ -230,16 +281,16 @@ fn run_cmd(a: RunArgs) -> Result<(), CliError> {
         todo.par_iter()
             .with_max_len(1)
             .filter_map(|&i| {
-                if stop.load(Ordering::SeqCst) {
+                if control.stopped() {
                     return None;
                 }
                 let row = sweep::run_one(&plan, i, rec_dir.as_deref());
-                pb.inc(1);
+                control.run_done();
                 sweep::save(&a.out, &row).err()
             })
             .collect()
     });
-    pb.finish_and_clear();
+    control.finish();
     if let Some(e) = failures.first() {
         return Err(CliError {
             message: format!("{e} ({} run files could not be written)", failures.len()),
@@ -252,7 +303,7 @@ fn run_cmd(a: RunArgs) -> Result<(), CliError> {
         .filter(|r| shard.owns(r.run))
         .collect();
     let done = rows.len();
-    if stop.load(Ordering::SeqCst) {
+    if control.stopped() {
         return Err(CliError {
             message: format!(
                 "stopped: {done} of {} runs done and kept in {}; run the same command again to resume",

@@ -2,10 +2,13 @@
 //! the allocation calculator of `emns allocate` and Python ([`allocate`]),
 //! headless closed-loop runs with a judged outcome ([`simrun`]), the LQR weight study
 //! ([`weights`]), the numbers of the paper reproduction report ([`reproduce`]) and the
-//! studies of `emns sweep`: plans ([`plan`]), runs ([`sweep`]) and their table ([`table`]).
-//! Contains no physics of its own.
+//! studies of `emns sweep`: plans ([`plan`]), runs ([`sweep`]) and their table ([`table`]);
+//! feasibility-margin maps and their shards ([`workspace_map`]); the benchmarks of `emns
+//! bench` ([`bench`], [`bench_rt`]). Contains no physics of its own.
 
 pub mod allocate;
+pub mod bench;
+pub mod bench_rt;
 pub mod plan;
 pub mod report;
 pub mod reproduce;
@@ -13,3 +16,4 @@ pub mod simrun;
 pub mod sweep;
 pub mod table;
 pub mod weights;
+pub mod workspace_map;
