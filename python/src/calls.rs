@@ -179,7 +179,10 @@ pub fn _simulate<'py>(
     d.set_item("summary", &done.summary)?;
     d.set_item("preflight", &done.preflight)?;
     d.set_item("safety", &done.safety)?;
-    d.set_item("recording", &done.recording)?;
+    d.set_item(
+        "recording",
+        done.recording.as_ref().map(emns::cli::record_args::report),
+    )?;
     d.set_item("upright", done.upright)?;
     d.set_item("stop", &done.stop)?;
     d.set_item("outcome", json_to_py(py, &done.outcome)?)?;

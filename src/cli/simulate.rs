@@ -1,5 +1,6 @@
 //! `emns simulate`: the closed loop on the simulated rig without scripting; CSV of every
-//! tick (contract columns) and a summary.
+//! tick (contract columns) and a summary. This module turns the flags into the run's plan
+//! ([`plan`]) and outputs and prints; the run is [`crate::study::simulate`]'s.
 
 use super::parse::floats;
 use super::CliError;
@@ -8,12 +9,12 @@ use crate::allocation::SaturationPolicy;
 use crate::config::setup::find_setup;
 use crate::config::setup::Setup;
 use crate::runtime::controller::{LoopConfig, RunParadigm};
-use crate::runtime::engine::{Runtime, TickStatus};
-use crate::runtime::safety::{SafetyState, StopReason};
 use crate::runtime::sample::TickSample;
 use crate::sim::rig::{PivotMove, Push, SimOptions};
 use crate::study::simrun::SimRun;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 #[derive(clap::Args, Debug)]
 pub struct SimulateArgs {
@@ -255,57 +256,12 @@ pub fn plan(a: &SimulateArgs) -> Result<SimRun, CliError> {
     })
 }
 
-/// What a caller of [`execute`] does around the run (the command prints; Python keeps the
-/// ticks and lets its own Ctrl-C in). Every method has a do-nothing default.
-pub trait SimulateHooks {
-    /// Install the process's Ctrl-C/SIGTERM/SIGHUP handler for the run (the command does;
-    /// an embedding interpreter keeps its own and answers [`interrupt`](Self::interrupt)).
-    fn signal_handlers(&self) -> bool {
-        false
-    }
-    /// Before the first tick: the preflight's lines and, when it warns, its verdict.
-    fn preflight(&mut self, _lines: &[String], _verdict: Option<&str>) {}
-    /// Before the first tick: the tick table's agents, coils and paradigm.
-    fn started(&mut self, _agents: &[String], _n_coils: usize, _field_paradigm: bool) {}
-    /// After every tick: its sample.
-    fn tick(&mut self, _sample: &TickSample) {}
-    /// Before every tick: `Some(false)` ramps the run down (Ctrl-C), `Some(true)` zeroes
-    /// the coils at once (a second Ctrl-C).
-    fn interrupt(&mut self) -> Option<bool> {
-        None
-    }
-}
+pub use crate::study::simulate::{SimulateHooks, Simulated};
 
-/// A finished `emns simulate` run: what the command prints, and the judged numbers.
-#[derive(Clone, Debug)]
-pub struct Simulated {
-    /// The preflight's lines.
-    pub preflight: Vec<String>,
-    /// The summary the command prints.
-    pub summary: String,
-    /// Every agent upright in the judging window.
-    pub upright: bool,
-    /// The judged numbers (JSON: per agent upright, RMS and max true angles in degrees;
-    /// p98 and max of the largest coil current in A; ticks; the judging window's start).
-    pub outcome: serde_json::Value,
-    /// One line per safety event.
-    pub safety: Vec<String>,
-    /// Why the run stopped (`completed` for the planned end).
-    pub stop: Option<String>,
-    /// The recording's report line (with `--record`).
-    pub recording: Option<String>,
-    /// Set when the run stopped before its planned end (the command exits 1 with it).
-    pub error: Option<String>,
-}
-
-/// The hooks of the command: the preflight printed before the run, the process's signal
-/// handlers.
+/// The command's hooks: the preflight printed before the run.
 struct PrintHooks;
 
 impl SimulateHooks for PrintHooks {
-    fn signal_handlers(&self) -> bool {
-        true
-    }
     fn preflight(&mut self, lines: &[String], verdict: Option<&str>) {
         for l in lines {
             println!("{l}");
@@ -316,12 +272,42 @@ impl SimulateHooks for PrintHooks {
     }
 }
 
+/// A caller's hooks with the interrupt flags of the process's Ctrl-C handler and of the live
+/// view (q, Ctrl-C, SIGTERM, SIGHUP: ramp down; z or a second Ctrl-C: zero at once).
+struct WithFlags<'h> {
+    inner: &'h mut dyn SimulateHooks,
+    flags: (Arc<AtomicBool>, Arc<AtomicBool>),
+}
+
+impl SimulateHooks for WithFlags<'_> {
+    fn preflight(&mut self, lines: &[String], verdict: Option<&str>) {
+        self.inner.preflight(lines, verdict);
+    }
+    fn started(&mut self, agents: &[String], n_coils: usize, field_paradigm: bool) {
+        self.inner.started(agents, n_coils, field_paradigm);
+    }
+    fn tick(&mut self, sample: &TickSample) {
+        self.inner.tick(sample);
+    }
+    fn interrupt(&mut self) -> Option<bool> {
+        let asked = self.inner.interrupt();
+        if asked == Some(true) || self.flags.1.load(Ordering::SeqCst) {
+            Some(true)
+        } else if asked.is_some() || self.flags.0.load(Ordering::SeqCst) {
+            Some(false)
+        } else {
+            None
+        }
+    }
+}
+
 /// `emns simulate`: the run, then its recording's report, the summary and the safety
 /// events; exit 1 when it stopped early.
 pub fn run(a: SimulateArgs) -> Result<(), CliError> {
-    let done = execute(&a, &mut PrintHooks)?;
+    let flags = super::interrupt::install_ctrl_c();
+    let done = execute_with(&a, &mut PrintHooks, flags)?;
     if let Some(r) = &done.recording {
-        println!("{r}");
+        println!("{}", super::record_args::report(r));
     }
     print!("{}", done.summary);
     for line in &done.safety {
@@ -333,301 +319,58 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     }
 }
 
-/// Run the simulation: the plan on the lockstep driver (or, with --tui, paced by the
-/// real-time driver), its CSV and recording written as it goes, `hooks` told of the
-/// preflight and of every tick; every path out ends with the coils at zero and the
-/// recording finalized.
+/// Run the simulation the flags ask for ([`crate::study::simulate`]), `hooks` told of the
+/// preflight and of every tick and asked about interrupts; no signal handler is installed
+/// (an embedding interpreter keeps its own). Every path out ends with the coils at zero
+/// and the recording finalized.
 pub fn execute(a: &SimulateArgs, hooks: &mut dyn SimulateHooks) -> Result<Simulated, CliError> {
-    super::tui_run::check_args(a.tui, a.speed)?;
-    a.split.split(a.record.is_some())?;
-    a.split.encoding(a.record.is_some())?;
-    let plan = plan(a)?;
-    let (setup, cfg) = (&plan.setup, &plan.cfg);
-    let mut rt = plan.runtime().map_err(|e| CliError::input(e.to_string()))?;
-    // preflight: what the coils will have to do, before the first tick (the simulated rig
-    // warns; hardware backends refuse)
-    let pre = crate::runtime::preflight::preflight(
-        setup,
-        &plan.controller_model,
-        cfg,
-        &setup.system.max_currents_a(),
-        &crate::runtime::preflight::start_poses(setup),
-        "start",
-    )?;
-    let pre_lines = pre.lines();
-    hooks.preflight(&pre_lines, pre.verdict().as_deref());
-    let recording = start_recording(a, &plan, &mut rt, &pre)?;
-    let steps = (plan.duration_s / rt.period_s()).round() as usize;
-    let judgement = crate::study::simrun::Judgement::new(
-        setup.agents.len(),
-        setup.system.coils.len(),
-        plan.judge_from_s,
-        steps,
-    );
-    let names: Vec<String> = setup.agents.iter().map(|g| g.name.clone()).collect();
-    let field_paradigm = matches!(cfg.paradigm, RunParadigm::Field(_));
-    hooks.started(&names, setup.system.coils.len(), field_paradigm);
-    // the CSV is written as the run goes (memory does not grow with the run)
-    let csv = match &a.csv {
-        Some(path) => Some(
-            crate::record::csv::CsvWriter::create(
-                path,
-                &names,
-                setup.system.coils.len(),
-                field_paradigm,
-            )
-            .map_err(|e| CliError::input(format!("{e} — check --csv")))?,
-        ),
-        None => None,
-    };
-    // --tui: the view beside the run, the ticks paced at --speed × real time; q and z
-    // take the Ctrl-C paths (flags checked between ticks)
-    let flags = if hooks.signal_handlers() {
-        super::interrupt::install_ctrl_c()
-    } else {
-        Default::default()
-    };
-    let view = if a.tui {
-        let v = super::tui_run::start(
-            std::path::Path::new("simulate"),
-            format!("lockstep, paced ×{}", a.speed),
-            a.record.as_deref(),
-            &flags,
-        )?;
-        rt.set_telemetry(v.board.clone());
-        v.board.set_config(crate::runtime::telemetry::LiveConfig {
-            setup: setup.clone(),
-            model: plan.controller_model.clone(),
-            cfg: cfg.clone(),
-            limits_a: setup.system.max_currents_a(),
-            backend: "simulated rig".into(),
-            hardware: false,
-        });
-        Some(v)
-    } else {
-        None
-    };
-    // the run on the runtime's drivers: lockstep as fast as the machine allows, or (--tui)
-    // the real-time driver paced at --speed × real time, a plain thread (no privileges)
-    let mut run = SimulateRun {
-        rt,
-        judgement,
-        csv,
-        csv_error: None,
-        flags,
-        hooks,
-        steps,
-        ticks: 0,
-        timing: crate::runtime::driver::LoopTiming::default(),
-    };
-    if view.is_some() {
-        let plain = crate::runtime::realtime::RtConfig {
-            spin_s: 0.0,
-            ..crate::runtime::realtime::RtConfig::plain()
-        };
-        let pace_s = run.rt.period_s() / a.speed;
-        crate::runtime::driver::realtime(&mut run, &plain, pace_s);
-    } else if let Err(reason) = crate::runtime::driver::lockstep(&mut run, steps) {
-        run.stop(reason);
-    }
-    // every path out of a run ends with the coils at zero
-    let SimulateRun {
-        mut rt,
-        judgement,
-        csv,
-        csv_error,
-        timing,
-        ..
-    } = run;
-    rt.shutdown(StopReason::Completed);
-    if let Some(v) = view {
-        if let Err(e) = v.finish() {
-            eprintln!("warning: {e}");
-        }
-    }
-    let mut report = None;
-    if let Some(rec) = recording {
-        drop(rt.take_sink());
-        let end = crate::record::meta::end_record(&mut rt, &timing);
-        let r = rec
-            .finish(vec![("emns.end".to_string(), end)])
-            .map_err(|e| CliError::input(e.to_string()))?;
-        report = Some(super::record_args::report(&r));
-    }
-    if let Some(e) = csv_error {
-        return Err(CliError::input(format!("{e} — check --csv")));
-    }
-    if let Some(w) = csv {
-        w.finish()
-            .map_err(|e| CliError::input(format!("{e} — check --csv")))?;
-    }
-    let agents = judgement.agents();
-    let (p98_a, max_a) = judgement.peak_currents_a();
-    let outcome = serde_json::json!({
-        "agents": setup.agents.iter().zip(&agents).map(|(g, o)| serde_json::json!({
-            "name": g.name,
-            "upright": o.upright,
-            "rms_deg": o.rms_rad.map(f64::to_degrees),
-            "max_deg": o.max_rad.map(f64::to_degrees),
-        })).collect::<Vec<_>>(),
-        "angles": ANGLE_ORDER,
-        "p98_largest_current_a": p98_a,
-        "max_largest_current_a": max_a,
-        "judge_from_s": plan.judge_from_s,
-        "ticks": judgement.ticks(),
-        "saturated_ticks_judged": judgement.saturated_ticks_judged(),
-    });
-    let stop = rt.safety().stop_reason();
-    let error = match &stop {
-        Some(StopReason::Completed) | None => None,
-        Some(r) => Some(format!(
-            "the run stopped early: {r}{} (coils ramped to zero)",
-            rt.last_error()
-                .as_ref()
-                .map(|m| format!(" — {m}"))
-                .unwrap_or_default()
-        )),
-    };
-    Ok(Simulated {
-        preflight: pre_lines,
-        summary: judgement.summary(setup),
-        upright: judgement.upright(),
-        outcome,
-        safety: crate::runtime::safety::describe_run(&rt.safety().events, |k| setup.agent_name(k)),
-        stop: stop.map(|r| r.to_string()),
-        recording: report,
-        error,
-    })
+    execute_with(a, hooks, Default::default())
 }
 
-/// The order of the four angles in the outcome's per-agent arrays.
-const ANGLE_ORDER: [&str; 4] = ["alpha", "beta", "phi", "theta"];
-
-/// Start the recording of `--record` (the run's provenance, the preflight as its first
-/// event and, when it warns, a log line) and attach it to the runtime.
-fn start_recording(
+fn execute_with(
     a: &SimulateArgs,
-    plan: &SimRun,
-    rt: &mut Runtime,
-    pre: &crate::runtime::preflight::Preflight,
-) -> Result<Option<crate::record::writer::Recording>, CliError> {
-    let Some(path) = &a.record else {
-        return Ok(None);
-    };
-    let (rec, sink) = crate::record::writer::start_run(
-        path,
-        &crate::record::meta::RunInfo {
-            command: "simulate",
-            script: None,
-            setup: &plan.setup,
+    hooks: &mut dyn SimulateHooks,
+    flags: (Arc<AtomicBool>, Arc<AtomicBool>),
+) -> Result<Simulated, CliError> {
+    use crate::study::simulate::{Outputs, Paced, RecordTo};
+    super::tui_run::check_args(a.tui, a.speed)?;
+    let split = a.split.split(a.record.is_some())?;
+    let encoding = a.split.encoding(a.record.is_some())?;
+    let plan = plan(a)?;
+    let out = Outputs {
+        csv: a.csv.as_deref(),
+        record: a.record.as_deref().map(|path| RecordTo {
+            path,
+            split,
+            encoding,
             calibration: a.calibration.as_deref(),
             true_calibration: a.true_calibration.as_deref(),
-            controller_model_hash: crate::magnetics::field_model::model_hash(
-                &plan.controller_model,
-            ),
             seed: a.seed,
-            clock: "lockstep",
-        },
-        a.split.split(true)?,
-        a.split.encoding(true)?,
-    )
-    .map_err(|e| CliError::input(e.to_string()))?;
-    rt.set_sink(Box::new(sink));
-    rt.emit(
-        crate::runtime::sample::EventKind::Preflight,
-        pre.lines().join("\n"),
-    );
-    if let Some(v) = pre.verdict() {
-        rt.emit(
-            crate::runtime::sample::EventKind::Log {
-                level: "warn".into(),
-                file: "preflight".into(),
-                line: 0,
-            },
-            v,
-        );
+        }),
+    };
+    let mut hooks = WithFlags {
+        inner: hooks,
+        flags: flags.clone(),
+    };
+    let ready =
+        crate::study::simulate::prepare(&plan, &out, &mut hooks).map_err(CliError::input)?;
+    // --tui: the view beside the run, the ticks paced at --speed × real time; q and z
+    // take the Ctrl-C paths (flags checked between ticks)
+    if !a.tui {
+        return ready.run(None).map_err(CliError::input);
     }
-    Ok(Some(rec))
-}
-
-/// `emns simulate`'s work around each tick: the interrupt flags (q, Ctrl-C, SIGTERM,
-/// SIGHUP: ramp down; z or a second Ctrl-C: zero at once), the planned end, every tick's
-/// record for the CSV and the summary.
-struct SimulateRun<'h> {
-    rt: Runtime,
-    /// The caller's hooks (ticks, interrupts).
-    hooks: &'h mut dyn SimulateHooks,
-    judgement: crate::study::simrun::Judgement,
-    csv: Option<crate::record::csv::CsvWriter>,
-    /// The first failed CSV write (the run goes on; the command fails at the end).
-    csv_error: Option<String>,
-    flags: (
-        std::sync::Arc<std::sync::atomic::AtomicBool>,
-        std::sync::Arc<std::sync::atomic::AtomicBool>,
-    ),
-    steps: usize,
-    ticks: usize,
-    /// The paced loop's timing; the view shows it from the samples, so nothing is kept
-    /// (no capacity: nothing is pushed).
-    timing: crate::runtime::driver::LoopTiming,
-}
-
-impl SimulateRun<'_> {
-    /// End the controlled phase for `reason` (the ramp-down follows; a stop already under
-    /// way keeps its reason).
-    fn stop(&mut self, reason: StopReason) {
-        if matches!(
-            self.rt.safety().state(),
-            SafetyState::Normal | SafetyState::Holding { .. }
-        ) {
-            self.rt.request_stop(reason);
-        }
+    let view = super::tui_run::start(
+        std::path::Path::new("simulate"),
+        format!("lockstep, paced ×{}", a.speed),
+        a.record.as_deref(),
+        &flags,
+    )?;
+    let done = ready.run(Some(Paced {
+        board: view.board.clone(),
+        speed: a.speed,
+    }));
+    if let Err(e) = view.finish() {
+        eprintln!("warning: {e}");
     }
-}
-
-impl crate::runtime::driver::Driven for SimulateRun<'_> {
-    type Halt = StopReason;
-    fn runtime(&mut self) -> &mut Runtime {
-        &mut self.rt
-    }
-    fn before_tick(&mut self) -> Result<(), StopReason> {
-        use std::sync::atomic::Ordering;
-        if self.ticks >= self.steps {
-            return Err(StopReason::Completed);
-        }
-        let asked = self.hooks.interrupt();
-        if asked == Some(true) || self.flags.1.load(Ordering::SeqCst) {
-            // z or a second Ctrl-C: zero at once
-            self.rt.request_stop(StopReason::Interrupt);
-            self.rt.request_stop(StopReason::Interrupt);
-            return Err(StopReason::Interrupt);
-        }
-        if asked.is_some() || self.flags.0.load(Ordering::SeqCst) {
-            // q, Ctrl-C, SIGTERM, SIGHUP: ramp down, keep the recording
-            return Err(StopReason::Interrupt);
-        }
-        self.ticks += 1;
-        Ok(())
-    }
-    fn after_tick(&mut self, _status: TickStatus) -> Result<(), StopReason> {
-        let sample = self.rt.sample();
-        self.judgement.push(sample);
-        self.hooks.tick(sample);
-        if let Some(w) = &mut self.csv {
-            if let Err(e) = w.push(sample) {
-                self.csv_error.get_or_insert(e);
-                self.csv = None;
-            }
-        }
-        Ok(())
-    }
-}
-
-impl crate::runtime::driver::RealtimeDriven for SimulateRun<'_> {
-    fn timing(&mut self) -> &mut crate::runtime::driver::LoopTiming {
-        &mut self.timing
-    }
-    fn halted(&mut self, reason: StopReason) {
-        self.stop(reason);
-    }
+    done.map_err(CliError::input)
 }

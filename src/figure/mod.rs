@@ -1,10 +1,12 @@
 //! Figures (floor 10, beside `study`): PNGs of recordings — the panels of `emns plot` and of
 //! the reproduction report, their series read from a recording by field path ([`recording`])
-//! — and the drawing primitives the workspace maps and the live view's PNG use ([`draw`]).
+//! — the drawing primitives the workspace maps and the live view's PNG use ([`draw`]), and a
+//! study's heatmap over two axes ([`study`]).
 //! Nothing here runs a loop; everything renders what a recording or a result holds.
 
 pub mod draw;
 pub mod recording;
+pub mod study;
 
 /// A figure could not be made: what and where (a file, a channel, a field), and the fix.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
