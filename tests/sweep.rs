@@ -235,6 +235,51 @@ fn a_script_study_varies_params_and_tables_expectations_and_reports() {
         "{}",
         rows[1]
     );
+    // the study over its two axes as a heatmap: a PNG of 900×640, and an axis that is not
+    // one named with the axes there are
+    let png = d.join("heat.png");
+    for value in ["passed", "report.phi_max_deg"] {
+        let (c, o, e) = emns(
+            &[
+                "sweep",
+                "heatmap",
+                s(&out),
+                "--x",
+                "param.amplitude_deg",
+                "--y",
+                "seed",
+                "--value",
+                value,
+                "--out",
+                s(&png),
+            ],
+            &[],
+        );
+        assert_eq!(c, 0, "{o}{e}");
+        assert!(o.contains("2 × 1 cells from 2 runs"), "{o}");
+        let bytes = std::fs::read(&png).expect("png");
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+        assert_eq!(&bytes[16..24], &[0, 0, 3, 132, 0, 0, 2, 128], "900 × 640");
+    }
+    let (c, _, e) = emns(
+        &[
+            "sweep",
+            "heatmap",
+            s(&out),
+            "--x",
+            "gain",
+            "--y",
+            "seed",
+            "--out",
+            s(&png),
+        ],
+        &[],
+    );
+    assert_eq!(c, 2, "{e}");
+    assert!(
+        e.contains("--x/--y gain") && e.contains("param.amplitude_deg, seed"),
+        "{e}"
+    );
     let _ = std::fs::remove_dir_all(&d);
 }
 

@@ -1,12 +1,13 @@
 //! Figures (floor 10, beside `study`): PNGs of recordings — the panels of `emns plot` and of
 //! the reproduction report, their series read from a recording by field path ([`recording`])
 //! — the drawing primitives the workspace maps and the live view's PNG use ([`draw`]), and a
-//! study's heatmap over two axes ([`study`]).
+//! study's heatmap over two axes ([`study`]), a terminal screen as a PNG ([`terminal`]).
 //! Nothing here runs a loop; everything renders what a recording or a result holds.
 
 pub mod draw;
 pub mod recording;
 pub mod study;
+pub mod terminal;
 
 /// A figure could not be made: what and where (a file, a channel, a field), and the fix.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]

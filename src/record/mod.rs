@@ -4,8 +4,8 @@
 //! table of channels and fields everything else is generated from ([`schema`], [`proto`]);
 //! [`writer`] is the writer thread behind the tick's bounded queue; [`reader`] reads (also
 //! truncated) recordings back in bounded memory, [`ticks`] turns them back into the ticks
-//! the writer was given (the writer's inverse) and [`csv`] into the tick CSV; [`meta`]
-//! collects the run's provenance.
+//! the writer was given (the writer's inverse) and [`csv`] into the tick CSV; [`inspect`] is
+//! `emns inspect`'s pass over the messages; [`meta`] collects the run's provenance.
 
 pub mod channels;
 pub mod csv;
@@ -13,6 +13,7 @@ pub mod decimate;
 pub mod encode;
 pub mod fields;
 pub mod index;
+pub mod inspect;
 pub mod json;
 pub mod message;
 pub mod meta;

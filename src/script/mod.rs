@@ -1,11 +1,13 @@
 //! The experiment language: the Rhai engine (sandbox and limits), the host API, scripted
-//! sessions on the lockstep simulated rig, the test runner and the warm-start/gravity stores.
+//! sessions on the lockstep simulated rig, the test runner and its JUnit report, and the
+//! warm-start/gravity stores.
 
 pub mod api;
 pub mod check;
 pub mod engine;
 pub mod envelope;
 pub mod handle;
+pub mod junit;
 pub mod runner;
 pub mod session;
 pub mod stores;
