@@ -4,7 +4,6 @@
 
 mod common;
 
-use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use emns::config::setup::find_setup;
@@ -16,10 +15,11 @@ use emns::script::trajectory::Trajectory;
 fn session() -> (Session, Arc<Telemetry>) {
     let setup = find_setup("octomag-1x3d").expect("bundled setup");
     let model = load_mpem_yaml(&common::bundled("OctoMag_Calibration.yaml")).expect("loads");
-    let mut s = Session::new_sim(&setup, model.clone(), model, 7, BTreeMap::new()).expect("sim");
+    let mut s = Session::new_sim(&setup, model.clone(), model, 7).expect("sim");
     let board = Arc::new(Telemetry::new());
     s.attach_telemetry(board.clone());
-    s.release(0).expect("agent 0 exists");
+    s.rt.apply(emns::runtime::command::Command::Release { agent: 0 })
+        .expect("agent 0 exists");
     s.run_for(1.0).expect("balances");
     (s, board)
 }

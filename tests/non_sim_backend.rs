@@ -54,7 +54,6 @@ fn sim_only_calls_fail_clearly_on_other_backends_and_the_coils_end_at_zero() {
         setup.system.field.clone(),
         cfg,
         rt,
-        Default::default(),
     ));
     // on a non-sim backend release() asks the operator: a scripted operator answers
     let asked = Arc::new(Mutex::new(Vec::<String>::new()));
@@ -106,13 +105,7 @@ fn synthetic_session(setup_name: &str, force: bool) -> Handle {
         controller,
         SafetyConfig::default(),
     );
-    let mut s = Session::with_runtime(
-        &setup,
-        setup.system.field.clone(),
-        cfg,
-        rt,
-        Default::default(),
-    );
+    let mut s = Session::with_runtime(&setup, setup.system.field.clone(), cfg, rt);
     s.force = force;
     Handle::new(s)
 }
@@ -121,10 +114,7 @@ fn synthetic_session(setup_name: &str, force: bool) -> Handle {
 fn off_the_simulated_rig_an_infeasible_preflight_refuses_to_energise_unless_forced() {
     // field alignment at 25 mT on the Navion needs ≈ 34 A on coil 0 (limit 25 A)
     let session = synthetic_session("navion-1x3d", false);
-    session
-        .with(|g| g.start_preflight())
-        .expect("session")
-        .expect("torque is feasible");
+    session.start_preflight().expect("torque is feasible");
     let engine = emns::script::engine::build(&session, std::path::Path::new("."));
     let err = engine
         .run("rig().control(#{ paradigm: \"field\", field_t: 0.025 });")
@@ -140,7 +130,7 @@ fn off_the_simulated_rig_an_infeasible_preflight_refuses_to_energise_unless_forc
     );
     // nothing was applied: still torque, and the coils are at zero
     let (torque, zero) = session
-        .with(|g| {
+        .local(|g| {
             (
                 g.loop_cfg.paradigm == RunParadigm::Torque,
                 g.rt.last_command().iter().all(|&i| i == 0.0),
@@ -159,17 +149,15 @@ fn off_the_simulated_rig_an_infeasible_preflight_refuses_to_energise_unless_forc
         .run("rig().control(#{ paradigm: \"field\", field_t: 0.025 });")
         .expect("forced");
     let warned = forced
-        .with(|g| {
-            g.log
-                .iter()
-                .any(|l| l.contains("warn") && l.contains("34."))
-        })
-        .expect("session");
+        .ledger()
+        .log
+        .iter()
+        .any(|l| l.contains("warn") && l.contains("34."));
     assert!(warned, "the forced run still says what cannot work");
     forced
-        .with(|g| g.rt.shutdown(StopReason::Completed))
+        .local(|g| g.rt.shutdown(StopReason::Completed))
         .expect("session");
     session
-        .with(|g| g.rt.shutdown(StopReason::Completed))
+        .local(|g| g.rt.shutdown(StopReason::Completed))
         .expect("session");
 }

@@ -452,10 +452,11 @@ pub fn _run_script<'py>(
     };
     let out = out.map_err(crate::errors::input_error)?;
     let d = PyDict::new(py);
+    let ledger = out.session.ledger();
     let taken = out
         .session
         .local(|g| -> PyResult<()> {
-            let ex: Vec<serde_json::Value> = g
+            let ex: Vec<serde_json::Value> = ledger
                 .expects
                 .iter()
                 .map(|e| serde_json::json!({"passed": e.passed, "at": e.at, "message": e.message}))
@@ -464,11 +465,17 @@ pub fn _run_script<'py>(
                 "expectations",
                 json_to_py(py, &serde_json::Value::Array(ex))?,
             )?;
-            d.set_item("reports", json_to_py(py, &serde_json::json!(g.reports))?)?;
-            d.set_item("parameters", json_to_py(py, &serde_json::json!(g.params))?)?;
+            d.set_item(
+                "reports",
+                json_to_py(py, &serde_json::json!(ledger.reports))?,
+            )?;
+            d.set_item(
+                "parameters",
+                json_to_py(py, &serde_json::json!(ledger.params))?,
+            )?;
             let pre: Vec<Vec<String>> = g.preflights.iter().map(|p| p.lines()).collect();
             d.set_item("preflights", pre)?;
-            d.set_item("log", g.log.clone())?;
+            d.set_item("log", ledger.log.clone())?;
             d.set_item(
                 "safety",
                 emns::runtime::safety::describe_run(&g.rt.safety().events, |k| {

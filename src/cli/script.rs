@@ -246,27 +246,27 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
     }
     if a.tui {
         // what scrolled by in the view: the end of the run log
-        let _ = out.session.local(|g| {
-            let skip = g.log.len().saturating_sub(12);
-            for l in &g.log[skip..] {
-                println!("{l}");
-            }
-        });
+        let ledger = out.session.ledger();
+        let skip = ledger.log.len().saturating_sub(12);
+        for l in &ledger.log[skip..] {
+            println!("{l}");
+        }
     }
+    let ledger = out.session.ledger();
     let failed = out
         .session
         .local(|g| -> Result<usize, CliError> {
             if let (Some(path), Some(rows)) = (&a.csv, &g.rows) {
                 write_csv(path, g, rows)?;
             }
-            let passed = g.expects.iter().filter(|e| e.passed).count();
-            let failed = g.expects.len() - passed;
+            let passed = ledger.passed();
+            let failed = ledger.expects.len() - passed;
             println!(
                 "--- {} · t = {:.2} s · expectations: {passed} passed, {failed} failed",
                 a.file.display(),
                 g.rt.time_s()
             );
-            for e in g.expects.iter().filter(|e| !e.passed) {
+            for e in ledger.failures() {
                 println!("FAILED {}: {}", e.at, e.message);
             }
             for line in crate::runtime::safety::describe_run(&g.rt.safety().events, |k| {
@@ -274,10 +274,11 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
             }) {
                 println!("safety: {line}");
             }
-            if !g.params.is_empty() {
+            if !ledger.params.is_empty() {
                 println!(
                     "parameters: {}",
-                    g.params
+                    ledger
+                        .params
                         .iter()
                         .map(|(k, v)| format!("{k}={v}"))
                         .collect::<Vec<_>>()

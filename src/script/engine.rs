@@ -133,8 +133,7 @@ pub fn build(session: &Shared, script_dir: &Path) -> Engine {
             Some(l) => format!("{}:{l}", src.unwrap_or("script")),
             None => src.unwrap_or("script").to_string(),
         };
-        let msg = msg.to_string();
-        let _ = s.with(move |g| g.log_line("debug", &at, &msg));
+        let _ = s.log("debug", &at, msg);
     });
     let abort = session.clone();
     e.on_progress(move |_ops| {

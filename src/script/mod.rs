@@ -8,6 +8,8 @@ pub mod engine;
 pub mod envelope;
 pub mod handle;
 pub mod junit;
+pub mod ledger;
+pub mod request;
 pub mod runner;
 pub mod session;
 pub mod stores;

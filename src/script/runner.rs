@@ -5,6 +5,8 @@
 use super::api::Shared;
 use super::engine::{build, render_eval, render_parse, Sources};
 use super::handle::{drain_jobs, Handle, Job, Snapshot};
+use super::ledger::Ledger;
+use super::request::Request;
 use super::session::{LoopTiming, Session};
 use crate::config::setup::find_setup;
 use crate::runtime::driver::{Driven, RealtimeDriven};
@@ -137,13 +139,8 @@ impl RealtimeDriven for RealtimeSession<'_> {
         &mut self.s.timing
     }
     fn started(&mut self, report: &crate::runtime::realtime::RtReport) {
-        self.s.log_line(
-            "info",
-            "runtime",
-            &format!("real-time loop: {}", report.summary()),
-        );
         self.snap
-            .publish_start(self.s.rt.time_s(), self.s.rt.period_s());
+            .publish_start(self.s.rt.time_s(), self.s.rt.period_s(), report.summary());
     }
     fn halted(&mut self, why: String) {
         self.s.stopped = Some(why);
@@ -211,11 +208,10 @@ fn start_recording(
     opts: &RunOptions,
 ) -> Result<crate::record::writer::Recording, String> {
     use crate::record::{meta, writer};
-    let (setup, model_hash, hardware) = session.local(|g| {
-        let (setup, model, _) = g.design_inputs();
-        let hw = !g.rt.backend().simulated();
-        (setup, crate::magnetics::field_model::model_hash(&model), hw)
-    })?;
+    let setup = session.setup().clone();
+    let hardware = !session.simulated();
+    let model_hash =
+        session.local(|g| crate::magnetics::field_model::model_hash(&g.design_inputs().0))?;
     let (rec, sink) = writer::start_run(
         path,
         &meta::RunInfo {
@@ -251,17 +247,18 @@ fn finish_recording(
     exit_code: i32,
     error: Option<&str>,
 ) -> Result<crate::record::writer::WriteSummary, String> {
+    let ledger = session.ledger();
     let end = session.local(|g| {
         drop(g.rt.take_sink());
         let mut m = crate::record::meta::end_record(&mut g.rt, &g.timing);
-        for (k, v) in &g.params {
+        for (k, v) in &ledger.params {
             m.insert(format!("param.{k}"), v.clone());
         }
-        let passed = g.expects.iter().filter(|e| e.passed).count();
+        let passed = ledger.passed();
         m.insert("expectations_passed".into(), passed.to_string());
         m.insert(
             "expectations_failed".into(),
-            (g.expects.len() - passed).to_string(),
+            (ledger.expects.len() - passed).to_string(),
         );
         m.insert("exit_code".into(), exit_code.to_string());
         m.insert("max_duration_s".into(), g.max_duration_s.to_string());
@@ -317,7 +314,7 @@ pub fn new_session(src: &str, path: &Path, opts: &RunOptions) -> Result<Shared, 
         None => None,
     };
     let mut s = match hardware {
-        None => Session::new_sim(&setup, ctrl, truth, opts.seed, opts.sets.clone())?,
+        None => Session::new_sim(&setup, ctrl, truth, opts.seed)?,
         Some((backend, safety)) => {
             let cfg = crate::runtime::controller::LoopConfig::new(
                 crate::runtime::controller::RunParadigm::Torque,
@@ -327,10 +324,9 @@ pub fn new_session(src: &str, path: &Path, opts: &RunOptions) -> Result<Shared, 
                 crate::runtime::controller::Controller::new(&setup, ctrl.clone(), &cfg)
                     .map_err(|e| e.to_string())?;
             let rt = crate::runtime::engine::Runtime::new(&setup, backend, controller, safety);
-            Session::with_runtime(&setup, ctrl, cfg, rt, opts.sets.clone())
+            Session::with_runtime(&setup, ctrl, cfg, rt)
         }
     };
-    s.echo = opts.echo;
     s.force = opts.force;
     if let Some(m) = opts.max_duration_s {
         s.max_duration_s = m;
@@ -348,15 +344,32 @@ pub fn new_session(src: &str, path: &Path, opts: &RunOptions) -> Result<Shared, 
     if let Some(t) = &opts.telemetry {
         s.attach_telemetry(t.clone());
     }
-    let h = Handle::new(s);
+    let mut ledger = Ledger::new(opts.sets.clone());
+    ledger.echo = opts.echo;
+    let h = Handle::with_ledger(s, ledger);
     if let Some(t) = &opts.telemetry {
         h.set_operator(Box::new(super::handle::BoardOperator(t.clone())));
     }
     Ok(h)
 }
 
+/// Log the real-time loop's settings once the runtime thread has entered them (it publishes
+/// them first thing; the wait ends early if the thread is already gone).
+fn log_realtime_start(session: &Shared) -> Result<(), String> {
+    let summary = loop {
+        if let Some(s) = session.snapshot().started() {
+            break s;
+        }
+        if !session.is_realtime() {
+            return Ok(());
+        }
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    };
+    session.log("info", "runtime", &format!("real-time loop: {summary}"))
+}
+
 fn shutdown(session: &Shared, reason: StopReason) {
-    let _ = session.with(move |g| g.rt.shutdown(reason));
+    let _ = session.call(Request::Shutdown(reason));
 }
 
 fn is_safety_stop(msg: &str) -> bool {
@@ -400,7 +413,7 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
         t.attach_recorder(r.dropped_counter());
     }
     // the preflight of the start configuration, before any coil is energised
-    if let Err(e) = session.with(|g| g.start_preflight())? {
+    if let Err(e) = session.start_preflight() {
         return Ok(ended_before_start(
             session,
             recording,
@@ -427,14 +440,14 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
         }
     };
     ast.set_source(name);
-    let hardware = session.with(|g| !g.rt.backend().simulated())?;
+    let hardware = !session.simulated();
     if opts.auto_release {
         session.set_operator(Box::new(AutoOperator));
     }
     let real_clock = opts.realtime || hardware;
     let paced = !real_clock && opts.pace_speed.is_some();
     let ticker = if real_clock || paced {
-        session.with(move |g| {
+        session.local(move |g| {
             g.timing.jitter_s = Vec::with_capacity(1 << 20);
             g.timing.latency_s = Vec::with_capacity(if hardware { 1 << 20 } else { 0 });
         })?;
@@ -450,16 +463,16 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
         } else {
             (opts.rt.clone().unwrap_or_default(), 1.0)
         };
-        Some(session.spawn_runtime(move |s, rx, snap| realtime_loop(s, rx, snap, &rt, speed))?)
+        let t = session.spawn_runtime(move |s, rx, snap| realtime_loop(s, rx, snap, &rt, speed))?;
+        log_realtime_start(&session)?;
+        Some(t)
     } else {
         None
     };
     let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| engine.run_ast(&ast)));
     let (code, error, reason) = match result {
         Ok(Ok(())) => {
-            let failed = session
-                .with(|g| g.expects.iter().any(|e| !e.passed))
-                .unwrap_or(true);
+            let failed = session.ledger().failures().next().is_some();
             (if failed { 1 } else { 0 }, None, StopReason::Completed)
         }
         Ok(Err(e)) => {
@@ -496,11 +509,7 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
     // the control rate and then ends; in lockstep the ramp is ticked here
     if let Some(t) = ticker {
         let r = reason.clone();
-        let _ = session.with(move |g| {
-            if g.rt.safety().state() == crate::runtime::safety::SafetyState::Normal {
-                g.rt.request_stop(r);
-            }
-        });
+        let _ = session.call(Request::StopIfRunning(r));
         let _ = t.join();
     }
     // the session is local again (the runtime thread returned it, even after a panic)
@@ -582,14 +591,10 @@ pub fn run_test_file(path: &Path, opts: &RunOptions) -> Result<Vec<TestResult>, 
         let (passed, detail) = match r {
             Ok(Ok(_)) => {
                 let fails: Vec<String> = session
-                    .local(|g| {
-                        g.expects
-                            .iter()
-                            .filter(|e| !e.passed)
-                            .map(|e| format!("{}: {}", e.at, e.message))
-                            .collect()
-                    })
-                    .unwrap_or_else(|e| vec![e]);
+                    .ledger()
+                    .failures()
+                    .map(|e| format!("{}: {}", e.at, e.message))
+                    .collect();
                 (fails.is_empty(), fails.join("; "))
             }
             Ok(Err(e)) => {
@@ -646,10 +651,9 @@ pub fn check_script(path: &Path) -> Result<(), String> {
         dir: dir.clone(),
     };
     let r = engine.compile(&src).map_err(|e| render_parse(&e, &sources));
-    let setup = session.local(|g| g.setup.clone());
+    let setup = session.setup().clone();
     shutdown(&session, StopReason::Completed);
     r?;
-    let setup = setup?;
     let mut known = super::check::names_from_signatures(&engine.gen_fn_signatures(true));
     known.extend(super::check::defined_functions(&src));
     // functions of the stdlib modules and of modules beside the script

@@ -1,7 +1,11 @@
-//! A scripted run: the runtime, the lockstep clock the script drives (`wait` runs simulated
-//! ticks as fast as the machine allows), setpoint schedules, rolling statistics, the run
-//! log, marks, parameters and expectations. Scripts reach it only through the host API.
+//! The runtime side of a scripted run: the runtime, the setpoint schedules, rolling
+//! statistics, the loop's timing and what the run's summary needs of the loop (preflights,
+//! peak I²t, every tick when asked). It is driven by the lockstep clock the script runs
+//! (`wait` ticks as fast as the machine allows) or owned by the real-time thread; scripts
+//! reach it only through typed requests ([`super::request`]). The script side of the run —
+//! log, marks, parameters, expectations, reports — is the handle's [`super::ledger::Ledger`].
 
+use super::request::PreflightInputs;
 use super::trajectory::Trajectory;
 use crate::config::setup::Setup;
 use crate::magnetics::FieldModel;
@@ -9,12 +13,11 @@ use crate::runtime::command::{Command, CommandError};
 use crate::runtime::controller::{Controller, LoopConfig, RunParadigm};
 use crate::runtime::driver::Driven;
 use crate::runtime::engine::{Runtime, TickStatus};
-use crate::runtime::preflight::{preflight, start_poses, Pose, Preflight};
+use crate::runtime::preflight::{start_poses, Pose, Preflight};
 use crate::runtime::safety::SafetyConfig;
 use crate::runtime::sample::EventKind;
 use crate::runtime::sample::TickSample;
 use crate::sim::rig::SimOptions;
-use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
@@ -116,17 +119,6 @@ impl History {
 /// Timing of the real-time loop (measured by the runtime's real-time driver).
 pub use crate::runtime::driver::LoopTiming;
 
-/// One expectation's outcome.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Expectation {
-    /// Held.
-    pub passed: bool,
-    /// What was expected (with the values).
-    pub message: String,
-    /// Where (file:line).
-    pub at: String,
-}
-
 /// A scripted run.
 pub struct Session {
     /// The runtime.
@@ -139,15 +131,6 @@ pub struct Session {
     schedules: Vec<Option<(Trajectory, f64)>>,
     /// Rolling history.
     pub history: History,
-    /// Run log lines (`[t] level file:line: message`).
-    pub log: Vec<String>,
-    /// Marks (time, label).
-    pub marks: Vec<(f64, String)>,
-    /// Expectations in order.
-    pub expects: Vec<Expectation>,
-    /// Declared parameters and their values.
-    pub params: BTreeMap<String, String>,
-    overrides: BTreeMap<String, String>,
     /// Set to abort a busy script (first Ctrl-C).
     pub abort: Arc<AtomicBool>,
     /// Set by a second Ctrl-C: currents to zero at once.
@@ -158,8 +141,6 @@ pub struct Session {
     pub stopped: Option<String>,
     /// Every tick, when a CSV or the run's envelope is wanted (≈ 1.7 KB per tick).
     pub rows: Option<Vec<TickSample>>,
-    /// Echo the log to stdout.
-    pub echo: bool,
     /// Energise even when the preflight says the configuration cannot work (`--force`;
     /// matters on backends other than the simulated rig, which only warns).
     pub force: bool,
@@ -172,9 +153,6 @@ pub struct Session {
     pub max_duration_s: f64,
     /// The live view's board (`--tui`): snapshots, events, pause and operator flags.
     pub telemetry: Option<Arc<crate::runtime::telemetry::Telemetry>>,
-    /// What the script reported with `report(#{ name: value })` (numbers, booleans,
-    /// strings; a later report of a name replaces it), in name order.
-    pub reports: BTreeMap<String, serde_json::Value>,
     /// Per tick the largest |actual coil current| (A), when a study wants the run's
     /// percentiles (`emns sweep`); `None`: not kept.
     pub peak_trace_a: Option<Vec<f64>>,
@@ -191,7 +169,6 @@ impl Session {
         ctrl_model: FieldModel,
         true_model: FieldModel,
         seed: u64,
-        overrides: BTreeMap<String, String>,
     ) -> Result<Session, String> {
         let loop_cfg = LoopConfig::new(RunParadigm::Torque, setup.agents.len());
         let opts = SimOptions {
@@ -208,9 +185,7 @@ impl Session {
             SafetyConfig::default(),
         )
         .map_err(|e| e.to_string())?;
-        Ok(Session::with_runtime(
-            setup, ctrl_model, loop_cfg, rt, overrides,
-        ))
+        Ok(Session::with_runtime(setup, ctrl_model, loop_cfg, rt))
     }
 
     /// A session over any runtime (hardware or replay backends, tests).
@@ -219,7 +194,6 @@ impl Session {
         ctrl_model: FieldModel,
         loop_cfg: LoopConfig,
         rt: Runtime,
-        overrides: BTreeMap<String, String>,
     ) -> Session {
         let cap = (60.0 / rt.period_s()) as usize;
         Session {
@@ -229,64 +203,24 @@ impl Session {
             loop_cfg,
             schedules: vec![None; setup.agents.len()],
             history: History::new(cap, setup.agents.len()),
-            log: Vec::new(),
-            marks: Vec::new(),
-            expects: Vec::new(),
-            params: BTreeMap::new(),
-            overrides,
             abort: Arc::new(AtomicBool::new(false)),
             hard_abort: Arc::new(AtomicBool::new(false)),
             timing: LoopTiming::default(),
             stopped: None,
             rows: None,
-            echo: false,
             force: false,
             preflights: Vec::new(),
             peak_thermal: vec![0.0; setup.system.coils.len()],
             max_duration_s: DEFAULT_MAX_DURATION_S,
             telemetry: None,
-            reports: BTreeMap::new(),
             peak_trace_a: None,
         }
     }
 
-    /// Index of an agent by name, or an error listing the names.
-    pub fn agent_index(&self, name: &str) -> Result<usize, String> {
-        self.setup
-            .agents
-            .iter()
-            .position(|a| a.name == name)
-            .ok_or_else(|| {
-                format!(
-                    "unknown agent `{name}` — setup {} has: {}",
-                    self.setup.name,
-                    self.setup
-                        .agents
-                        .iter()
-                        .map(|a| format!("`{}`", a.name))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )
-            })
-    }
-
-    /// Switch paradigm, allocation, saturation or field magnitude (redesigns the controllers;
-    /// integrator values and gravity offsets carry over).
-    pub fn reconfigure(&mut self, cfg: LoopConfig) -> Result<(), String> {
-        let c = Controller::new(&self.setup, self.ctrl_model.clone(), &cfg)
-            .map_err(|e| e.to_string())?;
-        self.install_controller(c, cfg);
-        Ok(())
-    }
-
-    /// What a controller design needs (so a real-time script can design off the runtime
-    /// thread and send only the finished controller).
-    pub fn design_inputs(&self) -> (Setup, FieldModel, LoopConfig) {
-        (
-            self.setup.clone(),
-            self.ctrl_model.clone(),
-            self.loop_cfg.clone(),
-        )
+    /// What a controller design needs besides the setup (so a real-time script designs off
+    /// the runtime thread and sends only the finished controller).
+    pub fn design_inputs(&self) -> (FieldModel, LoopConfig) {
+        (self.ctrl_model.clone(), self.loop_cfg.clone())
     }
 
     /// Swap in a controller designed for `cfg` (integrator values carry over when the
@@ -362,21 +296,10 @@ impl Session {
         }
     }
 
-    /// The preflight of `cfg` at the agents' present poses (the setup's start poses before
-    /// the first measurement), with the limits in force: its lines go to the run log and
-    /// the recording; an infeasible result is a warning on the simulated rig and a refusal
-    /// (an error; nothing is applied) on any other backend unless `force`.
-    pub fn preflight(&mut self, cfg: &LoopConfig) -> Result<(), String> {
-        let (poses, label, limits) = self.preflight_inputs();
-        let p = preflight(&self.setup, &self.ctrl_model, cfg, &limits, &poses, label)
-            .map_err(|e| format!("preflight: {e}"))?;
-        self.apply_preflight(p)
-    }
-
-    /// What a preflight needs from the run: the agents' poses (which: "start" before the
-    /// first measurement, else "present") and the current limits in force. The computation
-    /// itself needs none of the session, so a real-time script does it on its own thread.
-    pub fn preflight_inputs(&self) -> (Vec<Pose>, &'static str, Vec<f64>) {
+    /// What a preflight needs from the run: the agents' poses ("start" before the first
+    /// measurement, else "present") and the current limits in force. The computation itself
+    /// needs none of the session, so the script does it on its own thread.
+    pub fn preflight_inputs(&self) -> PreflightInputs {
         let meas = self.rt.measurement();
         let label = if meas.seq == 0 { "start" } else { "present" };
         let poses: Vec<Pose> = if meas.seq == 0 {
@@ -390,40 +313,26 @@ impl Session {
                 })
                 .collect()
         };
-        (poses, label, self.rt.controller().limits().to_vec())
+        PreflightInputs {
+            poses,
+            label,
+            limits_a: self.rt.controller().limits().to_vec(),
+        }
     }
 
-    /// Log and record a computed preflight; an infeasible one is an error (nothing may be
-    /// applied) on backends other than the simulated rig unless `force`.
-    pub fn apply_preflight(&mut self, p: Preflight) -> Result<(), String> {
-        let lines = p.lines();
-        for l in &lines {
-            self.log_line("info", "preflight", l);
-        }
-        self.rt.emit(EventKind::Preflight, lines.join("\n"));
+    /// Record a computed preflight (the recording's preflight event, the run's list): an
+    /// infeasible one is an error (nothing may be applied) on backends other than the
+    /// simulated rig unless `force`, else its verdict is returned as a warning.
+    pub fn record_preflight(&mut self, p: Preflight) -> Result<Option<String>, String> {
+        self.rt.emit(EventKind::Preflight, p.lines().join("\n"));
         let verdict = p.verdict();
         self.preflights.push(p);
-        if let Some(v) = verdict {
-            if !self.rt.backend().simulated() && !self.force {
-                return Err(format!(
-                    "{v} — refusing to energise the coils on this backend (pass --force to run anyway)"
-                ));
-            }
-            self.log_line("warn", "preflight", &v);
+        match verdict {
+            Some(v) if !self.rt.backend().simulated() && !self.force => Err(format!(
+                "{v} — refusing to energise the coils on this backend (pass --force to run anyway)"
+            )),
+            v => Ok(v),
         }
-        Ok(())
-    }
-
-    /// The preflight of the configuration in force (at the start of a run).
-    pub fn start_preflight(&mut self) -> Result<(), String> {
-        let cfg = self.loop_cfg.clone();
-        self.preflight(&cfg)
-    }
-
-    /// Release agent `k` (the simulated hand lets go; on hardware the operator already has)
-    /// and restart its velocity estimators.
-    pub fn release(&mut self, k: usize) -> Result<(), CommandError> {
-        self.rt.apply(Command::Release { agent: k })
     }
 
     /// Let agent `k` follow a schedule from now on.
@@ -440,60 +349,6 @@ impl Session {
         })?;
         self.schedules[k] = None;
         Ok(())
-    }
-
-    /// A declared parameter: the `--set` override or the default.
-    pub fn param(&mut self, name: &str, default: &str) -> String {
-        let v = self
-            .overrides
-            .get(name)
-            .cloned()
-            .unwrap_or_else(|| default.to_string());
-        self.params.insert(name.to_string(), v.clone());
-        self.rt.emit(EventKind::Param, format!("{name}={v}"));
-        v
-    }
-
-    /// Record an expectation (and log it as pass/FAIL).
-    pub fn record_expectation(&mut self, passed: bool, at: String, message: String) {
-        self.log_line(if passed { "pass" } else { "FAIL" }, &at, &message);
-        self.rt
-            .emit(EventKind::Expect { passed }, format!("{at}: {message}"));
-        self.expects.push(Expectation {
-            passed,
-            message,
-            at,
-        });
-    }
-
-    /// Append to the run log.
-    pub fn log_line(&mut self, level: &str, at: &str, msg: &str) {
-        let line = format!("[{:8.3} s] {level:<5} {at}: {msg}", self.rt.time_s());
-        if self.echo {
-            println!("{line}");
-        }
-        self.log.push(line);
-        if self.rt.wants_events() {
-            let (file, line) = match at.rsplit_once(':') {
-                Some((f, l)) if l.parse::<u32>().is_ok() => (f, l.parse().unwrap_or(0)),
-                _ => (at, 0),
-            };
-            self.rt.emit(
-                EventKind::Log {
-                    level: level.to_string(),
-                    file: file.to_string(),
-                    line,
-                },
-                msg.to_string(),
-            );
-        }
-    }
-
-    /// `report(#{ name: value })` from the script at `at`: kept for the study's table and
-    /// written to the run log.
-    pub fn report(&mut self, at: &str, name: &str, value: serde_json::Value) {
-        self.log_line("info", at, &format!("report: {name} = {value}"));
-        self.reports.insert(name.to_string(), value);
     }
 
     /// Run `duration_s` of ticks (lockstep). Errors when the run stops (safety) or is aborted.

@@ -143,9 +143,10 @@ fn run_experiment_recorded(name: &str, record: Option<PathBuf>) -> Result<Script
     };
     let out = run_script(&path, &opts).map_err(ReportError)?;
     let code = out.exit_code;
+    let ledger = out.session.ledger();
     out.session
         .local(|g| {
-            let passed = g.expects.iter().filter(|e| e.passed).count();
+            let passed = ledger.passed();
             let ticks = g
                 .rows
                 .as_deref()
@@ -158,9 +159,9 @@ fn run_experiment_recorded(name: &str, record: Option<PathBuf>) -> Result<Script
                 .collect();
             Scripted {
                 passed: code == 0,
-                expectations: format!("{passed}/{} expectations", g.expects.len()),
+                expectations: format!("{passed}/{} expectations", ledger.expects.len()),
                 env: Envelope::from_session(g),
-                log: g.log.clone(),
+                log: ledger.log.clone(),
                 ticks,
             }
         })

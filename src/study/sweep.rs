@@ -297,13 +297,14 @@ fn run_script(
     let out = crate::script::runner::run_script(&path, &opts)?;
     row.exit_code = out.exit_code;
     row.message = out.error.clone().unwrap_or_default();
+    let ledger = out.session.ledger();
     out.session.local(|g| {
-        row.expectations = g
+        row.expectations = ledger
             .expects
             .iter()
             .map(|e| (e.at.clone(), e.passed, e.message.clone()))
             .collect();
-        row.reports = g.reports.clone();
+        row.reports = ledger.reports.clone();
         let mut peaks = g.peak_trace_a.take().unwrap_or_default();
         peaks.sort_by(f64::total_cmp);
         row.p98_current_a = super::simrun::percentile_sorted(&peaks, 0.98);

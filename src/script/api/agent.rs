@@ -15,6 +15,7 @@
 use super::{command, num, Shared};
 use crate::control::lqri::IntegratorMode;
 use crate::runtime::command::Command;
+use crate::script::request::{Read, Request, SimChange};
 use crate::script::trajectory::Trajectory;
 use rhai::{Dynamic, Engine, EvalAltResult, Map};
 
@@ -44,55 +45,53 @@ pub fn register(engine: &mut Engine) {
         "name",
         |a: &mut AgentHandle| -> Result<String, Box<EvalAltResult>> {
             let k = a.k;
-            Ok(a.s.with(move |g| g.setup.agents[k].name.clone())?)
+            Ok(a.s.setup().agent_name(k))
         },
     );
     engine.register_fn(
         "to_string",
         |a: &mut AgentHandle| -> Result<String, Box<EvalAltResult>> {
             let k = a.k;
-            Ok(a.s.with(move |g| format!("agent `{}`", g.setup.agents[k].name))?)
+            Ok(format!("agent `{}`", a.s.setup().agent_name(k)))
         },
     );
     engine.register_fn(
         "release",
         |a: &mut AgentHandle| -> Result<(), Box<EvalAltResult>> {
             let k = a.k;
-            let (simulated, name) =
-                a.s.with(move |g| (g.rt.backend().simulated(), g.setup.agents[k].name.clone()))?;
-            if !simulated {
+            if !a.s.simulated() {
+                let name = a.s.setup().agent_name(k);
                 // a person holds the pendulum: ask and wait (the runtime keeps ticking)
                 a.s.confirm_release(&name)?;
             }
             command(&a.s, "agent.release", Command::Release { agent: k })
         },
     );
-    engine.register_fn("hold", |a: &mut AgentHandle| -> Result<(), Box<EvalAltResult>> {
-        let k = a.k;
-        a.s.with(move |g| -> Result<(), Box<EvalAltResult>> {
-            match g.rt.sim_rig() {
-                Some(r) => {
-                    r.hold(k);
-                    Ok(())
-                }
-                None => Err("agent.hold(): only the simulated hand can take a pendulum back; on hardware ask the operator".into()),
-            }
-        })?
-    });
+    engine.register_fn(
+        "hold",
+        |a: &mut AgentHandle| -> Result<(), Box<EvalAltResult>> {
+            let k = a.k;
+            a.s.call(Request::Sim(SimChange::Hold(k)))?.done()?;
+            Ok(())
+        },
+    );
     engine.register_fn("setpoint", |a: &mut AgentHandle, alpha: Dynamic, beta: Dynamic| -> Result<(), Box<EvalAltResult>> {
         let (x, y) = (num(&alpha, "setpoint(alpha, …) in rad")?, num(&beta, "setpoint(…, beta) in rad")?);
         if x.abs() > 0.35 || y.abs() > 0.35 {
             return Err(format!("setpoint({x:.3}, {y:.3}): more than 20° from upright — setpoints are in radians, use deg(…)").into());
         }
         let k = a.k;
-        a.s.with(move |g| g.setpoint(k, x, y))?
+        let target_rad = [x, y];
+        a.s.call(Request::Setpoint { agent: k, target_rad })?
+            .done()
+            .map(|_| ())
             .map_err(|e| format!("agent.setpoint: {e}").into())
     });
     engine.register_fn("track", |a: &mut AgentHandle, t: Dynamic| -> Result<(), Box<EvalAltResult>> {
         let tn = t.type_name().to_string();
         let tr = t.try_cast::<Trajectory>().ok_or_else(|| -> Box<EvalAltResult> { format!("agent.track(…): expected a trajectory (from traj.circle(…), traj.step(…), …), found {tn}").into() })?;
         let k = a.k;
-        a.s.with(move |g| g.track(k, tr))?;
+        a.s.call(Request::Track { agent: k, trajectory: tr })?.done()?;
         Ok(())
     });
     engine.register_fn(
@@ -103,10 +102,11 @@ pub fn register(engine: &mut Engine) {
                 return Err(format!("stats({w}): the window must be a positive number of seconds (the last w seconds are summarised)").into());
             }
             let k = a.k;
-            let ((rms, mx, imax, ip98), (n2, sh, frac)) = a.s.with(move |g| {
-                let n = (w / g.rt.period_s()).round().max(1.0) as usize;
-                (g.history.stats(k, n), g.history.norm_stats(n))
-            })?;
+            let st = a
+                .s
+                .call(Request::Read(Read::Stats { agent: k, window_s: w }))?
+                .stats()?;
+            let (rms, mx) = (st.rms, st.max);
             let mut m = Map::new();
             for (i, name) in ["alpha", "beta", "phi", "theta", "u_alpha", "u_beta"]
                 .iter()
@@ -115,11 +115,11 @@ pub fn register(engine: &mut Engine) {
                 m.insert(format!("{name}_rms").into(), Dynamic::from_float(rms[i]));
                 m.insert(format!("{name}_max").into(), Dynamic::from_float(mx[i]));
             }
-            m.insert("norm2_rms_a".into(), Dynamic::from_float(n2));
-            m.insert("shadow_norm2_rms_a".into(), Dynamic::from_float(sh));
-            m.insert("shadow_ge_fraction".into(), Dynamic::from_float(frac));
-            m.insert("current_max_a".into(), Dynamic::from_float(imax));
-            m.insert("current_p98_a".into(), Dynamic::from_float(ip98));
+            m.insert("norm2_rms_a".into(), Dynamic::from_float(st.norm_rms_a));
+            m.insert("shadow_norm2_rms_a".into(), Dynamic::from_float(st.shadow_norm_rms_a));
+            m.insert("shadow_ge_fraction".into(), Dynamic::from_float(st.shadow_ge_fraction));
+            m.insert("current_max_a".into(), Dynamic::from_float(st.current_max_a));
+            m.insert("current_p98_a".into(), Dynamic::from_float(st.current_p98_a));
             Ok(m)
         },
     );
@@ -127,7 +127,7 @@ pub fn register(engine: &mut Engine) {
         "angles",
         |a: &mut AgentHandle| -> Result<Map, Box<EvalAltResult>> {
             let k = a.k;
-            let m = a.s.with(move |g| g.rt.measurement().angles_rad[k])?;
+            let m = a.s.call(Request::Read(Read::Angles(k)))?.angles()?;
             let mut out = Map::new();
             for (i, name) in ["alpha", "beta", "phi", "theta"].iter().enumerate() {
                 out.insert((*name).into(), Dynamic::from_float(m[i]));
@@ -155,10 +155,7 @@ pub fn register(engine: &mut Engine) {
         "gravity_offset",
         |a: &mut AgentHandle| -> Result<Map, Box<EvalAltResult>> {
             let k = a.k;
-            let (x, y) = a.s.with(move |g| {
-                let c = &g.rt.controller().controllers[k];
-                (c.alpha.offset_rad, c.beta.offset_rad)
-            })?;
+            let [x, y] = a.s.call(Request::Read(Read::GravityOffset(k)))?.pair()?;
             let mut m = Map::new();
             m.insert("alpha".into(), Dynamic::from_float(x));
             m.insert("beta".into(), Dynamic::from_float(y));
@@ -189,10 +186,7 @@ pub fn register(engine: &mut Engine) {
         "value",
         |h: &mut IntegratorHandle| -> Result<Map, Box<EvalAltResult>> {
             let k = h.k;
-            let (x, y) = h.s.with(move |g| {
-                let c = &g.rt.controller().controllers[k];
-                (c.alpha.integrator_value(), c.beta.integrator_value())
-            })?;
+            let [x, y] = h.s.call(Request::Read(Read::Integrator(k)))?.pair()?;
             let mut m = Map::new();
             m.insert("alpha".into(), Dynamic::from_float(x));
             m.insert("beta".into(), Dynamic::from_float(y));
@@ -229,9 +223,9 @@ pub fn register(engine: &mut Engine) {
         "is_enabled",
         |h: &mut IntegratorHandle| -> Result<bool, Box<EvalAltResult>> {
             let k = h.k;
-            Ok(h.s.with(move |g| {
-                g.rt.controller().controllers[k].alpha.mode == IntegratorMode::Enabled
-            })?)
+            Ok(h.s
+                .call(Request::Read(Read::IntegratorEnabled(k)))?
+                .flag()?)
         },
     );
 }

@@ -1,7 +1,8 @@
 //! The Rhai host API (ARCHITECTURE §5), one file per script namespace. Natives take every number
 //! as integer or float; errors name what was wrong and the fix; the runtime is reached
-//! only through the script's [`Handle`] (direct calls in lockstep, jobs over the bounded
-//! command channel in real time), so every call moves owned values into a `'static` job.
+//! only through the script's [`Handle`]: typed requests ([`crate::script::request`]) served
+//! directly in lockstep and over the bounded command channel in real time; names, the setup
+//! and the run log are the handle's own (the script side, no round trip).
 
 pub mod agent;
 pub mod rig;
@@ -40,7 +41,9 @@ pub fn command(
     what: &'static str,
     cmd: crate::runtime::command::Command,
 ) -> Result<(), Box<EvalAltResult>> {
-    s.with(move |g| g.rt.apply(cmd))?
+    s.call(crate::script::request::Request::Apply(cmd))?
+        .done()
+        .map(|_| ())
         .map_err(|e| format!("{what}: {e}").into())
 }
 

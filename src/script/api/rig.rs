@@ -18,6 +18,7 @@ use crate::allocation::{SaturationPolicy, STRATEGY_NAMES};
 use crate::runtime::command::Command;
 use crate::runtime::controller::Controller;
 use crate::runtime::controller::RunParadigm;
+use crate::script::request::{PreflightInputs, Read, Request};
 use rhai::{Array, Dynamic, Engine, EvalAltResult, Map};
 
 /// The rig handle.
@@ -34,14 +35,14 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         "agent",
         |r: &mut RigHandle, name: &str| -> Result<AgentHandle, Box<EvalAltResult>> {
             let name = name.to_string();
-            let k = r.s.with(move |g| g.agent_index(&name))??;
+            let k = r.s.agent_index(&name)?;
             Ok(AgentHandle { s: r.s.clone(), k })
         },
     );
     engine.register_fn(
         "agents",
         |r: &mut RigHandle| -> Result<Array, Box<EvalAltResult>> {
-            let n = r.s.with(|g| g.setup.agents.len())?;
+            let n = r.s.setup().agents.len();
             Ok((0..n)
                 .map(|k| Dynamic::from(AgentHandle { s: r.s.clone(), k }))
                 .collect())
@@ -49,28 +50,27 @@ pub fn register(engine: &mut Engine, session: &Shared) {
     );
     engine.register_fn(
         "time",
-        |r: &mut RigHandle| -> Result<f64, Box<EvalAltResult>> { Ok(r.s.with(|g| g.rt.time_s())?) },
+        |r: &mut RigHandle| -> Result<f64, Box<EvalAltResult>> { Ok(r.s.time_s()?) },
     );
     engine.register_fn(
         "period",
-        |r: &mut RigHandle| -> Result<f64, Box<EvalAltResult>> {
-            Ok(r.s.with(|g| g.rt.period_s())?)
-        },
+        |r: &mut RigHandle| -> Result<f64, Box<EvalAltResult>> { Ok(r.s.clock(None)?.1) },
     );
     engine.register_fn(
         "setup_name",
-        |r: &mut RigHandle| -> Result<String, Box<EvalAltResult>> {
-            Ok(r.s.with(|g| g.setup.name.clone())?)
-        },
+        |r: &mut RigHandle| -> Result<String, Box<EvalAltResult>> { Ok(r.s.setup().name.clone()) },
     );
     engine.register_fn(
         "calibration_hash",
         |r: &mut RigHandle| -> Result<String, Box<EvalAltResult>> {
-            Ok(r.s.with(|g| crate::magnetics::field_model::model_hash(&g.setup.system.field))?)
+            Ok(crate::magnetics::field_model::model_hash(
+                &r.s.setup().system.field,
+            ))
         },
     );
     engine.register_fn("control", |r: &mut RigHandle, m: Map| -> Result<(), Box<EvalAltResult>> {
-        let (setup, model, mut cfg) = r.s.with(|g| g.design_inputs())?;
+        let setup = r.s.setup().clone();
+        let (model, mut cfg) = r.s.call(Request::Read(Read::Design))?.design()?;
         for k in m.keys() {
             if !["paradigm", "allocation", "saturation", "field_t", "q", "r"].contains(&k.as_str()) {
                 return Err(format!("rig.control: unknown key `{k}` — keys: paradigm, allocation, saturation, field_t, q, r").into());
@@ -134,7 +134,8 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         let c = Controller::new(&setup, model, &cfg).map_err(|e| format!("rig.control: {e}"))?;
         // preflight before the new configuration is applied (computed here, like the
         // design; only logging and the swap run in the session): refused = nothing changes
-        let (poses, label, limits) = r.s.with(|g| g.preflight_inputs())?;
+        let PreflightInputs { poses, label, limits_a: limits } =
+            r.s.call(Request::Read(Read::PreflightInputs))?.preflight_inputs()?;
         // a field magnitude no current within the limits can produce is an error here: the
         // triangle bound |b| ≤ Σ_k |b_k(p)| I_max,k at each agent's magnet
         if let RunParadigm::Field(b) = cfg.paradigm {
@@ -156,16 +157,11 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         }
         let pre = crate::runtime::preflight::preflight(&setup, &c_model, &cfg, &limits, &poses, label)
             .map_err(|e| format!("rig.control: preflight: {e}"))?;
-        r.s.with(move |g| -> Result<(), String> {
-            g.apply_preflight(pre)?;
-            g.install_controller(c, cfg);
-            Ok(())
-        })?
-        .map_err(|e| format!("rig.control: {e}"))?;
+        r.s.control(pre, c, cfg).map_err(|e| format!("rig.control: {e}"))?;
         Ok(())
     });
     engine.register_fn("limits", |r: &mut RigHandle, m: Map| -> Result<(), Box<EvalAltResult>> {
-        let n = r.s.with(|g| g.setup.system.coils.len())?;
+        let n = r.s.setup().system.coils.len();
         for k in m.keys() {
             if k.as_str() != "max_current_a" {
                 return Err(format!("rig.limits: unknown key `{k}` — use max_current_a (a number or one per coil)").into());
@@ -180,11 +176,9 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         } else {
             vec![num(v, "rig.limits: max_current_a")?; n]
         };
-        r.s.with(move |g| {
-            let r = g.rt.apply(Command::TightenLimits { limits_a: lim });
-            g.publish_config();
-            r
-        })?
+        r.s.call(Request::TightenLimits(lim))?
+            .done()
+            .map(|_| ())
             .map_err(|e| format!("rig.limits: {e}").into())
     });
     engine.register_fn(
@@ -203,7 +197,7 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         },
     );
     engine.register_fn("sim", |r: &mut RigHandle| -> Result<SimHandle, Box<EvalAltResult>> {
-        if !r.s.with(|g| g.rt.backend().simulated())? {
+        if !r.s.simulated() {
             return Err("rig.sim(): simulation-only controls are not available on this backend (hardware or replay) — remove the call or guard it".into());
         }
         Ok(SimHandle { s: r.s.clone() })

@@ -12,7 +12,7 @@
 
 use super::agent::AgentHandle;
 use super::{num, Shared};
-use crate::sim::rig::{PivotMove, Push};
+use crate::script::request::{Read, Request, SimChange};
 use rhai::{Array, Dynamic, Engine, EvalAltResult, Map};
 
 /// Simulation controls.
@@ -21,12 +21,9 @@ pub struct SimHandle {
     pub(crate) s: Shared,
 }
 
-fn with_rig<T: Send + 'static>(
-    h: &SimHandle,
-    f: impl FnOnce(&mut crate::sim::rig::Rig) -> T + Send + 'static,
-) -> Result<T, Box<EvalAltResult>> {
-    h.s.with(move |g| g.rt.sim_rig().map(f))?
-        .ok_or_else(|| "rig.sim(): not a simulated rig".into())
+fn change(h: &SimHandle, c: SimChange) -> Result<(), Box<EvalAltResult>> {
+    h.s.call(Request::Sim(c))?.done()?;
+    Ok(())
 }
 
 pub fn register(engine: &mut Engine) {
@@ -44,15 +41,14 @@ pub fn register(engine: &mut Engine) {
                 num(&ty, "sim.push(…, tau_y, …) N·m")?,
                 num(&dur, "sim.push(…, duration_s)")?,
             );
-            with_rig(h, move |r| {
-                let t = r.time_s();
-                r.add_push(Push {
+            change(
+                h,
+                SimChange::Push {
                     agent: a.k,
-                    t_s: t,
                     torque_body_nm: [tx, ty],
                     duration_s: d,
-                })
-            })
+                },
+            )
         },
     );
     engine.register_fn(
@@ -74,15 +70,14 @@ pub fn register(engine: &mut Engine) {
             if v <= 0.0 {
                 return Err("sim.move_pivot: speed must be positive (m/s)".into());
             }
-            with_rig(h, move |r| {
-                let t = r.time_s();
-                r.add_pivot_move(PivotMove {
+            change(
+                h,
+                SimChange::MovePivot {
                     agent: a.k,
                     target_m: p,
                     speed_m_s: v,
-                    start_s: t,
-                })
-            })
+                },
+            )
         },
     );
     engine.register_fn(
@@ -92,20 +87,20 @@ pub fn register(engine: &mut Engine) {
                 num(&a, "sim.tilt_mocap(about_y, …) rad")?,
                 num(&b, "sim.tilt_mocap(…, about_x) rad")?,
             );
-            with_rig(h, move |r| r.set_mocap_tilt([x, y]))
+            change(h, SimChange::TiltMocap([x, y]))
         },
     );
     engine.register_fn(
         "noise",
         |h: &mut SimHandle, s: Dynamic| -> Result<(), Box<EvalAltResult>> {
             let s = num(&s, "sim.noise(sigma_rad)")?;
-            with_rig(h, move |r| r.set_noise(s))
+            change(h, SimChange::Noise(s))
         },
     );
     engine.register_fn(
         "true_angles",
         |h: &mut SimHandle, a: AgentHandle| -> Result<Map, Box<EvalAltResult>> {
-            let q = with_rig(h, move |r| r.true_angles(a.k))?;
+            let q = h.s.call(Request::Read(Read::TrueAngles(a.k)))?.angles()?;
             let mut m = Map::new();
             for (i, n) in ["alpha", "beta", "phi", "theta"].iter().enumerate() {
                 m.insert((*n).into(), Dynamic::from_float(q[i]));
@@ -116,7 +111,7 @@ pub fn register(engine: &mut Engine) {
     engine.register_fn(
         "pivot",
         |h: &mut SimHandle, a: AgentHandle| -> Result<Array, Box<EvalAltResult>> {
-            let p = with_rig(h, move |r| r.pivot(a.k))?;
+            let p = h.s.call(Request::Read(Read::Pivot(a.k)))?.triple()?;
             Ok(vec![
                 Dynamic::from_float(p[0]),
                 Dynamic::from_float(p[1]),

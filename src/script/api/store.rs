@@ -20,17 +20,9 @@ pub fn register(engine: &mut Engine, session: &Shared) {
                 )
                 .into());
             }
-            let (setup_name, agents, field_hash) = s.with(|g| {
-                (
-                    g.setup.name.clone(),
-                    g.setup
-                        .agents
-                        .iter()
-                        .map(|a| a.name.clone())
-                        .collect::<Vec<_>>(),
-                    model_hash(&g.setup.system.field),
-                )
-            })?;
+            let setup = s.setup();
+            let (setup_name, field_hash) = (setup.name.clone(), model_hash(&setup.system.field));
+            let agents: Vec<String> = setup.agents.iter().map(|a| a.name.clone()).collect();
             let mut vals = std::collections::BTreeMap::new();
             for (agent, v) in values {
                 if !agents.iter().any(|a| a == agent.as_str()) {
@@ -73,8 +65,8 @@ pub fn register(engine: &mut Engine, session: &Shared) {
     engine.register_fn(
         "store_load",
         move |kind: &str, name: &str, force: bool| -> Result<Map, Box<EvalAltResult>> {
-            let (setup_name, field_hash) =
-                s.with(|g| (g.setup.name.clone(), model_hash(&g.setup.system.field)))?;
+            let setup = s.setup();
+            let (setup_name, field_hash) = (setup.name.clone(), model_hash(&setup.system.field));
             let rec = load(kind, name, &setup_name, &field_hash, force)?;
             let mut m = Map::new();
             for (agent, v) in rec.values {

@@ -68,10 +68,7 @@ pub fn register(engine: &mut Engine, session: &Shared) {
                 )
                 .into());
             }
-            let (now, max) = s.with(move |g| {
-                g.note_script_at(&here);
-                (g.rt.time_s(), g.max_duration_s)
-            })?;
+            let (now, _, max) = s.clock(Some(here))?;
             if now + secs > max {
                 let shown = if secs < 1e6 {
                     format!("{secs}")
@@ -95,10 +92,7 @@ pub fn register(engine: &mut Engine, session: &Shared) {
               -> Result<bool, Box<EvalAltResult>> {
             let t = num(&timeout, "wait_until(condition, timeout_s)")?;
             let here = super::at(&ctx);
-            let (t0, dt, max) = s.with(move |g| {
-                g.note_script_at(&here);
-                (g.rt.time_s(), g.rt.period_s(), g.max_duration_s)
-            })?;
+            let (t0, dt, max) = s.clock(Some(here))?;
             if t < 0.0 || t0 + t > max {
                 return Err(format!(
                     "wait_until(…, {t}): the timeout must be ≥ 0 and end within the run's maximum duration of {max} s (raise it with --max-duration S)"
@@ -114,7 +108,7 @@ pub fn register(engine: &mut Engine, session: &Shared) {
                 if ok {
                     return Ok(true);
                 }
-                if s.with(|g| g.rt.time_s())? - t0 >= t - 0.5 * dt {
+                if s.time_s()? - t0 >= t - 0.5 * dt {
                     return Ok(false);
                 }
                 crate::script::handle::wait_for(&s, dt)
@@ -125,23 +119,14 @@ pub fn register(engine: &mut Engine, session: &Shared) {
     let s = session.clone();
     engine.register_fn(
         "mark",
-        move |label: &str| -> Result<(), Box<EvalAltResult>> {
-            let label = label.to_string();
-            s.with(move |g| {
-                let t = g.rt.time_s();
-                g.rt.emit(crate::runtime::sample::EventKind::Mark, label.clone());
-                g.marks.push((t, label));
-            })?;
-            Ok(())
-        },
+        move |label: &str| -> Result<(), Box<EvalAltResult>> { Ok(s.mark(label.to_string())?) },
     );
     let s = session.clone();
     engine.register_fn(
         "param",
         move |name: &str, default: Dynamic| -> Result<Dynamic, Box<EvalAltResult>> {
             let def = default.to_string();
-            let (n, d) = (name.to_string(), def.clone());
-            let v = s.with(move |g| g.param(&n, &d))?;
+            let v = s.param(name, &def)?;
             if default.is_float() || default.is_int() {
                 v.trim()
                     .parse::<f64>()
@@ -165,7 +150,7 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         "expect",
         move |ctx: NativeCallContext, cond: bool, msg: &str| -> Result<bool, Box<EvalAltResult>> {
             let (at, msg) = (at(&ctx), msg.to_string());
-            s.with(move |g| g.record_expectation(cond, at, msg))?;
+            s.expect(cond, at, msg)?;
             Ok(cond)
         },
     );
@@ -179,11 +164,9 @@ pub fn register(engine: &mut Engine, session: &Shared) {
             for (k, v) in m {
                 values.push((k.to_string(), report_value(&k, &v)?));
             }
-            s.with(move |g| {
-                for (k, v) in values {
-                    g.report(&here, &k, v);
-                }
-            })?;
+            for (k, v) in values {
+                s.report(&here, &k, v)?;
+            }
             Ok(())
         },
     );
@@ -200,7 +183,7 @@ pub fn register(engine: &mut Engine, session: &Shared) {
             let ok = v < b;
             let msg = format!("{label}: {v:.6} < {b:.6}");
             let at = at(&ctx);
-            s.with(move |g| g.record_expectation(ok, at, msg))?;
+            s.expect(ok, at, msg)?;
             Ok(ok)
         },
     );
@@ -226,7 +209,7 @@ pub fn register(engine: &mut Engine, session: &Shared) {
                 }
             };
             let at = at(&ctx);
-            s.with(move |g| g.record_expectation(ok, at, msg))?;
+            s.expect(ok, at, msg)?;
             Ok(ok)
         },
     );
@@ -256,7 +239,7 @@ pub fn register(engine: &mut Engine, session: &Shared) {
                 .into());
             }
             let (level, at, msg) = (level.to_string(), at(&ctx), msg.to_string());
-            s.with(move |g| g.log_line(&level, &at, &msg))?;
+            s.log(&level, &at, &msg)?;
             Ok(())
         },
     );
@@ -271,7 +254,7 @@ pub fn register_print(engine: &mut Engine, session: &Shared) {
         text: String,
     ) -> Result<rhai::ImmutableString, Box<EvalAltResult>> {
         let at = at(ctx);
-        s.with(move |g| g.log_line("print", &at, &text))?;
+        s.log("print", &at, &text)?;
         Ok(rhai::ImmutableString::new())
     }
     let s = session.clone();
