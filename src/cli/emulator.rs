@@ -72,9 +72,10 @@ fn addr(s: &str, what: &str) -> Result<SocketAddr, CliError> {
 pub fn run_cmd(a: EmulatorArgs) -> Result<(), CliError> {
     let setup = find_setup(&a.setup).map_err(|e| CliError::input(e.to_string()))?;
     // the rig's truth: --calibration, else the setup system's field
-    let true_model = crate::config::models::run_models(&setup, a.calibration.as_deref(), None)
-        .map_err(CliError::input)?
-        .controller;
+    let true_model =
+        crate::runtime::plan::RunPlan::load(setup.clone(), None, a.calibration.as_deref(), None)
+            .map_err(CliError::input)?
+            .true_model;
     if !(a.physics_hz.is_finite() && (100.0..=20_000.0).contains(&a.physics_hz)) {
         return Err(CliError::input("--physics-hz: between 100 and 20000"));
     }

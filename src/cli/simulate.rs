@@ -9,6 +9,7 @@ use crate::allocation::SaturationPolicy;
 use crate::config::setup::find_setup;
 use crate::config::setup::Setup;
 use crate::runtime::controller::{LoopConfig, RunParadigm};
+use crate::runtime::plan::RunPlan;
 use crate::runtime::sample::TickSample;
 use crate::sim::rig::{PivotMove, Push, SimOptions};
 use crate::study::simrun::SimRun;
@@ -124,13 +125,14 @@ fn agent_index(setup: &Setup, name: &str) -> Result<usize, CliError> {
 /// `emns reproduce` run too).
 pub fn plan(a: &SimulateArgs) -> Result<SimRun, CliError> {
     let setup = find_setup(&a.setup)?;
-    let models = crate::config::models::run_models(
-        &setup,
+    let mut plan = RunPlan::load(
+        setup,
         a.calibration.as_deref(),
         a.true_calibration.as_deref(),
+        None,
     )
     .map_err(CliError::input)?;
-    let (ctrl_model, true_model) = (models.controller, models.truth);
+    let setup = &plan.setup;
     if !(a.duration.is_finite() && a.duration > 0.0 && a.duration <= 3600.0) {
         return Err(CliError::input(format!(
             "--duration {}: give 0 < S ≤ 3600 seconds",
@@ -189,7 +191,7 @@ pub fn plan(a: &SimulateArgs) -> Result<SimRun, CliError> {
         let tau = floats(parts[2], 2, "--push τx,τy")?;
         let dur = floats(parts[3], 1, "--push dur")?[0];
         pushes.push(Push {
-            agent: agent_index(&setup, parts[0])?,
+            agent: agent_index(setup, parts[0])?,
             t_s: t,
             torque_body_nm: [tau[0], tau[1]],
             duration_s: dur,
@@ -203,7 +205,7 @@ pub fn plan(a: &SimulateArgs) -> Result<SimRun, CliError> {
                 "--move-pivot {m:?}: expected agent:x,y,z:speed"
             )));
         }
-        let k = agent_index(&setup, parts[0])?;
+        let k = agent_index(setup, parts[0])?;
         let target = floats(parts[1], 3, "--move-pivot x,y,z")?;
         let speed = floats(parts[2], 1, "--move-pivot speed")?[0];
         if speed <= 0.0 {
@@ -218,7 +220,7 @@ pub fn plan(a: &SimulateArgs) -> Result<SimRun, CliError> {
             start_s: release[k] + 2.0,
         });
     }
-    let opts = SimOptions {
+    plan.sim = SimOptions {
         seed: a.seed,
         mocap_latency_s: a.latency_s,
         noise_rad: a.noise_rad,
@@ -245,12 +247,9 @@ pub fn plan(a: &SimulateArgs) -> Result<SimRun, CliError> {
     let judge_from_s = a
         .judge_from
         .unwrap_or(release.iter().cloned().fold(0.0, f64::max) + 4.5);
+    plan.cfg = cfg;
     Ok(SimRun {
-        setup,
-        controller_model: ctrl_model,
-        true_model,
-        cfg,
-        opts,
+        plan,
         duration_s: a.duration,
         judge_from_s,
     })

@@ -11,6 +11,7 @@ pub mod channels;
 pub mod csv;
 pub mod decimate;
 pub mod encode;
+pub mod events;
 pub mod fields;
 pub mod index;
 pub mod inspect;

@@ -10,12 +10,13 @@
 //! allocations) is done by the caller off the runtime thread, so a request carries only the
 //! finished result.
 
+pub use super::session::PreflightInputs;
 use super::session::Session;
 use super::trajectory::Trajectory;
 use crate::magnetics::FieldModel;
 use crate::runtime::command::Command;
 use crate::runtime::controller::{Controller, LoopConfig};
-use crate::runtime::preflight::{Pose, Preflight};
+use crate::runtime::preflight::Preflight;
 use crate::runtime::safety::{SafetyState, StopReason};
 use crate::runtime::sample::EventKind;
 use crate::sim::rig::{PivotMove, Push};
@@ -145,16 +146,6 @@ pub struct AgentStats {
     pub shadow_norm_rms_a: f64,
     /// Fraction of ticks where the shadow needs at least the main strategy's ‖i‖₂.
     pub shadow_ge_fraction: f64,
-}
-
-/// What a preflight needs from the run.
-pub struct PreflightInputs {
-    /// The agents' poses.
-    pub poses: Vec<Pose>,
-    /// Which poses: "start" before the first measurement, else "present".
-    pub label: &'static str,
-    /// The current limits in force (A per coil).
-    pub limits_a: Vec<f64>,
 }
 
 /// The answer to one request.

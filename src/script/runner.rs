@@ -11,6 +11,7 @@ use super::session::{LoopTiming, Session};
 use crate::config::setup::find_setup;
 use crate::runtime::driver::{Driven, RealtimeDriven};
 use crate::runtime::engine::{Runtime, TickStatus};
+use crate::runtime::plan::RunPlan;
 use crate::runtime::safety::StopReason;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -299,32 +300,23 @@ pub fn new_session(src: &str, path: &Path, opts: &RunOptions) -> Result<Shared, 
         }
         _ => e.to_string(),
     })?;
-    let models = crate::config::models::run_models(
-        &setup,
+    // the plan is checked (calibrations against the setup's coils) before a backend connects
+    let mut plan = RunPlan::load(
+        setup,
         opts.calibration.as_deref(),
         opts.true_calibration.as_deref(),
+        opts.true_perturbation.as_ref(),
     )?;
-    let ctrl = models.controller;
-    let truth = match &opts.true_perturbation {
-        Some(p) => p.apply(&models.truth),
-        None => models.truth,
-    };
     let hardware = match &opts.backend {
-        Some(f) => (f.0)(&setup)?,
+        Some(f) => (f.0)(&plan.setup)?,
         None => None,
     };
     let mut s = match hardware {
-        None => Session::new_sim(&setup, ctrl, truth, opts.seed)?,
+        None => Session::from_plan(plan, opts.seed)?,
         Some((backend, safety)) => {
-            let cfg = crate::runtime::controller::LoopConfig::new(
-                crate::runtime::controller::RunParadigm::Torque,
-                setup.agents.len(),
-            );
-            let controller =
-                crate::runtime::controller::Controller::new(&setup, ctrl.clone(), &cfg)
-                    .map_err(|e| e.to_string())?;
-            let rt = crate::runtime::engine::Runtime::new(&setup, backend, controller, safety);
-            Session::with_runtime(&setup, ctrl, cfg, rt)
+            plan.safety = safety;
+            let rt = plan.runtime_on(backend).map_err(|e| e.to_string())?;
+            Session::with_runtime(&plan.setup, plan.controller_model, plan.cfg, rt)
         }
     };
     s.force = opts.force;

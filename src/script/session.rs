@@ -5,7 +5,6 @@
 //! reach it only through typed requests ([`super::request`]). The script side of the run —
 //! log, marks, parameters, expectations, reports — is the handle's [`super::ledger::Ledger`].
 
-use super::request::PreflightInputs;
 use super::trajectory::Trajectory;
 use crate::config::setup::Setup;
 use crate::magnetics::FieldModel;
@@ -13,11 +12,10 @@ use crate::runtime::command::{Command, CommandError};
 use crate::runtime::controller::{Controller, LoopConfig, RunParadigm};
 use crate::runtime::driver::Driven;
 use crate::runtime::engine::{Runtime, TickStatus};
+use crate::runtime::plan::RunPlan;
 use crate::runtime::preflight::{start_poses, Pose, Preflight};
-use crate::runtime::safety::SafetyConfig;
 use crate::runtime::sample::EventKind;
 use crate::runtime::sample::TickSample;
-use crate::sim::rig::SimOptions;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
@@ -119,6 +117,16 @@ impl History {
 /// Timing of the real-time loop (measured by the runtime's real-time driver).
 pub use crate::runtime::driver::LoopTiming;
 
+/// What a preflight needs from the run.
+pub struct PreflightInputs {
+    /// The agents' poses.
+    pub poses: Vec<Pose>,
+    /// Which poses: "start" before the first measurement, else "present".
+    pub label: &'static str,
+    /// The current limits in force (A per coil).
+    pub limits_a: Vec<f64>,
+}
+
 /// A scripted run.
 pub struct Session {
     /// The runtime.
@@ -170,22 +178,25 @@ impl Session {
         true_model: FieldModel,
         seed: u64,
     ) -> Result<Session, String> {
-        let loop_cfg = LoopConfig::new(RunParadigm::Torque, setup.agents.len());
-        let opts = SimOptions {
+        Session::from_plan(
+            RunPlan::with_models(setup.clone(), ctrl_model, true_model),
             seed,
-            release_at_s: vec![f64::INFINITY; setup.agents.len()],
-            ..SimOptions::default()
-        };
-        let rt = Runtime::new_sim(
-            setup,
-            ctrl_model.clone(),
-            true_model,
-            &loop_cfg,
-            opts,
-            SafetyConfig::default(),
         )
-        .map_err(|e| e.to_string())?;
-        Ok(Session::with_runtime(setup, ctrl_model, loop_cfg, rt))
+    }
+
+    /// A lockstep session on the simulated rig of `plan` (its configuration and models),
+    /// with the rig's random streams seeded by `seed` and every agent in the hand until
+    /// the script releases it.
+    pub fn from_plan(mut plan: RunPlan, seed: u64) -> Result<Session, String> {
+        plan.sim.seed = seed;
+        plan.sim.release_at_s = vec![f64::INFINITY; plan.setup.agents.len()];
+        let rt = plan.simulated_runtime().map_err(|e| e.to_string())?;
+        Ok(Session::with_runtime(
+            &plan.setup,
+            plan.controller_model,
+            plan.cfg,
+            rt,
+        ))
     }
 
     /// A session over any runtime (hardware or replay backends, tests).

@@ -15,7 +15,7 @@ use crate::magnetics::dipole::dipole_pair_force_torque;
 use crate::magnetics::FieldModel;
 use crate::plant::kinematics::jacobian_tilde;
 use crate::runtime::controller::{LoopConfig, RunParadigm};
-use crate::sim::rig::SimOptions;
+use crate::runtime::plan::RunPlan;
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
@@ -231,18 +231,14 @@ pub fn single_agent_run(
     judge_from_s: f64,
 ) -> Result<ComparedRun, String> {
     let n = setup.agents.len();
+    let mut plan = RunPlan::new(setup.clone());
+    plan.cfg = LoopConfig {
+        integrator_until_s: Some(f64::INFINITY),
+        ..LoopConfig::new(paradigm, n)
+    };
+    plan.sim.release_at_s = vec![0.5; n];
     let run = SimRun {
-        cfg: LoopConfig {
-            integrator_until_s: Some(f64::INFINITY),
-            ..LoopConfig::new(paradigm, n)
-        },
-        opts: SimOptions {
-            release_at_s: vec![0.5; n],
-            ..SimOptions::default()
-        },
-        controller_model: setup.system.field.clone(),
-        true_model: setup.system.field.clone(),
-        setup: setup.clone(),
+        plan,
         duration_s,
         judge_from_s,
     };

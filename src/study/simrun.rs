@@ -6,26 +6,17 @@
 //! judging window max |φ|, |θ| < 2° and max |α|, |β| < 10°.
 
 use crate::config::setup::Setup;
-use crate::magnetics::FieldModel;
-use crate::runtime::controller::{LoopConfig, LoopError};
+use crate::runtime::controller::LoopError;
 use crate::runtime::engine::{Runtime, TickStatus};
-use crate::runtime::safety::{SafetyConfig, StopReason};
+use crate::runtime::plan::RunPlan;
+use crate::runtime::safety::StopReason;
 use crate::runtime::sample::TickSample;
-use crate::sim::rig::SimOptions;
 
-/// What to run.
+/// What to run: a run plan on the simulated rig, how long, and from when it is judged.
 #[derive(Clone, Debug)]
 pub struct SimRun {
-    /// The rig.
-    pub setup: Setup,
-    /// The controller's field model.
-    pub controller_model: FieldModel,
-    /// The rig's true field model.
-    pub true_model: FieldModel,
-    /// Controller configuration.
-    pub cfg: LoopConfig,
-    /// Simulated-rig options.
-    pub opts: SimOptions,
+    /// The run (setup, models, loop configuration, the simulated rig's options).
+    pub plan: RunPlan,
     /// Duration (s).
     pub duration_s: f64,
     /// Start of the judging window (s).
@@ -35,14 +26,7 @@ pub struct SimRun {
 impl SimRun {
     /// The runtime of this run on the simulated rig (lockstep), controllers designed.
     pub fn runtime(&self) -> Result<Runtime, LoopError> {
-        Runtime::new_sim(
-            &self.setup,
-            self.controller_model.clone(),
-            self.true_model.clone(),
-            &self.cfg,
-            self.opts.clone(),
-            SafetyConfig::default(),
-        )
+        self.plan.simulated_runtime()
     }
 }
 
@@ -274,8 +258,8 @@ impl<K: FnMut(&TickSample)> crate::runtime::driver::Driven for Judge<'_, K> {
 /// Run and judge; `keep` receives every tick (e.g. for a CSV or a figure).
 pub fn run_sim(run: &SimRun, mut keep: impl FnMut(&TickSample)) -> Result<SimOutcome, LoopError> {
     let rt = run.runtime()?;
-    let n_agents = run.setup.agents.len();
-    let n_coils = run.setup.system.coils.len();
+    let n_agents = run.plan.setup.agents.len();
+    let n_coils = run.plan.setup.system.coils.len();
     let steps = (run.duration_s / rt.period_s()).round() as usize;
     let mut judge = Judge {
         rt,

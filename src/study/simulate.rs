@@ -114,13 +114,13 @@ pub fn prepare<'p, 'h>(
     out: &Outputs<'_>,
     hooks: &'h mut dyn SimulateHooks,
 ) -> Result<Ready<'p, 'h>, String> {
-    let (setup, cfg) = (&plan.setup, &plan.cfg);
+    let (setup, cfg) = (&plan.plan.setup, &plan.plan.cfg);
     let mut rt = plan.runtime().map_err(|e| e.to_string())?;
     // preflight: what the coils will have to do, before the first tick (the simulated rig
     // warns; hardware backends refuse)
     let pre = crate::runtime::preflight::preflight(
         setup,
-        &plan.controller_model,
+        &plan.plan.controller_model,
         cfg,
         &setup.system.max_currents_a(),
         &crate::runtime::preflight::start_poses(setup),
@@ -185,12 +185,12 @@ impl Ready<'_, '_> {
             recording,
             preflight,
         } = self;
-        let (setup, cfg) = (&plan.setup, &plan.cfg);
+        let (setup, cfg) = (&plan.plan.setup, &plan.plan.cfg);
         if let Some(p) = &paced {
             run.rt.set_telemetry(p.board.clone());
             p.board.set_config(crate::runtime::telemetry::LiveConfig {
                 setup: setup.clone(),
-                model: plan.controller_model.clone(),
+                model: plan.plan.controller_model.clone(),
                 cfg: cfg.clone(),
                 limits_a: setup.system.max_currents_a(),
                 backend: "simulated rig".into(),
@@ -307,11 +307,11 @@ fn start_recording(
         &crate::record::meta::RunInfo {
             command: "simulate",
             script: None,
-            setup: &plan.setup,
+            setup: &plan.plan.setup,
             calibration: to.calibration,
             true_calibration: to.true_calibration,
             controller_model_hash: crate::magnetics::field_model::model_hash(
-                &plan.controller_model,
+                &plan.plan.controller_model,
             ),
             seed: to.seed,
             clock: "lockstep",

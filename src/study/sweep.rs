@@ -9,6 +9,7 @@
 
 use super::plan::{Level, Plan};
 use crate::runtime::controller::{LoopConfig, RunParadigm};
+use crate::runtime::plan::RunPlan;
 use crate::sim::rig::SimOptions;
 use serde_json::{json, Value};
 use std::collections::BTreeMap;
@@ -217,12 +218,11 @@ fn run_simulate(plan: &Plan, params: &[(String, Level)], row: &mut RunRow) -> Re
             .map_or(SimOptions::default().hand_jitter_rad, |l| l.num() * deg),
         ..SimOptions::default()
     };
+    let mut plan = RunPlan::with_models(setup, ctrl, truth);
+    plan.cfg = cfg;
+    plan.sim = opts;
     let run = super::simrun::SimRun {
-        setup,
-        controller_model: ctrl,
-        true_model: truth,
-        cfg,
-        opts,
+        plan,
         duration_s: spec.duration_s,
         judge_from_s: spec.judge_from_s.unwrap_or(spec.release_s + 4.5),
     };

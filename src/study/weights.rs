@@ -13,6 +13,7 @@ use crate::config::setup::find_setup;
 use crate::config::setup::Setup;
 use crate::control::design::WeightOverride;
 use crate::runtime::controller::{LoopConfig, RunParadigm};
+use crate::runtime::plan::RunPlan;
 use crate::sim::rig::{Push, SimOptions};
 use rayon::prelude::*;
 
@@ -102,20 +103,18 @@ pub fn case_run(setup: &Setup, case: &WeightCase, w: WeightOverride, duration_s:
     let mut setup = setup.clone();
     setup.system.control_rate_hz = case.rate_hz;
     let n = setup.agents.len();
-    let model = setup.system.field.clone();
+    let mut plan = RunPlan::new(setup);
+    plan.cfg = LoopConfig {
+        weights: w,
+        ..LoopConfig::new(case.paradigm, n)
+    };
+    plan.sim = SimOptions {
+        release_at_s: vec![0.5; n],
+        pushes: study_pushes(n, duration_s),
+        ..SimOptions::default()
+    };
     SimRun {
-        cfg: LoopConfig {
-            weights: w,
-            ..LoopConfig::new(case.paradigm, n)
-        },
-        opts: SimOptions {
-            release_at_s: vec![0.5; n],
-            pushes: study_pushes(n, duration_s),
-            ..SimOptions::default()
-        },
-        controller_model: model.clone(),
-        true_model: model,
-        setup,
+        plan,
         duration_s,
         judge_from_s: 0.5,
     }

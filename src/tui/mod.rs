@@ -12,6 +12,7 @@ pub mod live;
 pub mod model;
 pub mod panels;
 pub mod playback;
+pub mod recording;
 
 #[cfg(test)]
 mod tests {
