@@ -14,7 +14,7 @@ import subprocess
 import threading
 import time
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Iterator
 
 import numpy as np
 import pandas as pd
@@ -196,7 +196,17 @@ def test_a_run_in_a_thread_leaves_the_interpreter_free() -> None:
     assert ticks > 50
 
 
-def test_ctrl_c_ramps_the_run_down_and_finalizes_the_recording(tmp_path: Path) -> None:
+@pytest.fixture
+def python_sigint() -> Iterator[None]:
+    """Python's own SIGINT handler in force for the test, as in a terminal or a Jupyter
+    kernel — also when the test process was started with SIGINT ignored (a background job of
+    a non-interactive shell inherits SIG_IGN, and Python then installs no handler)."""
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, old)
+
+
+def test_ctrl_c_ramps_the_run_down_and_finalizes_the_recording(tmp_path: Path, python_sigint: None) -> None:
     rec = tmp_path / "interrupted.mcap"
     timer = threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
@@ -364,7 +374,7 @@ def test_run_script_params_failed_expectations_and_script_errors(tmp_path: Path)
         emns.run_script(tmp_path / "missing.rhai")
 
 
-def test_ctrl_c_aborts_a_script_and_finalizes_its_recording(tmp_path: Path) -> None:
+def test_ctrl_c_aborts_a_script_and_finalizes_its_recording(tmp_path: Path, python_sigint: None) -> None:
     s = tmp_path / "long.rhai"
     s.write_text('let a = rig().agent("a");\na.release();\nwait(3000.0);\n')
     rec = tmp_path / "script.mcap"
@@ -399,7 +409,7 @@ def test_sweep_run_and_read_equal_the_command(tmp_path: Path) -> None:
         emns.sweep.read(tmp_path / "nothing")
 
 
-def test_ctrl_c_stops_a_sweep_and_the_same_call_resumes(tmp_path: Path) -> None:
+def test_ctrl_c_stops_a_sweep_and_the_same_call_resumes(tmp_path: Path, python_sigint: None) -> None:
     shutil.copy(ROOT / "tests/fixtures/sweep_check.rhai", tmp_path / "sweep_check.rhai")
     plan = tmp_path / "plan.toml"
     plan.write_text(
