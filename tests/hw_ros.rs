@@ -537,6 +537,15 @@ fn the_two_agent_circles_experiment_passes_through_a_ros_master_on_the_emulator(
                 continue;
             }
         }
+        // the figures a reader of the CI log wants beside a pass (currents, timing)
+        for l in out.lines() {
+            if l.contains("largest current")
+                || l.starts_with("real time:")
+                || l.starts_with("latency")
+            {
+                eprintln!("attempt {attempt}: {l}");
+            }
+        }
         assert_eq!(code, 0, "{out}");
         assert!(out.contains("expectations: 4 passed, 0 failed"), "{out}");
         assert!(out.contains("coils at zero: yes"), "{out}");

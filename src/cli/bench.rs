@@ -182,7 +182,9 @@ fn realtime(seconds: f64, rt: &RtConfig) -> Result<(), CliError> {
         let (_, v99, _) = lateness_stats(&l.with_view);
         verdicts.push(format!(
             "{cond}: p99 ratio emns/reference {:.2} (goal ≤ 1.5), {} overruns, {} recorder drops; with the live view p99 {:.1} µs vs {:.1} µs without, {} overruns; granted: {}",
-            e99 / r99.max(1e-9),
+            // at a few µs both loops are within this VM's scheduling noise (one preemption
+            // is 10 µs): a ratio of two such figures says nothing, so each is floored at 10 µs
+            e99.max(10e-6) / r99.max(10e-6),
             l.overruns,
             l.dropped,
             1e6 * v99,

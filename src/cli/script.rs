@@ -83,6 +83,10 @@ pub struct RtArgs {
     /// Spin tail before each deadline (µs): the sleep ends this early and the rest is spun.
     #[arg(long, default_value_t = 300.0)]
     spin_us: f64,
+    /// Leave the CPUs' idle states alone (by default the run holds their wake-up latency at
+    /// 0 µs through /dev/cpu_dma_latency, as cyclictest does).
+    #[arg(long)]
+    no_cpu_latency_hold: bool,
 }
 
 impl RtArgs {
@@ -93,6 +97,7 @@ impl RtArgs {
             lock_memory: !self.no_mlock,
             cpu: self.rt_cpu,
             spin_s: 1e-6 * self.spin_us.clamp(0.0, 5000.0),
+            cpu_wakeup_latency_us: (!self.no_cpu_latency_hold).then_some(0),
         }
     }
 }

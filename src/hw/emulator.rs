@@ -280,7 +280,7 @@ pub fn run_with(
     let n = sys.coils.len().min(MAX_COILS);
     let limits: Vec<f64> = sys.coils.iter().map(|c| c.hardware_limit()).collect();
     let step_s = 1.0 / cfg.physics_hz;
-    let report = enter(&cfg.rt);
+    let (report, _hold) = enter(&cfg.rt);
     log(&format!(
         "emulator: {} ({} coils, {} agents) · {} · frames at {} Hz · physics {} Hz · {}",
         cfg.setup.name,

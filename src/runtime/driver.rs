@@ -125,7 +125,8 @@ pub trait RealtimeDriven: Driven {
 /// divided by a playback speed for a paced simulation) until the coils are off.
 pub fn realtime<D: RealtimeDriven>(d: &mut D, cfg: &RtConfig, pace_s: f64) {
     use std::panic::{catch_unwind, AssertUnwindSafe};
-    let report = enter(cfg);
+    // the hold (the CPUs' wake-up latency) lasts until the coils are off and the loop returns
+    let (report, _hold) = enter(cfg);
     d.timing().rt_report = Some(report.summary());
     d.started(&report);
     let nominal_s = d.runtime().period_s();

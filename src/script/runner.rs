@@ -445,12 +445,7 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
         })?;
         let (rt, speed) = if paced {
             // a paced simulation needs no real-time privileges: normal scheduling, no spin
-            let rt = crate::runtime::realtime::RtConfig {
-                fifo_priority: None,
-                lock_memory: false,
-                cpu: None,
-                spin_s: 0.0,
-            };
+            let rt = crate::runtime::realtime::RtConfig::plain();
             (rt, opts.pace_speed.unwrap_or(1.0).clamp(0.01, 1000.0))
         } else {
             (opts.rt.clone().unwrap_or_default(), 1.0)

@@ -149,7 +149,7 @@ pub fn emulator_timeout(log: impl Fn() -> String, emns_log: impl Fn() -> String)
 
 /// Whether a real-time run's own timing report (`real time: … jitter p99 X µs (Y % of the
 /// period), … overruns N`) says the machine stalled it: a p99 wake-up lateness above half the
-/// period, or more than 10 overruns. Such a run measures the VM, not emns (seen on the
+/// period, more than 10 overruns, or one wake-up more than two periods late. Such a run measures the VM, not emns (seen on the
 /// 2-core CI VMs: p99 4.4 ms of a 5 ms period, 82 overruns, in 2026-12); `Some(line)` then.
 pub fn stalled(out: &str) -> Option<String> {
     let line = out.lines().find(|l| l.starts_with("real time:"))?;
@@ -168,7 +168,25 @@ pub fn stalled(out: &str) -> Option<String> {
         .trim_end_matches(|c: char| !c.is_ascii_digit())
         .parse::<u64>()
         .ok()?;
-    (pct > 50.0 || overruns > 10).then(|| line.to_string())
+    let max_us = line
+        .split("max ")
+        .nth(1)?
+        .split(" µs")
+        .next()?
+        .trim()
+        .parse::<f64>()
+        .ok()?;
+    let period_ms = line
+        .split("(nominal ")
+        .nth(1)?
+        .split(" ms")
+        .next()?
+        .trim()
+        .parse::<f64>()
+        .ok()?;
+    // a wake-up more than two periods late: the machine froze the SCHED_FIFO thread for two
+    // ticks (seen on a CI VM: max 11.7 ms of a 5 ms period, 6 overruns, p99 28 %)
+    (pct > 50.0 || overruns > 10 || max_us > 2e3 * period_ms).then(|| line.to_string())
 }
 
 #[cfg(test)]
@@ -177,7 +195,9 @@ mod stall_tests {
     fn a_stalled_run_is_told_from_a_slow_one() {
         let bad = "real time: 7553 ticks, period mean 5.000 ms (nominal 5.000 ms), jitter p99 4442.3 µs (88.8 % of the period), max 10281.7 µs, overruns 82";
         let ok = "real time: 260 ticks, period mean 5.000 ms (nominal 5.000 ms), jitter p99 342.9 µs (6.9 % of the period), max 422.6 µs, overruns 0";
+        let frozen = "real time: 6907 ticks, period mean 5.000 ms (nominal 5.000 ms), jitter p99 1416.6 µs (28.3 % of the period), max 11690.6 µs, overruns 6";
         assert!(super::stalled(bad).is_some());
+        assert!(super::stalled(frozen).is_some());
         assert!(super::stalled(ok).is_none());
         assert!(super::stalled("no timing line").is_none());
     }
