@@ -4,10 +4,13 @@
 //! plane (`agent.set_gravity_offset`).
 //!
 //! ```rhai
+//! // setup: octomag-1x3d
 //! import "emns/gravity" as gravity;
-//! let est = gravity::calibrate([rig().agent("a")], #{ duration_s: 20.0 });  // #{ a: [φ, θ] }
+//! let a = rig().agent("a");
+//! a.release();
+//! let est = gravity::calibrate([a], #{ duration_s: 5.0 });  // #{ a: [φ, θ] }
 //! gravity::save(est, "octomag-1x3d");
-//! gravity::apply([rig().agent("a")], est);
+//! gravity::apply([a], est);
 //! ```
 
 import "emns/util" as util;

@@ -3,8 +3,8 @@
 //! ```rhai
 //! import "emns/release" as release;
 //! let rig = rig();
-//! release::single(rig.agent("a"), #{ settle_s: 3.0 });
-//! release::sequential([rig.agent("left"), rig.agent("right")], #{ integrator_s: 20.0 });
+//! release::single(rig.agent("left"), #{ settle_s: 1.0 });
+//! release::sequential([rig.agent("right")], #{ integrator_s: 20.0 });
 //! ```
 //!
 //! Convergence criterion of `sequential`: the agent's integrator output (both planes) changes

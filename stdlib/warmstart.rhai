@@ -4,6 +4,8 @@
 //!
 //! ```rhai
 //! import "emns/warmstart" as warmstart;
+//! let left = rig().agent("left");
+//! let right = rig().agent("right");
 //! warmstart::save([left, right], "octomag-2x3d");
 //! let warm = warmstart::load("octomag-2x3d", false);   // #{ left: [a, b], right: [a, b] }
 //! ```

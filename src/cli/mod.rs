@@ -4,6 +4,7 @@
 
 mod allocate;
 mod bench;
+mod doc;
 mod emulator;
 mod export_channels;
 mod field;
@@ -125,6 +126,8 @@ enum Command {
     Test(script::TestArgs),
     /// Compile and validate a script without running it.
     Check(script::CheckArgs),
+    /// The script API reference (docs/script-api.md) and editor definitions (.d.rhai), generated from the engine.
+    Doc(doc::DocArgs),
     /// Linear plane models and LQR(I) gains of an agent.
     Lqr(lqr::LqrArgs),
     /// Closed loop on the simulated rig (no script): CSV of every tick and a summary.
@@ -194,6 +197,7 @@ fn dispatch(cli: Cli) -> Result<(), CliError> {
         Command::Script(a) => script::run(a),
         Command::Test(a) => script::run_tests(a),
         Command::Check(a) => script::run_check(a),
+        Command::Doc(a) => doc::run(a),
         Command::Lqr(a) => lqr::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Bench(a) => bench::run(a),

@@ -181,7 +181,7 @@ pub fn check_source(src: &str, file: &str, known: &BTreeSet<String>, setup: &Set
                 {
                     let hint = did_you_mean(&name, known.iter())
                         .map(|k| format!(" — did you mean `{k}`?"))
-                        .unwrap_or_else(|| " — see the host API in src/script/api/".into());
+                        .unwrap_or_else(|| " — see docs/script-api.md (or `emns doc`)".into());
                     findings.push(format!(
                         "{file}:{}: unknown function `{name}`{hint}",
                         ln + 1

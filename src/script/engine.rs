@@ -237,11 +237,11 @@ pub fn render_eval(err: &EvalAltResult, sources: &Sources) -> String {
             // `relase (Agent)` → `relase`; a known name means the argument types are wrong
             let name = sig.split([' ', '(']).next().unwrap_or(sig).trim();
             if sources.functions.contains(name) {
-                format!("wrong argument types for `{name}`: {sig} — check the arguments (see the host API in src/script/api/)")
+                format!("wrong argument types for `{name}`: {sig} — check the arguments (see docs/script-api.md, or `emns doc`)")
             } else {
                 let hint = super::check::did_you_mean(name, sources.functions.iter())
                     .map(|k| format!(" — did you mean `{k}`?"))
-                    .unwrap_or_else(|| " — check the name (see the host API in src/script/api/)".into());
+                    .unwrap_or_else(|| " — check the name (see docs/script-api.md, or `emns doc`)".into());
                 format!("unknown function `{name}` ({sig}){hint}")
             }
         }

@@ -256,8 +256,12 @@ impl Handle {
             .iter()
             .position(|a| a.name == name)
             .ok_or_else(|| {
+                let names: Vec<String> = setup.agents.iter().map(|a| a.name.clone()).collect();
+                let hint = super::check::did_you_mean(name, names.iter())
+                    .map(|k| format!("did you mean `{k}`? "))
+                    .unwrap_or_default();
                 format!(
-                    "unknown agent `{name}` — setup {} has: {}",
+                    "unknown agent `{name}` — {hint}setup {} has: {}",
                     setup.name,
                     setup
                         .agents

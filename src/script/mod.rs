@@ -9,6 +9,7 @@ pub mod envelope;
 pub mod handle;
 pub mod junit;
 pub mod ledger;
+pub mod reference;
 pub mod request;
 pub mod runner;
 pub mod session;

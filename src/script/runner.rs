@@ -360,7 +360,8 @@ fn log_realtime_start(session: &Shared) -> Result<(), String> {
     session.log("info", "runtime", &format!("real-time loop: {summary}"))
 }
 
-fn shutdown(session: &Shared, reason: StopReason) {
+/// End a session: the coils ramp down to zero, the recording (if any) is finalized after.
+pub(crate) fn shutdown(session: &Shared, reason: StopReason) {
     let _ = session.call(Request::Shutdown(reason));
 }
 

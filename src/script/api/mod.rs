@@ -12,7 +12,50 @@ pub mod traj;
 pub mod util;
 
 pub use super::handle::Handle as Shared;
-use rhai::{Dynamic, Engine, EvalAltResult, NativeCallContext, Position};
+use rhai::{Dynamic, Engine, EvalAltResult, FuncRegistration, NativeCallContext, Position};
+
+/// A documented host function: its `name`, its parameters as `name: type` with the unit in
+/// the name (`alpha_rad: float`; the receiver of a method first, the return type last, `()`
+/// for none), and its reference text — a summary, `Units:`, `Errors:` (the messages a user
+/// sees) and one ```` ```rhai ```` example. The text goes into the engine's metadata, where
+/// `emns doc` (the reference, the editor definitions) and `emns repl`'s `:help` read it: the
+/// reference is the registration, it cannot drift from it.
+pub fn doc(name: &str, params: &[&str], text: &str) -> FuncRegistration {
+    FuncRegistration::new(name)
+        .with_params_info(params)
+        .with_comments([doc_comment(text)])
+}
+
+/// [`doc`] for a property getter (`agent.integrator`).
+pub fn doc_get(name: &str, params: &[&str], text: &str) -> FuncRegistration {
+    FuncRegistration::new_getter(name)
+        .with_params_info(params)
+        .with_comments([doc_comment(text)])
+}
+
+/// `text` as one block of `///` doc-comment lines (what rhai's metadata expects).
+fn doc_comment(text: &str) -> String {
+    let text = text.trim_start_matches('\n').trim_end();
+    // the texts are indented with the code: drop the common indentation
+    let indent = text
+        .lines()
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| l.len() - l.trim_start().len())
+        .min()
+        .unwrap_or(0);
+    let lines: Vec<String> = text
+        .lines()
+        .map(|l| {
+            let l = l.get(indent..).unwrap_or("").trim_end();
+            if l.is_empty() {
+                "///".to_string()
+            } else {
+                format!("/// {l}")
+            }
+        })
+        .collect();
+    lines.join("\n")
+}
 
 /// A number from an integer or a float.
 pub fn num(d: &Dynamic, what: &str) -> Result<f64, Box<EvalAltResult>> {

@@ -12,7 +12,7 @@
 
 use super::agent::AgentHandle;
 use super::sim::SimHandle;
-use super::{command, num, Shared};
+use super::{command, doc, num, Shared};
 use crate::allocation::saturation::POLICY_NAMES;
 use crate::allocation::{SaturationPolicy, STRATEGY_NAMES};
 use crate::runtime::command::Command;
@@ -30,17 +30,57 @@ pub struct RigHandle {
 pub fn register(engine: &mut Engine, session: &Shared) {
     engine.register_type_with_name::<RigHandle>("Rig");
     let s = session.clone();
-    engine.register_fn("rig", move || RigHandle { s: s.clone() });
-    engine.register_fn(
+    doc(
+        "rig",
+        &["Rig"],
+        r#"
+            The rig of this run: the simulated rig by default, or the hardware of `--rig` / the setup's
+            `rig` (the same script runs on both).
+
+            ```rhai
+            let rig = rig();
+            print(rig.setup_name());
+            ```
+        "#,
+    )
+    .register_into_engine(engine, move || RigHandle { s: s.clone() });
+    doc(
         "agent",
+        &["rig: Rig", "name: String", "Agent"],
+        r#"
+            The agent named `name` in the setup.
+
+            Errors: `` unknown agent `lft` — did you mean `left`? setup octomag-2x3d has: `left`,
+            `right` ``.
+
+            ```rhai
+            let l = rig().agent("left");
+            expect_error(|| rig().agent("nobody"), "unknown agent");
+            ```
+        "#,
+    )
+    .register_into_engine(
+        engine,
         |r: &mut RigHandle, name: &str| -> Result<AgentHandle, Box<EvalAltResult>> {
             let name = name.to_string();
             let k = r.s.agent_index(&name)?;
             Ok(AgentHandle { s: r.s.clone(), k })
         },
     );
-    engine.register_fn(
+    doc(
         "agents",
+        &["rig: Rig", "Array"],
+        r#"
+            Every agent of the setup, in its order.
+
+            ```rhai
+            for a in rig().agents() { print(a.name); }
+            expect(rig().agents().len() == 2, "a 2×3D setup");
+            ```
+        "#,
+    )
+    .register_into_engine(
+        engine,
         |r: &mut RigHandle| -> Result<Array, Box<EvalAltResult>> {
             let n = r.s.setup().agents.len();
             Ok((0..n)
@@ -48,27 +88,98 @@ pub fn register(engine: &mut Engine, session: &Shared) {
                 .collect())
         },
     );
-    engine.register_fn(
+    doc(
         "time",
-        |r: &mut RigHandle| -> Result<f64, Box<EvalAltResult>> { Ok(r.s.time_s()?) },
+        &["rig: Rig", "float"],
+        r#"
+            The run's clock (s since the start): simulated time in lockstep, the runtime's clock in real
+            time and on hardware.
+
+            ```rhai
+            wait(0.5);
+            expect(rig().time() >= 0.5, "time advanced");
+            ```
+        "#,
+    )
+    .register_into_engine(engine, |r: &mut RigHandle| -> Result<f64, Box<EvalAltResult>> { Ok(r.s.time_s()?) },
     );
-    engine.register_fn(
+    doc(
         "period",
+        &["rig: Rig", "float"],
+        r#"
+            The control period (s): 0.005 at the default 200 Hz.
+
+            ```rhai
+            expect(abs(rig().period() - 0.005) < 1e-12, "200 Hz");
+            ```
+        "#,
+    )
+    .register_into_engine(
+        engine,
         |r: &mut RigHandle| -> Result<f64, Box<EvalAltResult>> { Ok(r.s.clock(None)?.1) },
     );
-    engine.register_fn(
+    doc(
         "setup_name",
+        &["rig: Rig", "String"],
+        r#"
+            The setup's name (`octomag-2x3d`).
+
+            ```rhai
+            print(rig().setup_name());
+            ```
+        "#,
+    )
+    .register_into_engine(
+        engine,
         |r: &mut RigHandle| -> Result<String, Box<EvalAltResult>> { Ok(r.s.setup().name.clone()) },
     );
-    engine.register_fn(
+    doc(
         "calibration_hash",
+        &["rig: Rig", "String"],
+        r#"
+            The hash of the calibration (field model) in use — what the stores key warm starts and
+            gravity offsets by.
+
+            ```rhai
+            print(rig().calibration_hash());
+            ```
+        "#,
+    )
+    .register_into_engine(
+        engine,
         |r: &mut RigHandle| -> Result<String, Box<EvalAltResult>> {
             Ok(crate::magnetics::field_model::model_hash(
                 &r.s.setup().system.field,
             ))
         },
     );
-    engine.register_fn("control", |r: &mut RigHandle, m: Map| -> Result<(), Box<EvalAltResult>> {
+    doc(
+        "control",
+        &["rig: Rig", "config: Map", "()"],
+        r#"
+            Change the control for the next phase: keys `paradigm` ("torque" or "field"), `allocation`
+            (one_step, two_step, field_alignment, …), `saturation` (the policy when a coil would pass
+            its limit), `field_t` (T, field control's field magnitude, default 0.025), `q` (LQR state
+            weights [q_α, q_φ, q_α̇, q_φ̇]) and `r` (input weight, per (N·m)²). The controller is
+            designed off the loop (DARE), the preflight judges it at the present poses, and only then
+            is it swapped in between two ticks; a refused change changes nothing.
+
+            Units: field_t in T; q, r torque-equivalent, as in the setup's `[control]`.
+
+            Errors: `` rig.control: unknown key `gain` — keys: paradigm, allocation, saturation, field_t, q,
+            r ``; `` rig.control: unknown paradigm `x` — use "torque" or "field" ``; `rig.control: q has 3
+            entries; give 4 [q_α, q_φ, q_α̇, q_φ̇]`; `rig.control: field_t 1 T is more than the coils can
+            produce at left's magnet …`; `rig.control: preflight: …` when the preflight says the
+            configuration cannot work (on hardware: refused unless `--force`).
+
+            ```rhai
+            rig().control(#{ paradigm: "torque" });
+            rig().control(#{ q: [300.0, 1.0, 0.1, 0.1], r: 1e5 });
+            expect_error(|| rig().control(#{ gain: 2 }), "unknown key");
+            ```
+        "#,
+    )
+    .register_into_engine(engine, |r: &mut RigHandle, m: Map| -> Result<(), Box<EvalAltResult>> {
         let setup = r.s.setup().clone();
         let (model, mut cfg) = r.s.call(Request::Read(Read::Design))?.design()?;
         for k in m.keys() {
@@ -160,7 +271,26 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         r.s.control(pre, c, cfg).map_err(|e| format!("rig.control: {e}"))?;
         Ok(())
     });
-    engine.register_fn("limits", |r: &mut RigHandle, m: Map| -> Result<(), Box<EvalAltResult>> {
+    doc(
+        "limits",
+        &["rig: Rig", "limits: Map", "()"],
+        r#"
+            Tighten the coil current limits for the rest of the run: `#{ max_current_a: 4.0 }` (every
+            coil) or one value per coil. Limits only ever tighten.
+
+            Units: A.
+
+            Errors: `` rig.limits: unknown key `k` — use max_current_a (a number or one per coil) ``;
+            `rig.limits: 3 values for 8 coils`; `rig.limits: coil 0: limit 100 A is looser than the
+            system's 16 A — scripts may only tighten limits`.
+
+            ```rhai
+            rig().limits(#{ max_current_a: 4.0 });
+            expect_error(|| rig().limits(#{ max_current_a: 100.0 }), "limits");
+            ```
+        "#,
+    )
+    .register_into_engine(engine, |r: &mut RigHandle, m: Map| -> Result<(), Box<EvalAltResult>> {
         let n = r.s.setup().system.coils.len();
         for k in m.keys() {
             if k.as_str() != "max_current_a" {
@@ -181,9 +311,25 @@ pub fn register(engine: &mut Engine, session: &Shared) {
             .map(|_| ())
             .map_err(|e| format!("rig.limits: {e}").into())
     });
-    engine.register_fn(
+    doc(
         "shadow_allocation",
-        |r: &mut RigHandle, name: &str| -> Result<(), Box<EvalAltResult>> {
+        &["rig: Rig", "strategy: String", "()"],
+        r#"
+            Also compute a second allocation beside the one in use (never applied), for comparison in
+            `stats` (`shadow_norm2_rms_a`, `shadow_ge_fraction`) and the recording; "" or "none" ends it.
+
+            Errors: `` rig.shadow_allocation: unknown allocation strategy `x` — use one of: … ``.
+
+            ```rhai
+            let l = rig().agent("left");
+            l.release();
+            rig().shadow_allocation("two_step");
+            wait(0.5);
+            expect(l.stats(0.5).shadow_ge_fraction >= 0.0, "compared");
+            ```
+        "#,
+    )
+    .register_into_engine(engine, |r: &mut RigHandle, name: &str| -> Result<(), Box<EvalAltResult>> {
             let name = if name.is_empty() || name == "none" {
                 None
             } else {
@@ -196,7 +342,23 @@ pub fn register(engine: &mut Engine, session: &Shared) {
             )
         },
     );
-    engine.register_fn("sim", |r: &mut RigHandle| -> Result<SimHandle, Box<EvalAltResult>> {
+    doc(
+        "sim",
+        &["rig: Rig", "Sim"],
+        r#"
+            The simulated rig's own controls (pushes, pivots, motion-capture tilt, noise, the true
+            state).
+
+            Errors: on hardware and replay: `rig.sim(): simulation-only controls are not available on
+            this backend (hardware or replay) — remove the call or guard it`.
+
+            ```rhai
+            let sim = rig().sim();
+            sim.noise(1e-4);
+            ```
+        "#,
+    )
+    .register_into_engine(engine, |r: &mut RigHandle| -> Result<SimHandle, Box<EvalAltResult>> {
         if !r.s.simulated() {
             return Err("rig.sim(): simulation-only controls are not available on this backend (hardware or replay) — remove the call or guard it".into());
         }

@@ -11,7 +11,7 @@
 //! ```
 
 use super::agent::AgentHandle;
-use super::{num, Shared};
+use super::{doc, num, Shared};
 use crate::script::request::{Read, Request, SimChange};
 use rhai::{Array, Dynamic, Engine, EvalAltResult, Map};
 
@@ -28,9 +28,27 @@ fn change(h: &SimHandle, c: SimChange) -> Result<(), Box<EvalAltResult>> {
 
 pub fn register(engine: &mut Engine) {
     engine.register_type_with_name::<SimHandle>("Sim");
-    engine.register_fn(
+    doc(
         "push",
-        |h: &mut SimHandle,
+        &["sim: Sim", "agent: Agent", "tau_x_nm: float", "tau_y_nm: float", "duration_s: float", "()"],
+        r#"
+            Push the pendulum: a body-frame disturbance torque (τx, τy) for `duration_s` (a flick of the
+            finger, for disturbance-rejection tests).
+
+            Units: N·m, s.
+
+            Errors: `sim.push(agent, tau_x, …) N·m must be a number, found string`; non-finite values.
+
+            ```rhai
+            let l = rig().agent("left");
+            l.release();
+            rig().sim().push(l, 0.002, 0.0, 0.1);
+            wait(1.0);
+            expect_lt(l.stats(0.3).phi_max, deg(5.0), "recovered");
+            ```
+        "#,
+    )
+    .register_into_engine(engine, |h: &mut SimHandle,
          a: AgentHandle,
          tx: Dynamic,
          ty: Dynamic,
@@ -51,9 +69,28 @@ pub fn register(engine: &mut Engine) {
             )
         },
     );
-    engine.register_fn(
+    doc(
         "move_pivot",
-        |h: &mut SimHandle,
+        &["sim: Sim", "agent: Agent", "to_m: Array", "speed_m_s: float", "()"],
+        r#"
+            Move the agent's pivot (the pendulum's base) to `[x, y, z]` in the world frame at a constant
+            speed — the controller is not told (its model keeps the old pivot unless the script says).
+
+            Units: m, m/s.
+
+            Errors: `sim.move_pivot(agent, [x, y, z], speed): 2 coordinates given`; `sim.move_pivot:
+            speed must be positive (m/s)`.
+
+            ```rhai
+            let sim = rig().sim();
+            let l = rig().agent("left");
+            let p = sim.pivot(l);
+            sim.move_pivot(l, [p[0] + 0.001, p[1], p[2]], 0.01);
+            wait(0.2);
+            ```
+        "#,
+    )
+    .register_into_engine(engine, |h: &mut SimHandle,
          a: AgentHandle,
          to: Array,
          speed: Dynamic|
@@ -80,9 +117,20 @@ pub fn register(engine: &mut Engine) {
             )
         },
     );
-    engine.register_fn(
+    doc(
         "tilt_mocap",
-        |h: &mut SimHandle, a: Dynamic, b: Dynamic| -> Result<(), Box<EvalAltResult>> {
+        &["sim: Sim", "about_y_rad: float", "about_x_rad: float", "()"],
+        r#"
+            Tilt the simulated motion-capture frame against gravity (what `emns/gravity` calibrates away).
+
+            Units: rad.
+
+            ```rhai
+            rig().sim().tilt_mocap(deg(0.8), deg(-0.25));
+            ```
+        "#,
+    )
+    .register_into_engine(engine, |h: &mut SimHandle, a: Dynamic, b: Dynamic| -> Result<(), Box<EvalAltResult>> {
             let (x, y) = (
                 num(&a, "sim.tilt_mocap(about_y, …) rad")?,
                 num(&b, "sim.tilt_mocap(…, about_x) rad")?,
@@ -90,16 +138,40 @@ pub fn register(engine: &mut Engine) {
             change(h, SimChange::TiltMocap([x, y]))
         },
     );
-    engine.register_fn(
+    doc(
         "noise",
+        &["sim: Sim", "sigma_rad: float", "()"],
+        r#"
+            White noise on every measured angle, standard deviation `sigma_rad` (0: none).
+
+            Units: rad.
+
+            ```rhai
+            rig().sim().noise(1e-4);
+            ```
+        "#,
+    )
+    .register_into_engine(
+        engine,
         |h: &mut SimHandle, s: Dynamic| -> Result<(), Box<EvalAltResult>> {
             let s = num(&s, "sim.noise(sigma_rad)")?;
             change(h, SimChange::Noise(s))
         },
     );
-    engine.register_fn(
+    doc(
         "true_angles",
-        |h: &mut SimHandle, a: AgentHandle| -> Result<Map, Box<EvalAltResult>> {
+        &["sim: Sim", "agent: Agent", "Map"],
+        r#"
+            The simulator's true angles `#{ alpha, beta, phi, theta }` (rad), without noise, latency or
+            motion-capture tilt — to judge what the controller sees against what is.
+
+            ```rhai
+            let t = rig().sim().true_angles(rig().agent("left"));
+            print(`true α ${to_deg(t.alpha)}°`);
+            ```
+        "#,
+    )
+    .register_into_engine(engine, |h: &mut SimHandle, a: AgentHandle| -> Result<Map, Box<EvalAltResult>> {
             let q = h.s.call(Request::Read(Read::TrueAngles(a.k)))?.angles()?;
             let mut m = Map::new();
             for (i, n) in ["alpha", "beta", "phi", "theta"].iter().enumerate() {
@@ -108,8 +180,20 @@ pub fn register(engine: &mut Engine) {
             Ok(m)
         },
     );
-    engine.register_fn(
+    doc(
         "pivot",
+        &["sim: Sim", "agent: Agent", "Array"],
+        r#"
+            The agent's true pivot `[x, y, z]` in the world frame (m).
+
+            ```rhai
+            let p = rig().sim().pivot(rig().agent("left"));
+            expect(p.len() == 3, "a point");
+            ```
+        "#,
+    )
+    .register_into_engine(
+        engine,
         |h: &mut SimHandle, a: AgentHandle| -> Result<Array, Box<EvalAltResult>> {
             let p = h.s.call(Request::Read(Read::Pivot(a.k)))?.triple()?;
             Ok(vec![

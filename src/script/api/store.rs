@@ -5,15 +5,33 @@
 //! let v = store_load("warmstart", "octomag-2x3d", false);   // refuses another setup/calibration
 //! ```
 
-use super::{num, Shared};
+use super::{doc, num, Shared};
 use crate::script::stores::{load, model_hash, save, Record};
 use rhai::{Array, Dynamic, Engine, EvalAltResult, Map};
 
 pub fn register(engine: &mut Engine, session: &Shared) {
     let s = session.clone();
-    engine.register_fn(
+    doc(
         "store_save",
-        move |kind: &str, name: &str, values: Map| -> Result<String, Box<EvalAltResult>> {
+        &["kind: String", "name: String", "values: Map", "String"],
+        r#"
+            Save per-agent values `#{ agent: [alpha, beta] }` to the store of `kind` ("warmstart" or
+            "gravity") under `name`, keyed by the setup and the calibration hash; returns the file
+            written. Used by `emns/warmstart` and `emns/gravity`.
+
+            Units: the kind's: integrator states (N·m or rad) for warm starts, rad for gravity offsets.
+
+            Errors: `` store_save: kind `x` — use "warmstart" or "gravity" ``; `` store_save: unknown agent
+            `l` — setup octomag-2x3d has: `left`, `right` ``; `` store_save: `left` needs [alpha, beta] ``.
+
+            ```rhai
+            let f = store_save("gravity", "doc-example", #{ left: [0.001, -0.0005] });
+            let v = store_load("gravity", "doc-example", false);
+            expect(v.left[0] == 0.001, "read back");
+            ```
+        "#,
+    )
+    .register_into_engine(engine, move |kind: &str, name: &str, values: Map| -> Result<String, Box<EvalAltResult>> {
             if kind != "warmstart" && kind != "gravity" {
                 return Err(format!(
                     "store_save: kind `{kind}` — use \"warmstart\" or \"gravity\""
@@ -62,8 +80,25 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         },
     );
     let s = session.clone();
-    engine.register_fn(
+    doc(
         "store_load",
+        &["kind: String", "name: String", "force: bool", "Map"],
+        r#"
+            Load what `store_save` wrote: `#{ agent: [alpha, beta] }`. A record written for another
+            setup or calibration is refused unless `force` is true.
+
+            Errors: the store's own, naming the file: no such record, or written for another setup /
+            calibration hash (and how to force or rewrite it).
+
+            ```rhai
+            store_save("warmstart", "doc-example", #{ left: [1e-4, 0.0], right: [0.0, 0.0] });
+            let v = store_load("warmstart", "doc-example", false);
+            expect(v.right[1] == 0.0, "read back");
+            ```
+        "#,
+    )
+    .register_into_engine(
+        engine,
         move |kind: &str, name: &str, force: bool| -> Result<Map, Box<EvalAltResult>> {
             let setup = s.setup();
             let (setup_name, field_hash) = (setup.name.clone(), model_hash(&setup.system.field));

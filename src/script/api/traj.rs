@@ -6,7 +6,7 @@
 //! rig().agent("left").track(s);
 //! ```
 
-use super::num;
+use super::{doc, num};
 use crate::script::trajectory::Trajectory;
 use rhai::{Array, Dynamic, Engine, EvalAltResult, Map};
 
@@ -42,9 +42,33 @@ fn check_keys(m: &Map, allowed: &[&str], f: &str) -> Result<(), Box<EvalAltResul
 
 pub fn register(engine: &mut Engine) {
     engine.register_type_with_name::<Trajectory>("Trajectory");
-    engine.register_fn("to_string", |t: &mut Trajectory| format!("{t:?}"));
-    engine.register_fn(
+    doc(
+        "to_string",
+        &["trajectory: Trajectory", "String"],
+        r#"
+            A trajectory's description (`print(t)`).
+
+            ```rhai
+            print(traj_hold(0.0, 0.0));
+            ```
+        "#,
+    )
+    .register_into_engine(engine, |t: &mut Trajectory| format!("{t:?}"));
+    doc(
         "traj_hold",
+        &["alpha_rad: float", "beta_rad: float", "Trajectory"],
+        r#"
+            A constant setpoint (α, β) as a schedule (for `traj_sequence`).
+
+            Units: rad.
+
+            ```rhai
+            let t = traj_hold(deg(1.0), 0.0);
+            ```
+        "#,
+    )
+    .register_into_engine(
+        engine,
         |a: Dynamic, b: Dynamic| -> Result<Trajectory, Box<EvalAltResult>> {
             Ok(Trajectory::Hold {
                 alpha: num(&a, "traj_hold(alpha, …)")?,
@@ -52,9 +76,27 @@ pub fn register(engine: &mut Engine) {
             })
         },
     );
-    engine.register_fn(
+    doc(
         "traj_step",
-        |m: Map| -> Result<Trajectory, Box<EvalAltResult>> {
+        &["spec: Map", "Trajectory"],
+        r#"
+            A step from (`from_alpha`, `from_beta`) to (`to_alpha`, `to_beta`) at `at_s` (missing keys:
+            0).
+
+            Units: rad, s.
+
+            Errors: `` traj_step: unknown key `to` — allowed: from_alpha, from_beta, to_alpha, to_beta,
+            at_s ``.
+
+            ```rhai
+            let l = rig().agent("left");
+            l.release();
+            l.track(traj_step(#{ to_alpha: deg(1.0), at_s: 0.5 }));
+            wait(1.0);
+            ```
+        "#,
+    )
+    .register_into_engine(engine, |m: Map| -> Result<Trajectory, Box<EvalAltResult>> {
             let f = "traj_step";
             check_keys(
                 &m,
@@ -69,9 +111,24 @@ pub fn register(engine: &mut Engine) {
             })
         },
     );
-    engine.register_fn(
+    doc(
         "traj_ramp",
-        |m: Map| -> Result<Trajectory, Box<EvalAltResult>> {
+        &["spec: Map", "Trajectory"],
+        r#"
+            A linear ramp from (`from_alpha`, `from_beta`) to (`to_alpha`, `to_beta`) over `duration_s`
+            (required), then held.
+
+            Units: rad, s.
+
+            Errors: `` traj_ramp: missing key `duration_s` ``; unknown keys as for `traj_step`.
+
+            ```rhai
+            let r = traj_ramp(#{ to_beta: deg(1.0), duration_s: 2.0 });
+            expect_error(|| traj_ramp(#{ to_beta: 0.01 }), "duration_s");
+            ```
+        "#,
+    )
+    .register_into_engine(engine, |m: Map| -> Result<Trajectory, Box<EvalAltResult>> {
             let f = "traj_ramp";
             check_keys(
                 &m,
@@ -92,9 +149,25 @@ pub fn register(engine: &mut Engine) {
             })
         },
     );
-    engine.register_fn(
+    doc(
         "traj_circle",
-        |m: Map| -> Result<Trajectory, Box<EvalAltResult>> {
+        &["spec: Map", "Trajectory"],
+        r#"
+            A circle of the tilt: α = c_α + A cos(2πft + φ), β = c_β ± A sin(2πft + φ). Keys:
+            `amplitude` (rad, required), `freq_hz` (required), `phase` (rad), `direction` ("ccw"
+            default, or "cw"), `center_alpha`, `center_beta` (rad).
+
+            Units: rad, Hz.
+
+            Errors: `` traj_circle: missing key `freq_hz` ``; `` traj_circle: direction `up` — use "ccw" or
+            "cw" ``; unknown keys, with the allowed ones.
+
+            ```rhai
+            let c = traj_circle(#{ amplitude: deg(1.0), freq_hz: 0.2, direction: "cw" });
+            ```
+        "#,
+    )
+    .register_into_engine(engine, |m: Map| -> Result<Trajectory, Box<EvalAltResult>> {
             let f = "traj_circle";
             check_keys(
                 &m,
@@ -130,37 +203,66 @@ pub fn register(engine: &mut Engine) {
             })
         },
     );
-    engine.register_fn(
+    doc(
         "traj_lissajous",
-        |m: Map| -> Result<Trajectory, Box<EvalAltResult>> {
-            let f = "traj_lissajous";
-            check_keys(
-                &m,
-                &[
-                    "amp_alpha",
-                    "amp_beta",
-                    "freq_alpha_hz",
-                    "freq_beta_hz",
-                    "phase",
-                ],
-                f,
-            )?;
-            Ok(Trajectory::Lissajous {
-                amp: [
-                    get(&m, "amp_alpha", None, f)?,
-                    get(&m, "amp_beta", None, f)?,
-                ],
-                freq_hz: [
-                    get(&m, "freq_alpha_hz", None, f)?,
-                    get(&m, "freq_beta_hz", None, f)?,
-                ],
-                phase: get(&m, "phase", Some(0.0), f)?,
-            })
-        },
-    );
-    engine.register_fn(
+        &["spec: Map", "Trajectory"],
+        r#"
+            A Lissajous figure: α = A_α sin(2π f_α t + φ), β = A_β sin(2π f_β t). Keys `amp_alpha`,
+            `amp_beta` (rad), `freq_alpha_hz`, `freq_beta_hz` (Hz), all required, and `phase` (rad).
+
+            Units: rad, Hz.
+
+            ```rhai
+            let f8 = traj_lissajous(#{ amp_alpha: deg(1.0), amp_beta: deg(1.0), freq_alpha_hz: 0.2,
+                                       freq_beta_hz: 0.4 });
+            ```
+        "#,
+    )
+    .register_into_engine(engine, |m: Map| -> Result<Trajectory, Box<EvalAltResult>> {
+        let f = "traj_lissajous";
+        check_keys(
+            &m,
+            &[
+                "amp_alpha",
+                "amp_beta",
+                "freq_alpha_hz",
+                "freq_beta_hz",
+                "phase",
+            ],
+            f,
+        )?;
+        Ok(Trajectory::Lissajous {
+            amp: [
+                get(&m, "amp_alpha", None, f)?,
+                get(&m, "amp_beta", None, f)?,
+            ],
+            freq_hz: [
+                get(&m, "freq_alpha_hz", None, f)?,
+                get(&m, "freq_beta_hz", None, f)?,
+            ],
+            phase: get(&m, "phase", Some(0.0), f)?,
+        })
+    });
+    doc(
         "traj_sequence",
-        |segs: Array| -> Result<Trajectory, Box<EvalAltResult>> {
+        &["segments: Array", "Trajectory"],
+        r#"
+            Segments played one after the other: `[[trajectory, duration_s], …]`, each with its own time
+            zero; the last one continues past its duration.
+
+            Units: s.
+
+            Errors: `traj_sequence: segment 1 must be [trajectory, duration_s]`; `traj_sequence: give at
+            least one [trajectory, duration_s] segment`.
+
+            ```rhai
+            let s = traj_sequence([[traj_hold(0.0, 0.0), 1.0],
+                                   [traj_circle(#{ amplitude: deg(1.0), freq_hz: 0.25 }), 4.0]]);
+            rig().agent("left").track(s);
+            ```
+        "#,
+    )
+    .register_into_engine(engine, |segs: Array| -> Result<Trajectory, Box<EvalAltResult>> {
             let mut out = Vec::new();
             for (i, s) in segs.into_iter().enumerate() {
                 let pair = s.try_cast::<Array>().filter(|p| p.len() == 2).ok_or_else(

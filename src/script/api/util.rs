@@ -11,7 +11,7 @@
 //! report(#{ phi_max_deg: a.stats(2.0).phi_max * 57.3, upright: true });  // emns sweep's table
 //! ```
 
-use super::{at, num, Shared};
+use super::{at, doc, num, Shared};
 use rhai::{Dynamic, Engine, EvalAltResult, FnPtr, NativeCallContext};
 
 /// The prefix of the error `skip(reason)` raises; `emns test` reports such a test as
@@ -33,15 +33,54 @@ pub fn reference_dir() -> Option<std::path::PathBuf> {
 
 pub fn register(engine: &mut Engine, session: &Shared) {
     // skip("why"): end this test as skipped (emns test counts it apart)
-    engine.register_fn("skip", |reason: &str| -> Result<(), Box<EvalAltResult>> {
+    doc(
+        "skip",
+        &["reason: String", "()"],
+        r#"
+            End this scripted test as skipped, with the reason (`emns test` counts it apart, never as
+            passed).
+
+            ```rhai
+            if !reference_available() { skip("needs the reference data"); }
+            ```
+        "#,
+    )
+    .register_into_engine(engine, |reason: &str| -> Result<(), Box<EvalAltResult>> {
         Err(format!("{SKIP_PREFIX}{reason}").into())
     });
-    engine.register_fn("reference_available", || reference_dir().is_some());
+    doc(
+        "reference_available",
+        &["bool"],
+        r#"
+            Whether the reference data (`reference/mpem/`, or `$EMNS_REFERENCE`) is at hand — scripted
+            tests against golden data skip without it.
+
+            ```rhai
+            print(reference_available());
+            ```
+        "#,
+    )
+    .register_into_engine(engine, || reference_dir().is_some());
     // the model hash of a reference calibration (reference/mpem/NAME); skips the
     // test when the reference data is absent
-    engine.register_fn(
+    doc(
         "reference_calibration_hash",
-        |name: &str| -> Result<String, Box<EvalAltResult>> {
+        &["file: String", "String"],
+        r#"
+            The model hash of the reference calibration `reference/mpem/FILE`; skips the test when the
+            reference data is absent.
+
+            Errors: `reference_calibration_hash("../x"): give a file name in mpem/`; the calibration
+            loader's own error, naming the file, line and key.
+
+            ```rhai
+            if reference_available() {
+                print(reference_calibration_hash("OctoMag_Calibration.yaml"));
+            }
+            ```
+        "#,
+    )
+    .register_into_engine(engine, |name: &str| -> Result<String, Box<EvalAltResult>> {
             let Some(d) = reference_dir() else {
                 return Err(format!(
                     "{SKIP_PREFIX}reference data reference/ is not here (run from a checkout of emns, or set EMNS_REFERENCE)"
@@ -57,9 +96,27 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         },
     );
     let s = session.clone();
-    engine.register_fn(
+    doc(
         "wait",
-        move |ctx: NativeCallContext, d: Dynamic| -> Result<(), Box<EvalAltResult>> {
+        &["seconds: float", "()"],
+        r#"
+            Let `seconds` of the run pass: in lockstep the simulated ticks are run now (deterministic),
+            in real time and on hardware the script sleeps while the runtime ticks.
+
+            Units: s.
+
+            Errors: `wait(-1): the duration must be a non-negative number of seconds`; `wait(1e9): the
+            run would pass its maximum duration of 600 s (at t = 0.000 s; raise it with --max-duration
+            S)`.
+
+            ```rhai
+            let t0 = rig().time();
+            wait(0.25);
+            expect(rig().time() - t0 >= 0.245, "0.25 s later");
+            ```
+        "#,
+    )
+    .register_into_engine(engine, move |ctx: NativeCallContext, d: Dynamic| -> Result<(), Box<EvalAltResult>> {
             let secs = num(&d, "wait(seconds)")?;
             let here = super::at(&ctx);
             if !(secs.is_finite() && secs >= 0.0) {
@@ -84,9 +141,25 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         },
     );
     let s = session.clone();
-    engine.register_fn(
+    doc(
         "wait_until",
-        move |ctx: NativeCallContext,
+        &["condition: FnPtr", "timeout_s: float", "bool"],
+        r#"
+            Wait until `condition()` is true (checked every tick) or `timeout_s` has passed; returns
+            whether it came true.
+
+            Units: s.
+
+            Errors: `wait_until(…, -1): the timeout must be ≥ 0 and end within the run's maximum
+            duration of 600 s (raise it with --max-duration S)`; `wait_until: the condition failed: …`.
+
+            ```rhai
+            let ok = wait_until(|| rig().time() >= 0.1, 1.0);
+            expect(ok, "reached 0.1 s");
+            ```
+        "#,
+    )
+    .register_into_engine(engine, move |ctx: NativeCallContext,
               f: FnPtr,
               timeout: Dynamic|
               -> Result<bool, Box<EvalAltResult>> {
@@ -117,14 +190,39 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         },
     );
     let s = session.clone();
-    engine.register_fn(
+    doc(
         "mark",
-        move |label: &str| -> Result<(), Box<EvalAltResult>> { Ok(s.mark(label.to_string())?) },
+        &["label: String", "()"],
+        r#"
+            Mark this moment in the run log and the recording (a phase boundary in `emns view` and the
+            plots).
+
+            ```rhai
+            mark("phase II");
+            ```
+        "#,
+    )
+    .register_into_engine(engine, move |label: &str| -> Result<(), Box<EvalAltResult>> { Ok(s.mark(label.to_string())?) },
     );
     let s = session.clone();
-    engine.register_fn(
+    doc(
         "param",
-        move |name: &str, default: Dynamic| -> Result<Dynamic, Box<EvalAltResult>> {
+        &["name: String", "default: ?", "?"],
+        r#"
+            A named parameter of the experiment: `default` unless the command line says
+            `--set name=value`; the value takes the default's type (number, bool, string). Every
+            parameter is logged and recorded.
+
+            Errors: `` --set amp=x: `amp` is a number parameter (default 1.0) ``; `` --set async=yes: `async`
+            is true or false ``.
+
+            ```rhai
+            let amp = deg(param("amplitude_deg", 1.0));
+            let fast = param("fast", false);
+            ```
+        "#,
+    )
+    .register_into_engine(engine, move |name: &str, default: Dynamic| -> Result<Dynamic, Box<EvalAltResult>> {
             let def = default.to_string();
             let v = s.param(name, &def)?;
             if default.is_float() || default.is_int() {
@@ -146,9 +244,20 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         },
     );
     let s = session.clone();
-    engine.register_fn(
+    doc(
         "expect",
-        move |ctx: NativeCallContext, cond: bool, msg: &str| -> Result<bool, Box<EvalAltResult>> {
+        &["condition: bool", "message: String", "bool"],
+        r#"
+            An expectation of the experiment: pass or fail, logged with file:line and counted in the
+            summary; a failed one makes the run exit with 1 (it does not stop the script). Returns the
+            condition.
+
+            ```rhai
+            expect(rig().agents().len() == 2, "two agents");
+            ```
+        "#,
+    )
+    .register_into_engine(engine, move |ctx: NativeCallContext, cond: bool, msg: &str| -> Result<bool, Box<EvalAltResult>> {
             let (at, msg) = (at(&ctx), msg.to_string());
             s.expect(cond, at, msg)?;
             Ok(cond)
@@ -156,9 +265,22 @@ pub fn register(engine: &mut Engine, session: &Shared) {
     );
     let s = session.clone();
     // report(#{ name: value, … }): a run's own numbers for the study table (`emns sweep`)
-    engine.register_fn(
+    doc(
         "report",
-        move |ctx: NativeCallContext, m: rhai::Map| -> Result<(), Box<EvalAltResult>> {
+        &["values: Map", "()"],
+        r#"
+            The run's own numbers for the study table (`emns sweep`, `emns report`): `#{ name: value }`
+            with finite numbers, booleans or strings.
+
+            Errors: `report(#{ "phi max": … }): name a value with letters, digits and _ (at most 64),
+            e.g. phi_rms_deg`; `report(#{ x: NaN }): the value is not a finite number`.
+
+            ```rhai
+            report(#{ phi_max_deg: 0.12, upright: true });
+            ```
+        "#,
+    )
+    .register_into_engine(engine, move |ctx: NativeCallContext, m: rhai::Map| -> Result<(), Box<EvalAltResult>> {
             let here = at(&ctx);
             let mut values = Vec::with_capacity(m.len());
             for (k, v) in m {
@@ -171,9 +293,21 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         },
     );
     let s = session.clone();
-    engine.register_fn(
+    doc(
         "expect_lt",
-        move |ctx: NativeCallContext,
+        &["value: float", "bound: float", "label: String", "bool"],
+        r#"
+            `expect(value < bound)` with both numbers in the message (`upright: 0.002313 < 0.034907`).
+
+            ```rhai
+            let l = rig().agent("left");
+            l.release();
+            wait(0.5);
+            expect_lt(l.stats(0.5).phi_max, deg(2.0), "upright");
+            ```
+        "#,
+    )
+    .register_into_engine(engine, move |ctx: NativeCallContext,
               value: Dynamic,
               bound: Dynamic,
               label: &str|
@@ -188,9 +322,18 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         },
     );
     let s = session.clone();
-    engine.register_fn(
+    doc(
         "expect_error",
-        move |ctx: NativeCallContext, f: FnPtr, needle: &str| -> Result<bool, Box<EvalAltResult>> {
+        &["call: FnPtr", "needle: String", "bool"],
+        r#"
+            Expect `call()` to raise an error whose message contains `needle` (for tests of refusals).
+
+            ```rhai
+            expect_error(|| rig().agent("nobody"), "unknown agent");
+            ```
+        "#,
+    )
+    .register_into_engine(engine, move |ctx: NativeCallContext, f: FnPtr, needle: &str| -> Result<bool, Box<EvalAltResult>> {
             let r: Result<Dynamic, _> = f.call_within_context(&ctx, ());
             let (ok, msg) = match r {
                 Ok(_) => (
@@ -213,21 +356,79 @@ pub fn register(engine: &mut Engine, session: &Shared) {
             Ok(ok)
         },
     );
-    engine.register_fn("deg", |d: Dynamic| -> Result<f64, Box<EvalAltResult>> {
+    doc(
+        "deg",
+        &["degrees: float", "float"],
+        r#"
+            Degrees to radians (every angle the API takes is in rad: `deg(1.0)`).
+
+            ```rhai
+            expect(abs(deg(180.0) - 3.141592653589793) < 1e-12, "π rad");
+            ```
+        "#,
+    )
+    .register_into_engine(engine, |d: Dynamic| -> Result<f64, Box<EvalAltResult>> {
         Ok(num(&d, "deg(x)")?.to_radians())
     });
-    engine.register_fn("rad", |d: Dynamic| -> Result<f64, Box<EvalAltResult>> {
+    doc(
+        "rad",
+        &["radians: float", "float"],
+        r#"
+            Radians as they are (says the unit where it matters: `rad(0.01)`).
+
+            ```rhai
+            expect(rad(0.01) == 0.01, "identity");
+            ```
+        "#,
+    )
+    .register_into_engine(engine, |d: Dynamic| -> Result<f64, Box<EvalAltResult>> {
         num(&d, "rad(x)")
     });
-    engine.register_fn("to_deg", |d: Dynamic| -> Result<f64, Box<EvalAltResult>> {
+    doc(
+        "to_deg",
+        &["radians: float", "float"],
+        r#"
+            Radians to degrees (for printing).
+
+            ```rhai
+            print(`${to_deg(0.01)}°`);
+            ```
+        "#,
+    )
+    .register_into_engine(engine, |d: Dynamic| -> Result<f64, Box<EvalAltResult>> {
         Ok(num(&d, "to_deg(x)")?.to_degrees())
     });
-    engine.register_fn("ms", |d: Dynamic| -> Result<f64, Box<EvalAltResult>> {
+    doc(
+        "ms",
+        &["milliseconds: float", "float"],
+        r#"
+            Milliseconds to seconds (`wait(ms(50))`).
+
+            ```rhai
+            wait(ms(50));
+            ```
+        "#,
+    )
+    .register_into_engine(engine, |d: Dynamic| -> Result<f64, Box<EvalAltResult>> {
         Ok(num(&d, "ms(x)")? * 1e-3)
     });
     let s = session.clone();
-    engine.register_fn(
+    doc(
         "log",
+        &["level: String", "message: ?", "()"],
+        r#"
+            A run-log line at `level` (debug, info, warn, error) with this file:line; recorded under
+            `/script/log`.
+
+            Errors: `log("loud", …): the level is one of debug, info, warn, error`.
+
+            ```rhai
+            log("info", `amplitude ${param("amplitude_deg", 1.0)}°`);
+            ```
+        "#,
+    )
+    .register_into_engine(
+        engine,
         move |ctx: NativeCallContext,
               level: &str,
               msg: Dynamic|
@@ -258,32 +459,130 @@ pub fn register_print(engine: &mut Engine, session: &Shared) {
         Ok(rhai::ImmutableString::new())
     }
     let s = session.clone();
-    engine.register_fn(
+    doc(
         "print",
+        &["value: String", "()"],
+        r#"
+            A run-log line with this file:line (`[  1.250 s] print experiment.rhai:12: …`), recorded
+            under `/script/log`; strings, numbers, booleans, arrays, maps and host values (agents,
+            trajectories) alike.
+
+            ```rhai
+            print(`t = ${rig().time()} s`);
+            print(#{ a: 1 });
+            ```
+        "#,
+    )
+    .register_into_engine(
+        engine,
         move |ctx: NativeCallContext, x: rhai::ImmutableString| log(&s, &ctx, x.to_string()),
     );
     let s = session.clone();
-    engine.register_fn("print", move |ctx: NativeCallContext, x: rhai::INT| {
+    doc(
+        "print",
+        &["value: int", "()"],
+        r#"
+            A run-log line with this file:line (`[  1.250 s] print experiment.rhai:12: …`), recorded
+            under `/script/log`; strings, numbers, booleans, arrays, maps and host values (agents,
+            trajectories) alike.
+
+            ```rhai
+            print(`t = ${rig().time()} s`);
+            print(#{ a: 1 });
+            ```
+        "#,
+    )
+    .register_into_engine(engine, move |ctx: NativeCallContext, x: rhai::INT| {
         log(&s, &ctx, x.to_string())
     });
     let s = session.clone();
-    engine.register_fn("print", move |ctx: NativeCallContext, x: rhai::FLOAT| {
+    doc(
+        "print",
+        &["value: float", "()"],
+        r#"
+            A run-log line with this file:line (`[  1.250 s] print experiment.rhai:12: …`), recorded
+            under `/script/log`; strings, numbers, booleans, arrays, maps and host values (agents,
+            trajectories) alike.
+
+            ```rhai
+            print(`t = ${rig().time()} s`);
+            print(#{ a: 1 });
+            ```
+        "#,
+    )
+    .register_into_engine(engine, move |ctx: NativeCallContext, x: rhai::FLOAT| {
         log(&s, &ctx, x.to_string())
     });
     let s = session.clone();
-    engine.register_fn("print", move |ctx: NativeCallContext, x: bool| {
+    doc(
+        "print",
+        &["value: bool", "()"],
+        r#"
+            A run-log line with this file:line (`[  1.250 s] print experiment.rhai:12: …`), recorded
+            under `/script/log`; strings, numbers, booleans, arrays, maps and host values (agents,
+            trajectories) alike.
+
+            ```rhai
+            print(`t = ${rig().time()} s`);
+            print(#{ a: 1 });
+            ```
+        "#,
+    )
+    .register_into_engine(engine, move |ctx: NativeCallContext, x: bool| {
         log(&s, &ctx, x.to_string())
     });
     let s = session.clone();
-    engine.register_fn("print", move |ctx: NativeCallContext, x: rhai::Array| {
+    doc(
+        "print",
+        &["value: Array", "()"],
+        r#"
+            A run-log line with this file:line (`[  1.250 s] print experiment.rhai:12: …`), recorded
+            under `/script/log`; strings, numbers, booleans, arrays, maps and host values (agents,
+            trajectories) alike.
+
+            ```rhai
+            print(`t = ${rig().time()} s`);
+            print(#{ a: 1 });
+            ```
+        "#,
+    )
+    .register_into_engine(engine, move |ctx: NativeCallContext, x: rhai::Array| {
         log(&s, &ctx, Dynamic::from_array(x).to_string())
     });
     let s = session.clone();
-    engine.register_fn("print", move |ctx: NativeCallContext, x: rhai::Map| {
+    doc(
+        "print",
+        &["value: Map", "()"],
+        r#"
+            A run-log line with this file:line (`[  1.250 s] print experiment.rhai:12: …`), recorded
+            under `/script/log`; strings, numbers, booleans, arrays, maps and host values (agents,
+            trajectories) alike.
+
+            ```rhai
+            print(`t = ${rig().time()} s`);
+            print(#{ a: 1 });
+            ```
+        "#,
+    )
+    .register_into_engine(engine, move |ctx: NativeCallContext, x: rhai::Map| {
         log(&s, &ctx, Dynamic::from_map(x).to_string())
     });
     let s = session.clone();
-    engine.register_fn("print", move |ctx: NativeCallContext, x: Dynamic| {
+    doc(
+        "print",
+        &["value: ?", "()"],
+        r#"
+            A run-log line with this file:line (`[  1.250 s] print experiment.rhai:12: …`), recorded
+            under `/script/log`; strings, numbers, booleans, arrays, maps and host values (agents,
+            trajectories) alike.
+
+            ```rhai
+            print(`t = ${rig().time()} s`);
+            print(#{ a: 1 });
+            ```
+        "#,
+    )
+    .register_into_engine(engine, move |ctx: NativeCallContext, x: Dynamic| {
         // host types (agents, trajectories) print through their `to_string`
         let text = ctx
             .call_native_fn::<String>("to_string", (x.clone(),))

@@ -1,0 +1,179 @@
+//! The generated script API reference (`emns doc`, `script::reference`): the committed
+//! `docs/script-api.md` and `docs/definitions/` are what the engine generates, byte for
+//! byte; every host function carries a text with an example; every example in the reference
+//! runs to success on the simulated rig.
+
+mod common;
+
+use emns::script::reference::{examples_in, Generated, EXAMPLE_SETUP};
+use std::process::Command;
+
+fn generated() -> Generated {
+    Generated::new().expect("the reference")
+}
+
+#[test]
+fn the_committed_reference_and_definitions_are_what_the_engine_generates() {
+    let g = generated();
+    let root = common::root();
+    let have =
+        std::fs::read_to_string(root.join("docs/script-api.md")).expect("docs/script-api.md");
+    assert!(
+        have == g.markdown(),
+        "docs/script-api.md differs from the engine's registrations — regenerate it with `emns doc --out docs --definitions docs/definitions`"
+    );
+    for (rel, text) in &g.definitions {
+        let p = root.join("docs/definitions").join(rel);
+        let have = std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        assert!(
+            &have == text,
+            "{} differs — regenerate it with `emns doc`",
+            p.display()
+        );
+    }
+    // and twice in a row alike (nothing time- or order-dependent in it)
+    assert_eq!(generated().markdown(), g.markdown());
+    // the binary's --check agrees
+    let out = Command::new(env!("CARGO_BIN_EXE_emns"))
+        .args([
+            "doc",
+            "--out",
+            "docs",
+            "--definitions",
+            "docs/definitions",
+            "--check",
+        ])
+        .current_dir(&root)
+        .output()
+        .expect("emns doc");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn every_host_function_has_a_text_and_an_example_and_every_stdlib_function_a_text() {
+    let g = generated();
+    assert!(g.host.len() >= 60, "{} host entries", g.host.len());
+    for e in &g.host {
+        assert!(
+            !e.text.trim().is_empty(),
+            "{} has no reference text: register it with api::doc",
+            e.signature()
+        );
+        assert_eq!(
+            e.examples().len(),
+            1,
+            "{}: one ```rhai example",
+            e.signature()
+        );
+        // parameters carry names (and units in them), not rhai's `_`
+        for p in &e.params {
+            assert!(
+                !p.starts_with("_:"),
+                "{}: an unnamed parameter",
+                e.signature()
+            );
+        }
+    }
+    for name in [
+        "setpoint",
+        "track",
+        "control",
+        "wait",
+        "release",
+        "traj_circle",
+        "store_save",
+    ] {
+        assert!(g.host.iter().any(|e| e.name == name), "{name} missing");
+    }
+    assert!(g.stdlib.len() >= 5);
+    for m in &g.stdlib {
+        assert!(
+            !m.header.trim().is_empty(),
+            "stdlib/{}.rhai has no //! header",
+            m.name
+        );
+        for f in &m.functions {
+            assert!(
+                !f.text.trim().is_empty(),
+                "stdlib/{}.rhai: {} has no /// text",
+                m.name,
+                f.name
+            );
+        }
+    }
+    // the definitions carry the same texts (an editor's hover)
+    let stat = g
+        .definitions
+        .iter()
+        .find(|(n, _)| n == "__static__.d.rhai")
+        .expect("static definitions");
+    assert!(
+        stat.1
+            .contains("fn setpoint(agent: Agent, alpha_rad: float, beta_rad: float) -> ();"),
+        "{}",
+        &stat.1[..400.min(stat.1.len())]
+    );
+    assert!(stat.1.contains("/// Hold the pendulum at the tilt"));
+    // :help's index finds methods by both spellings
+    let ix = g.index();
+    assert!(ix["agent.setpoint"].contains("more than 20° from upright"));
+    assert!(ix.contains_key("release::sequential"));
+}
+
+#[test]
+fn every_example_in_the_reference_runs_on_the_simulated_rig() {
+    let g = generated();
+    let mut examples: Vec<(String, String)> = Vec::new();
+    for e in &g.host {
+        for x in e.examples() {
+            examples.push((e.signature(), x));
+        }
+    }
+    for m in &g.stdlib {
+        for x in examples_in(&m.header) {
+            examples.push((format!("emns/{}", m.name), x));
+        }
+        for f in &m.functions {
+            for x in f.examples() {
+                examples.push((f.name.clone(), x));
+            }
+        }
+    }
+    assert!(examples.len() >= 60, "{} examples", examples.len());
+    let dir = common::fresh_dir("emns-doc-examples", "run");
+    let state = dir.join("state");
+    let mut failed = Vec::new();
+    for (k, (what, src)) in examples.iter().enumerate() {
+        let src = if src.contains("// setup:") {
+            src.clone()
+        } else {
+            format!("// setup: {EXAMPLE_SETUP}\n{src}")
+        };
+        let f = dir.join(format!("example{k}.rhai"));
+        std::fs::write(&f, &src).expect("write");
+        let out = Command::new(env!("CARGO_BIN_EXE_emns"))
+            .arg("--state-dir")
+            .arg(&state)
+            .args(["script", f.to_str().expect("utf8"), "--quiet"])
+            .output()
+            .expect("emns script");
+        if !out.status.success() {
+            failed.push(format!(
+                "{what}:\n{src}\n{}{}",
+                String::from_utf8_lossy(&out.stdout),
+                String::from_utf8_lossy(&out.stderr)
+            ));
+        }
+    }
+    assert!(
+        failed.is_empty(),
+        "{} of {} examples failed:\n{}",
+        failed.len(),
+        examples.len(),
+        failed.join("\n---\n")
+    );
+}
