@@ -177,3 +177,64 @@ fn every_example_in_the_reference_runs_on_the_simulated_rig() {
         failed.join("\n---\n")
     );
 }
+
+#[test]
+fn check_format_json_gives_editors_file_line_column_severity_message_and_fix() {
+    let dir = common::fresh_dir("emns-check-json", "run");
+    let bad = dir.join("bad.rhai");
+    std::fs::write(
+        &bad,
+        "// setup: octomag-2x3d\nlet l = rig().agent(\"lefft\");\nl.relase();\nrig().control(#{ paradigm: \"torqe\" });\n",
+    )
+    .expect("write");
+    let out = Command::new(env!("CARGO_BIN_EXE_emns"))
+        .args(["check", bad.to_str().expect("utf8"), "--format", "json"])
+        .output()
+        .expect("emns check");
+    assert_eq!(out.status.code(), Some(2));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
+    let d = v.as_array().expect("an array");
+    assert_eq!(d.len(), 3, "{v}");
+    let f = |i: usize, k: &str| d[i][k].clone();
+    assert_eq!(f(0, "line"), 2);
+    assert_eq!(f(0, "column"), 22); // the `l` of "lefft"
+    assert_eq!(f(0, "severity"), "error");
+    assert!(f(0, "suggestion")
+        .as_str()
+        .expect("fix")
+        .contains("did you mean \"left\""));
+    assert_eq!((f(1, "line"), f(1, "column")), (3.into(), 3.into()));
+    assert_eq!(f(1, "message"), "unknown function `relase`");
+    assert_eq!(f(1, "suggestion"), "did you mean `release`?");
+    assert_eq!(f(2, "line"), 4);
+    assert!(f(2, "message").as_str().expect("msg").contains("torqe"));
+    // a parse error is one diagnostic at its position
+    let syn = dir.join("syntax.rhai");
+    std::fs::write(&syn, "// setup: octomag-2x3d\nlet x = ;\n").expect("write");
+    let out = Command::new(env!("CARGO_BIN_EXE_emns"))
+        .args(["check", syn.to_str().expect("utf8"), "--format", "json"])
+        .output()
+        .expect("emns check");
+    assert_eq!(out.status.code(), Some(2));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    assert_eq!(
+        (v[0]["line"].clone(), v[0]["column"].clone()),
+        (2.into(), 9.into()),
+        "{v}"
+    );
+    // a clean script: an empty array, exit 0
+    let ok = common::root().join("experiments/octomag_2x3d_circles.rhai");
+    let out = Command::new(env!("CARGO_BIN_EXE_emns"))
+        .args(["check", ok.to_str().expect("utf8"), "--format", "json"])
+        .output()
+        .expect("emns check");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    assert_eq!(
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).expect("JSON"),
+        serde_json::json!([])
+    );
+}

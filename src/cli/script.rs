@@ -483,9 +483,40 @@ pub struct CheckArgs {
     /// Seed of the simulated rig.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// `json`: the diagnostics as one JSON array on stdout (file, line, column, severity,
+    /// message, suggestion) for editors and CI annotations; exit 2 when there is an error.
+    #[arg(long, value_enum, default_value = "text", conflicts_with = "preflight")]
+    format: CheckFormat,
+}
+
+/// How `emns check` prints its findings.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq)]
+pub enum CheckFormat {
+    /// `file:line: message — fix`, and `FILE: ok`.
+    Text,
+    /// A JSON array of diagnostics.
+    Json,
 }
 
 pub fn run_check(a: CheckArgs) -> Result<(), CliError> {
+    if a.format == CheckFormat::Json {
+        let report = crate::script::runner::check_report(&a.file);
+        let json = serde_json::to_string_pretty(&report.findings)
+            .map_err(|e| CliError::input(format!("diagnostics as JSON: {e}")))?;
+        println!("{json}");
+        let errors = report
+            .findings
+            .iter()
+            .filter(|f| f.severity == crate::script::check::Severity::Error)
+            .count();
+        if errors > 0 {
+            return Err(CliError {
+                message: format!("{}: {errors} error(s)", a.file.display()),
+                code: 2,
+            });
+        }
+        return Ok(());
+    }
     check_script(&a.file).map_err(CliError::input)?;
     println!("{}: ok", a.file.display());
     if !a.preflight {

@@ -2,7 +2,8 @@
 //! variables (the compiler), then API-level checks on the source: every called function
 //! exists (host API, Rhai built-ins, the script's own and its modules' functions; "did you
 //! mean …" otherwise), agent names exist in the setup, paradigms and allocation names are
-//! known. Each finding names the line and the fix.
+//! known. Each finding names the line and the fix; [`Finding`] carries file, line, column,
+//! severity, message and suggestion for `emns check --format json` (editors, CI annotations).
 
 use crate::allocation::STRATEGY_NAMES;
 use crate::config::setup::Setup;
@@ -151,8 +152,52 @@ fn strip_comments_and_strings(line: &str) -> String {
     out
 }
 
-/// Check calls, agents, paradigms and allocation names; returns one message per finding.
-pub fn check_source(src: &str, file: &str, known: &BTreeSet<String>, setup: &Setup) -> Vec<String> {
+/// How bad a finding is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Severity {
+    /// The script cannot run as written.
+    Error,
+    /// It may run, but probably not as meant.
+    Warning,
+}
+
+/// One diagnostic of `emns check`: where (1-based line and column; 0: the whole file), how
+/// bad, what, and the fix.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Finding {
+    /// The script as given on the command line.
+    pub file: String,
+    /// 1-based line (0: not tied to a line).
+    pub line: usize,
+    /// 1-based column in characters (0: the whole line).
+    pub column: usize,
+    /// Error or warning.
+    pub severity: Severity,
+    /// What is wrong (`unknown function `relase``).
+    pub message: String,
+    /// The fix, when one is known (`did you mean `release`?`).
+    pub suggestion: Option<String>,
+}
+
+impl std::fmt::Display for Finding {
+    /// `file:line: message — suggestion`, the form compilers print.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}:{}: {}", self.file, self.line, self.message)?;
+        if let Some(s) = &self.suggestion {
+            write!(f, " — {s}")?;
+        }
+        Ok(())
+    }
+}
+
+/// Check calls, agents, paradigms and allocation names; returns the findings in source order.
+pub fn check_source(
+    src: &str,
+    file: &str,
+    known: &BTreeSet<String>,
+    setup: &Setup,
+) -> Vec<Finding> {
     let mut findings = Vec::new();
     let agents: Vec<String> = setup.agents.iter().map(|a| a.name.clone()).collect();
     for (ln, raw) in src.lines().enumerate() {
@@ -180,12 +225,16 @@ pub fn check_source(src: &str, file: &str, known: &BTreeSet<String>, setup: &Set
                     && prev != '#'
                 {
                     let hint = did_you_mean(&name, known.iter())
-                        .map(|k| format!(" — did you mean `{k}`?"))
-                        .unwrap_or_else(|| " — see docs/script-api.md (or `emns doc`)".into());
-                    findings.push(format!(
-                        "{file}:{}: unknown function `{name}`{hint}",
-                        ln + 1
-                    ));
+                        .map(|k| format!("did you mean `{k}`?"))
+                        .unwrap_or_else(|| "see docs/script-api.md (or `emns doc`)".into());
+                    findings.push(Finding {
+                        file: file.to_string(),
+                        line: ln + 1,
+                        column: start + 1,
+                        severity: Severity::Error,
+                        message: format!("unknown function `{name}`"),
+                        suggestion: Some(hint),
+                    });
                 }
             } else {
                 i += 1;
@@ -198,6 +247,7 @@ pub fn check_source(src: &str, file: &str, known: &BTreeSet<String>, setup: &Set
             ("allocation", "allocation: \""),
         ] {
             let mut rest = raw;
+            let mut offset = 0;
             while let Some(p) = rest.find(pat) {
                 let after = &rest[p + pat.len()..];
                 let val: String = after.chars().take_while(|c| *c != '"').collect();
@@ -229,11 +279,18 @@ pub fn check_source(src: &str, file: &str, known: &BTreeSet<String>, setup: &Set
                     } else {
                         "allowed".to_string()
                     };
-                    findings.push(format!(
-                        "{file}:{}: unknown {key} \"{val}\" — {hint}{allowed}: {choices}",
-                        ln + 1
-                    ));
+                    let col = raw[..offset + p + pat.len()].chars().count() + 1;
+                    findings.push(Finding {
+                        file: file.to_string(),
+                        line: ln + 1,
+                        column: col,
+                        severity: Severity::Error,
+                        message: format!("unknown {key} \"{val}\""),
+                        suggestion: Some(format!("{hint}{allowed}: {choices}")),
+                    });
                 }
+                let consumed = p + pat.len() + val.len().min(after.len());
+                offset += consumed;
                 rest = &after[val.len().min(after.len())..];
             }
         }

@@ -622,12 +622,62 @@ pub fn run_test_file(path: &Path, opts: &RunOptions) -> Result<Vec<TestResult>, 
 }
 
 /// Check a script without running it: syntax and strict variables (compiler), then calls,
-/// agent names, paradigms and allocation names (see `script::check`).
+/// agent names, paradigms and allocation names (see `script::check`). `Err` joins the
+/// findings as `file:line: message — fix` lines (a parse error with its excerpt).
 pub fn check_script(path: &Path) -> Result<(), String> {
-    let src = crate::bundled::read_to_string(path)
-        .map_err(|e| format!("{}: cannot read the script: {e}", path.display()))?;
+    let report = check_report(path);
+    match report.rendered_parse_error {
+        Some(text) => Err(text),
+        None if report.findings.is_empty() => Ok(()),
+        None => Err(report
+            .findings
+            .iter()
+            .map(|f| f.to_string())
+            .collect::<Vec<_>>()
+            .join("\n")),
+    }
+}
+
+/// What `emns check` found in one script.
+pub struct CheckReport {
+    /// Every finding (a parse error, an unreadable file or an unknown setup is one).
+    pub findings: Vec<super::check::Finding>,
+    /// A parse error as the run would print it (message, excerpt), for the text form.
+    pub rendered_parse_error: Option<String>,
+}
+
+/// Check `path` and return the findings (see [`check_script`]).
+pub fn check_report(path: &Path) -> CheckReport {
+    use super::check::{Finding, Severity};
+    let file = path.display().to_string();
+    let whole = |message: String| {
+        // an error that already names `file:line:` keeps its line
+        let line = message
+            .strip_prefix(&format!("{file}:"))
+            .and_then(|r| r.split(':').next())
+            .and_then(|l| l.parse().ok())
+            .unwrap_or(0);
+        CheckReport {
+            findings: vec![Finding {
+                file: file.clone(),
+                line,
+                column: 0,
+                severity: Severity::Error,
+                message,
+                suggestion: None,
+            }],
+            rendered_parse_error: None,
+        }
+    };
+    let src = match crate::bundled::read_to_string(path) {
+        Ok(s) => s,
+        Err(e) => return whole(format!("{file}: cannot read the script: {e}")),
+    };
     let opts = RunOptions::default();
-    let session = new_session(&src, path, &opts)?;
+    let session = match new_session(&src, path, &opts) {
+        Ok(s) => s,
+        Err(e) => return whole(e),
+    };
     let dir = path
         .parent()
         .map(Path::to_path_buf)
@@ -635,13 +685,33 @@ pub fn check_script(path: &Path) -> Result<(), String> {
     let engine = build(&session, &dir);
     let sources = Sources {
         functions: super::check::callable_names(&engine, &src),
-        main: (path.display().to_string(), src.clone()),
+        main: (file.clone(), src.clone()),
         dir: dir.clone(),
     };
-    let r = engine.compile(&src).map_err(|e| render_parse(&e, &sources));
+    let compiled = engine.compile(&src);
     let setup = session.setup().clone();
     shutdown(&session, StopReason::Completed);
-    r?;
+    if let Err(e) = compiled {
+        let rendered = render_parse(&e, &sources);
+        let pos = e.position();
+        let mut message = rendered.lines().next().unwrap_or("").to_string();
+        let mut suggestion = None;
+        if let Some((m, fix)) = message.split_once(" — ") {
+            suggestion = Some(fix.to_string());
+            message = m.to_string();
+        }
+        return CheckReport {
+            findings: vec![Finding {
+                file,
+                line: pos.line().unwrap_or(0),
+                column: pos.position().unwrap_or(0),
+                severity: Severity::Error,
+                message,
+                suggestion,
+            }],
+            rendered_parse_error: Some(rendered),
+        };
+    }
     let mut known = super::check::names_from_signatures(&engine.gen_fn_signatures(true));
     known.extend(super::check::defined_functions(&src));
     // functions of the stdlib modules and of modules beside the script
@@ -657,10 +727,8 @@ pub fn check_script(path: &Path) -> Result<(), String> {
             }
         }
     }
-    let findings = super::check::check_source(&src, &path.display().to_string(), &known, &setup);
-    if findings.is_empty() {
-        Ok(())
-    } else {
-        Err(findings.join("\n"))
+    CheckReport {
+        findings: super::check::check_source(&src, &file, &known, &setup),
+        rendered_parse_error: None,
     }
 }
