@@ -14,6 +14,7 @@ mod log;
 pub mod lqr;
 mod parse;
 pub mod record_args;
+mod repl;
 mod reproduce;
 pub mod script;
 pub mod simulate;
@@ -126,6 +127,8 @@ enum Command {
     Test(script::TestArgs),
     /// Compile and validate a script without running it.
     Check(script::CheckArgs),
+    /// An interactive console on a live rig: the script language line by line (history, completion, :help, :save).
+    Repl(repl::ReplArgs),
     /// The script API reference (docs/script-api.md) and editor definitions (.d.rhai), generated from the engine.
     Doc(doc::DocArgs),
     /// Linear plane models and LQR(I) gains of an agent.
@@ -198,6 +201,7 @@ fn dispatch(cli: Cli) -> Result<(), CliError> {
         Command::Test(a) => script::run_tests(a),
         Command::Check(a) => script::run_check(a),
         Command::Doc(a) => doc::run(a),
+        Command::Repl(a) => repl::run(a),
         Command::Lqr(a) => lqr::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Bench(a) => bench::run(a),

@@ -9,9 +9,17 @@ use std::path::PathBuf;
 pub struct ScriptArgs {
     /// The experiment script (.rhai).
     file: PathBuf,
+    #[command(flatten)]
+    run: RunArgs,
+}
+
+/// How a script runs: setup, calibrations, clock, backend, recording, safety — the flags
+/// `emns script` and `emns repl` share.
+#[derive(clap::Args, Debug)]
+pub struct RunArgs {
     /// Setup (default: the script's `// setup: NAME` line, else octomag-1x3d).
     #[arg(long)]
-    setup: Option<String>,
+    pub(super) setup: Option<String>,
     /// Controller calibration (MSRL YAML).
     #[arg(long)]
     calibration: Option<PathBuf>,
@@ -29,16 +37,16 @@ pub struct ScriptArgs {
     csv: Option<PathBuf>,
     /// Real-time clock: the runtime ticks on its own thread at the control rate.
     #[arg(long)]
-    realtime: bool,
+    pub(super) realtime: bool,
     /// Record the run (MCAP with JSON messages; open in Foxglove, read with Python `mcap`,
     /// or `emns inspect|plot|export|replay`).
     #[arg(long, value_name = "OUT.mcap")]
-    record: Option<PathBuf>,
+    pub(super) record: Option<PathBuf>,
     #[command(flatten)]
     split: super::record_args::SplitArgs,
     /// Do not echo the run log.
     #[arg(long)]
-    quiet: bool,
+    pub(super) quiet: bool,
     /// Energise even when the preflight says the configuration cannot work (backends other
     /// than the simulated rig refuse without it; the simulated rig only warns).
     #[arg(long)]
@@ -60,7 +68,7 @@ pub struct ScriptArgs {
     /// q abort (asks once), space pause schedules, r confirm a release, z zero, Tab agent,
     /// ? help. On the simulated rig the run is paced at --speed × real time.
     #[arg(long)]
-    tui: bool,
+    pub(super) tui: bool,
     /// With --tui on the simulated rig (lockstep): pace the run at F × real time.
     #[arg(long, value_name = "F", default_value_t = 1.0, requires = "tui")]
     speed: f64,
@@ -142,7 +150,7 @@ fn write_csv(
 }
 
 /// The real-time loop's latency and timing lines of the summary (when measured).
-fn print_timing(g: &mut crate::script::session::Session, a: &ScriptArgs) {
+fn print_timing(g: &mut crate::script::session::Session, a: &RunArgs) {
     if let Some((p50, p99)) = g.timing.latency_summary() {
         println!(
             "latency capture → command: p50 {:.2} ms, p99 {:.2} ms",
@@ -181,6 +189,18 @@ pub fn options(
         std::sync::Arc<std::sync::atomic::AtomicBool>,
     )>,
 ) -> Result<RunOptions, CliError> {
+    run_options(&a.run, Some(&a.file), interrupt)
+}
+
+/// The run options the shared run flags ask for, for the script `file` (`None`: a console).
+pub fn run_options(
+    a: &RunArgs,
+    file: Option<&std::path::Path>,
+    interrupt: Option<(
+        std::sync::Arc<std::sync::atomic::AtomicBool>,
+        std::sync::Arc<std::sync::atomic::AtomicBool>,
+    )>,
+) -> Result<RunOptions, CliError> {
     if !(a.max_duration.is_finite() && a.max_duration > 0.0) {
         return Err(CliError::input(format!(
             "--max-duration {}: a positive number of seconds",
@@ -208,7 +228,7 @@ pub fn options(
         record: a.record.clone(),
         record_split: a.split.split(a.record.is_some())?,
         record_encoding: a.split.encoding(a.record.is_some())?,
-        script_path: Some(a.file.clone()),
+        script_path: file.map(std::path::Path::to_path_buf),
         backend: Some(backend_factory(a.rig.clone())),
         auto_release: a.operator == "auto",
         rt: Some(a.rt.config()),
@@ -219,7 +239,9 @@ pub fn options(
     })
 }
 
-pub fn run(a: ScriptArgs) -> Result<(), CliError> {
+pub fn run(args: ScriptArgs) -> Result<(), CliError> {
+    let a = &args.run;
+    let file = &args.file;
     super::tui_run::check_args(a.tui, a.speed)?;
     let interrupt = super::interrupt::install_ctrl_c();
     let view = if a.tui {
@@ -229,7 +251,7 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
             format!("lockstep, paced ×{}", a.speed)
         };
         Some(super::tui_run::start(
-            &a.file,
+            file,
             clock,
             a.record.as_deref(),
             &interrupt,
@@ -237,18 +259,28 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
     } else {
         None
     };
-    let mut opts = options(&a, Some(interrupt))?;
+    let mut opts = options(&args, Some(interrupt))?;
     if let Some(v) = &view {
         opts.telemetry = Some(v.board.clone());
         opts.pace_speed = Some(a.speed);
     }
-    let out = run_script(&a.file, &opts);
+    let out = run_script(file, &opts);
     // the view leaves first: the summary goes to the normal screen
     let view_error = view.map(|v| v.finish()).and_then(Result::err);
     let out = out.map_err(CliError::input)?;
     if let Some(e) = view_error {
         eprintln!("warning: {e}");
     }
+    summarize(out, &file.display().to_string(), a)
+}
+
+/// Print a finished run's summary (what scrolled by under a view, expectations, safety,
+/// parameters, link, timing, recording, coils at zero) and turn its outcome into the exit.
+pub fn summarize(
+    out: crate::script::runner::RunOutcome,
+    name: &str,
+    a: &RunArgs,
+) -> Result<(), CliError> {
     if a.tui {
         // what scrolled by in the view: the end of the run log
         let ledger = out.session.ledger();
@@ -268,7 +300,7 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
             let failed = ledger.expects.len() - passed;
             println!(
                 "--- {} · t = {:.2} s · expectations: {passed} passed, {failed} failed",
-                a.file.display(),
+                name,
                 g.rt.time_s()
             );
             for e in ledger.failures() {
@@ -293,7 +325,7 @@ pub fn run(a: ScriptArgs) -> Result<(), CliError> {
             if let Some(r) = g.rt.backend().link_report() {
                 println!("{r}");
             }
-            print_timing(g, &a);
+            print_timing(g, a);
             match &out.recording {
                 Some(Ok(r)) => println!("{}", super::record_args::report(r)),
                 Some(Err(e)) => println!("recording FAILED: {e}"),

@@ -139,6 +139,8 @@ pub fn build(session: &Shared, script_dir: &Path) -> Engine {
     e.on_progress(move |_ops| {
         if abort.aborted() {
             Some(Dynamic::from("aborted (Ctrl-C)"))
+        } else if abort.cancelled() {
+            Some(Dynamic::from(super::session::CANCELLED))
         } else {
             None
         }

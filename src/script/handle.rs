@@ -172,6 +172,7 @@ struct Inner {
     snapshot: Snapshot,
     operator: Mutex<Box<dyn Operator>>,
     abort: Arc<AtomicBool>,
+    cancel: Arc<AtomicBool>,
 }
 
 /// The script's handle (cheap to clone; every host-API object holds one).
@@ -193,6 +194,7 @@ impl Handle {
     /// A lockstep handle owning `session`, with `ledger` (the run's `--set` overrides).
     pub fn with_ledger(mut session: Session, ledger: Ledger) -> Handle {
         let abort = session.abort.clone();
+        let cancel = session.cancel.clone();
         let setup = session.setup.clone();
         let simulated = session.rt.backend().simulated();
         Handle(Arc::new(Inner {
@@ -204,6 +206,7 @@ impl Handle {
             snapshot: Snapshot::default(),
             operator: Mutex::new(Box::new(TerminalOperator)),
             abort,
+            cancel,
         }))
     }
 
@@ -221,6 +224,17 @@ impl Handle {
     /// The first Ctrl-C was pressed.
     pub fn aborted(&self) -> bool {
         self.0.abort.load(Ordering::Relaxed)
+    }
+
+    /// The command being evaluated was cancelled (`emns repl`'s Ctrl-C).
+    pub fn cancelled(&self) -> bool {
+        self.0.cancel.load(Ordering::Relaxed)
+    }
+
+    /// The flag that cancels the command being evaluated (set by `emns repl`'s Ctrl-C, reset
+    /// before each command).
+    pub fn cancel_flag(&self) -> Arc<AtomicBool> {
+        self.0.cancel.clone()
     }
 
     /// The latest-state snapshot (meaningful in real time).
@@ -355,6 +369,12 @@ impl Handle {
     pub fn log(&self, level: &str, at: &str, msg: &str) -> Result<(), String> {
         let t = self.time_s()?;
         self.ledger().log_line(t, level, at, msg);
+        self.emit_log(level, at, msg)
+    }
+
+    /// A line for the recording's `/script/log` only (not the run log): the console's
+    /// commands and results.
+    pub fn record_log(&self, level: &str, at: &str, msg: &str) -> Result<(), String> {
         self.emit_log(level, at, msg)
     }
 
@@ -537,6 +557,9 @@ pub fn wait_for(h: &Handle, secs: f64) -> Result<(), String> {
         }
         if h.aborted() {
             return Err("aborted (Ctrl-C)".into());
+        }
+        if h.cancelled() {
+            return Err(super::session::CANCELLED.into());
         }
         if snap.time_s() >= end_s || !h.is_realtime() {
             return Ok(());

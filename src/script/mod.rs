@@ -4,6 +4,7 @@
 
 pub mod api;
 pub mod check;
+pub mod console;
 pub mod engine;
 pub mod envelope;
 pub mod handle;

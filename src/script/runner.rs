@@ -387,59 +387,91 @@ fn ended_before_start(
     }
 }
 
-/// Run a script file.
-pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> {
-    let src = crate::bundled::read_to_string(path)
-        .map_err(|e| format!("{}: cannot read the script: {e}", path.display()))?;
-    let session = new_session(&src, path, opts)?;
-    let recording = match &opts.record {
-        Some(out) => {
-            let mut o = opts.clone();
-            o.script_path = Some(path.to_path_buf());
-            Some(start_recording(&session, out, &src, &o).inspect_err(|_| {
-                shutdown(&session, StopReason::ScriptError("recording".into()));
-            })?)
+/// A run opened for a script or a console: the session (preflight of the start
+/// configuration passed), its recording, the engine, and — once [`OpenRun::start_clock`]
+/// ran — the runtime thread. Every path out of it goes through [`OpenRun::close`]: coils at
+/// zero, recording finalized.
+pub struct OpenRun {
+    /// The script's handle.
+    pub session: Shared,
+    /// The engine, built for the session.
+    pub engine: rhai::Engine,
+    /// What error messages quote (the script's text, its folder, the callable names).
+    pub sources: Sources,
+    recording: Option<crate::record::writer::Recording>,
+    ticker: Option<std::thread::JoinHandle<()>>,
+}
+
+impl OpenRun {
+    /// Open a run of `src` (named `path`, whose folder local imports come from): session,
+    /// recording, the start preflight, the engine. `Ok(Err(outcome))`: the run ended before
+    /// it started (the preflight refused), already closed.
+    pub fn open(
+        path: &Path,
+        src: &str,
+        opts: &RunOptions,
+    ) -> Result<Result<OpenRun, RunOutcome>, String> {
+        let session = new_session(src, path, opts)?;
+        let recording = match &opts.record {
+            Some(out) => {
+                let mut o = opts.clone();
+                o.script_path = Some(path.to_path_buf());
+                Some(start_recording(&session, out, src, &o).inspect_err(|_| {
+                    shutdown(&session, StopReason::ScriptError("recording".into()));
+                })?)
+            }
+            None => None,
+        };
+        if let (Some(t), Some(r)) = (&opts.telemetry, &recording) {
+            t.attach_recorder(r.dropped_counter());
         }
-        None => None,
-    };
-    if let (Some(t), Some(r)) = (&opts.telemetry, &recording) {
-        t.attach_recorder(r.dropped_counter());
-    }
-    // the preflight of the start configuration, before any coil is energised
-    if let Err(e) = session.start_preflight() {
-        return Ok(ended_before_start(
+        // the preflight of the start configuration, before any coil is energised
+        if let Err(e) = session.start_preflight() {
+            return Ok(Err(ended_before_start(
+                session,
+                recording,
+                "preflight refused",
+                format!("error: {e}"),
+            )));
+        }
+        let dir = path
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_else(|| PathBuf::from("."));
+        let engine = build(&session, &dir);
+        let sources = Sources {
+            functions: super::check::callable_names(&engine, src),
+            main: (path.display().to_string(), src.to_string()),
+            dir,
+        };
+        if opts.auto_release {
+            session.set_operator(Box::new(AutoOperator));
+        }
+        Ok(Ok(OpenRun {
             session,
+            engine,
+            sources,
             recording,
-            "preflight refused",
-            format!("error: {e}"),
-        ));
+            ticker: None,
+        }))
     }
-    let dir = path
-        .parent()
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| PathBuf::from("."));
-    let engine = build(&session, &dir);
-    let name = path.display().to_string();
-    let sources = Sources {
-        functions: super::check::callable_names(&engine, &src),
-        main: (name.clone(), src.clone()),
-        dir,
-    };
-    let mut ast = match engine.compile(&src) {
-        Ok(a) => a,
-        Err(e) => {
-            let error = render_parse(&e, &sources);
-            return Ok(ended_before_start(session, recording, "parse error", error));
+
+    /// End a run that never started its clock (a parse error): coils at zero, recording
+    /// finalized, exit code 2.
+    pub fn end_before_start(self, why: &str, error: String) -> RunOutcome {
+        ended_before_start(self.session, self.recording, why, error)
+    }
+
+    /// Start the run's clock: the runtime thread in real time (`--realtime`, hardware) or
+    /// paced; nothing in lockstep (time advances with `wait`).
+    pub fn start_clock(&mut self, opts: &RunOptions) -> Result<(), String> {
+        let session = &self.session;
+        let hardware = !session.simulated();
+        let real_clock = opts.realtime || hardware;
+        let paced = !real_clock && opts.pace_speed.is_some();
+        if !(real_clock || paced) {
+            return Ok(());
         }
-    };
-    ast.set_source(name);
-    let hardware = !session.simulated();
-    if opts.auto_release {
-        session.set_operator(Box::new(AutoOperator));
-    }
-    let real_clock = opts.realtime || hardware;
-    let paced = !real_clock && opts.pace_speed.is_some();
-    let ticker = if real_clock || paced {
         session.local(move |g| {
             g.timing.jitter_s = Vec::with_capacity(1 << 20);
             g.timing.latency_s = Vec::with_capacity(if hardware { 1 << 20 } else { 0 });
@@ -452,19 +484,46 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
             (opts.rt.clone().unwrap_or_default(), 1.0)
         };
         let t = session.spawn_runtime(move |s, rx, snap| realtime_loop(s, rx, snap, &rt, speed))?;
-        log_realtime_start(&session)?;
-        Some(t)
-    } else {
-        None
-    };
-    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| engine.run_ast(&ast)));
-    let (code, error, reason) = match result {
+        self.ticker = Some(t);
+        log_realtime_start(session)
+    }
+
+    /// Close the run: every path ends with the coils at zero (in real time the runtime
+    /// thread ramps down at the control rate and then ends; in lockstep the ramp is ticked
+    /// here), then the recording is finalized with `code` and `error`.
+    pub fn close(self, code: i32, error: Option<String>, reason: StopReason) -> RunOutcome {
+        let session = self.session;
+        if let Some(t) = self.ticker {
+            let _ = session.call(Request::StopIfRunning(reason.clone()));
+            let _ = t.join();
+        }
+        // the session is local again (the runtime thread returned it, even after a panic)
+        shutdown(&session, reason);
+        let recording = self
+            .recording
+            .map(|r| finish_recording(&session, r, code, error.as_deref()));
+        RunOutcome {
+            exit_code: code,
+            error,
+            session,
+            recording,
+        }
+    }
+}
+
+/// What ended a script's evaluation: exit code, rendered error, stop reason.
+pub fn classify(
+    result: std::thread::Result<Result<(), Box<rhai::EvalAltResult>>>,
+    session: &Shared,
+    sources: &Sources,
+) -> (i32, Option<String>, StopReason) {
+    match result {
         Ok(Ok(())) => {
             let failed = session.ledger().failures().next().is_some();
             (if failed { 1 } else { 0 }, None, StopReason::Completed)
         }
         Ok(Err(e)) => {
-            let text = render_eval(&e, &sources);
+            let text = render_eval(&e, sources);
             let safety = is_safety_stop(&text);
             let reason = if text.contains("aborted (Ctrl-C)") {
                 StopReason::Interrupt
@@ -492,23 +551,30 @@ pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> 
                 StopReason::Panic(msg),
             )
         }
-    };
-    // every path ends with the coils at zero: in real time the runtime thread ramps down at
-    // the control rate and then ends; in lockstep the ramp is ticked here
-    if let Some(t) = ticker {
-        let r = reason.clone();
-        let _ = session.call(Request::StopIfRunning(r));
-        let _ = t.join();
     }
-    // the session is local again (the runtime thread returned it, even after a panic)
-    shutdown(&session, reason);
-    let recording = recording.map(|r| finish_recording(&session, r, code, error.as_deref()));
-    Ok(RunOutcome {
-        exit_code: code,
-        error,
-        session,
-        recording,
-    })
+}
+
+/// Run a script file.
+pub fn run_script(path: &Path, opts: &RunOptions) -> Result<RunOutcome, String> {
+    let src = crate::bundled::read_to_string(path)
+        .map_err(|e| format!("{}: cannot read the script: {e}", path.display()))?;
+    let mut run = match OpenRun::open(path, &src, opts)? {
+        Ok(r) => r,
+        Err(ended) => return Ok(ended),
+    };
+    let mut ast = match run.engine.compile(&src) {
+        Ok(a) => a,
+        Err(e) => {
+            let error = render_parse(&e, &run.sources);
+            return Ok(run.end_before_start("parse error", error));
+        }
+    };
+    ast.set_source(path.display().to_string());
+    run.start_clock(opts)?;
+    let result =
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run.engine.run_ast(&ast)));
+    let (code, error, reason) = classify(result, &run.session, &run.sources);
+    Ok(run.close(code, error, reason))
 }
 
 fn stem_of(path: &Path) -> String {

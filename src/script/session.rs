@@ -127,6 +127,9 @@ pub struct PreflightInputs {
     pub limits_a: Vec<f64>,
 }
 
+/// The error a cancelled command ends with (`emns repl`'s Ctrl-C during an evaluation).
+pub const CANCELLED: &str = "cancelled (Ctrl-C) — the run goes on";
+
 /// A scripted run.
 pub struct Session {
     /// The runtime.
@@ -143,6 +146,9 @@ pub struct Session {
     pub abort: Arc<AtomicBool>,
     /// Set by a second Ctrl-C: currents to zero at once.
     pub hard_abort: Arc<AtomicBool>,
+    /// Set to cancel the command being evaluated (`emns repl`'s Ctrl-C): a lockstep `wait`
+    /// ends early with an error, the run goes on. Never read by the runtime thread.
+    pub cancel: Arc<AtomicBool>,
     /// The real-time loop's timing.
     pub timing: LoopTiming,
     /// Set when the real-time loop has ended (the run stopped).
@@ -216,6 +222,7 @@ impl Session {
             history: History::new(cap, setup.agents.len()),
             abort: Arc::new(AtomicBool::new(false)),
             hard_abort: Arc::new(AtomicBool::new(false)),
+            cancel: Arc::new(AtomicBool::new(false)),
             timing: LoopTiming::default(),
             stopped: None,
             rows: None,
@@ -373,7 +380,20 @@ impl Session {
             ));
         }
         let n = (duration_s / self.rt.period_s()).round() as usize;
-        crate::runtime::driver::lockstep(self, n).map(|_| ())
+        // in slices of 0.1 s, so that a cancelled command (emns repl's Ctrl-C) ends soon
+        let slice = ((0.1 / self.rt.period_s()).round() as usize).max(1);
+        let mut left = n;
+        while left > 0 {
+            if self.cancel.load(Ordering::Relaxed) {
+                return Err(CANCELLED.into());
+            }
+            let k = left.min(slice);
+            if crate::runtime::driver::lockstep(self, k)? < k {
+                return Ok(()); // the coils are off
+            }
+            left -= k;
+        }
+        Ok(())
     }
 }
 

@@ -3,6 +3,8 @@
 //! ports, running the binary, CSV reading.
 #![allow(dead_code)]
 
+pub mod tmux;
+
 use std::path::PathBuf;
 
 /// The reference data folder: `$EMNS_REFERENCE` when set, else the repository's

@@ -1,0 +1,237 @@
+//! `emns repl` in a real terminal (tmux on a private socket, killed at the end): a release,
+//! a setpoint step, completion and history, `:help`, a typo answered with "did you mean",
+//! Ctrl-C inside a long `wait`
+//! (the command ends, the run goes on), `:save` and then `emns script` of the saved file
+//! reproducing the session's final state, and Ctrl-D ending the session with the coils at
+//! zero and the recording finalized (each accepted command in `/script/log`). Bounded in
+//! time; no network.
+
+mod common;
+
+use common::tmux::{start_in_tmux, wait_exit, Tmux};
+use std::process::Command;
+
+/// Type `line` and press Enter (tmux would take a trailing `;` for its own separator: the
+/// console needs none).
+fn enter(t: &Tmux, line: &str) {
+    t.run(&["send-keys", "-t", "emns", "-l", line]);
+    t.run(&["send-keys", "-t", "emns", "Enter"]);
+}
+
+fn prompt_at(screen: &str, t_s: &str) -> bool {
+    screen
+        .lines()
+        .rev()
+        .find(|l| !l.trim().is_empty())
+        .is_some_and(|l| l.trim_end() == format!("emns {t_s} s>"))
+}
+
+#[test]
+fn a_console_session_releases_steps_helps_cancels_saves_and_ends_at_zero() {
+    let dir = common::fresh_dir("repl", "session");
+    let rec = dir.join("repl.mcap");
+    let saved = dir.join("saved.rhai");
+    let exit_file = dir.join("exit");
+    let t = Tmux::new("repl");
+    start_in_tmux(
+        &t,
+        &format!(
+            "--state-dir {} repl --setup octomag-2x3d --record {}",
+            dir.join("state").display(),
+            rec.display()
+        ),
+        &exit_file,
+        120,
+        50,
+    );
+    t.wait_for(20.0, "the prompt", |s| prompt_at(s, "0.00"));
+    enter(&t, "let l = rig().agent(\"left\")");
+    enter(&t, "l.release()");
+    enter(&t, "wait(1.0)");
+    t.wait_for(20.0, "1 s later", |s| prompt_at(s, "1.00"));
+    enter(&t, "l.setpoint(deg(1.0), 0.0); wait(2.0)");
+    t.wait_for(20.0, "the step", |s| prompt_at(s, "3.00"));
+    // Tab completes a method, Up recalls the history; Ctrl-U clears the line
+    t.run(&["send-keys", "-t", "emns", "-l", "l.relea"]);
+    t.run(&["send-keys", "-t", "emns", "Tab"]);
+    t.wait_for(10.0, "the completion", |s| {
+        s.contains("emns 3.00 s> l.release")
+    });
+    t.run(&["send-keys", "-t", "emns", "C-u"]);
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    t.run(&["send-keys", "-t", "emns", "Up"]);
+    t.wait_for(10.0, "the history", |s| {
+        s.contains("emns 3.00 s> l.setpoint(deg(1.0), 0.0); wait(2.0)")
+    });
+    t.run(&["send-keys", "-t", "emns", "C-u"]);
+    // the reference at the prompt
+    enter(&t, ":help agent.setpoint");
+    t.wait_for(10.0, ":help", |s| s.contains("more than 20° from upright"));
+    // a typo
+    enter(&t, "l.relase()");
+    t.wait_for(10.0, "did you mean", |s| {
+        s.contains("did you mean `release`?")
+    });
+    // Ctrl-C inside a long wait ends the command, not the run
+    enter(&t, "wait(80000.0)");
+    std::thread::sleep(std::time::Duration::from_millis(2000));
+    t.run(&["send-keys", "-t", "emns", "C-c"]);
+    let s = t.wait_for(20.0, "the cancel", |s| {
+        s.contains("cancelled (Ctrl-C) — the run goes on")
+    });
+    assert!(!s.contains("coils at zero"), "the run went on:\n{s}");
+    enter(
+        &t,
+        "wait(0.5); print(`final ${l.angles().alpha} ${rig().time()}`)",
+    );
+    let s = t.wait_for(20.0, "the final state", |s| {
+        s.lines()
+            .any(|l| l.contains("print repl:") && l.contains("final "))
+    });
+    let final_repl = s
+        .lines()
+        .find_map(|l| l.split("print repl:").nth(1))
+        .and_then(|l| l.split(": ").nth(1))
+        .map(|l| l.trim().to_string())
+        .expect("the printed final state");
+    enter(&t, &format!(":save {}", saved.display()));
+    t.wait_for(10.0, ":save", |s| {
+        s.contains("saved the session's commands")
+    });
+    // Ctrl-D: the controlled stop
+    t.run(&["send-keys", "-t", "emns", "C-d"]);
+    let code = wait_exit(&exit_file, 30.0);
+    let s = t.screen();
+    assert_eq!(code, 0, "{s}");
+    assert!(s.contains("coils at zero: yes"), "{s}");
+    assert!(s.contains("recording:"), "{s}");
+    // the recording: finalized, each accepted command and its result in /script/log
+    let log = emns::record::reader::Log::read(&rec).expect("a finalized recording");
+    let lines: Vec<String> = log
+        .json("/script/log")
+        .expect("/script/log")
+        .iter()
+        .filter_map(|m| m["message"].as_str().map(str::to_string))
+        .collect();
+    for want in ["> l.release()", "> wait(80000.0)", "cancelled (Ctrl-C)"] {
+        assert!(lines.iter().any(|l| l == want), "{want} not in {lines:?}");
+    }
+    assert!(log.meta("emns.end").is_some(), "the end metadata");
+    // the saved script: setup line, the commands, the cancelled wait as the time it ran
+    let text = std::fs::read_to_string(&saved).expect("saved script");
+    assert!(text.starts_with("// setup: octomag-2x3d\n"), "{text}");
+    assert!(text.contains("// cancelled: wait(80000.0)"), "{text}");
+    assert!(text.contains("// failed: l.relase()"), "{text}");
+    assert!(
+        !text
+            .lines()
+            .any(|l| l.contains("relase") && !l.starts_with("//")),
+        "a failed command is not replayed:\n{text}"
+    );
+    // … reproduces the session's final state
+    let out = Command::new(env!("CARGO_BIN_EXE_emns"))
+        .arg("--state-dir")
+        .arg(dir.join("state2"))
+        .args(["script", saved.to_str().expect("utf8")])
+        .output()
+        .expect("emns script");
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}\n{stdout}");
+    let final_script = stdout
+        .lines()
+        .find_map(|l| l.split("saved.rhai:").nth(1))
+        .filter(|l| l.contains("final "))
+        .and_then(|l| l.split(": ").nth(1))
+        .map(|l| l.trim().to_string())
+        .unwrap_or_else(|| panic!("no final line:\n{stdout}"));
+    assert_eq!(final_script, final_repl, "{text}");
+}
+
+#[test]
+fn on_a_real_time_rig_the_agents_balance_between_commands_and_sigterm_ends_at_zero() {
+    let dir = common::fresh_dir("repl", "realtime");
+    let rec = dir.join("rt.mcap");
+    let saved = dir.join("rt.rhai");
+    let exit_file = dir.join("exit");
+    let t = Tmux::new("repl-rt");
+    start_in_tmux(
+        &t,
+        &format!(
+            "--state-dir {} repl --setup octomag-1x3d --realtime --record {}",
+            dir.join("state").display(),
+            rec.display()
+        ),
+        &exit_file,
+        120,
+        50,
+    );
+    t.wait_for(20.0, "the prompt", |s| {
+        s.contains("real time") && s.contains(" s>")
+    });
+    enter(&t, "let a = rig().agent(\"a\")");
+    enter(&t, "a.release()");
+    // no wait: the runtime ticks on its own while the prompt waits
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    enter(
+        &t,
+        "print(`upright ${a.stats(1.0).phi_max < deg(2.0)} at ${rig().time() > 1.0}`)",
+    );
+    t.wait_for(20.0, "balancing between commands", |s| {
+        s.contains("upright true at true")
+    });
+    // Ctrl-C inside a wait: the command ends, the agent keeps balancing
+    enter(&t, "wait(600.0)");
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    t.run(&["send-keys", "-t", "emns", "C-c"]);
+    t.wait_for(20.0, "the cancel", |s| {
+        s.contains("cancelled (Ctrl-C) — the run goes on")
+    });
+    enter(&t, &format!(":save {}", saved.display()));
+    t.wait_for(10.0, ":save", |s| {
+        s.contains("saved the session's commands")
+    });
+    // SIGTERM at the prompt: the controlled stop, the terminal given back
+    let pid = Command::new("pgrep")
+        .args(["-f", "repl --setup octomag-1x3d --realtime"])
+        .output()
+        .expect("pgrep");
+    let pids = String::from_utf8_lossy(&pid.stdout).into_owned();
+    let emns_pid = pids
+        .lines()
+        .filter_map(|l| l.trim().parse::<u32>().ok())
+        .find(|p| {
+            std::fs::read_to_string(format!("/proc/{p}/comm")).is_ok_and(|c| c.trim() == "emns")
+        })
+        .expect("the emns process");
+    Command::new("kill")
+        .args(["-TERM", &emns_pid.to_string()])
+        .status()
+        .expect("kill");
+    let code = wait_exit(&exit_file, 30.0);
+    let s = t.screen();
+    assert_eq!(code, 1, "a signal ends the session with 1:\n{s}");
+    assert!(s.contains("ended by a signal"), "{s}");
+    assert!(s.contains("coils at zero: yes"), "{s}");
+    assert!(s.contains("real time:"), "the loop's timing summary:\n{s}");
+    let log = emns::record::reader::Log::read(&rec).expect("a finalized recording");
+    assert!(log.meta("emns.end").is_some());
+    // the saved script stands for the time between commands with waits
+    let text = std::fs::read_to_string(&saved).expect("saved");
+    assert!(text.starts_with("// setup: octomag-1x3d\n"), "{text}");
+    let waits = text.lines().filter(|l| l.starts_with("wait(")).count();
+    assert!(
+        waits >= 2,
+        "the gaps and the cancelled wait as waits:\n{text}"
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_emns"))
+        .arg("--state-dir")
+        .arg(dir.join("state2"))
+        .args(["script", saved.to_str().expect("utf8"), "--quiet"])
+        .output()
+        .expect("emns script");
+    assert!(
+        out.status.success(),
+        "{text}\n{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+}
