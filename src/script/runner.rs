@@ -285,6 +285,14 @@ fn setup_directive_at(src: &str) -> Option<(usize, String)> {
     })
 }
 
+/// The folder a script's local imports come from (its own; `.` for a bare name).
+fn script_dir(path: &Path) -> PathBuf {
+    path.parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."))
+}
+
 /// Build a fresh session for the script `path` with source `src`.
 pub fn new_session(src: &str, path: &Path, opts: &RunOptions) -> Result<Shared, String> {
     let directive = setup_directive_at(src);
@@ -434,10 +442,7 @@ impl OpenRun {
                 format!("error: {e}"),
             )));
         }
-        let dir = path
-            .parent()
-            .map(Path::to_path_buf)
-            .unwrap_or_else(|| PathBuf::from("."));
+        let dir = script_dir(path);
         let engine = build(&session, &dir);
         let sources = Sources {
             functions: super::check::callable_names(&engine, src),
@@ -601,10 +606,7 @@ pub struct TestResult {
 pub fn run_test_file(path: &Path, opts: &RunOptions) -> Result<Vec<TestResult>, String> {
     let src = std::fs::read_to_string(path)
         .map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
-    let dir = path
-        .parent()
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| PathBuf::from("."));
+    let dir = script_dir(path);
     let name = path.display().to_string();
     // discover the tests with a throw-away session
     let probe = new_session(&src, path, opts)?;
@@ -744,10 +746,7 @@ pub fn check_report(path: &Path) -> CheckReport {
         Ok(s) => s,
         Err(e) => return whole(e),
     };
-    let dir = path
-        .parent()
-        .map(Path::to_path_buf)
-        .unwrap_or_else(|| PathBuf::from("."));
+    let dir = script_dir(path);
     let engine = build(&session, &dir);
     let sources = Sources {
         functions: super::check::callable_names(&engine, &src),

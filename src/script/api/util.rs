@@ -446,6 +446,18 @@ pub fn register(engine: &mut Engine, session: &Shared) {
     );
 }
 
+/// The reference text of every `print` overload.
+const PRINT_DOC: &str = r#"
+A run-log line with this file:line (`[  1.250 s] print experiment.rhai:12: …`), recorded
+under `/script/log`; strings, numbers, booleans, arrays, maps and host values (agents,
+trajectories) alike.
+
+```rhai
+print(`t = ${rig().time()} s`);
+print(#{ a: 1 });
+```
+"#;
+
 /// `print(x)` for every printable type: a run-log line with the caller's file:line.
 pub fn register_print(engine: &mut Engine, session: &Shared) {
     // the engine hands the returned text to `on_print` (a no-op): return the empty string
@@ -459,136 +471,48 @@ pub fn register_print(engine: &mut Engine, session: &Shared) {
         Ok(rhai::ImmutableString::new())
     }
     let s = session.clone();
-    doc(
-        "print",
-        &["value: String", "()"],
-        r#"
-            A run-log line with this file:line (`[  1.250 s] print experiment.rhai:12: …`), recorded
-            under `/script/log`; strings, numbers, booleans, arrays, maps and host values (agents,
-            trajectories) alike.
-
-            ```rhai
-            print(`t = ${rig().time()} s`);
-            print(#{ a: 1 });
-            ```
-        "#,
-    )
-    .register_into_engine(
+    doc("print", &["value: String", "()"], PRINT_DOC).register_into_engine(
         engine,
         move |ctx: NativeCallContext, x: rhai::ImmutableString| log(&s, &ctx, x.to_string()),
     );
     let s = session.clone();
-    doc(
-        "print",
-        &["value: int", "()"],
-        r#"
-            A run-log line with this file:line (`[  1.250 s] print experiment.rhai:12: …`), recorded
-            under `/script/log`; strings, numbers, booleans, arrays, maps and host values (agents,
-            trajectories) alike.
-
-            ```rhai
-            print(`t = ${rig().time()} s`);
-            print(#{ a: 1 });
-            ```
-        "#,
-    )
-    .register_into_engine(engine, move |ctx: NativeCallContext, x: rhai::INT| {
-        log(&s, &ctx, x.to_string())
-    });
+    doc("print", &["value: int", "()"], PRINT_DOC)
+        .register_into_engine(engine, move |ctx: NativeCallContext, x: rhai::INT| {
+            log(&s, &ctx, x.to_string())
+        });
     let s = session.clone();
-    doc(
-        "print",
-        &["value: float", "()"],
-        r#"
-            A run-log line with this file:line (`[  1.250 s] print experiment.rhai:12: …`), recorded
-            under `/script/log`; strings, numbers, booleans, arrays, maps and host values (agents,
-            trajectories) alike.
-
-            ```rhai
-            print(`t = ${rig().time()} s`);
-            print(#{ a: 1 });
-            ```
-        "#,
-    )
-    .register_into_engine(engine, move |ctx: NativeCallContext, x: rhai::FLOAT| {
-        log(&s, &ctx, x.to_string())
-    });
+    doc("print", &["value: float", "()"], PRINT_DOC)
+        .register_into_engine(engine, move |ctx: NativeCallContext, x: rhai::FLOAT| {
+            log(&s, &ctx, x.to_string())
+        });
     let s = session.clone();
-    doc(
-        "print",
-        &["value: bool", "()"],
-        r#"
-            A run-log line with this file:line (`[  1.250 s] print experiment.rhai:12: …`), recorded
-            under `/script/log`; strings, numbers, booleans, arrays, maps and host values (agents,
-            trajectories) alike.
-
-            ```rhai
-            print(`t = ${rig().time()} s`);
-            print(#{ a: 1 });
-            ```
-        "#,
-    )
-    .register_into_engine(engine, move |ctx: NativeCallContext, x: bool| {
-        log(&s, &ctx, x.to_string())
-    });
+    doc("print", &["value: bool", "()"], PRINT_DOC)
+        .register_into_engine(engine, move |ctx: NativeCallContext, x: bool| {
+            log(&s, &ctx, x.to_string())
+        });
     let s = session.clone();
-    doc(
-        "print",
-        &["value: Array", "()"],
-        r#"
-            A run-log line with this file:line (`[  1.250 s] print experiment.rhai:12: …`), recorded
-            under `/script/log`; strings, numbers, booleans, arrays, maps and host values (agents,
-            trajectories) alike.
-
-            ```rhai
-            print(`t = ${rig().time()} s`);
-            print(#{ a: 1 });
-            ```
-        "#,
-    )
-    .register_into_engine(engine, move |ctx: NativeCallContext, x: rhai::Array| {
-        log(&s, &ctx, Dynamic::from_array(x).to_string())
-    });
+    doc("print", &["value: Array", "()"], PRINT_DOC).register_into_engine(
+        engine,
+        move |ctx: NativeCallContext, x: rhai::Array| {
+            log(&s, &ctx, Dynamic::from_array(x).to_string())
+        },
+    );
     let s = session.clone();
-    doc(
-        "print",
-        &["value: Map", "()"],
-        r#"
-            A run-log line with this file:line (`[  1.250 s] print experiment.rhai:12: …`), recorded
-            under `/script/log`; strings, numbers, booleans, arrays, maps and host values (agents,
-            trajectories) alike.
-
-            ```rhai
-            print(`t = ${rig().time()} s`);
-            print(#{ a: 1 });
-            ```
-        "#,
-    )
-    .register_into_engine(engine, move |ctx: NativeCallContext, x: rhai::Map| {
-        log(&s, &ctx, Dynamic::from_map(x).to_string())
-    });
+    doc("print", &["value: Map", "()"], PRINT_DOC)
+        .register_into_engine(engine, move |ctx: NativeCallContext, x: rhai::Map| {
+            log(&s, &ctx, Dynamic::from_map(x).to_string())
+        });
     let s = session.clone();
-    doc(
-        "print",
-        &["value: ?", "()"],
-        r#"
-            A run-log line with this file:line (`[  1.250 s] print experiment.rhai:12: …`), recorded
-            under `/script/log`; strings, numbers, booleans, arrays, maps and host values (agents,
-            trajectories) alike.
-
-            ```rhai
-            print(`t = ${rig().time()} s`);
-            print(#{ a: 1 });
-            ```
-        "#,
-    )
-    .register_into_engine(engine, move |ctx: NativeCallContext, x: Dynamic| {
-        // host types (agents, trajectories) print through their `to_string`
-        let text = ctx
-            .call_native_fn::<String>("to_string", (x.clone(),))
-            .unwrap_or_else(|_| x.to_string());
-        log(&s, &ctx, text)
-    });
+    doc("print", &["value: ?", "()"], PRINT_DOC).register_into_engine(
+        engine,
+        move |ctx: NativeCallContext, x: Dynamic| {
+            // host types (agents, trajectories) print through their `to_string`
+            let text = ctx
+                .call_native_fn::<String>("to_string", (x.clone(),))
+                .unwrap_or_else(|_| x.to_string());
+            log(&s, &ctx, text)
+        },
+    );
 }
 
 /// A `report` value: a finite number, a boolean or a string, under a name a table column
