@@ -11,6 +11,14 @@ mod common;
 use common::tmux::{start_in_tmux, wait_exit, Tmux};
 use std::process::Command;
 
+/// One console at a time: the real-time test judges balancing on a 2-core machine, and a
+/// view drawing at 25 Hz beside it is load enough to spoil that.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 /// Type `line` and press Enter (tmux would take a trailing `;` for its own separator: the
 /// console needs none).
 fn enter(t: &Tmux, line: &str) {
@@ -28,6 +36,7 @@ fn prompt_at(screen: &str, t_s: &str) -> bool {
 
 #[test]
 fn a_console_session_releases_steps_helps_cancels_saves_and_ends_at_zero() {
+    let _serial = one_at_a_time();
     let dir = common::fresh_dir("repl", "session");
     let rec = dir.join("repl.mcap");
     let saved = dir.join("saved.rhai");
@@ -149,6 +158,7 @@ fn a_console_session_releases_steps_helps_cancels_saves_and_ends_at_zero() {
 
 #[test]
 fn on_a_real_time_rig_the_agents_balance_between_commands_and_sigterm_ends_at_zero() {
+    let _serial = one_at_a_time();
     let dir = common::fresh_dir("repl", "realtime");
     let rec = dir.join("rt.mcap");
     let saved = dir.join("rt.rhai");
@@ -234,4 +244,157 @@ fn on_a_real_time_rig_the_agents_balance_between_commands_and_sigterm_ends_at_ze
         "{text}\n{}",
         String::from_utf8_lossy(&out.stdout)
     );
+}
+
+/// The last non-empty line of the console pane (the bottom of the screen).
+fn input_line(screen: &str) -> String {
+    screen
+        .lines()
+        .rev()
+        .find(|l| !l.trim().is_empty())
+        .unwrap_or_default()
+        .trim_end()
+        .to_string()
+}
+
+#[test]
+fn with_tui_the_view_and_the_prompt_share_the_terminal() {
+    let _serial = one_at_a_time();
+    let dir = common::fresh_dir("repl", "tui");
+    let rec = dir.join("tui.mcap");
+    let exit_file = dir.join("exit");
+    let t = Tmux::new("repl-tui");
+    start_in_tmux(
+        &t,
+        &format!(
+            "--state-dir {} repl --setup octomag-2x3d --tui --record {}",
+            dir.join("state").display(),
+            rec.display()
+        ),
+        &exit_file,
+        120,
+        50,
+    );
+    // the view above, the console pane below with its prompt
+    t.wait_for(20.0, "the view and the prompt", |s| {
+        s.contains("safety normal")
+            && s.contains("coils (")
+            && s.contains(" console · ")
+            && input_line(s).starts_with("emns ")
+            && input_line(s).ends_with(" s>")
+    });
+    // completion of an agent's name, then a release and a 2° step the view shows
+    t.run(&["send-keys", "-t", "emns", "-l", "let r = rig().agent(\"ri"]);
+    t.run(&["send-keys", "-t", "emns", "Tab"]);
+    t.wait_for(10.0, "the completion", |s| {
+        input_line(s).ends_with("let r = rig().agent(\"right")
+    });
+    t.run(&["send-keys", "-t", "emns", "-l", "\")"]);
+    t.run(&["send-keys", "-t", "emns", "Enter"]);
+    enter(&t, "r.release()");
+    enter(&t, "r.integrator.enable()");
+    enter(&t, "r.setpoint(deg(2.0), 0.0)");
+    t.wait_for(20.0, "the step in the view", |s| s.contains("→ +2.00°"));
+    // the reference and a typo
+    enter(&t, ":help setpont");
+    t.wait_for(10.0, "did you mean", |s| {
+        s.contains("did you mean `setpoint`?")
+    });
+    // Ctrl-C inside a long wait cancels the command; the run goes on
+    enter(&t, "wait(80000.0)");
+    t.wait_for(10.0, "the running command", |s| {
+        input_line(s).contains("(running — Ctrl-C cancels)")
+    });
+    std::thread::sleep(std::time::Duration::from_millis(800));
+    t.run(&["send-keys", "-t", "emns", "C-c"]);
+    let s = t.wait_for(20.0, "the cancel", |s| {
+        s.contains("cancelled (Ctrl-C) — the run goes on") && input_line(s).ends_with(" s>")
+    });
+    assert!(s.contains("safety normal"), "the run went on:\n{s}");
+    // Esc gives the keys to the view: space pauses the schedules; Esc gives them back
+    t.run(&["send-keys", "-t", "emns", "Escape"]);
+    t.wait_for(10.0, "the view's keys", |s| {
+        s.contains("the VIEW has the keys")
+    });
+    t.run(&["send-keys", "-t", "emns", "Space"]);
+    t.wait_for(10.0, "paused", |s| s.contains("PAUSED"));
+    t.run(&["send-keys", "-t", "emns", "Space"]);
+    t.wait_for(10.0, "resumed", |s| !s.contains("PAUSED"));
+    t.run(&["send-keys", "-t", "emns", "Escape"]);
+    t.wait_for(10.0, "the prompt's keys", |s| {
+        s.contains("Esc: keys to the view")
+    });
+    // (the integrator takes out the offset a bare LQR leaves at a tilt: 2° in about 6 s)
+    enter(
+        &t,
+        "wait(6.0); print(`right at ${r.angles().alpha > deg(1.5)}`)",
+    );
+    // the print shows in the console pane (below the view's rule), not only in the view's log
+    t.wait_for(30.0, "the step reached", |s| {
+        s.split(" console · ")
+            .nth(1)
+            .is_some_and(|pane| pane.contains("right at true"))
+    });
+    // Ctrl-D: the controlled stop, the terminal given back, the summary
+    t.run(&["send-keys", "-t", "emns", "C-d"]);
+    let code = wait_exit(&exit_file, 30.0);
+    let s = t.screen();
+    assert_eq!(code, 0, "{s}");
+    assert!(s.contains("coils at zero: yes"), "{s}");
+    assert!(!s.contains(" console · "), "the view has left:\n{s}");
+    let log = emns::record::reader::Log::read(&rec).expect("a finalized recording");
+    assert!(log.meta("emns.end").is_some(), "the end metadata");
+    let lines: Vec<String> = log
+        .json("/script/log")
+        .expect("/script/log")
+        .iter()
+        .filter_map(|m| m["message"].as_str().map(str::to_string))
+        .collect();
+    for want in ["> r.release()", "> wait(80000.0)", "cancelled (Ctrl-C)"] {
+        assert!(lines.iter().any(|l| l == want), "{want} not in {lines:?}");
+    }
+    // the pane's history is the line editor's history file
+    let hist = std::fs::read_to_string(dir.join("state").join("repl_history.txt"))
+        .expect("the history file");
+    assert!(hist.contains("r.setpoint(deg(2.0), 0.0)"), "{hist}");
+}
+
+#[test]
+fn with_tui_an_abort_from_the_view_ends_the_session_at_zero() {
+    let _serial = one_at_a_time();
+    let dir = common::fresh_dir("repl", "tui-abort");
+    let rec = dir.join("abort.mcap");
+    let exit_file = dir.join("exit");
+    let t = Tmux::new("repl-tui-abort");
+    start_in_tmux(
+        &t,
+        &format!(
+            "--state-dir {} repl --setup octomag-1x3d --tui --record {}",
+            dir.join("state").display(),
+            rec.display()
+        ),
+        &exit_file,
+        100,
+        40,
+    );
+    t.wait_for(20.0, "the prompt", |s| input_line(s).ends_with(" s>"));
+    enter(&t, "rig().agent(\"a\").release()");
+    enter(&t, "wait(80000.0)");
+    t.wait_for(10.0, "the running command", |s| {
+        input_line(s).contains("(running — Ctrl-C cancels)")
+    });
+    // the view's abort: q asks, y confirms; the console's session ends with the run
+    t.run(&["send-keys", "-t", "emns", "Escape"]);
+    t.wait_for(10.0, "the view's keys", |s| {
+        s.contains("the VIEW has the keys")
+    });
+    t.run(&["send-keys", "-t", "emns", "q"]);
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    t.run(&["send-keys", "-t", "emns", "y"]);
+    let code = wait_exit(&exit_file, 30.0);
+    let s = t.screen();
+    assert_eq!(code, 1, "an abort ends with 1:\n{s}");
+    assert!(s.contains("coils at zero: yes"), "{s}");
+    let log = emns::record::reader::Log::read(&rec).expect("a finalized recording");
+    assert!(log.meta("emns.end").is_some(), "the end metadata");
 }

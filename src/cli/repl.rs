@@ -1,26 +1,32 @@
 //! `emns repl`: an interactive console on a live rig — the terminal side of
-//! `script::console` (which evaluates). A line editor (rustyline: editing, history in the
-//! stores folder, multi-line input while brackets are open, completion of host functions,
-//! methods, agent names, stdlib modules, map keys and variables) runs on its own thread and
-//! hands each input to the script thread; `:help NAME` prints the reference entry
-//! (`script::reference`), `:save FILE` the accepted commands as a script.
+//! `script::console` (which evaluates) and `script::prompt` (completion, `:help`, the
+//! front ends' protocol). Two front ends: in a plain terminal a line editor (rustyline:
+//! editing, history in the stores folder, multi-line input while brackets are open,
+//! completion) runs on its own thread; with `--tui` the live view owns the terminal and the
+//! console is its bottom pane (`tui::console_pane`), the same history file and completion.
+//! Both hand each input to the script thread, which answers with results and the next
+//! prompt; `:help NAME` prints the reference entry, `:save FILE` the accepted commands as a
+//! script.
 //!
 //! Signals: Ctrl-C while a command is evaluated cancels that command (a long `wait` ends,
 //! the run goes on; the agents keep balancing); a second one, or SIGTERM / SIGHUP at any
-//! time, ends the session. At the prompt Ctrl-C clears the line. Ctrl-D, `:quit` and every
-//! signal end the session through the usual controlled stop: coils ramped to zero, the
-//! recording finalized, the summary of `emns script`.
+//! time, ends the session. At the prompt Ctrl-C clears the line. Ctrl-D, `:quit`, every
+//! signal and an abort from the view end the session through the usual controlled stop:
+//! coils ramped to zero, the recording finalized, the summary of `emns script`.
 
 use super::script::{run_options, summarize, RunArgs};
 use super::CliError;
+use crate::runtime::telemetry::Telemetry;
 use crate::script::console::{is_complete, Console, Ended, Evaluated};
+use crate::script::prompt::{complete, help, Names};
 use crate::script::reference::Generated;
 use crate::script::runner::OpenRun;
+use crate::tui::console_pane::{Input, ToFront};
 use rustyline::completion::{Completer, Pair};
 use rustyline::highlight::Highlighter;
 use rustyline::hint::Hinter;
 use rustyline::validate::{ValidationContext, ValidationResult, Validator};
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{channel, Receiver, Sender};
@@ -31,18 +37,6 @@ use std::sync::{Arc, Mutex};
 pub struct ReplArgs {
     #[command(flatten)]
     run: RunArgs,
-}
-
-/// What the completer offers, refreshed before every prompt.
-#[derive(Default)]
-struct Names {
-    functions: BTreeSet<String>,
-    methods: BTreeSet<String>,
-    agents: Vec<String>,
-    modules: Vec<String>,
-    keys: BTreeSet<String>,
-    variables: Vec<String>,
-    module_functions: BTreeSet<String>,
 }
 
 struct Helper {
@@ -59,43 +53,15 @@ impl Completer for Helper {
         _ctx: &rustyline::Context<'_>,
     ) -> rustyline::Result<(usize, Vec<Pair>)> {
         let names = self.names.lock().unwrap_or_else(|e| e.into_inner());
-        let before = &line[..pos];
-        let start = before
-            .char_indices()
-            .rev()
-            .find(|(_, c)| !(c.is_alphanumeric() || *c == '_' || *c == '/' || *c == ':'))
-            .map_or(0, |(i, c)| i + c.len_utf8());
-        let word = &before[start..];
-        let prev = before[..start].chars().next_back();
-        let ctx = before[..start].trim_end();
-        let pool: Vec<String> = if ctx.ends_with("agent(\"") {
-            names.agents.clone()
-        } else if ctx.ends_with("import \"") {
-            names.modules.iter().map(|m| format!("emns/{m}")).collect()
-        } else if prev == Some('.') {
-            names.methods.iter().cloned().collect()
-        } else if word.contains("::") {
-            names.module_functions.iter().cloned().collect()
-        } else if ctx.ends_with("#{") || ctx.ends_with(',') && before.contains("#{") {
-            names.keys.iter().cloned().collect()
-        } else {
-            names
-                .functions
-                .iter()
-                .chain(names.variables.iter())
-                .cloned()
-                .collect()
-        };
-        let mut out: Vec<Pair> = pool
+        let (start, found) = complete(&names, line, pos);
+        let pairs = found
             .into_iter()
-            .filter(|n| n.starts_with(word))
             .map(|n| Pair {
                 display: n.clone(),
                 replacement: n,
             })
             .collect();
-        out.dedup_by(|a, b| a.replacement == b.replacement);
-        Ok((start, out))
+        Ok((start, pairs))
     }
 }
 
@@ -126,15 +92,59 @@ macro_rules! say {
     }};
 }
 
-/// From the line editor's thread.
-enum Input {
-    Line(String),
-    /// Ctrl-C at the prompt.
-    Cleared,
-    /// Ctrl-D or the terminal went away.
-    End,
-    /// SIGTERM, SIGHUP, or a second Ctrl-C during a command.
-    Signal,
+/// The language for the view's console pane: the same rules as the line editor's.
+struct Rules(Arc<Mutex<Names>>);
+
+impl crate::tui::console_pane::Language for Rules {
+    fn is_complete(&self, src: &str) -> bool {
+        is_complete(src)
+    }
+
+    fn complete(&self, line: &str, pos: usize) -> (usize, Vec<String>) {
+        complete(&self.0.lock().unwrap_or_else(|e| e.into_inner()), line, pos)
+    }
+}
+
+/// Where the console's output and prompts go: the line editor's thread, or the view's pane.
+enum Front {
+    /// Prompts to the editor's thread; text straight to stdout.
+    Editor(Sender<String>),
+    /// Text and prompts to the pane.
+    Pane(Sender<ToFront>),
+}
+
+impl Front {
+    fn say(&self, text: &str) {
+        match self {
+            Front::Editor(_) => say!("{text}"),
+            Front::Pane(tx) => {
+                let _ = tx.send(ToFront::Say(text.to_string()));
+            }
+        }
+    }
+
+    /// The run log's lines from `from` on (prints, expectations, warnings) for the pane: the
+    /// plain terminal has seen them echoed as they came; the console's own lines are left out.
+    fn show_log(&self, console: &Console, from: usize) {
+        if let Front::Pane(_) = self {
+            let lines: Vec<String> = console.session().ledger().log[from..]
+                .iter()
+                .filter(|l| !l.contains("] repl "))
+                .cloned()
+                .collect();
+            for l in lines {
+                self.say(&l);
+            }
+        }
+    }
+
+    /// Ask for the next input; false when the front end has gone.
+    fn prompt(&self, p: String) -> bool {
+        match self {
+            Front::Editor(tx) => tx.send(p).is_ok(),
+            Front::Pane(tx) => tx.send(ToFront::Prompt(p)).is_ok(),
+        }
+    }
 }
 
 /// The terminal's settings at the start, restored on every way out (the editor's thread
@@ -165,45 +175,41 @@ impl Terminal {
     }
 }
 
-/// The console commands, for `:help`.
-const CONSOLE_HELP: &str = "console commands:
-  :help            this text and the reference's sections
-  :help NAME       the reference entry: a function (setpoint), a method (agent.setpoint),
-                   a stdlib function (release::sequential) or module (emns/release)
-  :save FILE       the accepted commands as a runnable script (with its // setup: line)
-  :quit            end the session (as Ctrl-D): coils ramped to zero, recording finalized
-keys: Tab completes; Ctrl-C cancels the running command (the run goes on) or clears the
-line; Ctrl-D ends the session; an open bracket continues the input on the next line";
-
-fn help(index: &BTreeMap<String, String>, arg: &str) -> String {
-    let name = arg.trim().trim_end_matches("()");
-    if name.is_empty() {
-        let mut groups: Vec<&str> = index
-            .keys()
-            .filter(|k| k.starts_with("emns/"))
-            .map(String::as_str)
-            .collect();
-        groups.dedup();
-        return format!(
-            "{CONSOLE_HELP}\nthe reference (docs/script-api.md): rig(), rig.agent(name), agent.*, \
-             agent.integrator.*, rig.sim().*, traj_*, wait, param, expect*, store_*; stdlib: {}",
-            groups.join(", ")
-        );
-    }
-    if let Some(t) = index.get(name) {
-        return t.clone();
-    }
-    let keys: Vec<String> = index.keys().cloned().collect();
-    match crate::script::check::did_you_mean(name, keys.iter()) {
-        Some(k) => format!("no reference entry `{name}` — did you mean `{k}`? (:help {k})"),
-        None => format!("no reference entry `{name}` — :help lists the sections"),
-    }
+fn refresh(names: &Arc<Mutex<Names>>, console: &Console) {
+    names
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .refresh(console);
 }
 
-fn refresh(names: &Arc<Mutex<Names>>, console: &Console) {
-    let mut n = names.lock().unwrap_or_else(|e| e.into_inner());
-    n.functions = console.callable();
-    n.variables = console.variables();
+fn history_config() -> Result<rustyline::Config, CliError> {
+    Ok(rustyline::Config::builder()
+        .auto_add_history(true)
+        .max_history_size(10_000)
+        .map_err(|e| CliError::input(format!("line editor: {e}")))?
+        .build())
+}
+
+/// The history file's entries, oldest first (none when there is no file yet).
+fn load_history(config: &rustyline::Config) -> Vec<String> {
+    use rustyline::history::History;
+    let mut h = rustyline::history::FileHistory::with_config(config);
+    let _ = h.load(&history_file());
+    h.iter().cloned().collect()
+}
+
+/// Write `entries` (oldest first) as the history file.
+fn save_history(config: &rustyline::Config, entries: &[String]) {
+    use rustyline::history::History;
+    let mut h = rustyline::history::FileHistory::with_config(config);
+    for e in entries {
+        let _ = h.add(e);
+    }
+    let path = history_file();
+    if let Some(d) = path.parent() {
+        let _ = std::fs::create_dir_all(d);
+    }
+    let _ = h.save(&path);
 }
 
 fn history_file() -> PathBuf {
@@ -218,11 +224,7 @@ fn editor_thread(
     prompts: Receiver<String>,
     inputs: Sender<Input>,
 ) -> Result<std::thread::JoinHandle<()>, CliError> {
-    let config = rustyline::Config::builder()
-        .auto_add_history(true)
-        .max_history_size(10_000)
-        .map_err(|e| CliError::input(format!("line editor: {e}")))?
-        .build();
+    let config = history_config()?;
     let mut ed: rustyline::Editor<Helper, rustyline::history::FileHistory> =
         rustyline::Editor::with_config(config)
             .map_err(|e| CliError::input(format!("line editor: {e}")))?;
@@ -253,18 +255,21 @@ fn editor_thread(
 
 pub fn run(a: ReplArgs) -> Result<(), CliError> {
     if a.run.tui {
-        return Err(CliError::input(
-            "emns repl --tui: the live view and the prompt do not share a terminal yet — run `emns view` on the recording (--record) in a second terminal",
-        ));
+        super::tui_run::check_args(true, a.run.speed)?;
     }
     let reference = Generated::new().map_err(CliError::input)?;
     let index = reference.index();
-    let (abort, hard) = (
+    let flags = (
         Arc::new(AtomicBool::new(false)),
         Arc::new(AtomicBool::new(false)),
     );
-    let mut opts = run_options(&a.run, None, Some((abort.clone(), hard)))?;
-    opts.echo = !a.run.quiet;
+    let mut opts = run_options(&a.run, None, Some(flags.clone()))?;
+    opts.echo = !a.run.quiet && !a.run.tui;
+    let board = a.run.tui.then(|| Arc::new(Telemetry::new()));
+    if let Some(b) = &board {
+        opts.telemetry = Some(b.clone());
+        opts.pace_speed = Some(a.run.speed);
+    }
     let setup_line = a
         .run
         .setup
@@ -280,59 +285,10 @@ pub fn run(a: ReplArgs) -> Result<(), CliError> {
     let setup = run.session.setup().clone();
     let realtime = run.session.is_realtime();
     let console = Console::new(run, &setup.name, realtime);
-    let names = Arc::new(Mutex::new(Names {
-        methods: reference
-            .host
-            .iter()
-            .filter(|e| e.this_type.is_some())
-            .map(|e| e.name.clone())
-            .collect(),
-        agents: setup.agents.iter().map(|x| x.name.clone()).collect(),
-        modules: reference.stdlib.iter().map(|m| m.name.clone()).collect(),
-        module_functions: reference
-            .stdlib
-            .iter()
-            .flat_map(|m| m.functions.iter().map(|f| f.name.clone()))
-            .collect(),
-        keys: [
-            "paradigm",
-            "allocation",
-            "saturation",
-            "field_t",
-            "q",
-            "r",
-            "max_current_a",
-            "amplitude",
-            "freq_hz",
-            "phase",
-            "direction",
-            "center_alpha",
-            "center_beta",
-            "from_alpha",
-            "from_beta",
-            "to_alpha",
-            "to_beta",
-            "at_s",
-            "duration_s",
-            "amp_alpha",
-            "amp_beta",
-            "freq_alpha_hz",
-            "freq_beta_hz",
-            "integrator_s",
-            "settle_s",
-            "tol",
-            "min_s",
-            "alpha",
-            "beta",
-        ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect(),
-        ..Names::default()
-    }));
+    let agents: Vec<String> = setup.agents.iter().map(|x| x.name.clone()).collect();
+    let names = Arc::new(Mutex::new(Names::new(&reference, &agents)));
     refresh(&names, &console);
     let terminal = Terminal::save();
-    let (prompt_tx, prompt_rx) = channel::<String>();
     let (input_tx, input_rx) = channel::<Input>();
     let evaluating = Arc::new(AtomicBool::new(false));
     {
@@ -348,8 +304,48 @@ pub fn run(a: ReplArgs) -> Result<(), CliError> {
             }
         });
     }
-    let editor = editor_thread(names.clone(), prompt_rx, input_tx)?;
-    say!(
+    let config = history_config()?;
+    let history = Arc::new(Mutex::new(Vec::new()));
+    let (front, editor, view) = match &board {
+        Some(board) => {
+            *history.lock().unwrap_or_else(|e| e.into_inner()) = load_history(&config);
+            let (to_pane, from_console) = channel::<ToFront>();
+            let link = crate::tui::live::ConsoleLink {
+                inputs: input_tx,
+                from: from_console,
+                cancel: console.session().cancel_flag(),
+                language: Box::new(Rules(names.clone())),
+                history: history.clone(),
+            };
+            let clock = if realtime {
+                "real time".to_string()
+            } else {
+                format!("lockstep, paced ×{} — time advances with wait", a.run.speed)
+            };
+            let view = super::tui_run::start_on(
+                board.clone(),
+                name,
+                clock,
+                a.run.record.as_deref(),
+                &flags,
+                Some(link),
+            );
+            match view {
+                Ok(v) => (Front::Pane(to_pane), None, Some(v)),
+                Err(e) => {
+                    let out = console.close(Ended::Stopped(format!("the view: {}", e.message)));
+                    let _ = summarize(out, "emns repl", &a.run);
+                    return Err(e);
+                }
+            }
+        }
+        None => {
+            let (prompt_tx, prompt_rx) = channel::<String>();
+            let editor = editor_thread(names.clone(), prompt_rx, input_tx)?;
+            (Front::Editor(prompt_tx), Some(editor), None)
+        }
+    };
+    front.say(&format!(
         "emns repl on {} ({}, {}) — :help for help, Tab completes, Ctrl-D ends",
         setup.name,
         if console.session().simulated() {
@@ -362,15 +358,24 @@ pub fn run(a: ReplArgs) -> Result<(), CliError> {
         } else {
             "lockstep: time advances with wait"
         }
-    );
-    let (console, ended) = repl_loop(console, &index, &names, &prompt_tx, &input_rx, &evaluating);
-    drop(prompt_tx);
+    ));
+    let (console, ended) = repl_loop(console, &index, &names, &front, &input_rx, &evaluating);
+    drop(front);
     terminal.restore();
     let out = console.close(ended);
+    // the view leaves first: the summary goes to the normal screen
+    if let Some(v) = view {
+        if let Err(e) = v.finish() {
+            eprintln!("warning: {e}");
+        }
+        save_history(&config, &history.lock().unwrap_or_else(|e| e.into_inner()));
+    }
     // the editor's thread ends with the prompt channel (or with the process, if a signal
     // came while it was reading)
-    if editor.is_finished() {
-        let _ = editor.join();
+    if let Some(ed) = editor {
+        if ed.is_finished() {
+            let _ = ed.join();
+        }
     }
     summarize(out, "emns repl", &a.run)
 }
@@ -380,7 +385,7 @@ fn repl_loop(
     mut console: Console,
     index: &BTreeMap<String, String>,
     names: &Arc<Mutex<Names>>,
-    prompts: &Sender<String>,
+    front: &Front,
     inputs: &Receiver<Input>,
     evaluating: &AtomicBool,
 ) -> (Console, Ended) {
@@ -389,17 +394,18 @@ fn repl_loop(
             return (console, Ended::Stopped(why));
         }
         let t = console.session().time_s().unwrap_or(0.0);
-        if prompts.send(format!("emns {t:.2} s> ")).is_err() {
+        if !front.prompt(format!("emns {t:.2} s> ")) {
             return (console, Ended::Asked);
         }
         let line = match inputs.recv() {
             Ok(Input::Line(l)) => l,
             Ok(Input::Cleared) => {
-                say!("(Ctrl-C clears the line; Ctrl-D or :quit ends the session)");
+                front.say("(Ctrl-C clears the line; Ctrl-D or :quit ends the session)");
                 continue;
             }
             Ok(Input::End) | Err(_) => return (console, Ended::Asked),
             Ok(Input::Signal) => return (console, Ended::Signal),
+            Ok(Input::Abort) => return (console, Ended::Aborted),
         };
         let cmd = line.trim();
         if cmd.is_empty() {
@@ -409,39 +415,48 @@ fn repl_loop(
             let (word, arg) = rest.split_once(' ').unwrap_or((rest, ""));
             match word {
                 "quit" | "q" | "exit" => return (console, Ended::Asked),
-                "help" | "h" => say!("{}", help(index, arg)),
-                "save" => {
-                    let path = arg.trim();
-                    if path.is_empty() {
-                        say!(":save FILE — the file to write the script to");
-                    } else {
-                        match std::fs::write(path, console.script()) {
-                            Ok(()) => say!("saved the session's commands to {path} (run it with `emns script {path}`)"),
-                            Err(e) => say!("{path}: {e}"),
-                        }
-                    }
-                }
-                other => say!("unknown console command `:{other}` — :help lists them"),
+                "help" | "h" => front.say(&help(index, arg)),
+                "save" => front.say(&save(&console, arg.trim())),
+                other => front.say(&format!(
+                    "unknown console command `:{other}` — :help lists them"
+                )),
             }
             continue;
         }
+        let log_from = console.session().ledger().log.len();
         evaluating.store(true, Ordering::SeqCst);
         let r = console.eval(&line);
         evaluating.store(false, Ordering::SeqCst);
+        front.show_log(&console, log_from);
         // a signal that came in while the command was cancelled ends the session now
-        if let Ok(Input::Signal) = inputs.try_recv() {
-            return (console, Ended::Signal);
+        match inputs.try_recv() {
+            Ok(Input::Signal) => return (console, Ended::Signal),
+            Ok(Input::Abort) => return (console, Ended::Aborted),
+            _ => {}
         }
         match r {
-            Evaluated::Value(Some(v)) => say!("= {v}"),
+            Evaluated::Value(Some(v)) => front.say(&format!("= {v}")),
             Evaluated::Value(None) => {}
-            Evaluated::Error(e) => say!("error: {e}"),
-            Evaluated::Cancelled => say!("cancelled (Ctrl-C) — the run goes on"),
+            Evaluated::Error(e) => front.say(&format!("error: {e}")),
+            Evaluated::Cancelled => front.say("cancelled (Ctrl-C) — the run goes on"),
             Evaluated::Stopped(why) => {
-                say!("the run stopped: {why}");
+                front.say(&format!("the run stopped: {why}"));
                 return (console, Ended::Stopped(why));
             }
         }
         refresh(names, &console);
+    }
+}
+
+/// `:save FILE`: write the session's script; what to tell the user.
+fn save(console: &Console, path: &str) -> String {
+    if path.is_empty() {
+        return ":save FILE — the file to write the script to".into();
+    }
+    match std::fs::write(path, console.script()) {
+        Ok(()) => {
+            format!("saved the session's commands to {path} (run it with `emns script {path}`)")
+        }
+        Err(e) => format!("{path}: {e}"),
     }
 }

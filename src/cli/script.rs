@@ -71,7 +71,7 @@ pub struct RunArgs {
     pub(super) tui: bool,
     /// With --tui on the simulated rig (lockstep): pace the run at F × real time.
     #[arg(long, value_name = "F", default_value_t = 1.0, requires = "tui")]
-    speed: f64,
+    pub(super) speed: f64,
     #[command(flatten)]
     rt: RtArgs,
 }
@@ -255,6 +255,7 @@ pub fn run(args: ScriptArgs) -> Result<(), CliError> {
             clock,
             a.record.as_deref(),
             &interrupt,
+            None,
         )?)
     } else {
         None

@@ -363,6 +363,7 @@ fn execute_with(
         format!("lockstep, paced ×{}", a.speed),
         a.record.as_deref(),
         &flags,
+        None,
     )?;
     let done = ready.run(Some(Paced {
         board: view.board.clone(),

@@ -51,15 +51,36 @@ pub fn check_args(tui: bool, speed: f64) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Start the view for a run of `script`; `flags` are the run's Ctrl-C flags.
+/// Start the view for a run of `script`; `flags` are the run's Ctrl-C flags; `console`: the
+/// console pane under the view (`emns repl --tui`).
 pub fn start(
     script: &Path,
     clock: String,
     recording: Option<&Path>,
     flags: &(Arc<AtomicBool>, Arc<AtomicBool>),
+    console: Option<live::ConsoleLink>,
+) -> Result<LiveView, CliError> {
+    start_on(
+        Arc::new(Telemetry::new()),
+        script,
+        clock,
+        recording,
+        flags,
+        console,
+    )
+}
+
+/// [`start`] on a board the run already publishes to (`emns repl --tui` opens its run before
+/// the view, whose console needs the session's cancel flag).
+pub fn start_on(
+    board: Arc<Telemetry>,
+    script: &Path,
+    clock: String,
+    recording: Option<&Path>,
+    flags: &(Arc<AtomicBool>, Arc<AtomicBool>),
+    console: Option<live::ConsoleLink>,
 ) -> Result<LiveView, CliError> {
     check_terminal("--tui")?;
-    let board = Arc::new(Telemetry::new());
     let done = Arc::new(AtomicBool::new(false));
     let info = RunInfo {
         script: script.display().to_string(),
@@ -78,7 +99,7 @@ pub fn start(
     let thread = std::thread::Builder::new()
         .name("emns-tui".into())
         .spawn(move || {
-            let r = live::run(info, controls);
+            let r = live::run_with_console(info, controls, console);
             if r.is_err() {
                 // no view, no operator: stop the run (ramp down) rather than run blind
                 abort.store(true, Ordering::SeqCst);

@@ -42,6 +42,8 @@ pub enum Ended {
     Asked,
     /// SIGTERM, SIGHUP or a second Ctrl-C.
     Signal,
+    /// The operator aborted (or zeroed) the run from the live view.
+    Aborted,
     /// The run stopped by itself (a safety stop, a lost link): why.
     Stopped(String),
 }
@@ -300,7 +302,7 @@ impl Console {
     /// End the session through the usual controlled stop (coils ramped to zero, recording
     /// finalized). Exit code 0 when it ended as asked (Ctrl-D, `:quit`) with no failed
     /// expectation; 1 when an expectation failed, a signal ended it, or the run had stopped
-    /// itself (`stopped`: why).
+    /// itself (`stopped`: why), or the operator aborted it from the view.
     pub fn close(self, ended: Ended) -> RunOutcome {
         let session = self.run.session.clone();
         let failed = session.ledger().failures().next().is_some();
@@ -309,6 +311,11 @@ impl Console {
             Ended::Signal => (
                 1,
                 Some("the console was ended by a signal".to_string()),
+                StopReason::Interrupt,
+            ),
+            Ended::Aborted => (
+                1,
+                Some("the operator aborted the run from the live view".to_string()),
                 StopReason::Interrupt,
             ),
             Ended::Stopped(why) => (1, Some(why), StopReason::Completed),

@@ -10,6 +10,7 @@ pub mod envelope;
 pub mod handle;
 pub mod junit;
 pub mod ledger;
+pub mod prompt;
 pub mod reference;
 pub mod request;
 pub mod runner;

@@ -231,6 +231,21 @@ pub struct StdlibModule {
     pub header: String,
     /// Its public functions (`private fn` are left out).
     pub functions: Vec<Entry>,
+    /// The keys its functions read from their option maps (`util::get(opts, "settle_s", …)`),
+    /// for completion.
+    pub option_keys: Vec<String>,
+}
+
+/// The keys a stdlib source reads from option maps: `util::get(opts, "KEY"`.
+fn option_keys(src: &str) -> Vec<String> {
+    let mut keys: Vec<String> = src
+        .split("util::get(opts, \"")
+        .skip(1)
+        .filter_map(|rest| rest.split_once('"').map(|(k, _)| k.to_string()))
+        .collect();
+    keys.sort();
+    keys.dedup();
+    keys
 }
 
 /// The stdlib's modules, each as the engine compiles it (the first file down the stdlib
@@ -286,6 +301,7 @@ pub fn stdlib_modules(engine: &Engine) -> Result<Vec<StdlibModule>, String> {
                 .then(a.params.len().cmp(&b.params.len()))
         });
         out.push(StdlibModule {
+            option_keys: option_keys(&src),
             name,
             header,
             functions,

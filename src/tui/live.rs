@@ -6,16 +6,19 @@
 //! Keys map to [`Command`]s ([`on_key`] is pure, so the mapping is tested without a
 //! terminal); abort and zero set the run's Ctrl-C flags, so they take the Ctrl-C paths.
 
+use super::console_pane::{ConsolePane, Input, Language, PaneAction, ToFront};
 use super::model::{Dialog, LiveMargin, RunInfo, ViewModel};
 use crate::runtime::preflight::{preflight, Pose};
 use crate::runtime::telemetry::Telemetry;
 use ratatui::backend::CrosstermBackend;
 use ratatui::crossterm::event::{self, Event, KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 use ratatui::crossterm::{cursor, execute, terminal};
+use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::Terminal;
 use std::io::{IsTerminal, Stdout};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::mpsc::{Receiver, Sender};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// Render period (s): 25 Hz.
@@ -324,18 +327,132 @@ impl Feed {
     }
 }
 
+/// The console beside the view (`emns repl --tui`): the pane's channels to the script
+/// thread.
+pub struct ConsoleLink {
+    /// Inputs to the script thread.
+    pub inputs: Sender<Input>,
+    /// Its results and prompts.
+    pub from: Receiver<ToFront>,
+    /// The session's cancel flag (Ctrl-C during a command).
+    pub cancel: Arc<AtomicBool>,
+    /// The language the pane edits (completion, whether an input is whole).
+    pub language: Box<dyn Language + Send>,
+    /// The history at the start (oldest first); the pane's history is put back here at the end.
+    pub history: Arc<Mutex<Vec<String>>>,
+}
+
+/// The pane's share of a frame: the bottom third, at least 6 rows (the view keeps the rest).
+pub fn split_for_console(area: Rect) -> (Rect, Rect) {
+    let pane_h = (area.height / 3).max(6).min(area.height);
+    let [view, pane] =
+        Layout::vertical([Constraint::Min(0), Constraint::Length(pane_h)]).areas(area);
+    (view, pane)
+}
+
+/// The console's side of a key: the pane edits; its actions go to the script thread or to
+/// the run's flags. Returns whether the key was the pane's.
+fn console_key(
+    link: &ConsoleLink,
+    pane: &mut ConsolePane,
+    c: &Controls,
+    m: &ViewModel,
+    k: KeyEvent,
+) -> bool {
+    let ctrl_c = k.code == KeyCode::Char('c') && k.modifiers.contains(KeyModifiers::CONTROL);
+    if k.code == KeyCode::Esc && (!pane.view_has_keys || m.dialog == Dialog::None) {
+        pane.view_has_keys = !pane.view_has_keys;
+        return true;
+    }
+    if pane.view_has_keys && !ctrl_c {
+        return false;
+    }
+    let action = pane.on_key(k, link.language.as_ref(), m.prompt.is_some());
+    act(link, c, action);
+    true
+}
+
+/// Carry out what the pane asks.
+fn act(link: &ConsoleLink, c: &Controls, action: Option<PaneAction>) {
+    match action {
+        Some(PaneAction::Send(i)) => {
+            if matches!(i, Input::Line(_)) {
+                link.cancel.store(false, Ordering::SeqCst);
+            }
+            let _ = link.inputs.send(i);
+        }
+        // the first Ctrl-C cancels the command; a second one ends the session
+        Some(PaneAction::Cancel) if link.cancel.swap(true, Ordering::SeqCst) => {
+            let _ = link.inputs.send(Input::Signal);
+        }
+        Some(PaneAction::Cancel) => {}
+        Some(PaneAction::Confirm) => c.telemetry.confirm(),
+        None => {}
+    }
+}
+
 /// Run the live view until `controls.done` (the run has ended). The terminal is restored
 /// when this returns, whatever the path.
 pub fn run(info: RunInfo, c: Controls) -> Result<(), String> {
+    run_with_console(info, c, None)
+}
+
+/// [`run`], with the console's pane under the view when `link` is given.
+pub fn run_with_console(
+    info: RunInfo,
+    c: Controls,
+    link: Option<ConsoleLink>,
+) -> Result<(), String> {
     let mut guard = TerminalGuard::enter()?;
     let mut m = ViewModel::new(info);
     let mut feed = Feed::default();
+    let mut pane = link.as_ref().map(|l| {
+        ConsolePane::new(std::mem::take(
+            &mut *l.history.lock().unwrap_or_else(|e| e.into_inner()),
+        ))
+    });
+    let r = view_loop(
+        &mut guard,
+        &mut m,
+        &mut feed,
+        &c,
+        link.as_ref(),
+        pane.as_mut(),
+    );
+    if let (Some(l), Some(p)) = (&link, pane) {
+        *l.history.lock().unwrap_or_else(|e| e.into_inner()) = p.history;
+    }
+    r
+}
+
+fn view_loop(
+    guard: &mut TerminalGuard,
+    m: &mut ViewModel,
+    feed: &mut Feed,
+    c: &Controls,
+    link: Option<&ConsoleLink>,
+    mut pane: Option<&mut ConsolePane>,
+) -> Result<(), String> {
     loop {
         let frame_start = Instant::now();
-        feed.pump(&c, &mut m);
+        feed.pump(c, m);
+        if let (Some(l), Some(p)) = (link, pane.as_deref_mut()) {
+            for msg in l.from.try_iter() {
+                let action = p.receive(msg);
+                act(l, c, action);
+            }
+            p.now_s = m.sample().map(|s| s.t_s);
+        }
         guard
             .terminal
-            .draw(|f| super::panels::draw(f, &m))
+            .draw(|f| match pane.as_deref() {
+                Some(p) => {
+                    let (view, console) = split_for_console(f.area());
+                    super::panels::draw_in(f, view, m);
+                    super::console_pane::draw(f, console, p);
+                }
+                None => super::panels::draw(f, m),
+            })
             .map_err(|e| format!("--tui: drawing failed: {e}"))?;
         if c.done.load(Ordering::Acquire) {
             return Ok(());
@@ -352,8 +469,17 @@ pub fn run(info: RunInfo, c: Controls) -> Result<(), String> {
             }
             match event::read().map_err(|e| format!("--tui: input: {e}"))? {
                 Event::Key(k) => {
-                    if let Some(cmd) = on_key(&mut m, k) {
-                        apply(&c, cmd);
+                    if let (Some(l), Some(p)) = (link, pane.as_deref_mut()) {
+                        if console_key(l, p, c, m, k) {
+                            break; // echo the edit at once
+                        }
+                    }
+                    if let Some(cmd) = on_key(m, k) {
+                        apply(c, cmd);
+                        // an abort or zero from the view ends the console's session too
+                        if let (Some(l), Command::Abort | Command::Zero) = (link, cmd) {
+                            let _ = l.inputs.send(Input::Abort);
+                        }
                     }
                 }
                 Event::Resize(_, _) => break,

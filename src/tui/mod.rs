@@ -6,8 +6,11 @@
 //! - [`model`]: what is shown (pure data, built from ticks and events);
 //! - [`panels`]: the widgets that draw it (tested on ratatui's `TestBackend`);
 //! - [`live`]: the terminal, the keys and the render loop of a live run;
+//! - [`console_pane`]: the console's scrollback and input line under the view
+//!   (`emns repl --tui`);
 //! - [`playback`]: a recording in the same view (`emns view`).
 
+pub mod console_pane;
 pub mod live;
 pub mod model;
 pub mod panels;

@@ -45,9 +45,13 @@ pub fn safety_style(state: SafetyLevel) -> Style {
     Style::new().fg(c).add_modifier(Modifier::BOLD)
 }
 
-/// Draw the whole view.
+/// Draw the whole view on the whole frame.
 pub fn draw(f: &mut Frame, m: &ViewModel) {
-    let area = f.area();
+    draw_in(f, f.area(), m);
+}
+
+/// Draw the whole view into `area` (the rest of the frame is another's: the console pane).
+pub fn draw_in(f: &mut Frame, area: Rect, m: &ViewModel) {
     let n_agents = m.info.agents.len().max(1) as u16;
     let detail = area.height >= DETAIL_MIN_ROWS;
     let coils_h = (m.info.coils.len() as u16 + 3).max(6);

@@ -27,6 +27,11 @@ pub struct RigHandle {
     pub(crate) s: Shared,
 }
 
+/// The keys `rig.control` accepts.
+pub const CONTROL_KEYS: &[&str] = &["paradigm", "allocation", "saturation", "field_t", "q", "r"];
+/// The keys `rig.limits` accepts.
+pub const LIMIT_KEYS: &[&str] = &["max_current_a"];
+
 pub fn register(engine: &mut Engine, session: &Shared) {
     engine.register_type_with_name::<RigHandle>("Rig");
     let s = session.clone();
@@ -183,8 +188,8 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         let setup = r.s.setup().clone();
         let (model, mut cfg) = r.s.call(Request::Read(Read::Design))?.design()?;
         for k in m.keys() {
-            if !["paradigm", "allocation", "saturation", "field_t", "q", "r"].contains(&k.as_str()) {
-                return Err(format!("rig.control: unknown key `{k}` — keys: paradigm, allocation, saturation, field_t, q, r").into());
+            if !CONTROL_KEYS.contains(&k.as_str()) {
+                return Err(format!("rig.control: unknown key `{k}` — keys: {}", CONTROL_KEYS.join(", ")).into());
             }
         }
         // LQR weights for this phase (torque-equivalent, as in the setup's [control] table)
@@ -293,7 +298,7 @@ pub fn register(engine: &mut Engine, session: &Shared) {
     .register_into_engine(engine, |r: &mut RigHandle, m: Map| -> Result<(), Box<EvalAltResult>> {
         let n = r.s.setup().system.coils.len();
         for k in m.keys() {
-            if k.as_str() != "max_current_a" {
+            if !LIMIT_KEYS.contains(&k.as_str()) {
                 return Err(format!("rig.limits: unknown key `{k}` — use max_current_a (a number or one per coil)").into());
             }
         }

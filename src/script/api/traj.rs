@@ -31,6 +31,34 @@ fn endpoints(m: &Map, f: &str) -> Result<([f64; 2], [f64; 2]), Box<EvalAltResult
     ))
 }
 
+/// The keys `traj_step` accepts.
+pub const STEP_KEYS: &[&str] = &["from_alpha", "from_beta", "to_alpha", "to_beta", "at_s"];
+/// The keys `traj_ramp` accepts.
+pub const RAMP_KEYS: &[&str] = &[
+    "from_alpha",
+    "from_beta",
+    "to_alpha",
+    "to_beta",
+    "duration_s",
+];
+/// The keys `traj_circle` accepts.
+pub const CIRCLE_KEYS: &[&str] = &[
+    "amplitude",
+    "freq_hz",
+    "phase",
+    "direction",
+    "center_alpha",
+    "center_beta",
+];
+/// The keys `traj_lissajous` accepts.
+pub const LISSAJOUS_KEYS: &[&str] = &[
+    "amp_alpha",
+    "amp_beta",
+    "freq_alpha_hz",
+    "freq_beta_hz",
+    "phase",
+];
+
 fn check_keys(m: &Map, allowed: &[&str], f: &str) -> Result<(), Box<EvalAltResult>> {
     for k in m.keys() {
         if !allowed.contains(&k.as_str()) {
@@ -98,11 +126,7 @@ pub fn register(engine: &mut Engine) {
     )
     .register_into_engine(engine, |m: Map| -> Result<Trajectory, Box<EvalAltResult>> {
             let f = "traj_step";
-            check_keys(
-                &m,
-                &["from_alpha", "from_beta", "to_alpha", "to_beta", "at_s"],
-                f,
-            )?;
+            check_keys(&m, STEP_KEYS, f)?;
             let (from, to) = endpoints(&m, f)?;
             Ok(Trajectory::Step {
                 from,
@@ -130,17 +154,7 @@ pub fn register(engine: &mut Engine) {
     )
     .register_into_engine(engine, |m: Map| -> Result<Trajectory, Box<EvalAltResult>> {
             let f = "traj_ramp";
-            check_keys(
-                &m,
-                &[
-                    "from_alpha",
-                    "from_beta",
-                    "to_alpha",
-                    "to_beta",
-                    "duration_s",
-                ],
-                f,
-            )?;
+            check_keys(&m, RAMP_KEYS, f)?;
             let (from, to) = endpoints(&m, f)?;
             Ok(Trajectory::Ramp {
                 from,
@@ -169,18 +183,7 @@ pub fn register(engine: &mut Engine) {
     )
     .register_into_engine(engine, |m: Map| -> Result<Trajectory, Box<EvalAltResult>> {
             let f = "traj_circle";
-            check_keys(
-                &m,
-                &[
-                    "amplitude",
-                    "freq_hz",
-                    "phase",
-                    "direction",
-                    "center_alpha",
-                    "center_beta",
-                ],
-                f,
-            )?;
+            check_keys(&m, CIRCLE_KEYS, f)?;
             let dir = match m.get("direction").map(|d| d.to_string()) {
                 None => 1.0,
                 Some(d) if d == "ccw" => 1.0,
@@ -220,17 +223,7 @@ pub fn register(engine: &mut Engine) {
     )
     .register_into_engine(engine, |m: Map| -> Result<Trajectory, Box<EvalAltResult>> {
         let f = "traj_lissajous";
-        check_keys(
-            &m,
-            &[
-                "amp_alpha",
-                "amp_beta",
-                "freq_alpha_hz",
-                "freq_beta_hz",
-                "phase",
-            ],
-            f,
-        )?;
+        check_keys(&m, LISSAJOUS_KEYS, f)?;
         Ok(Trajectory::Lissajous {
             amp: [
                 get(&m, "amp_alpha", None, f)?,
