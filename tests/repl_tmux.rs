@@ -398,3 +398,96 @@ fn with_tui_an_abort_from_the_view_ends_the_session_at_zero() {
     let log = emns::record::reader::Log::read(&rec).expect("a finalized recording");
     assert!(log.meta("emns.end").is_some(), "the end metadata");
 }
+
+/// The rig emulator of `setup` on fresh loopback ports, killed on drop; (driver, mocap) ports.
+struct Emulator(std::process::Child, u16, u16);
+
+impl Emulator {
+    fn start(setup: &str, log: &std::path::Path) -> Emulator {
+        let (dp, mp) = (common::free_udp_port(), common::free_udp_port());
+        let f = std::fs::File::create(log).expect("emulator log");
+        let child = Command::new(env!("CARGO_BIN_EXE_emns"))
+            .args(["rig-emulator", "--setup", setup, "--driver-port"])
+            .arg(dp.to_string())
+            .arg("--mocap-to")
+            .arg(format!("127.0.0.1:{mp}"))
+            .args(["--duration", "90"])
+            .stdin(std::process::Stdio::null())
+            .stdout(f.try_clone().expect("clone"))
+            .stderr(f)
+            .spawn()
+            .expect("spawn the emulator");
+        let t0 = std::time::Instant::now();
+        while !std::fs::read_to_string(log).is_ok_and(|l| l.contains("emulator:")) {
+            assert!(
+                t0.elapsed().as_secs_f64() < 10.0,
+                "the emulator did not start"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        Emulator(child, dp, mp)
+    }
+}
+
+impl Drop for Emulator {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+#[test]
+fn with_tui_on_hardware_a_release_waits_for_the_operator_and_enter_confirms_it() {
+    let _serial = one_at_a_time();
+    let dir = common::fresh_dir("repl", "tui-hw");
+    let rec = dir.join("hw.mcap");
+    let exit_file = dir.join("exit");
+    let emu = Emulator::start("octomag-1x3d", &dir.join("emulator.log"));
+    let t = Tmux::new("repl-tui-hw");
+    start_in_tmux(
+        &t,
+        &format!(
+            "--state-dir {} repl --setup octomag-1x3d --rig udp:driver=127.0.0.1:{},mocap=127.0.0.1:{} --tui --record {}",
+            dir.join("state").display(),
+            emu.1,
+            emu.2,
+            rec.display()
+        ),
+        &exit_file,
+        110,
+        42,
+    );
+    t.wait_for(20.0, "the prompt on hardware", |s| {
+        s.contains("(hardware, real time)") && input_line(s).ends_with(" s>")
+    });
+    enter(&t, "rig().agent(\"a\").release()");
+    // the release waits for the operator: the view's footer and the pane say so
+    let s = t.wait_for(10.0, "the operator prompt", |s| {
+        s.contains("release the pendulum of `a` now, then press Enter (or Esc, r)")
+            && input_line(s).contains("release the pendulum of `a` now, then press Enter")
+    });
+    assert!(
+        !s.contains("a released"),
+        "released before the operator:\n{s}"
+    );
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    assert!(
+        !t.screen().contains("a released"),
+        "released without the operator"
+    );
+    t.run(&["send-keys", "-t", "emns", "Enter"]);
+    t.wait_for(10.0, "the release", |s| {
+        s.contains("a released") && input_line(s).ends_with(" s>")
+    });
+    enter(&t, "wait(1.0)");
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    t.run(&["send-keys", "-t", "emns", "C-d"]);
+    let code = wait_exit(&exit_file, 30.0);
+    let s = t.screen();
+    assert_eq!(code, 0, "{s}");
+    assert!(s.contains("coils at zero: yes"), "{s}");
+    assert!(s.contains("udp link:"), "{s}");
+    let log = emns::record::reader::Log::read(&rec).expect("a finalized recording");
+    assert!(log.meta("emns.end").is_some(), "the end metadata");
+    drop(emu);
+}

@@ -253,6 +253,85 @@ fn editor_thread(
         .map_err(|e| CliError::input(format!("line editor: {e}")))
 }
 
+/// The front end of a session: where output goes, and what to stop at the end.
+struct Started {
+    front: Front,
+    editor: Option<std::thread::JoinHandle<()>>,
+    view: Option<super::tui_run::LiveView>,
+}
+
+impl Started {
+    /// The session is over: the front end leaves (the view restores the terminal, the
+    /// editor's thread ends with its prompt channel) before the summary is printed.
+    fn finish(self, history: &Mutex<Vec<String>>, config: &rustyline::Config) {
+        drop(self.front);
+        if let Some(v) = self.view {
+            if let Err(e) = v.finish() {
+                eprintln!("warning: {e}");
+            }
+            save_history(config, &history.lock().unwrap_or_else(|e| e.into_inner()));
+        }
+        // (or with the process, if a signal came while it was reading)
+        if let Some(ed) = self.editor {
+            if ed.is_finished() {
+                let _ = ed.join();
+            }
+        }
+    }
+}
+
+/// Start the front end — the view with its console pane (`--tui`) or the line editor's
+/// thread — before the run opens: nothing is started beside a running real-time loop
+/// (a thread started then, with memory locked, can stall it for a period), and the driver
+/// sees no gap between the run's first command and its clock.
+fn start_front(
+    a: &ReplArgs,
+    board: Option<&Arc<Telemetry>>,
+    flags: &(Arc<AtomicBool>, Arc<AtomicBool>),
+    link: (Sender<Input>, Arc<AtomicBool>, Arc<Mutex<Names>>),
+    history: &Arc<Mutex<Vec<String>>>,
+    config: &rustyline::Config,
+) -> Result<Started, CliError> {
+    let (input_tx, cancel, names) = link;
+    let Some(board) = board else {
+        let (prompt_tx, prompt_rx) = channel::<String>();
+        let editor = editor_thread(names, prompt_rx, input_tx)?;
+        return Ok(Started {
+            front: Front::Editor(prompt_tx),
+            editor: Some(editor),
+            view: None,
+        });
+    };
+    *history.lock().unwrap_or_else(|e| e.into_inner()) = load_history(config);
+    let (to_pane, from_console) = channel::<ToFront>();
+    let link = crate::tui::live::ConsoleLink {
+        inputs: input_tx,
+        from: from_console,
+        cancel,
+        language: Box::new(Rules(names)),
+        history: history.clone(),
+    };
+    // (a hardware backend's view says "real time" whatever this is)
+    let clock = if a.run.realtime {
+        "real time".to_string()
+    } else {
+        format!("paced ×{}", a.run.speed)
+    };
+    let view = super::tui_run::start_on(
+        board.clone(),
+        Path::new("repl"),
+        clock,
+        a.run.record.as_deref(),
+        flags,
+        Some(link),
+    )?;
+    Ok(Started {
+        front: Front::Pane(to_pane),
+        editor: None,
+        view: Some(view),
+    })
+}
+
 pub fn run(a: ReplArgs) -> Result<(), CliError> {
     if a.run.tui {
         super::tui_run::check_args(true, a.run.speed)?;
@@ -263,8 +342,10 @@ pub fn run(a: ReplArgs) -> Result<(), CliError> {
         Arc::new(AtomicBool::new(false)),
         Arc::new(AtomicBool::new(false)),
     );
+    let cancel = Arc::new(AtomicBool::new(false));
     let mut opts = run_options(&a.run, None, Some(flags.clone()))?;
     opts.echo = !a.run.quiet && !a.run.tui;
+    opts.cancel = Some(cancel.clone());
     let board = a.run.tui.then(|| Arc::new(Telemetry::new()));
     if let Some(b) = &board {
         opts.telemetry = Some(b.clone());
@@ -276,27 +357,14 @@ pub fn run(a: ReplArgs) -> Result<(), CliError> {
         .as_deref()
         .map(|s| format!("// setup: {s}\n"))
         .unwrap_or_default();
-    let name = Path::new("repl");
-    let mut run = match OpenRun::open(name, &setup_line, &opts).map_err(CliError::input)? {
-        Ok(r) => r,
-        Err(ended) => return summarize(ended, "emns repl", &a.run),
-    };
-    run.start_clock(&opts).map_err(CliError::input)?;
-    let setup = run.session.setup().clone();
-    let realtime = run.session.is_realtime();
-    let console = Console::new(run, &setup.name, realtime);
-    let agents: Vec<String> = setup.agents.iter().map(|x| x.name.clone()).collect();
-    let names = Arc::new(Mutex::new(Names::new(&reference, &agents)));
-    refresh(&names, &console);
+    let config = history_config()?;
+    let history = Arc::new(Mutex::new(Vec::new()));
+    let names = Arc::new(Mutex::new(Names::new(&reference, &[])));
     let terminal = Terminal::save();
     let (input_tx, input_rx) = channel::<Input>();
     let evaluating = Arc::new(AtomicBool::new(false));
     {
-        let (evaluating, cancel, tx) = (
-            evaluating.clone(),
-            console.session().cancel_flag(),
-            input_tx.clone(),
-        );
+        let (evaluating, cancel, tx) = (evaluating.clone(), cancel.clone(), input_tx.clone());
         let _ = ctrlc::set_handler(move || {
             // during a command the first signal cancels it; any other ends the session
             if !evaluating.load(Ordering::SeqCst) || cancel.swap(true, Ordering::SeqCst) {
@@ -304,47 +372,40 @@ pub fn run(a: ReplArgs) -> Result<(), CliError> {
             }
         });
     }
-    let config = history_config()?;
-    let history = Arc::new(Mutex::new(Vec::new()));
-    let (front, editor, view) = match &board {
-        Some(board) => {
-            *history.lock().unwrap_or_else(|e| e.into_inner()) = load_history(&config);
-            let (to_pane, from_console) = channel::<ToFront>();
-            let link = crate::tui::live::ConsoleLink {
-                inputs: input_tx,
-                from: from_console,
-                cancel: console.session().cancel_flag(),
-                language: Box::new(Rules(names.clone())),
-                history: history.clone(),
-            };
-            let clock = if realtime {
-                "real time".to_string()
-            } else {
-                format!("lockstep, paced ×{} — time advances with wait", a.run.speed)
-            };
-            let view = super::tui_run::start_on(
-                board.clone(),
-                name,
-                clock,
-                a.run.record.as_deref(),
-                &flags,
-                Some(link),
-            );
-            match view {
-                Ok(v) => (Front::Pane(to_pane), None, Some(v)),
-                Err(e) => {
-                    let out = console.close(Ended::Stopped(format!("the view: {}", e.message)));
-                    let _ = summarize(out, "emns repl", &a.run);
-                    return Err(e);
-                }
-            }
+    let started = start_front(
+        &a,
+        board.as_ref(),
+        &flags,
+        (input_tx, cancel, names.clone()),
+        &history,
+        &config,
+    )?;
+    let mut run = match OpenRun::open(Path::new("repl"), &setup_line, &opts) {
+        Ok(Ok(r)) => r,
+        Ok(Err(ended)) => {
+            started.finish(&history, &config);
+            terminal.restore();
+            return summarize(ended, "emns repl", &a.run);
         }
-        None => {
-            let (prompt_tx, prompt_rx) = channel::<String>();
-            let editor = editor_thread(names.clone(), prompt_rx, input_tx)?;
-            (Front::Editor(prompt_tx), Some(editor), None)
+        Err(e) => {
+            started.finish(&history, &config);
+            terminal.restore();
+            return Err(CliError::input(e));
         }
     };
+    let setup = run.session.setup().clone();
+    names.lock().unwrap_or_else(|e| e.into_inner()).agents =
+        setup.agents.iter().map(|x| x.name.clone()).collect();
+    if let Err(e) = run.start_clock(&opts) {
+        let out = run.end_before_start("the clock did not start", format!("error: {e}"));
+        started.finish(&history, &config);
+        terminal.restore();
+        return summarize(out, "emns repl", &a.run);
+    }
+    let realtime = run.session.is_realtime();
+    let console = Console::new(run, &setup.name, realtime);
+    refresh(&names, &console);
+    let front = &started.front;
     front.say(&format!(
         "emns repl on {} ({}, {}) — :help for help, Tab completes, Ctrl-D ends",
         setup.name,
@@ -359,24 +420,11 @@ pub fn run(a: ReplArgs) -> Result<(), CliError> {
             "lockstep: time advances with wait"
         }
     ));
-    let (console, ended) = repl_loop(console, &index, &names, &front, &input_rx, &evaluating);
-    drop(front);
-    terminal.restore();
+    let (console, ended) = repl_loop(console, &index, &names, front, &input_rx, &evaluating);
     let out = console.close(ended);
-    // the view leaves first: the summary goes to the normal screen
-    if let Some(v) = view {
-        if let Err(e) = v.finish() {
-            eprintln!("warning: {e}");
-        }
-        save_history(&config, &history.lock().unwrap_or_else(|e| e.into_inner()));
-    }
-    // the editor's thread ends with the prompt channel (or with the process, if a signal
-    // came while it was reading)
-    if let Some(ed) = editor {
-        if ed.is_finished() {
-            let _ = ed.join();
-        }
-    }
+    // the front end leaves first: the summary goes to the normal screen
+    started.finish(&history, &config);
+    terminal.restore();
     summarize(out, "emns repl", &a.run)
 }
 

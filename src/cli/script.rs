@@ -225,6 +225,7 @@ pub fn run_options(
         echo: !a.quiet && !a.tui,
         realtime: a.realtime,
         interrupt,
+        cancel: None,
         record: a.record.clone(),
         record_split: a.split.split(a.record.is_some())?,
         record_encoding: a.split.encoding(a.record.is_some())?,

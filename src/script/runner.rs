@@ -111,6 +111,9 @@ pub struct RunOptions {
         Arc<std::sync::atomic::AtomicBool>,
         Arc<std::sync::atomic::AtomicBool>,
     )>,
+    /// The console's cancel flag (`emns repl`: its front end holds it before the run opens);
+    /// default: the session's own.
+    pub cancel: Option<Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// The script side of the real-time driver (on the runtime thread, which owns the session):
@@ -337,6 +340,9 @@ pub fn new_session(src: &str, path: &Path, opts: &RunOptions) -> Result<Shared, 
     if let Some((a, h)) = &opts.interrupt {
         s.abort = a.clone();
         s.hard_abort = h.clone();
+    }
+    if let Some(c) = &opts.cancel {
+        s.cancel = c.clone();
     }
     if opts.keep_rows {
         s.rows = Some(Vec::new());

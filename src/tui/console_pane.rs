@@ -110,6 +110,8 @@ pub struct ConsolePane {
     /// Inputs entered while a command ran, sent in order at the next prompts (type-ahead, a
     /// paste of several lines).
     pub queued: VecDeque<String>,
+    /// The agent of an open operator release prompt, as the view last saw it.
+    pub release_prompt: Option<String>,
     /// The run's time as the view last saw it (s): the prompt shows it, as time runs on
     /// between commands beside a view.
     pub now_s: Option<f64>,
@@ -164,6 +166,10 @@ impl ConsolePane {
 
     fn prompt_text(&self) -> String {
         match &self.prompt {
+            None if self.release_prompt.is_some() && self.input.is_empty() => format!(
+                "(release the pendulum of `{}` now, then press Enter) ",
+                self.release_prompt.as_deref().unwrap_or_default()
+            ),
             None => "(running — Ctrl-C cancels) ".into(),
             Some(_) if !self.pending.is_empty() => "...> ".into(),
             Some(_) if self.now_s.is_some() => {

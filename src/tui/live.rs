@@ -442,6 +442,8 @@ fn view_loop(
                 act(l, c, action);
             }
             p.now_s = m.sample().map(|s| s.t_s);
+            p.release_prompt = m.prompt.clone();
+            m.console = true;
         }
         guard
             .terminal

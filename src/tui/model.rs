@@ -92,6 +92,8 @@ pub struct ViewModel {
     pub status: String,
     /// Playback: (position s, speed, playing) for `emns view`.
     pub playback: Option<(f64, f64, bool)>,
+    /// A console pane is under the view (`emns repl --tui`): Enter confirms a release.
+    pub console: bool,
 }
 
 impl ViewModel {
@@ -118,6 +120,7 @@ impl ViewModel {
             dialog: Dialog::None,
             status: String::new(),
             playback: None,
+            console: false,
         }
     }
 

@@ -588,7 +588,11 @@ pub fn script(f: &mut Frame, r: Rect, m: &ViewModel) {
 pub fn footer(f: &mut Frame, r: Rect, m: &ViewModel) {
     let line = if let Some(agent) = &m.prompt {
         Line::from(vec![Span::styled(
-            format!(" release the pendulum of `{agent}` now, then press r "),
+            if m.console {
+                format!(" release the pendulum of `{agent}` now, then press Enter (or Esc, r) ")
+            } else {
+                format!(" release the pendulum of `{agent}` now, then press r ")
+            },
             Style::new()
                 .fg(Color::Black)
                 .bg(Color::Yellow)
