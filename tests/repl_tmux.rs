@@ -19,6 +19,35 @@ fn one_at_a_time() -> std::sync::MutexGuard<'static, ()> {
     ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
 }
 
+/// Start `emns repl ARGS --record DIR/REC` in a fresh tmux (its stores under `DIR/state`);
+/// the recording's path, the exit-code file and the terminal.
+fn start_repl(
+    dir: &std::path::Path,
+    rec: &str,
+    args: &str,
+    (cols, rows): (u16, u16),
+) -> (std::path::PathBuf, std::path::PathBuf, Tmux) {
+    let rec = dir.join(rec);
+    let exit_file = dir.join("exit");
+    let tag = dir
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let t = Tmux::new(&tag);
+    start_in_tmux(
+        &t,
+        &format!(
+            "--state-dir {} repl {args} --record {}",
+            dir.join("state").display(),
+            rec.display()
+        ),
+        &exit_file,
+        cols,
+        rows,
+    );
+    (rec, exit_file, t)
+}
+
 /// Type `line` and press Enter (tmux would take a trailing `;` for its own separator: the
 /// console needs none).
 fn enter(t: &Tmux, line: &str) {
@@ -38,21 +67,8 @@ fn prompt_at(screen: &str, t_s: &str) -> bool {
 fn a_console_session_releases_steps_helps_cancels_saves_and_ends_at_zero() {
     let _serial = one_at_a_time();
     let dir = common::fresh_dir("repl", "session");
-    let rec = dir.join("repl.mcap");
+    let (rec, exit_file, t) = start_repl(&dir, "repl.mcap", "--setup octomag-2x3d", (120, 50));
     let saved = dir.join("saved.rhai");
-    let exit_file = dir.join("exit");
-    let t = Tmux::new("repl");
-    start_in_tmux(
-        &t,
-        &format!(
-            "--state-dir {} repl --setup octomag-2x3d --record {}",
-            dir.join("state").display(),
-            rec.display()
-        ),
-        &exit_file,
-        120,
-        50,
-    );
     t.wait_for(20.0, "the prompt", |s| prompt_at(s, "0.00"));
     enter(&t, "let l = rig().agent(\"left\")");
     enter(&t, "l.release()");
@@ -160,21 +176,13 @@ fn a_console_session_releases_steps_helps_cancels_saves_and_ends_at_zero() {
 fn on_a_real_time_rig_the_agents_balance_between_commands_and_sigterm_ends_at_zero() {
     let _serial = one_at_a_time();
     let dir = common::fresh_dir("repl", "realtime");
-    let rec = dir.join("rt.mcap");
-    let saved = dir.join("rt.rhai");
-    let exit_file = dir.join("exit");
-    let t = Tmux::new("repl-rt");
-    start_in_tmux(
-        &t,
-        &format!(
-            "--state-dir {} repl --setup octomag-1x3d --realtime --record {}",
-            dir.join("state").display(),
-            rec.display()
-        ),
-        &exit_file,
-        120,
-        50,
+    let (rec, exit_file, t) = start_repl(
+        &dir,
+        "rt.mcap",
+        "--setup octomag-1x3d --realtime",
+        (120, 50),
     );
+    let saved = dir.join("rt.rhai");
     t.wait_for(20.0, "the prompt", |s| {
         s.contains("real time") && s.contains(" s>")
     });
@@ -261,20 +269,7 @@ fn input_line(screen: &str) -> String {
 fn with_tui_the_view_and_the_prompt_share_the_terminal() {
     let _serial = one_at_a_time();
     let dir = common::fresh_dir("repl", "tui");
-    let rec = dir.join("tui.mcap");
-    let exit_file = dir.join("exit");
-    let t = Tmux::new("repl-tui");
-    start_in_tmux(
-        &t,
-        &format!(
-            "--state-dir {} repl --setup octomag-2x3d --tui --record {}",
-            dir.join("state").display(),
-            rec.display()
-        ),
-        &exit_file,
-        120,
-        50,
-    );
+    let (rec, exit_file, t) = start_repl(&dir, "tui.mcap", "--setup octomag-2x3d --tui", (120, 50));
     // the view above, the console pane below with its prompt
     t.wait_for(20.0, "the view and the prompt", |s| {
         s.contains("safety normal")
@@ -363,20 +358,8 @@ fn with_tui_the_view_and_the_prompt_share_the_terminal() {
 fn with_tui_an_abort_from_the_view_ends_the_session_at_zero() {
     let _serial = one_at_a_time();
     let dir = common::fresh_dir("repl", "tui-abort");
-    let rec = dir.join("abort.mcap");
-    let exit_file = dir.join("exit");
-    let t = Tmux::new("repl-tui-abort");
-    start_in_tmux(
-        &t,
-        &format!(
-            "--state-dir {} repl --setup octomag-1x3d --tui --record {}",
-            dir.join("state").display(),
-            rec.display()
-        ),
-        &exit_file,
-        100,
-        40,
-    );
+    let (rec, exit_file, t) =
+        start_repl(&dir, "abort.mcap", "--setup octomag-1x3d --tui", (100, 40));
     t.wait_for(20.0, "the prompt", |s| input_line(s).ends_with(" s>"));
     enter(&t, "rig().agent(\"a\").release()");
     enter(&t, "wait(80000.0)");
@@ -440,22 +423,15 @@ impl Drop for Emulator {
 fn with_tui_on_hardware_a_release_waits_for_the_operator_and_enter_confirms_it() {
     let _serial = one_at_a_time();
     let dir = common::fresh_dir("repl", "tui-hw");
-    let rec = dir.join("hw.mcap");
-    let exit_file = dir.join("exit");
     let emu = Emulator::start("octomag-1x3d", &dir.join("emulator.log"));
-    let t = Tmux::new("repl-tui-hw");
-    start_in_tmux(
-        &t,
+    let (rec, exit_file, t) = start_repl(
+        &dir,
+        "hw.mcap",
         &format!(
-            "--state-dir {} repl --setup octomag-1x3d --rig udp:driver=127.0.0.1:{},mocap=127.0.0.1:{} --tui --record {}",
-            dir.join("state").display(),
-            emu.1,
-            emu.2,
-            rec.display()
+            "--setup octomag-1x3d --rig udp:driver=127.0.0.1:{},mocap=127.0.0.1:{} --tui",
+            emu.1, emu.2
         ),
-        &exit_file,
-        110,
-        42,
+        (110, 42),
     );
     t.wait_for(20.0, "the prompt on hardware", |s| {
         s.contains("(hardware, real time)") && input_line(s).ends_with(" s>")
