@@ -238,3 +238,86 @@ fn check_format_json_gives_editors_file_line_column_severity_message_and_fix() {
         serde_json::json!([])
     );
 }
+
+fn is_ident(s: &str) -> bool {
+    let mut c = s.chars();
+    c.next().is_some_and(|f| f.is_alphabetic() || f == '_')
+        && c.all(|x| x.is_alphanumeric() || x == '_')
+}
+
+/// What the Rhai language server's definition parser (rhaiscript/lsp, `rhai-rowan`'s
+/// `parse_def_module` and `parse_def_fn`) requires of a line, checked without it (it is not
+/// published on crates.io): `module` with an identifier, `static` or a string literal; `fn
+/// name(param: type, …) -> type;` with every parameter named and typed.
+fn def_line_error(line: &str) -> Option<String> {
+    if let Some(rest) = line.strip_prefix("module ") {
+        let name = rest.strip_suffix(';')?;
+        let ok = name == "static"
+            || is_ident(name)
+            || (name.len() >= 2 && name.starts_with('"') && name.ends_with('"'));
+        return (!ok)
+            .then(|| format!("module name `{name}`: an identifier, static or a \"string\""));
+    }
+    let rest = line.strip_prefix("fn ")?;
+    let rest = rest
+        .strip_prefix("get ")
+        .or_else(|| rest.strip_prefix("set "))
+        .unwrap_or(rest);
+    let Some((name, params)) = rest.split_once('(') else {
+        return Some("no `(`".into());
+    };
+    if !is_ident(name) {
+        return Some(format!("function name `{name}`"));
+    }
+    let Some((params, tail)) = params.rsplit_once(')') else {
+        return Some("no `)`".into());
+    };
+    if !tail.ends_with(';') || !(tail == ";" || tail.starts_with(" -> ")) {
+        return Some(format!(
+            "after the parameters: `{tail}` (want ` -> type;` or `;`)"
+        ));
+    }
+    for p in params.split(", ").filter(|p| !p.is_empty()) {
+        let p = p.strip_prefix("...").unwrap_or(p);
+        match p.split_once(": ") {
+            Some((n, t)) if is_ident(n) && !t.trim().is_empty() => {}
+            _ => return Some(format!("parameter `{p}`: want `name: type`")),
+        }
+    }
+    None
+}
+
+#[test]
+fn the_definitions_follow_the_language_servers_grammar() {
+    let g = generated();
+    for (rel, text) in &g.definitions {
+        let first = text.lines().next().unwrap_or_default();
+        assert!(
+            first.starts_with("module "),
+            "{rel}: the first line declares the module: {first}"
+        );
+        let mut fns = 0;
+        for (k, line) in text.lines().enumerate() {
+            if let Some(e) = def_line_error(line) {
+                panic!("{rel}:{}: {e}\n{line}", k + 1);
+            }
+            fns += usize::from(line.starts_with("fn "));
+        }
+        assert!(fns > 0, "{rel}: no functions");
+        if let Some(m) = rel
+            .strip_prefix("emns/")
+            .and_then(|r| r.strip_suffix(".d.rhai"))
+        {
+            assert_eq!(
+                first,
+                format!("module \"emns/{m}\";"),
+                "{rel}: as `import` names it"
+            );
+        }
+    }
+    // the check itself
+    assert!(def_line_error("module emns/release;").is_some());
+    assert!(def_line_error("module static;").is_none());
+    assert!(def_line_error("fn f(a: ?, b) -> ?;").is_some());
+    assert!(def_line_error("fn f(a: ?, b: int) -> ?;").is_none());
+}

@@ -392,7 +392,9 @@ pub fn definitions(engine: &Engine, stdlib: &[StdlibModule]) -> Vec<(String, Str
         .filter(|(n, _)| n == "__static__.d.rhai")
         .collect();
     for m in stdlib {
-        let mut t = format!("module emns/{};\n", m.name);
+        // the language server's grammar: `module` then an identifier, `static` or a string
+        // (a path, as `import` writes it)
+        let mut t = format!("module \"emns/{}\";\n", m.name);
         if !m.header.is_empty() {
             t.push('\n');
             for l in m.header.lines() {

@@ -1,4 +1,4 @@
-module emns/gravity;
+module "emns/gravity";
 
 //! Gravity-offset calibration (reference/pendulum-notes.md §10): while the pendulums balance,
 //! the true pendulum angle averages zero, so the mean measured pendulum angle per plane is

@@ -1,4 +1,4 @@
-module emns/release;
+module "emns/release";
 
 //! Releasing pendulums from the hand (the paper's practical considerations, appendix).
 //!

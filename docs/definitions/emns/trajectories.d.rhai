@@ -1,4 +1,4 @@
-module emns/trajectories;
+module "emns/trajectories";
 
 //! Setpoint schedules for agents (evaluated natively at the control rate).
 //! Angles in rad (use deg()), frequencies in Hz, durations in s.

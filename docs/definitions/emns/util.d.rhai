@@ -1,4 +1,4 @@
-module emns/util;
+module "emns/util";
 
 //! Small helpers shared by the stdlib modules.
 

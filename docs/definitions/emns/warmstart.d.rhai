@@ -1,4 +1,4 @@
-module emns/warmstart;
+module "emns/warmstart";
 
 //! Integrator warm starts stored in the stores folder (`emns paths`), warmstart-<name>.toml, with date, setup
 //! and calibration hash; loading a warm start recorded on another setup or calibration is
