@@ -17,8 +17,11 @@
 use super::script::{run_options, summarize, RunArgs};
 use super::CliError;
 use crate::runtime::telemetry::Telemetry;
-use crate::script::console::{is_complete, Console, Ended, Evaluated};
-use crate::script::prompt::{complete, help, Names};
+use crate::script::console::{is_complete, Console};
+use crate::script::console_driver::{drive, refresh, Front};
+use crate::script::prompt::{
+    complete, history_config, history_file, load_history, save_history, Names,
+};
 use crate::script::reference::Generated;
 use crate::script::runner::OpenRun;
 use crate::tui::console_pane::{Input, ToFront};
@@ -26,8 +29,7 @@ use rustyline::completion::{Completer, Pair};
 use rustyline::highlight::Highlighter;
 use rustyline::hint::Hinter;
 use rustyline::validate::{ValidationContext, ValidationResult, Validator};
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{channel, Receiver, Sender};
 use std::sync::{Arc, Mutex};
@@ -83,15 +85,6 @@ impl Validator for Helper {
 
 impl rustyline::Helper for Helper {}
 
-/// `println!` that never panics: the console must reach its controlled stop even when its
-/// stdout went away (a closed pipe, a lost terminal).
-macro_rules! say {
-    ($($t:tt)*) => {{
-        use std::io::Write;
-        let _ = writeln!(std::io::stdout(), $($t)*);
-    }};
-}
-
 /// The language for the view's console pane: the same rules as the line editor's.
 struct Rules(Arc<Mutex<Names>>);
 
@@ -102,48 +95,6 @@ impl crate::tui::console_pane::Language for Rules {
 
     fn complete(&self, line: &str, pos: usize) -> (usize, Vec<String>) {
         complete(&self.0.lock().unwrap_or_else(|e| e.into_inner()), line, pos)
-    }
-}
-
-/// Where the console's output and prompts go: the line editor's thread, or the view's pane.
-enum Front {
-    /// Prompts to the editor's thread; text straight to stdout.
-    Editor(Sender<String>),
-    /// Text and prompts to the pane.
-    Pane(Sender<ToFront>),
-}
-
-impl Front {
-    fn say(&self, text: &str) {
-        match self {
-            Front::Editor(_) => say!("{text}"),
-            Front::Pane(tx) => {
-                let _ = tx.send(ToFront::Say(text.to_string()));
-            }
-        }
-    }
-
-    /// The run log's lines from `from` on (prints, expectations, warnings) for the pane: the
-    /// plain terminal has seen them echoed as they came; the console's own lines are left out.
-    fn show_log(&self, console: &Console, from: usize) {
-        if let Front::Pane(_) = self {
-            let lines: Vec<String> = console.session().ledger().log[from..]
-                .iter()
-                .filter(|l| !l.contains("] repl "))
-                .cloned()
-                .collect();
-            for l in lines {
-                self.say(&l);
-            }
-        }
-    }
-
-    /// Ask for the next input; false when the front end has gone.
-    fn prompt(&self, p: String) -> bool {
-        match self {
-            Front::Editor(tx) => tx.send(p).is_ok(),
-            Front::Pane(tx) => tx.send(ToFront::Prompt(p)).is_ok(),
-        }
     }
 }
 
@@ -175,56 +126,13 @@ impl Terminal {
     }
 }
 
-fn refresh(names: &Arc<Mutex<Names>>, console: &Console) {
-    names
-        .lock()
-        .unwrap_or_else(|e| e.into_inner())
-        .refresh(console);
-}
-
-fn history_config() -> Result<rustyline::Config, CliError> {
-    Ok(rustyline::Config::builder()
-        .auto_add_history(true)
-        .max_history_size(10_000)
-        .map_err(|e| CliError::input(format!("line editor: {e}")))?
-        .build())
-}
-
-/// The history file's entries, oldest first (none when there is no file yet).
-fn load_history(config: &rustyline::Config) -> Vec<String> {
-    use rustyline::history::History;
-    let mut h = rustyline::history::FileHistory::with_config(config);
-    let _ = h.load(&history_file());
-    h.iter().cloned().collect()
-}
-
-/// Write `entries` (oldest first) as the history file.
-fn save_history(config: &rustyline::Config, entries: &[String]) {
-    use rustyline::history::History;
-    let mut h = rustyline::history::FileHistory::with_config(config);
-    for e in entries {
-        let _ = h.add(e);
-    }
-    let path = history_file();
-    if let Some(d) = path.parent() {
-        let _ = std::fs::create_dir_all(d);
-    }
-    let _ = h.save(&path);
-}
-
-fn history_file() -> PathBuf {
-    crate::config::paths::state_dir()
-        .dir
-        .join("repl_history.txt")
-}
-
 /// The editor's thread: one `readline` per prompt the script thread sends.
 fn editor_thread(
     names: Arc<Mutex<Names>>,
     prompts: Receiver<String>,
     inputs: Sender<Input>,
 ) -> Result<std::thread::JoinHandle<()>, CliError> {
-    let config = history_config()?;
+    let config = history_config().map_err(CliError::input)?;
     let mut ed: rustyline::Editor<Helper, rustyline::history::FileHistory> =
         rustyline::Editor::with_config(config)
             .map_err(|e| CliError::input(format!("line editor: {e}")))?;
@@ -357,7 +265,7 @@ pub fn run(a: ReplArgs) -> Result<(), CliError> {
         .as_deref()
         .map(|s| format!("// setup: {s}\n"))
         .unwrap_or_default();
-    let config = history_config()?;
+    let config = history_config().map_err(CliError::input)?;
     let history = Arc::new(Mutex::new(Vec::new()));
     let names = Arc::new(Mutex::new(Names::new(&reference, &[])));
     let terminal = Terminal::save();
@@ -420,91 +328,10 @@ pub fn run(a: ReplArgs) -> Result<(), CliError> {
             "lockstep: time advances with wait"
         }
     ));
-    let (console, ended) = repl_loop(console, &index, &names, front, &input_rx, &evaluating);
+    let (console, ended) = drive(console, &index, &names, front, &input_rx, &evaluating);
     let out = console.close(ended);
     // the front end leaves first: the summary goes to the normal screen
     started.finish(&history, &config);
     terminal.restore();
     summarize(out, "emns repl", &a.run)
-}
-
-/// Prompt, read, evaluate until the session ends; returns the console and how it ended.
-fn repl_loop(
-    mut console: Console,
-    index: &BTreeMap<String, String>,
-    names: &Arc<Mutex<Names>>,
-    front: &Front,
-    inputs: &Receiver<Input>,
-    evaluating: &AtomicBool,
-) -> (Console, Ended) {
-    loop {
-        if let Some(why) = console.session().snapshot().stopped() {
-            return (console, Ended::Stopped(why));
-        }
-        let t = console.session().time_s().unwrap_or(0.0);
-        if !front.prompt(format!("emns {t:.2} s> ")) {
-            return (console, Ended::Asked);
-        }
-        let line = match inputs.recv() {
-            Ok(Input::Line(l)) => l,
-            Ok(Input::Cleared) => {
-                front.say("(Ctrl-C clears the line; Ctrl-D or :quit ends the session)");
-                continue;
-            }
-            Ok(Input::End) | Err(_) => return (console, Ended::Asked),
-            Ok(Input::Signal) => return (console, Ended::Signal),
-            Ok(Input::Abort) => return (console, Ended::Aborted),
-        };
-        let cmd = line.trim();
-        if cmd.is_empty() {
-            continue;
-        }
-        if let Some(rest) = cmd.strip_prefix(':') {
-            let (word, arg) = rest.split_once(' ').unwrap_or((rest, ""));
-            match word {
-                "quit" | "q" | "exit" => return (console, Ended::Asked),
-                "help" | "h" => front.say(&help(index, arg)),
-                "save" => front.say(&save(&console, arg.trim())),
-                other => front.say(&format!(
-                    "unknown console command `:{other}` — :help lists them"
-                )),
-            }
-            continue;
-        }
-        let log_from = console.session().ledger().log.len();
-        evaluating.store(true, Ordering::SeqCst);
-        let r = console.eval(&line);
-        evaluating.store(false, Ordering::SeqCst);
-        front.show_log(&console, log_from);
-        // a signal that came in while the command was cancelled ends the session now
-        match inputs.try_recv() {
-            Ok(Input::Signal) => return (console, Ended::Signal),
-            Ok(Input::Abort) => return (console, Ended::Aborted),
-            _ => {}
-        }
-        match r {
-            Evaluated::Value(Some(v)) => front.say(&format!("= {v}")),
-            Evaluated::Value(None) => {}
-            Evaluated::Error(e) => front.say(&format!("error: {e}")),
-            Evaluated::Cancelled => front.say("cancelled (Ctrl-C) — the run goes on"),
-            Evaluated::Stopped(why) => {
-                front.say(&format!("the run stopped: {why}"));
-                return (console, Ended::Stopped(why));
-            }
-        }
-        refresh(names, &console);
-    }
-}
-
-/// `:save FILE`: write the session's script; what to tell the user.
-fn save(console: &Console, path: &str) -> String {
-    if path.is_empty() {
-        return ":save FILE — the file to write the script to".into();
-    }
-    match std::fs::write(path, console.script()) {
-        Ok(()) => {
-            format!("saved the session's commands to {path} (run it with `emns script {path}`)")
-        }
-        Err(e) => format!("{path}: {e}"),
-    }
 }

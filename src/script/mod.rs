@@ -5,6 +5,7 @@
 pub mod api;
 pub mod check;
 pub mod console;
+pub mod console_driver;
 pub mod engine;
 pub mod envelope;
 pub mod handle;

@@ -10,6 +10,7 @@
 use super::console::Console;
 use super::reference::Generated;
 use std::collections::{BTreeMap, BTreeSet};
+use std::path::PathBuf;
 
 /// What completion offers; the session-dependent parts are refreshed before each prompt.
 #[derive(Clone, Debug, Default)]
@@ -150,6 +151,44 @@ pub fn help(index: &BTreeMap<String, String>, arg: &str) -> String {
         Some(k) => format!("no reference entry `{name}` — did you mean `{k}`? (:help {k})"),
         None => format!("no reference entry `{name}` — :help lists the sections"),
     }
+}
+
+/// The line editor's settings (history size); the pane reads and writes the same file.
+pub fn history_config() -> Result<rustyline::Config, String> {
+    Ok(rustyline::Config::builder()
+        .auto_add_history(true)
+        .max_history_size(10_000)
+        .map_err(|e| format!("line editor: {e}"))?
+        .build())
+}
+
+/// The history file's entries, oldest first (none when there is no file yet).
+pub fn load_history(config: &rustyline::Config) -> Vec<String> {
+    use rustyline::history::History;
+    let mut h = rustyline::history::FileHistory::with_config(config);
+    let _ = h.load(&history_file());
+    h.iter().cloned().collect()
+}
+
+/// Write `entries` (oldest first) as the history file.
+pub fn save_history(config: &rustyline::Config, entries: &[String]) {
+    use rustyline::history::History;
+    let mut h = rustyline::history::FileHistory::with_config(config);
+    for e in entries {
+        let _ = h.add(e);
+    }
+    let path = history_file();
+    if let Some(d) = path.parent() {
+        let _ = std::fs::create_dir_all(d);
+    }
+    let _ = h.save(&path);
+}
+
+/// `repl_history.txt` in the stores folder.
+pub fn history_file() -> PathBuf {
+    crate::config::paths::state_dir()
+        .dir
+        .join("repl_history.txt")
 }
 
 #[cfg(test)]
