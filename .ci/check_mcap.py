@@ -9,7 +9,10 @@ usage: check_mcap.py complete RUN.mcap SCRIPT.rhai
 complete:  every emns channel is present with a JSON Schema, /coils/command has one
            message per tick (= /loop, = the recorded tick count), every message is JSON
            with a {sec, nsec} timestamp equal to its log time, the script log uses
-           foxglove.Log, and the metadata holds the script source.
+           foxglove.Log, and the metadata holds the script source; the 3D scene channels
+           (/scene/transforms, /scene/entities: protobuf in either encoding) decode with
+           Foxglove's published schemas (`foxglove-schemas-protobuf`) and with the file's own
+           descriptors (`mcap-protobuf-support`), at 30 Hz and 5 Hz, naming every agent's frames.
 validate:  every message of every channel validates against that channel's own JSON
            Schema (Python `jsonschema`), and every channel kind and event kind appears in
            at least one of the files.
@@ -21,6 +24,8 @@ recovered: a run killed with SIGKILL and repaired by `emns recover` keeps all bu
 """
 import json
 import sys
+
+SCENE = ("/scene/transforms", "/scene/entities")
 
 from mcap.reader import make_reader
 
@@ -35,6 +40,8 @@ def read(path):
         meta = {m.name: dict(m.metadata) for m in r.iter_metadata()}
         msgs = {}
         for schema, channel, message in r.iter_messages():
+            if channel.topic in SCENE:
+                continue  # Foxglove's protobuf messages: scene()
             body = json.loads(message.data)
             ts = body["timestamp"]
             assert ts["sec"] * 10**9 + ts["nsec"] == message.log_time, (channel.topic, ts)
@@ -58,11 +65,51 @@ def complete(path, script):
             assert len(msgs[t]) == ticks, f"{t}: {len(msgs[t])} messages for {ticks} ticks"
     ticks_seen = [m["tick"] for m in msgs["/loop"]]
     assert ticks_seen == list(range(ticks)), "ticks in order, none missing"
+    scene(path, agents, msgs["/loop"][-1]["t_s"])
     assert schemas["/script/log"].name == "foxglove.Log"
     with open(script, encoding="utf-8") as f:
         assert meta["emns.script"]["source"] == f.read(), "script source in the metadata"
     print(f"python mcap: {path}: {len(expected)} channels, {ticks} ticks, "
           f"{sum(map(len, msgs.values()))} messages, metadata {sorted(meta)}")
+
+
+def scene(path, agents, duration_s):
+    from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+    from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+    from mcap_protobuf.decoder import DecoderFactory
+    published = {"/scene/transforms": FrameTransforms, "/scene/entities": SceneUpdate}
+    got = {t: [] for t in SCENE}
+    with open(path, "rb") as f:
+        r = make_reader(f, decoder_factories=[DecoderFactory()])
+        for schema, channel, message, own in r.iter_decoded_messages(topics=list(SCENE)):
+            assert (schema.encoding, channel.message_encoding) == ("protobuf", "protobuf"), channel.topic
+            assert schema.name == published[channel.topic].DESCRIPTOR.full_name, schema.name
+            p = published[channel.topic]()
+            p.ParseFromString(message.data)
+            # Foxglove's own schema and the file's descriptors read the same message
+            assert p.SerializeToString(deterministic=True) == \
+                published[channel.topic].FromString(own.SerializeToString()).SerializeToString(deterministic=True)
+            stamp = None
+            if channel.topic == "/scene/transforms":
+                stamp = p.transforms[0].timestamp
+            else:
+                stamp = p.entities[0].timestamp
+            assert stamp.seconds * 10**9 + stamp.nanos == message.log_time, channel.topic
+            got[channel.topic].append(p)
+    tf, ent = got["/scene/transforms"], got["/scene/entities"]
+    rate_tf = len(tf) / duration_s
+    rate_ent = len(ent) / duration_s
+    assert 28.0 < rate_tf < 32.0, f"/scene/transforms at {rate_tf:.1f} Hz"
+    assert 4.5 < rate_ent < 6.5, f"/scene/entities at {rate_ent:.1f} Hz"
+    frames = {t.child_frame_id for m in tf for t in m.transforms}
+    for a in agents:
+        for k in ("pivot", "actuator", "joint", "pendulum"):
+            assert f"{a}/{k}" in frames, (a, k, sorted(frames))
+    ids = {e.id for m in ent for e in m.entities}
+    for want in ["workspace", "coils", "coil_labels"] + [f"{a}/{x}" for a in agents for x in ("actuator", "pendulum", "wrench")]:
+        assert want in ids, (want, sorted(ids))
+    print(f"scene: {len(tf)} FrameTransforms ({rate_tf:.1f} Hz), {len(ent)} SceneUpdates ({rate_ent:.1f} Hz) "
+          f"decode with foxglove-schemas-protobuf and the file's descriptors")
 
 
 def recovered(path, killed_after_s):
@@ -85,6 +132,8 @@ def validate(paths):
         with open(path, "rb") as f:
             r = make_reader(f)
             for schema, channel, message in r.iter_messages():
+                if channel.topic in SCENE:
+                    continue  # protobuf: checked by scene()
                 body = json.loads(message.data)
                 v = validators.get((path, schema.id))
                 if v is None:
@@ -142,6 +191,8 @@ def protobuf(proto_path, json_path):
     for topic, schema_enc, msg_enc, name, p in decoded:
         assert (schema_enc, msg_enc) == ("protobuf", "protobuf"), topic
         assert p.DESCRIPTOR.full_name == name, (topic, name)
+        if topic in SCENE:
+            continue  # the same Foxglove messages in both encodings: scene()
         k = seen.get(topic, 0)
         seen[topic] = k + 1
         same(p, msgs[topic][k], f"{topic}[{k}]")

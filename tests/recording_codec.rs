@@ -196,7 +196,7 @@ fn assert_round_trip(w: &TickSample, r: &TickSample) {
         &[r.period_s, r.jitter_s, r.latency_s],
     );
     assert_eq!(w.overrun, r.overrun, "tick {t}: overrun");
-    if t % SAFETY_EVERY_TICKS == 0 {
+    if t.is_multiple_of(SAFETY_EVERY_TICKS) {
         assert_eq!(w.safety_state, r.safety_state, "tick {t}: safety state");
         assert_same("thermal_max", t, &[w.thermal_max], &[r.thermal_max]);
     }

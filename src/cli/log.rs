@@ -67,10 +67,13 @@ pub fn inspect(a: InspectArgs) -> Result<(), CliError> {
         log.message_total,
         t1 - t0
     );
-    // JSON is the default and goes unsaid (the output of older recordings is unchanged)
+    // JSON is the default and goes unsaid (the output of older recordings is unchanged); the
+    // scene channels are Foxglove's protobuf in either encoding and do not count
+    let scene = &crate::record::channels::SCENE_CHANNELS;
     let encodings: std::collections::BTreeSet<&str> = log
         .channels
         .values()
+        .filter(|c| !scene.iter().any(|s| s.topic == c.topic))
         .map(|c| c.message_encoding.as_str())
         .filter(|e| *e != "json")
         .collect();

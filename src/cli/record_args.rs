@@ -22,6 +22,16 @@ pub struct SplitArgs {
     /// "Recording encodings"); Foxglove reads both, Python with mcap-protobuf-support.
     #[arg(long, value_name = "ENC", value_enum)]
     pub record_encoding: Option<Encoding>,
+    /// The 3D scene channels (`/scene/transforms`, `/scene/entities`: Foxglove's
+    /// FrameTransforms and SceneUpdate) at HZ messages per second (default 30; 0: none).
+    #[arg(long, value_name = "HZ")]
+    pub record_scene_hz: Option<f64>,
+    /// Serve the run live to Foxglove (WebSocket, `foxglove.sdk.v1`): PORT on loopback, or
+    /// ADDR:PORT (0.0.0.0:PORT serves other machines). Every channel of the recording and the
+    /// 3D scene; with or without --record. Open Foxglove → Open connection → ws://HOST:PORT;
+    /// the layout docs/foxglove/emns.json shows the scene, angles, currents and safety.
+    #[arg(long, value_name = "[ADDR:]PORT")]
+    pub foxglove: Option<String>,
 }
 
 impl SplitArgs {
@@ -56,6 +66,51 @@ impl SplitArgs {
             )),
             e => Ok(e.unwrap_or_default()),
         }
+    }
+}
+
+impl SplitArgs {
+    /// The scene rate (`None`: the default), or the error naming the flag.
+    pub fn scene_hz(&self) -> Result<Option<f64>, CliError> {
+        match self.record_scene_hz {
+            Some(hz) if !(hz.is_finite() && (hz == 0.0 || (0.1..=1000.0).contains(&hz))) => {
+                Err(CliError::input(format!(
+                    "--record-scene-hz {hz}: give 0 (no scene channels) or 0.1–1000 (default 30)"
+                )))
+            }
+            v => Ok(v),
+        }
+    }
+
+    /// Start the live Foxglove server when `--foxglove` is given (before the run opens).
+    pub fn start_foxglove(
+        &self,
+        name: &str,
+    ) -> Result<Option<std::sync::Arc<crate::record::live::LiveServer>>, CliError> {
+        let Some(addr) = &self.foxglove else {
+            return Ok(None);
+        };
+        let server = crate::record::live::LiveServer::start(addr, name)
+            .map_err(|e| CliError::input(e.to_string()))?;
+        eprintln!(
+            "foxglove: serving {} (Foxglove → Open connection → Foxglove WebSocket)",
+            server.url()
+        );
+        Ok(Some(server))
+    }
+}
+
+/// Stop a live server and say what it did.
+pub fn stop_foxglove(server: Option<std::sync::Arc<crate::record::live::LiveServer>>) {
+    if let Some(s) = server {
+        let st = s.stop();
+        println!(
+            "foxglove: {} — {} messages published, {} dropped (server behind the run), {} client(s) at the end",
+            s.url(),
+            st.published,
+            st.dropped,
+            st.clients
+        );
     }
 }
 

@@ -69,8 +69,9 @@ pub struct RunArgs {
     /// ? help. On the simulated rig the run is paced at --speed × real time.
     #[arg(long)]
     pub(super) tui: bool,
-    /// With --tui on the simulated rig (lockstep): pace the run at F × real time.
-    #[arg(long, value_name = "F", default_value_t = 1.0, requires = "tui")]
+    /// With --tui or --foxglove on the simulated rig (lockstep): pace the run at F × real
+    /// time.
+    #[arg(long, value_name = "F", default_value_t = 1.0)]
     pub(super) speed: f64,
     #[command(flatten)]
     rt: RtArgs,
@@ -229,6 +230,8 @@ pub fn run_options(
         record: a.record.clone(),
         record_split: a.split.split(a.record.is_some())?,
         record_encoding: a.split.encoding(a.record.is_some())?,
+        scene_hz: a.split.scene_hz()?,
+        foxglove: None,
         script_path: file.map(std::path::Path::to_path_buf),
         backend: Some(backend_factory(a.rig.clone())),
         auto_release: a.operator == "auto",
@@ -266,7 +269,18 @@ pub fn run(args: ScriptArgs) -> Result<(), CliError> {
         opts.telemetry = Some(v.board.clone());
         opts.pace_speed = Some(a.speed);
     }
+    // --foxglove: the server starts before the run opens; a simulated run is paced at real
+    // time (×--speed) so the clients see it as it happens
+    let name = file.file_name().map_or_else(
+        || "script".to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    opts.foxglove = a.split.start_foxglove(&name)?;
+    if opts.foxglove.is_some() && opts.pace_speed.is_none() {
+        opts.pace_speed = Some(a.speed);
+    }
     let out = run_script(file, &opts);
+    super::record_args::stop_foxglove(opts.foxglove.take());
     // the view leaves first: the summary goes to the normal screen
     let view_error = view.map(|v| v.finish()).and_then(Result::err);
     let out = out.map_err(CliError::input)?;
@@ -329,6 +343,8 @@ pub fn summarize(
             }
             print_timing(g, a);
             match &out.recording {
+                // live only (--foxglove without --record): no file
+                Some(Ok(r)) if r.parts.is_empty() => {}
                 Some(Ok(r)) => println!("{}", super::record_args::report(r)),
                 Some(Err(e)) => println!("recording FAILED: {e}"),
                 None => {}

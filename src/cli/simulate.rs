@@ -95,8 +95,8 @@ pub struct SimulateArgs {
     /// for `emns script --tui`: q abort, z zero, Tab agent, ? help).
     #[arg(long)]
     tui: bool,
-    /// With --tui: pace the run at F × real time.
-    #[arg(long, value_name = "F", default_value_t = 1.0, requires = "tui")]
+    /// With --tui or --foxglove: pace the run at F × real time.
+    #[arg(long, value_name = "F", default_value_t = 1.0)]
     speed: f64,
 }
 
@@ -305,7 +305,8 @@ impl SimulateHooks for WithFlags<'_> {
 pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     let flags = super::interrupt::install_ctrl_c();
     let done = execute_with(&a, &mut PrintHooks, flags)?;
-    if let Some(r) = &done.recording {
+    // (a live-only run, --foxglove without --record, wrote no file)
+    if let Some(r) = done.recording.as_ref().filter(|r| !r.parts.is_empty()) {
         println!("{}", super::record_args::report(r));
     }
     print!("{}", done.summary);
@@ -336,15 +337,25 @@ fn execute_with(
     let split = a.split.split(a.record.is_some())?;
     let encoding = a.split.encoding(a.record.is_some())?;
     let plan = plan(a)?;
+    let scene_hz = a
+        .split
+        .scene_hz()?
+        .unwrap_or(crate::record::scene::DEFAULT_SCENE_HZ);
+    // --foxglove: the server starts before the run; the run is paced at --speed × real time
+    let live = a
+        .split
+        .start_foxglove(&format!("simulate {}", plan.plan.setup.name))?;
     let out = Outputs {
         csv: a.csv.as_deref(),
-        record: a.record.as_deref().map(|path| RecordTo {
-            path,
+        record: (a.record.is_some() || live.is_some()).then(|| RecordTo {
+            path: a.record.as_deref(),
             split,
             encoding,
             calibration: a.calibration.as_deref(),
             true_calibration: a.true_calibration.as_deref(),
             seed: a.seed,
+            scene_hz,
+            live: live.clone(),
         }),
     };
     let mut hooks = WithFlags {
@@ -356,7 +367,13 @@ fn execute_with(
     // --tui: the view beside the run, the ticks paced at --speed × real time; q and z
     // take the Ctrl-C paths (flags checked between ticks)
     if !a.tui {
-        return ready.run(None).map_err(CliError::input);
+        let paced = live.as_ref().map(|_| Paced {
+            board: Arc::new(crate::runtime::telemetry::Telemetry::new()),
+            speed: a.speed,
+        });
+        let done = ready.run(paced);
+        super::record_args::stop_foxglove(live);
+        return done.map_err(CliError::input);
     }
     let view = super::tui_run::start(
         std::path::Path::new("simulate"),
@@ -369,6 +386,7 @@ fn execute_with(
         board: view.board.clone(),
         speed: a.speed,
     }));
+    super::record_args::stop_foxglove(live);
     if let Err(e) = view.finish() {
         eprintln!("warning: {e}");
     }

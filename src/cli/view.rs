@@ -26,6 +26,14 @@ pub struct ViewArgs {
     /// Render the view at --at into a PNG (the size of --print, default 100x30) and exit.
     #[arg(long, value_name = "OUT.png")]
     png: Option<PathBuf>,
+    /// Play the recording to Foxglove instead of the terminal: a WebSocket server on PORT
+    /// (loopback) or ADDR:PORT with play, pause, seek and speed from the app's playback bar
+    /// (paused at the start; --speed sets the first speed). Ctrl-C ends.
+    #[arg(long, value_name = "[ADDR:]PORT")]
+    foxglove: Option<String>,
+    /// With --foxglove: start playing at once, and end at the recording's end.
+    #[arg(long, requires = "foxglove")]
+    autoplay: bool,
 }
 
 fn render_buffer(p: &Playback, t: f64, size: &str) -> Result<ratatui::buffer::Buffer, CliError> {
@@ -51,6 +59,19 @@ pub fn run(a: ViewArgs) -> Result<(), CliError> {
         )));
     }
     let log = a.window.open(&a.log)?;
+    if let Some(addr) = &a.foxglove {
+        let (stop, _) = super::interrupt::install_ctrl_c();
+        let sum =
+            crate::record::playback::serve(&log, addr, a.speed, a.autoplay, a.autoplay, &stop)
+                .map_err(CliError::input)?;
+        println!(
+            "foxglove: {} — {} messages played, {} seek(s)",
+            log.name(),
+            sum.published,
+            sum.seeks
+        );
+        return Ok(());
+    }
     let p = crate::tui::recording::load(&log).map_err(|e| CliError::input(e.to_string()))?;
     if p.frames.is_empty() {
         return Err(CliError::input(format!(

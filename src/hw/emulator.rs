@@ -326,7 +326,7 @@ pub fn run_with(
         }
         io.status(st, now);
     };
-    while !stop.load(Ordering::Relaxed) && end_ns.map_or(true, |e| mono_ns() < e) {
+    while !stop.load(Ordering::Relaxed) && end_ns.is_none_or(|e| mono_ns() < e) {
         let now = mono_ns();
         let t_run = t0_ns.map(|t0| (now - t0) as f64 * 1e-9);
         // the driver link

@@ -140,7 +140,7 @@ mod tests {
             let known = *prefix == "sim"
                 || RigSpec::parse(&format!("{prefix}:"), 0.005)
                     .err()
-                    .map_or(true, |e| !e.contains("see `emns script --help`"));
+                    .is_none_or(|e| !e.contains("see `emns script --help`"));
             assert!(known, "{prefix}");
         }
     }

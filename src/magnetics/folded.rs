@@ -77,7 +77,7 @@ impl FoldedField {
             }
         }
         // pad to whole lanes: zero moments far away (their field is exactly 0)
-        while f.dipole_weight.len() % LANES != 0 {
+        while !f.dipole_weight.len().is_multiple_of(LANES) {
             for k in 0..3 {
                 pos[k].push(PAD_POSITION_M);
                 f.unit_moment[k].push(0.0);

@@ -471,6 +471,38 @@ pub fn run_channel(topic: &str) -> Option<&'static ChannelDef> {
         .find(|c| matches!(c.topic, Topic::Run(t) if t == topic))
 }
 
+/// A scene channel: its message is Foxglove's own well-known one (protobuf with the SDK's
+/// descriptors, whatever the recording's encoding), so Foxglove's 3D panel reads it without
+/// configuration; [`super::scene`] builds the messages.
+pub struct SceneChannelDef {
+    /// Topic.
+    pub topic: &'static str,
+    /// The schema (name `foxglove.…`, encoding `protobuf`, a `FileDescriptorSet`).
+    pub schema: fn() -> foxglove::Schema,
+    /// What it carries.
+    pub doc: &'static str,
+}
+
+fn schema_of<T: foxglove::Encode>() -> foxglove::Schema {
+    T::get_schema().unwrap_or_else(|| foxglove::Schema::new("", "protobuf", Vec::new()))
+}
+
+/// The scene channels, written at the scene rate (`--record-scene-hz`, default 30 Hz).
+pub static SCENE_CHANNELS: [SceneChannelDef; 2] = [
+    SceneChannelDef {
+        topic: "/scene/transforms",
+        schema: schema_of::<foxglove::messages::FrameTransforms>,
+        doc: "frames world → <agent>/pivot → <agent>/actuator → <agent>/pendulum from the \
+              measured angles (m); on the simulated rig also true/<agent>/… from the true state",
+    },
+    SceneChannelDef {
+        topic: "/scene/entities",
+        schema: schema_of::<foxglove::messages::SceneUpdate>,
+        doc: "workspace box, coils coloured by |commanded current| / limit, rods, magnets with \
+              their moments, field and force at each magnet as arrows (m)",
+    },
+];
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -71,6 +71,14 @@ pub struct RecordingSpec {
     pub split: Split,
     /// Message encoding of every channel.
     pub encoding: Encoding,
+    /// The scene channels (`/scene/transforms`, `/scene/entities`) of this geometry at this
+    /// rate (Hz); `None`: none.
+    pub scene: Option<(super::scene::SceneGeometry, f64)>,
+    /// Publish every message to this live Foxglove server as well.
+    pub live: Option<Arc<super::live::LiveServer>>,
+    /// Write no file: only the live server gets the messages (`--foxglove` without
+    /// `--record`).
+    pub live_only: bool,
 }
 
 /// When a long recording starts a new file (as rosbag2's size and duration limits do).
@@ -183,19 +191,38 @@ impl Recording {
         }
         let parts = Parts::new(&spec);
         let first = parts.path(0);
-        let mut w = create_with_provenance(
-            &first,
-            &format!("emns {}", env!("CARGO_PKG_VERSION")),
-            &parts.metadata(0),
-            &spec.attachments,
+        let file = if !spec.live_only {
+            Some(
+                create_with_provenance(
+                    &first,
+                    &format!("emns {}", env!("CARGO_PKG_VERSION")),
+                    &parts.metadata(0),
+                    &spec.attachments,
+                )
+                .map_err(|e| RecordError::Io {
+                    path: first.clone(),
+                    msg: e.to_string(),
+                })?,
+            )
+        } else {
+            None
+        };
+        let mut w = Out {
+            file,
+            live: spec.live.clone(),
+        };
+        let channels = Channels::add(
+            &mut w,
+            &spec.agent_names,
+            spec.encoding,
+            spec.scene.is_some(),
         )
-        .map_err(|e| RecordError::Io {
-            path: first.clone(),
-            msg: e.to_string(),
-        })?;
-        let channels =
-            Channels::add(&mut w, &spec.agent_names, spec.encoding).map_err(|e| io(&e))?;
+        .map_err(|e| io(&e))?;
         w.flush().map_err(|e| io(&e))?;
+        let scene = spec
+            .scene
+            .clone()
+            .map(|(g, hz)| super::scene::SceneEncoder::new(g, hz));
         let (tx, rx) = sync_channel::<Item>(QUEUE_EVENTS);
         let ring = Arc::new(super::ring::Ring::new(
             QUEUE_SAMPLES,
@@ -207,7 +234,7 @@ impl Recording {
         let r2 = ring.clone();
         let thread = std::thread::Builder::new()
             .name("emns-recorder".into())
-            .spawn(move || write_loop(w, channels, r2, rx, d2, parts))
+            .spawn(move || write_loop(w, channels, scene, r2, rx, d2, parts))
             .map_err(|e| io(&e))?;
         Ok((
             Recording {
@@ -316,8 +343,55 @@ pub fn create_with_provenance(
     Ok(w)
 }
 
+/// Where the writer's messages go: the file (unless live only) and the live server.
+struct Out {
+    file: Option<McapWriter>,
+    live: Option<Arc<super::live::LiveServer>>,
+}
+
+impl Out {
+    fn flush(&mut self) -> mcap::McapResult<()> {
+        match &mut self.file {
+            Some(w) => w.flush(),
+            None => Ok(()),
+        }
+    }
+
+    /// Register a schema and a channel on both outputs.
+    fn channel(
+        &mut self,
+        topic: &str,
+        message_encoding: &str,
+        schema: (&str, &str, &[u8]),
+    ) -> mcap::McapResult<Chan> {
+        let (name, enc, data) = schema;
+        let id = match &mut self.file {
+            Some(w) => {
+                let sid = w.add_schema(name, enc, data)?;
+                w.add_channel(sid, topic, message_encoding, &BTreeMap::new())?
+            }
+            None => 0,
+        };
+        let live = match &self.live {
+            Some(l) => Some(
+                l.channel(topic, message_encoding, schema)
+                    .map_err(|e| mcap::McapError::Io(std::io::Error::other(e)))?,
+            ),
+            None => None,
+        };
+        Ok(Chan {
+            id,
+            live,
+            seq: 0,
+            bytes: 0,
+        })
+    }
+}
+
 struct Chan {
     id: u16,
+    /// The channel's index on the live server.
+    live: Option<usize>,
     seq: u32,
     /// Message payload written on this channel (bytes, before compression).
     bytes: u64,
@@ -379,22 +453,24 @@ impl Parts {
 
     /// Close `w` and open part `k`, with the same channels (same ids) continuing their
     /// sequence numbers.
-    fn next(&self, w: McapWriter, ch: &mut Channels, k: usize) -> Result<McapWriter, String> {
-        let mut w = w;
-        w.finish().map_err(|e| e.to_string())?;
-        drop(w);
+    fn next(&self, w: &mut Out, ch: &mut Channels, k: usize) -> Result<(), String> {
+        if let Some(mut old) = w.file.take() {
+            old.finish().map_err(|e| e.to_string())?;
+        }
         let path = self.path(k);
-        let mut nw = create_with_provenance(
-            &path,
-            &format!("emns {}", env!("CARGO_PKG_VERSION")),
-            &self.metadata(k),
-            &self.attachments,
-        )
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-        let fresh =
-            Channels::add(&mut nw, &self.agent_names, self.encoding).map_err(|e| e.to_string())?;
+        w.file = Some(
+            create_with_provenance(
+                &path,
+                &format!("emns {}", env!("CARGO_PKG_VERSION")),
+                &self.metadata(k),
+                &self.attachments,
+            )
+            .map_err(|e| format!("{}: {e}", path.display()))?,
+        );
+        let fresh = Channels::add(w, &self.agent_names, self.encoding, !ch.scene.is_empty())
+            .map_err(|e| e.to_string())?;
         ch.continue_as(fresh);
-        Ok(nw)
+        Ok(())
     }
 }
 
@@ -409,6 +485,8 @@ struct Channels {
     lp: Chan,
     log: Chan,
     events: Chan,
+    /// `/scene/transforms`, `/scene/entities` (empty: no scene).
+    scene: Vec<Chan>,
 }
 
 impl Channels {
@@ -428,6 +506,7 @@ impl Channels {
                 &self.log,
                 &self.events,
             ])
+            .chain(&self.scene)
             .map(|c| c.seq)
             .collect::<Vec<u32>>();
         let news = fresh
@@ -443,14 +522,20 @@ impl Channels {
                 &mut fresh.lp,
                 &mut fresh.log,
                 &mut fresh.events,
-            ]);
+            ])
+            .chain(fresh.scene.iter_mut());
         for (c, seq) in news.zip(pairs) {
             c.seq = seq;
         }
         *self = fresh;
     }
 
-    fn add(w: &mut McapWriter, agents: &[String], enc: Encoding) -> mcap::McapResult<Channels> {
+    fn add(
+        w: &mut Out,
+        agents: &[String],
+        enc: Encoding,
+        scene: bool,
+    ) -> mcap::McapResult<Channels> {
         let descriptors = match enc {
             Encoding::Json => Vec::new(),
             Encoding::Protobuf => proto::descriptor_set(),
@@ -471,23 +556,32 @@ impl Channels {
         });
         for (topic, def) in agent_channels.into_iter().chain(run_channels) {
             let name = def.full_name;
-            let sid = match enc {
+            let json;
+            // the JSON schema's title is the protobuf message's full name
+            let data: &[u8] = match enc {
                 Encoding::Json => {
-                    let data = serde_json::to_vec(&sch::json_schema(def)).unwrap_or_default();
-                    w.add_schema(name, enc.schema_encoding(), &data)?
+                    json = serde_json::to_vec(&sch::json_schema(def)).unwrap_or_default();
+                    &json
                 }
-                // the JSON schema's title is the protobuf message's full name
-                Encoding::Protobuf => w.add_schema(name, enc.schema_encoding(), &descriptors)?,
+                Encoding::Protobuf => &descriptors,
             };
-            let id = w.add_channel(sid, &topic, enc.message_encoding(), &BTreeMap::new())?;
-            opened.push((
-                topic,
-                Chan {
-                    id,
-                    seq: 0,
-                    bytes: 0,
-                },
-            ));
+            let chan = w.channel(
+                &topic,
+                enc.message_encoding(),
+                (name, enc.schema_encoding(), data),
+            )?;
+            opened.push((topic, chan));
+        }
+        let mut scene_channels = Vec::new();
+        if scene {
+            for c in &table::SCENE_CHANNELS {
+                let schema = (c.schema)();
+                scene_channels.push(w.channel(
+                    c.topic,
+                    &schema.encoding,
+                    (&schema.name, &schema.encoding, &schema.data),
+                )?);
+            }
         }
         let mut take = |topic: &str| {
             let k = opened.iter().position(|(t, _)| t == topic);
@@ -515,27 +609,68 @@ impl Channels {
             lp: take(sch::LOOP)?,
             log: take(sch::SCRIPT_LOG)?,
             events: take(sch::EVENTS)?,
+            scene: scene_channels,
         })
     }
 }
 
-fn put(w: &mut McapWriter, c: &mut Chan, t_s: f64, data: &[u8]) -> mcap::McapResult<()> {
+fn put(w: &mut Out, c: &mut Chan, t_s: f64, data: &[u8]) -> mcap::McapResult<()> {
     let ns = (t_s.max(0.0) * 1e9).round() as u64;
     c.seq = c.seq.wrapping_add(1);
     c.bytes += data.len() as u64;
-    w.write_to_known_channel(
-        &mcap::records::MessageHeader {
-            channel_id: c.id,
-            sequence: c.seq,
-            log_time: ns,
-            publish_time: ns,
-        },
-        data,
-    )
+    if let (Some(l), Some(k)) = (&w.live, c.live) {
+        l.publish(k, ns, data);
+    }
+    match &mut w.file {
+        Some(f) => f.write_to_known_channel(
+            &mcap::records::MessageHeader {
+                channel_id: c.id,
+                sequence: c.seq,
+                log_time: ns,
+                publish_time: ns,
+            },
+            data,
+        ),
+        None => Ok(()),
+    }
+}
+
+/// The scene frame of `s`, when one is due: both scene channels, and the live clock.
+fn write_scene(
+    w: &mut Out,
+    ch: &mut Channels,
+    scene: &mut super::scene::SceneEncoder,
+    s: &TickSample,
+    buf: &mut Vec<u8>,
+) -> mcap::McapResult<u64> {
+    use foxglove::Encode;
+    let Some(f) = scene.frame(s) else {
+        return Ok(0);
+    };
+    let [tf, ent] = ch.scene.as_mut_slice() else {
+        return Ok(0);
+    };
+    let enc = |e: <foxglove::messages::SceneUpdate as Encode>::Error| {
+        mcap::McapError::Io(std::io::Error::other(e.to_string()))
+    };
+    buf.clear();
+    f.transforms.encode(buf).map_err(enc)?;
+    put(w, tf, s.t_s, buf)?;
+    let mut n = 1;
+    if let Some(e) = &f.entities {
+        buf.clear();
+        e.encode(buf).map_err(enc)?;
+        put(w, ent, s.t_s, buf)?;
+        n += 1;
+    }
+    if let Some(l) = &w.live {
+        l.time((s.t_s.max(0.0) * 1e9).round() as u64);
+    }
+    Ok(n)
 }
 
 fn write_tick(
-    w: &mut McapWriter,
+    w: &mut Out,
     ch: &mut Channels,
     s: &TickSample,
     buf: &mut Buffers,
@@ -636,7 +771,7 @@ fn write_tick(
         .end();
     put(w, &mut ch.lp, t, buf.bytes())?;
     let mut written = 4 + 3 * s.n_agents as u64;
-    if s.tick % SAFETY_EVERY_TICKS == 0 {
+    if s.tick.is_multiple_of(SAFETY_EVERY_TICKS) {
         buf.message(&table::SAFETY)
             .time("timestamp", t)
             .num("t_s", t)
@@ -660,7 +795,7 @@ fn log_level(level: &str) -> u64 {
 }
 
 fn write_event(
-    w: &mut McapWriter,
+    w: &mut Out,
     ch: &mut Channels,
     e: &RunEvent,
     last: (&str, f64),
@@ -716,8 +851,9 @@ fn write_event(
 }
 
 fn write_loop(
-    mut w: McapWriter,
+    mut w: Out,
     mut ch: Channels,
+    mut scene: Option<super::scene::SceneEncoder>,
     ring: Arc<super::ring::Ring>,
     rx: Receiver<Item>,
     dropped: Arc<AtomicU64>,
@@ -738,6 +874,7 @@ fn write_loop(
     let mut finish: Option<Vec<(String, BTreeMap<String, String>)>> = None;
     let mut closed = false;
     let mut sample = TickSample::default();
+    let mut scene_buf = Vec::with_capacity(8192);
     let err = |e: mcap::McapError| e.to_string();
     loop {
         // observe the published ticks first, then take every event: an event sent before
@@ -757,18 +894,18 @@ fn write_loop(
         let mut busy = false;
         while ring.pop(limit, &mut sample) {
             busy = true;
-            if parts.split.active() && ticks_in_part > 0 {
+            if parts.split.active() && ticks_in_part > 0 && w.file.is_some() {
                 let start = *part_start_t.get_or_insert(sample.t_s);
                 let by_time = parts.split.max_s.is_some_and(|s| sample.t_s - start >= s);
                 // the file's size on disk: checked every 50 ticks (a flush every 500 ms and
                 // every closed chunk reach the disk)
-                let by_size = ticks_in_part % 50 == 0
+                let by_size = ticks_in_part.is_multiple_of(50)
                     && parts.split.max_bytes.is_some_and(|b| {
                         std::fs::metadata(&sum.parts[sum.parts.len() - 1])
                             .is_ok_and(|m| m.len() >= b)
                     });
                 if by_time || by_size {
-                    w = parts.next(w, &mut ch, sum.parts.len())?;
+                    parts.next(&mut w, &mut ch, sum.parts.len())?;
                     sum.parts.push(parts.path(sum.parts.len()));
                     part_start_t = Some(sample.t_s);
                     ticks_in_part = 0;
@@ -786,6 +923,10 @@ fn write_loop(
             }
             part_start_t.get_or_insert(sample.t_s);
             sum.messages += write_tick(&mut w, &mut ch, &sample, &mut buf).map_err(err)?;
+            if let Some(sc) = &mut scene {
+                sum.messages +=
+                    write_scene(&mut w, &mut ch, sc, &sample, &mut scene_buf).map_err(err)?;
+            }
             sum.ticks += 1;
             ticks_in_part += 1;
             last_state = sample.safety_state.name();
@@ -812,18 +953,23 @@ fn write_loop(
         }
     }
     sum.dropped = dropped.load(Ordering::Relaxed);
+    let Some(mut f) = w.file.take() else {
+        // live only: no file to close
+        sum.parts.clear();
+        return Ok(sum);
+    };
     for (name, mut map) in finish.unwrap_or_default() {
         if name == "emns.end" {
             map.insert("ticks_recorded".into(), sum.ticks.to_string());
             map.insert("samples_dropped".into(), sum.dropped.to_string());
         }
-        w.write_metadata(&mcap::records::Metadata {
+        f.write_metadata(&mcap::records::Metadata {
             name,
             metadata: map,
         })
         .map_err(err)?;
     }
-    w.finish().map_err(err)?;
+    f.finish().map_err(err)?;
     Ok(sum)
 }
 
@@ -838,25 +984,51 @@ pub fn check_output(path: &Path) -> Result<(), RecordError> {
     }
 }
 
+/// Where a run's messages go besides the tick: the file's split and encoding, the scene
+/// channels, the live server.
+#[derive(Clone, Debug, Default)]
+pub struct RunOutputs {
+    /// The recording file (`None`: live only).
+    pub path: Option<PathBuf>,
+    /// Split the file.
+    pub split: Split,
+    /// Message encoding of the run's own channels.
+    pub encoding: Encoding,
+    /// The scene channels: geometry and rate (Hz).
+    pub scene: Option<(super::scene::SceneGeometry, f64)>,
+    /// The live Foxglove server.
+    pub live: Option<Arc<super::live::LiveServer>>,
+}
+
+impl RunOutputs {
+    /// Whether anything would be written or served.
+    pub fn any(&self) -> bool {
+        self.path.is_some() || self.live.is_some()
+    }
+}
+
 /// Start recording a run: check the output, collect the metadata of `info`, write it and
 /// start the writer thread (lockstep runs block instead of dropping samples).
 pub fn start_run(
-    path: &Path,
+    out: &RunOutputs,
     info: &super::meta::RunInfo,
-    split: Split,
-    encoding: Encoding,
 ) -> Result<(Recording, Recorder), RecordError> {
-    check_output(path)?;
+    if let Some(p) = &out.path {
+        check_output(p)?;
+    }
     let (metadata, attachments) = super::meta::start_metadata(info);
     Recording::start(RecordingSpec {
-        path: path.to_path_buf(),
+        path: out.path.clone().unwrap_or_default(),
         agent_names: info.setup.agents.iter().map(|a| a.name.clone()).collect(),
         n_coils: info.setup.system.coils.len(),
         metadata,
         attachments,
         block_when_full: info.clock != "realtime",
-        split,
-        encoding,
+        split: out.split,
+        encoding: out.encoding,
+        scene: out.scene.clone(),
+        live: out.live.clone(),
+        live_only: out.path.is_none(),
     })
 }
 
@@ -880,15 +1052,19 @@ pub fn encoding_cost(
     samples: &[TickSample],
 ) -> Result<EncodingCost, String> {
     let ticks = samples.len().max(1) as f64;
-    let mut w = create_with_provenance(path, "emns bench", &[], &[])?;
-    let mut ch = Channels::add(&mut w, agent_names, encoding).map_err(|e| e.to_string())?;
+    let mut w = Out {
+        file: Some(create_with_provenance(path, "emns bench", &[], &[])?),
+        live: None,
+    };
+    let mut ch = Channels::add(&mut w, agent_names, encoding, false).map_err(|e| e.to_string())?;
     let mut buf = Buffers::new(encoding);
     let t0 = Instant::now();
     for s in samples {
         write_tick(&mut w, &mut ch, s, &mut buf).map_err(|e| e.to_string())?;
     }
-    w.finish().map_err(|e| e.to_string())?;
-    drop(w);
+    if let Some(mut f) = w.file.take() {
+        f.finish().map_err(|e| e.to_string())?;
+    }
     let ns_per_tick = t0.elapsed().as_nanos() as f64 / ticks;
     let file_bytes = std::fs::metadata(path).map_err(|e| e.to_string())?.len();
     let message_bytes: u64 = ch

@@ -83,7 +83,7 @@ pub struct Preflight {
 impl Preflight {
     /// The run's task (all agents together) fits within the limits.
     pub fn feasible(&self) -> bool {
-        self.needs.last().map_or(true, Need::feasible)
+        self.needs.last().is_none_or(Need::feasible)
     }
 
     /// The need of the run's task (all agents together).

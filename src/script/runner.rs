@@ -74,6 +74,12 @@ pub struct RunOptions {
     pub record_split: crate::record::writer::Split,
     /// Message encoding of the recording.
     pub record_encoding: crate::record::encode::Encoding,
+    /// The scene channels' rate (Hz; `None`: [`crate::record::scene::DEFAULT_SCENE_HZ`],
+    /// `Some(0.0)`: no scene channels).
+    pub scene_hz: Option<f64>,
+    /// The live Foxglove server (`--foxglove`): the run's messages go to it as well (with
+    /// or without a recording file).
+    pub foxglove: Option<Arc<crate::record::live::LiveServer>>,
     /// Echo the log.
     pub echo: bool,
     /// Energise even when the preflight refuses (non-simulated backends).
@@ -204,20 +210,33 @@ pub struct RunOutcome {
     pub recording: Option<Result<crate::record::writer::WriteSummary, String>>,
 }
 
-/// Start recording a session (metadata first, then the sink on the runtime).
+/// Start recording a session (metadata first, then the sink on the runtime): to the file
+/// `opts.record` and/or the live server `opts.foxglove`.
 fn start_recording(
     session: &Shared,
-    path: &Path,
     src: &str,
     opts: &RunOptions,
 ) -> Result<crate::record::writer::Recording, String> {
-    use crate::record::{meta, writer};
+    use crate::record::{meta, scene, writer};
     let setup = session.setup().clone();
     let hardware = !session.simulated();
-    let model_hash =
-        session.local(|g| crate::magnetics::field_model::model_hash(&g.design_inputs().0))?;
+    let (model_hash, model) = session.local(|g| {
+        let m = g.design_inputs().0;
+        (crate::magnetics::field_model::model_hash(&m), m.clone())
+    })?;
+    let hz = opts.scene_hz.unwrap_or(scene::DEFAULT_SCENE_HZ);
+    let outputs = writer::RunOutputs {
+        path: opts.record.clone(),
+        split: opts.record_split,
+        encoding: opts.record_encoding,
+        scene: (hz > 0.0).then(|| {
+            let geo = scene::SceneGeometry::of_setup(&setup, Arc::new(model), !hardware);
+            (geo, hz)
+        }),
+        live: opts.foxglove.clone(),
+    };
     let (rec, sink) = writer::start_run(
-        path,
+        &outputs,
         &meta::RunInfo {
             command: "script",
             script: Some((path_of_script(opts), src)),
@@ -232,8 +251,6 @@ fn start_recording(
                 "lockstep"
             },
         },
-        opts.record_split,
-        opts.record_encoding,
     )
     .map_err(|e| e.to_string())?;
     session.local(move |g| g.rt.set_sink(Box::new(sink)))?;
@@ -426,15 +443,14 @@ impl OpenRun {
         opts: &RunOptions,
     ) -> Result<Result<OpenRun, RunOutcome>, String> {
         let session = new_session(src, path, opts)?;
-        let recording = match &opts.record {
-            Some(out) => {
-                let mut o = opts.clone();
-                o.script_path = Some(path.to_path_buf());
-                Some(start_recording(&session, out, src, &o).inspect_err(|_| {
-                    shutdown(&session, StopReason::ScriptError("recording".into()));
-                })?)
-            }
-            None => None,
+        let recording = if opts.record.is_some() || opts.foxglove.is_some() {
+            let mut o = opts.clone();
+            o.script_path = Some(path.to_path_buf());
+            Some(start_recording(&session, src, &o).inspect_err(|_| {
+                shutdown(&session, StopReason::ScriptError("recording".into()));
+            })?)
+        } else {
+            None
         };
         if let (Some(t), Some(r)) = (&opts.telemetry, &recording) {
             t.attach_recorder(r.dropped_counter());
@@ -633,7 +649,7 @@ pub fn run_test_file(path: &Path, opts: &RunOptions) -> Result<Vec<TestResult>, 
         .filter(|t| {
             opts.filter
                 .as_deref()
-                .map_or(true, |pat| format!("{}::{t}", stem_of(path)).contains(pat))
+                .is_none_or(|pat| format!("{}::{t}", stem_of(path)).contains(pat))
         })
         .collect();
     let mut out = Vec::new();

@@ -323,7 +323,7 @@ impl Plan {
             .iter()
             .enumerate()
             .try_fold(1usize, |acc, (k, _)| acc.checked_mul(self.levels(k).len()));
-        if n.map_or(true, |n| n > MAX_RUNS) {
+        if n.is_none_or(|n| n > MAX_RUNS) {
             return Err(format!(
                 "the axes make more than {MAX_RUNS} runs; split the study into several plans"
             ));

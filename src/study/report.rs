@@ -459,7 +459,7 @@ pub fn reproduce(
         "Navion far-field line: distance from the coils where FM_τ (τ̄ = 10 mN·m, 25 A) turns negative",
         "balanced up to 50 cm",
         cross.map(|d| format!("{d:.2} m")).unwrap_or_else(|| "beyond the line (> 0.50 m)".into()),
-        cross.map_or(true, |d| (0.4..=0.6).contains(&d)),
+        cross.is_none_or(|d| (0.4..=0.6).contains(&d)),
     );
     r.row(
         "Navion far-field line: field alignment at 25 mT",
@@ -502,7 +502,7 @@ pub fn reproduce(
                 .unwrap_or_else(|| "not lost".into()),
             far.expectations
         ),
-        far.passed && lost.map_or(true, |d| d >= 0.5),
+        far.passed && lost.is_none_or(|d| d >= 0.5),
     );
 
     // --- scripted experiments

@@ -41,8 +41,8 @@ pub trait SimulateHooks {
 
 /// Where the run's recording goes and what its provenance names.
 pub struct RecordTo<'a> {
-    /// The MCAP file (the first part of a split recording).
-    pub path: &'a Path,
+    /// The MCAP file (the first part of a split recording); `None`: only the live server.
+    pub path: Option<&'a Path>,
     /// Split into files of a size or duration.
     pub split: Split,
     /// Message encoding.
@@ -53,6 +53,10 @@ pub struct RecordTo<'a> {
     pub true_calibration: Option<&'a Path>,
     /// The run's seed.
     pub seed: u64,
+    /// The scene channels' rate (Hz; 0: none).
+    pub scene_hz: f64,
+    /// The live Foxglove server, fed with the same messages.
+    pub live: Option<Arc<crate::record::live::LiveServer>>,
 }
 
 /// A live view beside the run: its board, and the pace (multiple of real time).
@@ -302,8 +306,22 @@ fn start_recording(
     rt: &mut Runtime,
     pre: &crate::runtime::preflight::Preflight,
 ) -> Result<crate::record::writer::Recording, String> {
-    let (rec, sink) = crate::record::writer::start_run(
-        to.path,
+    use crate::record::{scene, writer};
+    let outputs = writer::RunOutputs {
+        path: to.path.map(Path::to_path_buf),
+        split: to.split,
+        encoding: to.encoding,
+        scene: (to.scene_hz > 0.0).then(|| {
+            let model = Arc::new(plan.plan.controller_model.clone());
+            (
+                scene::SceneGeometry::of_setup(&plan.plan.setup, model, true),
+                to.scene_hz,
+            )
+        }),
+        live: to.live.clone(),
+    };
+    let (rec, sink) = writer::start_run(
+        &outputs,
         &crate::record::meta::RunInfo {
             command: "simulate",
             script: None,
@@ -316,8 +334,6 @@ fn start_recording(
             seed: to.seed,
             clock: "lockstep",
         },
-        to.split,
-        to.encoding,
     )
     .map_err(|e| e.to_string())?;
     rt.set_sink(Box::new(sink));

@@ -453,7 +453,7 @@ pub fn load_rows(dir: &Path) -> Result<Vec<RunRow>, String> {
     let mut rows = Vec::new();
     for e in rd.flatten() {
         let p = e.path();
-        if p.extension().map_or(true, |x| x != "json") {
+        if p.extension().is_none_or(|x| x != "json") {
             continue;
         }
         let text = std::fs::read_to_string(&p)

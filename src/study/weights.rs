@@ -197,7 +197,7 @@ pub fn choose(results: &[WeightResult]) -> Vec<(String, Option<(f64, f64)>)> {
                 .filter_map(|x| x.outcome.as_ref().map(|o| o.p98_a))
                 .collect();
             let cost = torque.iter().sum::<f64>() / torque.len().max(1) as f64;
-            if best.map_or(true, |b| cost < b.2 - 1e-12) {
+            if best.is_none_or(|b| cost < b.2 - 1e-12) {
                 best = Some((qa, r, cost));
             }
         }
