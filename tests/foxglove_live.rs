@@ -221,6 +221,10 @@ fn a_client_gets_every_recorded_channel_and_the_scene_at_their_rates_all_valid()
         .expect("capabilities")
         .iter()
         .any(|c| c == "time"));
+    // read-only without --foxglove-control: parameters, no services
+    let caps = info["capabilities"].as_array().expect("capabilities");
+    assert!(!caps.iter().any(|c| c == "services"), "{info}");
+    assert!(caps.iter().any(|c| c == "parameters"), "{info}");
     // every channel of the recording, advertised with the same schema and encoding
     let recorded = recording_channels(&rec);
     let advertised = v["channels"].as_object().expect("channels");
@@ -493,4 +497,138 @@ fn view_plays_a_recording_back_with_play_seek_and_pause() {
     // paused: the messages stop
     assert_eq!(v["after_pause_messages"], 0, "{v}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `--foxglove-control` on hardware (the UDP rig emulator): the run's parameters read-only,
+/// the release prompts confirmed by `/emns/release_confirm`, pause and resume, an abort
+/// refused without `{"confirm": true}` and carried out with it — coils at zero, the
+/// recording finalized. Without the flag the server offers no services.
+#[test]
+fn foxglove_control_confirms_releases_pauses_and_aborts_on_hardware_read_only_without() {
+    if !have_client() {
+        return;
+    }
+    let _g = common::serial();
+    let dir = common::fresh_dir("foxglove", "control");
+    let (dp, mp) = (common::free_udp_port(), common::free_udp_port());
+    let mut emu = Command::new(env!("CARGO_BIN_EXE_emns"))
+        .args([
+            "rig-emulator",
+            "--setup",
+            "octomag-2x3d",
+            "--driver-port",
+            &dp.to_string(),
+            "--mocap-to",
+            &format!("127.0.0.1:{mp}"),
+            "--duration",
+            "90",
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("emulator");
+    std::thread::sleep(Duration::from_millis(500));
+    let src = dir.join("hold.rhai");
+    std::fs::write(
+        &src,
+        "// setup: octomag-2x3d\nimport \"emns/release\" as release;\n\
+         let hold = param(\"hold_s\", 40.0);\n\
+         let l = rig().agent(\"left\");\nlet r = rig().agent(\"right\");\n\
+         release::sequential([l, r], #{ integrator_s: 2.0 });\nwait(hold);\n",
+    )
+    .expect("script");
+    let rec = dir.join("run.mcap");
+    let rig = format!("udp:driver=127.0.0.1:{dp},mocap=127.0.0.1:{mp}");
+    let run = Served::start(&[
+        "script",
+        src.to_str().expect("path"),
+        "--rig",
+        &rig,
+        "--record",
+        rec.to_str().expect("path"),
+        "--foxglove",
+        "127.0.0.1:0",
+        "--foxglove-control",
+        "--quiet",
+    ]);
+    let o = Command::new("python3")
+        .arg(common::root().join("tests/foxglove/control_client.py"))
+        .arg(&run.url)
+        .arg("2")
+        .output()
+        .expect("python3 runs");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let v: Value = serde_json::from_str(stdout.lines().last().unwrap_or_default())
+        .unwrap_or_else(|e| panic!("{e}: {stdout}\n{}", String::from_utf8_lossy(&o.stderr)));
+    let (code, out, err) = run.finish(60);
+    let _ = emu.kill();
+    let _ = emu.wait();
+    let caps = v["capabilities"].as_array().expect("capabilities");
+    assert!(caps.iter().any(|c| c == "services"), "{v}");
+    assert!(caps.iter().any(|c| c == "parameters"), "{v}");
+    // the parameter as the script read it; a set is refused (the value comes back unchanged)
+    assert_eq!(v["params"]["hold_s"], 40.0, "{v}");
+    assert_eq!(v["set_reply"]["hold_s"], 40.0, "{v}");
+    // both releases confirmed from Foxglove, in the script's order
+    assert_eq!(v["confirmed"], serde_json::json!(["left", "right"]), "{v}");
+    assert_eq!(v["pause"]["paused"], true, "{v}");
+    assert_eq!(v["resume"]["paused"], false, "{v}");
+    // the abort asks once
+    assert_eq!(v["abort_unconfirmed"][0], "error", "{v}");
+    assert!(
+        v["abort_unconfirmed"][1]
+            .as_str()
+            .unwrap_or("")
+            .contains("{\"confirm\": true}"),
+        "{v}"
+    );
+    assert_eq!(v["abort"][0], "ok", "{v}");
+    // the run ended early through the controlled stop: coils at zero, recording finalized
+    assert_ne!(code, 0, "an aborted run is not a success: {out}\n{err}");
+    assert!(out.contains("coils at zero: yes"), "{out}\n{err}");
+    let log = emns::record::reader::Log::read(&rec).expect("finalized recording");
+    let end = log.meta("emns.end").expect("emns.end");
+    let t_end = log.time_span_s().1;
+    assert!(
+        t_end < 40.0,
+        "aborted before the 40 s hold ended: {t_end} s ({end:?})"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `emns rig-emulator --foxglove`: the rig's true state in 3D, the scene channels at 30 Hz,
+/// valid under Foxglove's published schemas.
+#[test]
+fn the_rig_emulator_serves_its_true_state_in_3d() {
+    if !have_client() {
+        return;
+    }
+    let _g = common::serial();
+    let (dp, mp) = (common::free_udp_port(), common::free_udp_port());
+    let emu = Served::start(&[
+        "rig-emulator",
+        "--setup",
+        "octomag-2x3d",
+        "--driver-port",
+        &dp.to_string(),
+        "--mocap-to",
+        &format!("127.0.0.1:{mp}"),
+        "--duration",
+        "6",
+        "--foxglove",
+        "127.0.0.1:0",
+    ]);
+    let v = client(&emu.url, 3.0, &[]);
+    let (code, out, err) = emu.finish(30);
+    assert_eq!(code, 0, "{out}\n{err}");
+    let channels = v["channels"].as_object().expect("channels");
+    assert_eq!(channels.len(), 2, "{v}");
+    let r = rate(&v, "/scene/transforms");
+    assert!((27.0..33.0).contains(&r), "transforms {r} Hz: {v}");
+    assert!(
+        v["counts"]["/scene/entities"].as_u64().unwrap_or(0) >= 10,
+        "{v}"
+    );
+    assert_eq!(v["invalid"], serde_json::json!([]));
+    assert!(out.contains("scene frames"), "{out}");
 }

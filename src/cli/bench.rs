@@ -177,9 +177,15 @@ fn realtime(seconds: f64, rt: &RtConfig) -> Result<(), CliError> {
             &l.with_view,
         ));
         text.push('\n');
+        text.push_str(&row(
+            &format!("emns runtime (recorder on) + Foxglove server, a client subscribed to every channel, {cond}"),
+            &l.with_foxglove,
+        ));
+        text.push('\n');
         let (_, r99, _) = lateness_stats(&l.reference);
         let (_, e99, _) = lateness_stats(&l.runtime);
         let (_, v99, _) = lateness_stats(&l.with_view);
+        let (_, f99, _) = lateness_stats(&l.with_foxglove);
         verdicts.push(format!(
             "{cond}: p99 ratio emns/reference {:.2} (goal ≤ 1.5), {} overruns, {} recorder drops; with the live view p99 {:.1} µs vs {:.1} µs without, {} overruns; granted: {}",
             // at a few µs both loops are within this VM's scheduling noise (one preemption
@@ -191,6 +197,15 @@ fn realtime(seconds: f64, rt: &RtConfig) -> Result<(), CliError> {
             1e6 * e99,
             l.view_overruns,
             l.granted
+        ));
+        verdicts.push(format!(
+            "{cond}: with a Foxglove client p99 {:.1} µs vs {:.1} µs without, {} overruns; the server published {} messages (from before the client subscribed), the client received {}, the hand-off dropped {}",
+            1e6 * f99,
+            1e6 * e99,
+            l.foxglove_overruns,
+            l.foxglove_messages.1,
+            l.foxglove_messages.0,
+            l.foxglove_messages.2
         ));
     }
     println!("{text}");

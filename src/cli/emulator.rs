@@ -58,6 +58,11 @@ pub struct EmulatorArgs {
     /// The ROS master for `--ros` (default: $ROS_MASTER_URI).
     #[arg(long, value_name = "http://HOST:11311")]
     master: Option<String>,
+    /// Serve the rig's true state in 3D to Foxglove (WebSocket on PORT, loopback, or
+    /// ADDR:PORT): the scene channels (/scene/transforms, /scene/entities) at 30 Hz, coils
+    /// coloured by the drivers' actual currents.
+    #[arg(long, value_name = "[ADDR:]PORT")]
+    foxglove: Option<String>,
     #[command(flatten)]
     rt: super::script::RtArgs,
 }
@@ -100,8 +105,35 @@ pub fn run_cmd(a: EmulatorArgs) -> Result<(), CliError> {
         },
         seed: a.seed,
         faults,
-        true_model,
-        setup,
+        true_model: true_model.clone(),
+        setup: setup.clone(),
+        scene: None,
+    };
+    // --foxglove: the server and the scene's thread start before the emulator's loop
+    let mut cfg = cfg;
+    let viewer = match &a.foxglove {
+        Some(at) => {
+            let server =
+                crate::record::live::LiveServer::start(at, &format!("rig-emulator {}", setup.name))
+                    .map_err(|e| CliError::input(e.to_string()))?;
+            eprintln!(
+                "foxglove: serving {} (the rig's true state in 3D)",
+                server.url()
+            );
+            let (tx, rx) = std::sync::mpsc::sync_channel(64);
+            cfg.scene = Some(tx);
+            let geo =
+                crate::record::scene::SceneGeometry::of_setup(&setup, Arc::new(true_model), false);
+            let s2 = server.clone();
+            let t = std::thread::Builder::new()
+                .name("emns-emulator-scene".into())
+                .spawn(move || {
+                    crate::record::live::serve_scene(&s2, geo, crate::hw::emulator::SCENE_HZ, &rx)
+                })
+                .map_err(|e| CliError::input(e.to_string()))?;
+            Some((server, t))
+        }
+        None => None,
     };
     let stop = Arc::new(AtomicBool::new(false));
     let s2 = stop.clone();
@@ -111,12 +143,25 @@ pub fn run_cmd(a: EmulatorArgs) -> Result<(), CliError> {
         let _ = writeln!(out, "{line}");
         let _ = out.flush();
     };
-    if a.ros {
+    let result = if a.ros {
         run_ros(&cfg, a.master.as_deref(), &stop, &mut log)
     } else {
-        run(&cfg, &stop, &mut log).map_err(CliError::input)?;
-        Ok(())
+        run(&cfg, &stop, &mut log)
+            .map(|_| ())
+            .map_err(CliError::input)
+    };
+    drop(cfg);
+    if let Some((server, t)) = viewer {
+        let frames = t.join().ok().and_then(Result::ok).unwrap_or(0);
+        let st = server.stop();
+        println!(
+            "foxglove: {} — {frames} scene frames, {} messages published, {} dropped",
+            server.url(),
+            st.published,
+            st.dropped
+        );
     }
+    result
 }
 
 #[cfg(feature = "ros")]

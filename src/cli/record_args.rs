@@ -32,6 +32,11 @@ pub struct SplitArgs {
     /// the layout docs/foxglove/emns.json shows the scene, angles, currents and safety.
     #[arg(long, value_name = "[ADDR:]PORT")]
     pub foxglove: Option<String>,
+    /// With --foxglove on `emns script`: offer the operator's actions as Foxglove services —
+    /// /emns/pause, /emns/release_confirm, /emns/abort ({"confirm": true}), /emns/zero —
+    /// guarded as the live view's keys are. Without it the server is read-only.
+    #[arg(long, requires = "foxglove")]
+    pub foxglove_control: bool,
 }
 
 impl SplitArgs {
@@ -86,15 +91,26 @@ impl SplitArgs {
     pub fn start_foxglove(
         &self,
         name: &str,
+        control: Option<crate::record::live_control::RunControls>,
     ) -> Result<Option<std::sync::Arc<crate::record::live::LiveServer>>, CliError> {
         let Some(addr) = &self.foxglove else {
             return Ok(None);
         };
-        let server = crate::record::live::LiveServer::start(addr, name)
+        let with_control = control.is_some();
+        let opts = crate::record::live::ServeOptions {
+            playback: None,
+            control,
+        };
+        let server = crate::record::live::LiveServer::start_with(addr, name, opts)
             .map_err(|e| CliError::input(e.to_string()))?;
         eprintln!(
-            "foxglove: serving {} (Foxglove → Open connection → Foxglove WebSocket)",
-            server.url()
+            "foxglove: serving {} (Foxglove → Open connection → Foxglove WebSocket){}",
+            server.url(),
+            if with_control {
+                "; the operator's services /emns/pause, /emns/release_confirm, /emns/abort, /emns/zero are on"
+            } else {
+                ""
+            }
         );
         Ok(Some(server))
     }

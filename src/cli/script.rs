@@ -264,18 +264,33 @@ pub fn run(args: ScriptArgs) -> Result<(), CliError> {
     } else {
         None
     };
+    let flags = (interrupt.0.clone(), interrupt.1.clone());
     let mut opts = options(&args, Some(interrupt))?;
     if let Some(v) = &view {
         opts.telemetry = Some(v.board.clone());
         opts.pace_speed = Some(a.speed);
     }
+    // --foxglove-control: the services act on the view's board (or one of their own) and
+    // the Ctrl-C flags, as the view's keys do
+    let control = a.split.foxglove_control.then(|| {
+        let board = opts
+            .telemetry
+            .clone()
+            .unwrap_or_else(|| std::sync::Arc::new(crate::runtime::telemetry::Telemetry::new()));
+        opts.telemetry = Some(board.clone());
+        crate::record::live_control::RunControls {
+            telemetry: board,
+            abort: flags.0,
+            hard: flags.1,
+        }
+    });
     // --foxglove: the server starts before the run opens; a simulated run is paced at real
     // time (×--speed) so the clients see it as it happens
     let name = file.file_name().map_or_else(
         || "script".to_string(),
         |n| n.to_string_lossy().into_owned(),
     );
-    opts.foxglove = a.split.start_foxglove(&name)?;
+    opts.foxglove = a.split.start_foxglove(&name, control)?;
     if opts.foxglove.is_some() && opts.pace_speed.is_none() {
         opts.pace_speed = Some(a.speed);
     }

@@ -342,9 +342,14 @@ fn execute_with(
         .scene_hz()?
         .unwrap_or(crate::record::scene::DEFAULT_SCENE_HZ);
     // --foxglove: the server starts before the run; the run is paced at --speed × real time
+    if a.split.foxglove_control {
+        return Err(CliError::input(
+            "--foxglove-control is for `emns script` (a simulate run has no operator actions to offer)",
+        ));
+    }
     let live = a
         .split
-        .start_foxglove(&format!("simulate {}", plan.plan.setup.name))?;
+        .start_foxglove(&format!("simulate {}", plan.plan.setup.name), None)?;
     let out = Outputs {
         csv: a.csv.as_deref(),
         record: (a.record.is_some() || live.is_some()).then(|| RecordTo {

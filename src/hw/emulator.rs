@@ -53,7 +53,13 @@ pub struct EmulatorConfig {
     pub duration_s: Option<f64>,
     /// Real-time settings of the loop.
     pub rt: RtConfig,
+    /// The rig's true state as ticks (angles, magnets, actual coil currents) at
+    /// [`SCENE_HZ`], for a viewer off the loop (`--foxglove`); `try_send`, a full queue skips.
+    pub scene: Option<std::sync::mpsc::SyncSender<crate::runtime::sample::TickSample>>,
 }
+
+/// How often the rig's state goes to [`EmulatorConfig::scene`] (Hz).
+pub const SCENE_HZ: f64 = 30.0;
 
 /// What an emulator run saw.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -318,6 +324,8 @@ pub fn run_with(
     let mut thermal = vec![0.0f64; n];
     let mut temps = [25.0f32; MAX_COILS];
     let mut zeroing: Option<(u64, f64)> = None; // (zeroed at, |i|max then)
+    let scene_every_ns = (1e9 / SCENE_HZ) as u64;
+    let mut next_scene_ns = mono0;
     let end_ns = cfg.duration_s.map(|d| mono0 + (d * 1e9) as u64);
     let silent_from = cfg.faults.driver_silent_s;
     let send_status = |io: &mut dyn EmulatorIo, st: &Status, now: u64, t_run: Option<f64>| {
@@ -456,6 +464,16 @@ pub fn run_with(
                 zeroing = None;
             }
         }
+        if let Some(tx) = &cfg.scene {
+            if phys_ns >= next_scene_ns {
+                next_scene_ns += scene_every_ns;
+                let _ = tx.try_send(scene_sample(
+                    &rig,
+                    &cfg.setup,
+                    (phys_ns - mono0) as f64 * 1e-9,
+                ));
+            }
+        }
         // motion capture
         if phys_ns >= next_frame_ns {
             next_frame_ns += frame_every_ns;
@@ -534,6 +552,32 @@ pub fn run_with(
         sum.commands, sum.commands_rejected, sum.frames, sum.timeouts, sum.peak_current_a, sum.late_steps
     ));
     Ok(sum)
+}
+
+/// The rig's true state as a tick: true angles (also as the measurement), magnets, the
+/// drivers' actual currents; `t_s` from the emulator's start.
+fn scene_sample(rig: &Rig, setup: &Setup, t_s: f64) -> crate::runtime::sample::TickSample {
+    use crate::runtime::sample::{TickSample, SAMPLE_MAX_AGENTS};
+    let i = rig.currents_a();
+    let mut s = TickSample {
+        t_s,
+        n_agents: rig.n_agents().min(SAMPLE_MAX_AGENTS),
+        n_coils: i.len().min(crate::magnetics::mpem::MAX_COILS),
+        ..TickSample::default()
+    };
+    s.cmd_a[..s.n_coils].copy_from_slice(&i[..s.n_coils]);
+    s.meas_a = s.cmd_a;
+    for k in 0..s.n_agents {
+        let a = &mut s.agents[k];
+        a.true_rad = rig.true_angles(k);
+        a.meas_rad = a.true_rad;
+        let lever = setup.agents[k].agent.magnet_lever_m;
+        let m = rig.pivot(k) + lever * dipole_axis(a.true_rad[0], a.true_rad[1]);
+        a.magnet_m = [m.x, m.y, m.z];
+        a.released = rig.released(k);
+        a.active = true;
+    }
+    s
 }
 
 fn status(

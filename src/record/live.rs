@@ -51,6 +51,16 @@ pub fn parse_addr(s: &str) -> Result<(String, u16), LiveError> {
     Ok((host, port))
 }
 
+/// What a server offers besides the channels.
+#[derive(Default)]
+pub struct ServeOptions {
+    /// A recording's playback: its time range (ns) and the listener of the clients' play,
+    /// pause, seek and speed requests (the `PlaybackControl` capability).
+    pub playback: Option<((u64, u64), Arc<dyn foxglove::websocket::ServerListener>)>,
+    /// The operator's actions as services (`--foxglove-control`); `None`: read-only.
+    pub control: Option<super::live_control::RunControls>,
+}
+
 /// What the server did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct LiveStats {
@@ -70,6 +80,7 @@ enum Hand {
     },
     Time(u64),
     State(foxglove::websocket::PlaybackState),
+    Param(foxglove::websocket::Parameter),
 }
 
 /// A running Foxglove server.
@@ -81,6 +92,8 @@ pub struct LiveServer {
     channels: Mutex<Vec<Arc<RawChannel>>>,
     tx: SyncSender<Hand>,
     published: Arc<AtomicU64>,
+    /// The run's parameters (read-only for the clients).
+    params: Arc<super::live_control::Params>,
     /// Messages handed over and not yet published.
     pending: Arc<AtomicU64>,
     dropped: AtomicU64,
@@ -100,16 +113,15 @@ impl LiveServer {
     /// Start a server on `addr` (`PORT` or `ADDR:PORT`) named `name` (the run: script or
     /// setup), before the run opens (its threads start before any real-time loop does).
     pub fn start(addr: &str, name: &str) -> Result<Arc<LiveServer>, LiveError> {
-        LiveServer::start_with(addr, name, None)
+        LiveServer::start_with(addr, name, ServeOptions::default())
     }
 
-    /// [`LiveServer::start`], for a recording's playback: with the `PlaybackControl`
-    /// capability, the recording's time range (ns) and the listener that takes the
-    /// clients' play, pause, seek and speed requests.
+    /// [`LiveServer::start`] with a recording's playback controls or the operator's
+    /// services ([`ServeOptions`]).
     pub fn start_with(
         addr: &str,
         name: &str,
-        playback: Option<((u64, u64), Arc<dyn foxglove::websocket::ServerListener>)>,
+        opts: ServeOptions,
     ) -> Result<Arc<LiveServer>, LiveError> {
         let (host, port) = parse_addr(addr)?;
         let fail = |msg: String| LiveError::Start {
@@ -130,20 +142,30 @@ impl LiveServer {
             env!("CARGO_PKG_VERSION").to_string(),
         );
         info.insert("run".to_string(), name.to_string());
+        let params = Arc::new(super::live_control::Params::default());
         let mut server = WebSocketServer::new()
             .name(format!("emns {name}"))
             .bind(host.clone(), port)
             .context(&ctx)
             .server_info(info)
             .message_backlog_size(CLIENT_BACKLOG)
+            .parameter_handler(params.clone())
             .tokio_runtime(runtime.handle());
-        server = match playback {
-            Some(((t0, t1), listener)) => server
-                .capabilities([Capability::Time, Capability::PlaybackControl])
-                .playback_time_range(t0, t1)
-                .listener(listener),
-            None => server.capabilities([Capability::Time]),
+        let mut caps = vec![Capability::Time];
+        if let Some(c) = &opts.control {
+            caps.push(Capability::Services);
+            server = server
+                .services(super::live_control::services(c))
+                .supported_encodings(["json"]);
+        }
+        server = match opts.playback {
+            Some(((t0, t1), listener)) => {
+                caps.push(Capability::PlaybackControl);
+                server.playback_time_range(t0, t1).listener(listener)
+            }
+            None => server,
         };
+        server = server.capabilities(caps);
         let handle = server.start_blocking().map_err(|e| fail(e.to_string()))?;
         let port = handle.port();
         let (tx, rx) = sync_channel::<Hand>(HANDOFF_MESSAGES);
@@ -157,6 +179,7 @@ impl LiveServer {
             channels: Mutex::new(Vec::new()),
             tx,
             published: published.clone(),
+            params,
             pending: pending.clone(),
             dropped: AtomicU64::new(0),
             publisher: Mutex::new(None),
@@ -226,6 +249,13 @@ impl LiveServer {
     /// Tell the clients the run's time (ns).
     pub fn time(&self, t_ns: u64) {
         let _ = self.tx.try_send(Hand::Time(t_ns));
+    }
+
+    /// A run parameter's value (from a `param` event): kept for the clients' requests and
+    /// sent to those subscribed to parameter updates.
+    pub fn param(&self, name: &str, value: &str) {
+        let p = self.params.set(name, value);
+        let _ = self.tx.try_send(Hand::Param(p));
     }
 
     /// Tell the clients the playback's state (after what was handed over so far).
@@ -314,6 +344,94 @@ fn publish_loop(
                     }
                 }
             }
+            Hand::Param(p) => {
+                if let Ok(g) = s.handle.lock() {
+                    if let Some(h) = g.as_ref() {
+                        h.publish_parameter_values(vec![p]);
+                    }
+                }
+            }
         }
+    }
+}
+
+/// Serve the 3D scene of the ticks `rx` brings (the rig emulator's `--foxglove`: its true
+/// state) on `server`'s scene channels, until the sender is gone; returns the frames served.
+pub fn serve_scene(
+    server: &LiveServer,
+    geo: super::scene::SceneGeometry,
+    hz: f64,
+    rx: &std::sync::mpsc::Receiver<crate::runtime::sample::TickSample>,
+) -> Result<u64, String> {
+    use foxglove::Encode;
+    let mut ids = Vec::new();
+    for c in &super::channels::SCENE_CHANNELS {
+        let schema = (c.schema)();
+        ids.push(server.channel(
+            c.topic,
+            &schema.encoding,
+            (&schema.name, &schema.encoding, &schema.data),
+        )?);
+    }
+    let mut enc = super::scene::SceneEncoder::new(geo, hz);
+    let mut buf = Vec::with_capacity(8192);
+    let mut frames = 0;
+    while let Ok(s) = rx.recv() {
+        let Some(f) = enc.frame(&s) else { continue };
+        let ns = (s.t_s.max(0.0) * 1e9).round() as u64;
+        buf.clear();
+        f.transforms.encode(&mut buf).map_err(|e| e.to_string())?;
+        server.publish(ids[0], ns, &buf);
+        if let Some(e) = &f.entities {
+            buf.clear();
+            e.encode(&mut buf).map_err(|e| e.to_string())?;
+            server.publish(ids[1], ns, &buf);
+        }
+        server.time(ns);
+        frames += 1;
+    }
+    Ok(frames)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_address_is_a_port_on_loopback_or_host_and_port() {
+        assert_eq!(parse_addr("8765").ok(), Some(("127.0.0.1".into(), 8765)));
+        assert_eq!(parse_addr(":0").ok(), Some(("127.0.0.1".into(), 0)));
+        assert_eq!(
+            parse_addr("0.0.0.0:9000").ok(),
+            Some(("0.0.0.0".into(), 9000))
+        );
+        assert_eq!(parse_addr("[::1]:9000").ok(), Some(("::1".into(), 9000)));
+        let e = parse_addr("localhost").expect_err("no port");
+        assert!(e.to_string().contains("give PORT or ADDR:PORT"), "{e}");
+        assert!(parse_addr("70000").is_err());
+    }
+
+    #[test]
+    fn a_full_hand_off_drops_and_counts_and_stop_reports_it() {
+        let s = LiveServer::start("127.0.0.1:0", "test").expect("server");
+        let k = s
+            .channel("/t", "json", ("T", "jsonschema", br#"{"type":"object"}"#))
+            .expect("channel");
+        // the same topic again is the same channel
+        assert_eq!(
+            s.channel("/t", "json", ("T", "jsonschema", br#"{"type":"object"}"#))
+                .expect("again"),
+            k
+        );
+        for i in 0..(3 * HANDOFF_MESSAGES as u64) {
+            s.publish(k, i, b"{}");
+        }
+        let st = s.stop();
+        assert_eq!(
+            st.published + st.dropped,
+            3 * HANDOFF_MESSAGES as u64,
+            "{st:?}"
+        );
+        assert_eq!(st.clients, 0);
     }
 }

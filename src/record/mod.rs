@@ -17,6 +17,7 @@ pub mod index;
 pub mod inspect;
 pub mod json;
 pub mod live;
+pub mod live_control;
 pub mod message;
 pub mod meta;
 pub mod playback;

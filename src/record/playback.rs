@@ -136,8 +136,11 @@ pub fn serve(
 ) -> Result<PlaybackSummary, String> {
     let (t0, t1) = log.log_time_ns.unwrap_or((0, 0));
     let control = Arc::new(Control::new(t0, autoplay, speed));
-    let server = LiveServer::start_with(addr, &log.name(), Some(((t0, t1), control.clone())))
-        .map_err(|e| e.to_string())?;
+    let opts = super::live::ServeOptions {
+        playback: Some(((t0, t1), control.clone())),
+        control: None,
+    };
+    let server = LiveServer::start_with(addr, &log.name(), opts).map_err(|e| e.to_string())?;
     eprintln!(
         "foxglove: serving {} ({} — {:.1} s; Foxglove → Open connection → Foxglove WebSocket; Ctrl-C ends)",
         server.url(),

@@ -820,7 +820,12 @@ fn write_event(
         EventKind::Mark => "mark",
         EventKind::Release => "release",
         EventKind::Control => "control",
-        EventKind::Param => "param",
+        EventKind::Param => {
+            if let (Some(l), Some((k, v))) = (&w.live, e.text.split_once('=')) {
+                l.param(k, v);
+            }
+            "param"
+        }
         EventKind::Preflight => "preflight",
         EventKind::Expect { .. } => "expect",
         EventKind::Safety => {

@@ -31,6 +31,22 @@ pub const JITTER_WINDOW: usize = 200;
 /// Events the channel holds before it drops.
 pub const EVENT_QUEUE: usize = 4096;
 
+/// A controlled abort asked for from outside the script (the live view's q, the Foxglove
+/// `/emns/abort` service; the first Ctrl-C): the script stops and the coils ramp down. Asked
+/// again while it is under way: zero at once (the second Ctrl-C).
+pub fn request_abort(abort: &AtomicBool, hard: &AtomicBool) {
+    if abort.swap(true, Ordering::SeqCst) {
+        hard.store(true, Ordering::SeqCst);
+    }
+}
+
+/// Immediate zero asked for from outside the script (the live view's z, the Foxglove
+/// `/emns/zero` service; the second Ctrl-C).
+pub fn request_zero(abort: &AtomicBool, hard: &AtomicBool) {
+    abort.store(true, Ordering::SeqCst);
+    hard.store(true, Ordering::SeqCst);
+}
+
 /// What one publish carries (plain `Copy` data).
 #[derive(Clone, Copy, Debug)]
 pub struct LiveTick {

@@ -259,15 +259,8 @@ pub struct Controls {
 
 fn apply(c: &Controls, cmd: Command) {
     match cmd {
-        Command::Abort => {
-            if c.abort.swap(true, Ordering::SeqCst) {
-                c.hard.store(true, Ordering::SeqCst);
-            }
-        }
-        Command::Zero => {
-            c.abort.store(true, Ordering::SeqCst);
-            c.hard.store(true, Ordering::SeqCst);
-        }
+        Command::Abort => crate::runtime::telemetry::request_abort(&c.abort, &c.hard),
+        Command::Zero => crate::runtime::telemetry::request_zero(&c.abort, &c.hard),
         Command::Pause(on) => c.telemetry.set_paused(on),
         Command::Confirm => c.telemetry.confirm(),
         Command::Quit | Command::Seek(_) | Command::Speed(_) => {}
