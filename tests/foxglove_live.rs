@@ -416,6 +416,48 @@ fn the_shipped_layout_names_only_channels_and_fields_a_recording_has() {
                 .unwrap_or_else(|| panic!("{p}: {topic} has no field {name}"));
         }
     }
+    // the scene as a still (`emns plot --preset scene`): the README's figure
+    let png = dir.join("scene.png");
+    let (code, out, err) = common::emns(&[
+        "plot",
+        rec.to_str().expect("path"),
+        "--preset",
+        "scene",
+        "--out",
+        png.to_str().expect("path"),
+    ]);
+    assert_eq!(code, 0, "{out}\n{err}");
+    assert!(out.contains("the scene at t = "), "{out}");
+    assert!(std::fs::metadata(&png).expect("png").len() > 10_000);
+    // a recording without the scene says so, and how it came to be
+    let bare = dir.join("bare.mcap");
+    let (code, out, err) = common::emns(&[
+        "simulate",
+        "--setup",
+        "octomag-1x3d",
+        "--paradigm",
+        "torque",
+        "--duration",
+        "0.5",
+        "--record",
+        bare.to_str().expect("path"),
+        "--record-scene-hz",
+        "0",
+    ]);
+    assert_eq!(code, 0, "{out}\n{err}");
+    let (code, _, err) = common::emns(&[
+        "plot",
+        bare.to_str().expect("path"),
+        "--preset",
+        "scene",
+        "--out",
+        png.to_str().expect("path"),
+    ]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("no scene channels") && err.contains("--record-scene-hz 0"),
+        "{err}"
+    );
     let topics = layout["configById"]["3D!emns-scene"]["topics"]
         .as_object()
         .expect("3D topics");

@@ -15,7 +15,8 @@ pub struct PlotArgs {
     log: Vec<PathBuf>,
     /// A ready figure: currents (every coil), angles, paper (angles + current norms with
     /// the limit), allocation (recorded
-    /// vs replayed ‖i‖₂, the paper's allocation comparison).
+    /// vs replayed ‖i‖₂, the paper's allocation comparison), scene (the 3D scene at --to, or
+    /// the end, as Foxglove's 3D panel is sent it).
     #[arg(long)]
     preset: Option<String>,
     /// A channel to plot (repeatable; pairs with --field).
@@ -40,6 +41,13 @@ pub struct PlotArgs {
 
 pub fn run(a: PlotArgs) -> Result<(), CliError> {
     let log = a.window.open(&a.log)?;
+    if a.preset.as_deref() == Some("scene") {
+        // the 3D scene at the window's end (--to), as the scene channels describe it
+        let t = crate::figure::scene::render(&log, &a.out, &run_title(&log, "Scene"))
+            .map_err(|e| CliError::input(e.to_string()))?;
+        println!("{}: the scene at t = {t:.2} s", a.out.display());
+        return Ok(());
+    }
     let (title, panels) = match (a.preset.as_deref(), a.channel.is_empty()) {
         (Some(_), false) => {
             return Err(CliError::input(
@@ -107,12 +115,12 @@ pub fn run(a: PlotArgs) -> Result<(), CliError> {
         }
         (Some(p), true) => {
             return Err(CliError::input(format!(
-                "--preset {p}: use currents, angles, paper or allocation"
+                "--preset {p}: use currents, angles, paper, allocation or scene"
             )))
         }
         (None, true) => {
             return Err(CliError::input(
-                "give --preset currents|angles|paper|allocation, or --channel C --field F",
+                "give --preset currents|angles|paper|allocation|scene, or --channel C --field F",
             ))
         }
         (None, false) => {

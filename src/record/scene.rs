@@ -44,10 +44,10 @@ pub const DEFAULT_SCENE_HZ: f64 = 30.0;
 pub const STATIC_EVERY_S: f64 = 1.0;
 /// The dynamic entities go out every this many scene periods (5 Hz at the default rate).
 pub const ENTITIES_EVERY: u64 = 6;
-/// Field arrows: metres of arrow per tesla (10 mT → 2 cm).
-pub const FIELD_ARROW_M_PER_T: f64 = 2.0;
-/// Force arrows: metres of arrow per newton (10 mN → 2 cm).
-pub const FORCE_ARROW_M_PER_N: f64 = 2.0;
+/// Field arrows: metres of arrow per tesla (1 mT → 1 cm; torque control works at a few mT).
+pub const FIELD_ARROW_M_PER_T: f64 = 10.0;
+/// Force arrows: metres of arrow per newton (20 mN → 1 cm).
+pub const FORCE_ARROW_M_PER_N: f64 = 0.5;
 /// The frame every absolute position is given in (the calibration frame W).
 pub const WORLD: &str = "world";
 
