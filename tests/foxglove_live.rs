@@ -138,6 +138,29 @@ fn client(url: &str, secs: f64, extra: &[&str]) -> Value {
     v
 }
 
+/// `secs` of the 2×3D torque balance on the simulated rig, recorded to `rec`.
+fn record_2x3d(rec: &Path, secs: &str) {
+    let (code, out, err) = common::emns(&[
+        "simulate",
+        "--setup",
+        "octomag-2x3d",
+        "--paradigm",
+        "torque",
+        "--duration",
+        secs,
+        "--record",
+        rec.to_str().expect("path"),
+    ]);
+    assert_eq!(code, 0, "{out}\n{err}");
+}
+
+/// The JSON summary a Python client printed last.
+fn last_json(o: &std::process::Output) -> Value {
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    serde_json::from_str(stdout.lines().last().unwrap_or_default())
+        .unwrap_or_else(|e| panic!("{e}: {stdout}\n{}", String::from_utf8_lossy(&o.stderr)))
+}
+
 /// A script of the 2×3D setup: release both, then hold `secs`.
 fn script(dir: &Path, secs: f64) -> PathBuf {
     let p = dir.join("hold.rhai");
@@ -355,18 +378,7 @@ fn simulate_serves_a_live_only_run_and_writes_no_file() {
 fn the_shipped_layout_names_only_channels_and_fields_a_recording_has() {
     let dir = common::fresh_dir("foxglove", "layout");
     let rec = dir.join("run.mcap");
-    let (code, out, err) = common::emns(&[
-        "simulate",
-        "--setup",
-        "octomag-2x3d",
-        "--paradigm",
-        "torque",
-        "--duration",
-        "1",
-        "--record",
-        rec.to_str().expect("path"),
-    ]);
-    assert_eq!(code, 0, "{out}\n{err}");
+    record_2x3d(&rec, "1");
     let bytes = std::fs::read(&rec).expect("recording");
     let summary = mcap::Summary::read(&bytes)
         .expect("summary")
@@ -477,18 +489,7 @@ fn view_plays_a_recording_back_with_play_seek_and_pause() {
     let _g = common::serial();
     let dir = common::fresh_dir("foxglove", "view");
     let rec = dir.join("run.mcap");
-    let (code, out, err) = common::emns(&[
-        "simulate",
-        "--setup",
-        "octomag-2x3d",
-        "--paradigm",
-        "torque",
-        "--duration",
-        "20",
-        "--record",
-        rec.to_str().expect("path"),
-    ]);
-    assert_eq!(code, 0, "{out}\n{err}");
+    record_2x3d(&rec, "20");
     let view = Served::start(&[
         "view",
         rec.to_str().expect("path"),
@@ -502,9 +503,7 @@ fn view_plays_a_recording_back_with_play_seek_and_pause() {
         .arg("12.0")
         .output()
         .expect("python3 runs");
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    let v: Value = serde_json::from_str(stdout.lines().last().unwrap_or_default())
-        .unwrap_or_else(|e| panic!("{e}: {stdout}\n{}", String::from_utf8_lossy(&o.stderr)));
+    let v = last_json(&o);
     drop(view);
     let caps = v["capabilities"].as_array().expect("capabilities");
     assert!(caps.iter().any(|c| c == "playbackControl"), "{v}");
@@ -599,9 +598,7 @@ fn foxglove_control_confirms_releases_pauses_and_aborts_on_hardware_read_only_wi
         .arg("2")
         .output()
         .expect("python3 runs");
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    let v: Value = serde_json::from_str(stdout.lines().last().unwrap_or_default())
-        .unwrap_or_else(|e| panic!("{e}: {stdout}\n{}", String::from_utf8_lossy(&o.stderr)));
+    let v = last_json(&o);
     let (code, out, err) = run.finish(60);
     let _ = emu.kill();
     let _ = emu.wait();
