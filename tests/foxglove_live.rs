@@ -671,3 +671,72 @@ fn the_rig_emulator_serves_its_true_state_in_3d() {
     assert_eq!(v["invalid"], serde_json::json!([]));
     assert!(out.contains("scene frames"), "{out}");
 }
+
+/// `emns repl --foxglove`: the console's run is served like a script's (commands from a pipe).
+#[test]
+fn the_console_serves_its_run_too() {
+    if !have_client() {
+        return;
+    }
+    let _g = common::serial();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_emns"))
+        .args([
+            "repl",
+            "--setup",
+            "octomag-1x3d",
+            "--foxglove",
+            "127.0.0.1:0",
+        ])
+        .current_dir(common::root())
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("emns repl starts");
+    let stderr = child.stderr.take().expect("stderr");
+    let (tx, rx) = mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+            let _ = tx.send(line);
+        }
+    });
+    let url = loop {
+        let line = rx
+            .recv_timeout(Duration::from_secs(30))
+            .expect("a `foxglove: serving` line");
+        if let Some(rest) = line.strip_prefix("foxglove: serving ") {
+            break rest.split_whitespace().next().expect("url").to_string();
+        }
+    };
+    let mut stdin = child.stdin.take().expect("stdin");
+    let feed = std::thread::spawn(move || {
+        use std::io::Write;
+        let _ = stdin.write_all(b"let a = rig().agent(\"a\");\na.release();\nwait(4.0);\n");
+        let _ = stdin.flush();
+        std::thread::sleep(Duration::from_secs(6));
+        drop(stdin);
+    });
+    let v = client(&url, 2.5, &[]);
+    let _ = feed.join();
+    let deadline = Instant::now() + Duration::from_secs(60);
+    let code = loop {
+        if let Some(s) = child.try_wait().expect("wait") {
+            break s.code().unwrap_or(-1);
+        }
+        assert!(Instant::now() < deadline, "emns repl did not end");
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let mut out = String::new();
+    if let Some(mut o) = child.stdout.take() {
+        let _ = o.read_to_string(&mut out);
+    }
+    assert_eq!(code, 0, "{out}");
+    assert!(out.contains("coils at zero: yes"), "{out}");
+    assert!(out.contains("foxglove: ws://"), "{out}");
+    assert_eq!(v["server_info"]["name"], "emns repl", "{v}");
+    assert!(
+        v["counts"]["/agent/a/state"].as_u64().unwrap_or(0) > 200,
+        "{v}"
+    );
+    assert_eq!(v["invalid"], serde_json::json!([]));
+}

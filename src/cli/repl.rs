@@ -241,6 +241,17 @@ fn start_front(
 }
 
 pub fn run(a: ReplArgs) -> Result<(), CliError> {
+    // --foxglove: the server starts before the console's run opens and stops after it
+    let live = a.run.split.start_foxglove("repl", None)?;
+    let r = run_with(a, live.clone());
+    super::record_args::stop_foxglove(live);
+    r
+}
+
+fn run_with(
+    a: ReplArgs,
+    live: Option<Arc<crate::record::live::LiveServer>>,
+) -> Result<(), CliError> {
     if a.run.tui {
         super::tui_run::check_args(true, a.run.speed)?;
     }
@@ -257,6 +268,11 @@ pub fn run(a: ReplArgs) -> Result<(), CliError> {
     let board = a.run.tui.then(|| Arc::new(Telemetry::new()));
     if let Some(b) = &board {
         opts.telemetry = Some(b.clone());
+        opts.pace_speed = Some(a.run.speed);
+    }
+    // a simulated console run served to Foxglove is paced at --speed × real time
+    opts.foxglove = live;
+    if opts.foxglove.is_some() && opts.pace_speed.is_none() {
         opts.pace_speed = Some(a.run.speed);
     }
     let setup_line = a

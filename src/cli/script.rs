@@ -43,7 +43,7 @@ pub struct RunArgs {
     #[arg(long, value_name = "OUT.mcap")]
     pub(super) record: Option<PathBuf>,
     #[command(flatten)]
-    split: super::record_args::SplitArgs,
+    pub(super) split: super::record_args::SplitArgs,
     /// Do not echo the run log.
     #[arg(long)]
     pub(super) quiet: bool,
