@@ -55,6 +55,29 @@ fn enter(t: &Tmux, line: &str) {
     t.run(&["send-keys", "-t", "emns", "Enter"]);
 }
 
+/// The number of prompts on the screen, if its last line is a bare prompt (the console is
+/// waiting for input, nothing typed yet).
+fn waiting_prompts(screen: &str) -> Option<usize> {
+    let is_prompt = |l: &str| l.starts_with("emns ") && l.contains(" s>");
+    let last = screen.lines().rev().find(|l| !l.trim().is_empty())?;
+    let bare = is_prompt(last) && last.trim_end().ends_with(" s>");
+    bare.then(|| screen.lines().filter(|l| is_prompt(l)).count())
+}
+
+/// Type `line`, press Enter and wait until the console prompts again (a user waits for the
+/// prompt; a line typed while the editor is starting can be lost under load).
+fn enter_and_wait(t: &Tmux, line: &str) {
+    let before = t
+        .screen()
+        .lines()
+        .filter(|l| l.starts_with("emns ") && l.contains(" s>"))
+        .count();
+    enter(t, line);
+    t.wait_for(20.0, &format!("the prompt after `{line}`"), |s| {
+        waiting_prompts(s).is_some_and(|n| n > before)
+    });
+}
+
 fn prompt_at(screen: &str, t_s: &str) -> bool {
     screen
         .lines()
@@ -186,8 +209,8 @@ fn on_a_real_time_rig_the_agents_balance_between_commands_and_sigterm_ends_at_ze
     t.wait_for(20.0, "the prompt", |s| {
         s.contains("real time") && s.contains(" s>")
     });
-    enter(&t, "let a = rig().agent(\"a\")");
-    enter(&t, "a.release()");
+    enter_and_wait(&t, "let a = rig().agent(\"a\")");
+    enter_and_wait(&t, "a.release()");
     // no wait: the runtime ticks on its own while the prompt waits
     std::thread::sleep(std::time::Duration::from_millis(1500));
     enter(
