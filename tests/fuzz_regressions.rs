@@ -279,7 +279,7 @@ fn write_protocol_seeds() {
     let n = p::encode_command(
         &mut buf,
         &h(1),
-        true,
+        p::flag::ENABLE,
         50,
         &[0.1, -0.2, 0.3, 0.0, 1.5, -1.5, 2.0, 0.05],
     );

@@ -376,6 +376,34 @@ fn rospy_vicon_and_ecb_nodes_interoperate_with_emns() {
     let s = script("interop", src);
     let rec = tmp("interop.mcap");
     let rig = format!("ros1:master={uri}");
+    // this rospy ECB node has the topics but none of the board's services: refused, with
+    // the service's name and the fix, before anything is energised
+    let mut refused = emns(
+        &[
+            "script",
+            s.to_str().expect("utf8"),
+            "--rig",
+            &rig,
+            "--operator",
+            "auto",
+        ],
+        &uri,
+        "interop.refused",
+    );
+    assert_eq!(
+        refused.wait_for(Duration::from_secs(30)),
+        2,
+        "{}",
+        refused.log()
+    );
+    let why = refused.log();
+    assert!(
+        why.contains("the ECB service /ECB/enable_currents is not offered")
+            && why.contains("rosservice list")
+            && why.contains("--force"),
+        "{why}"
+    );
+    // --force: a board without them (said in the link report)
     let mut run = emns(
         &[
             "script",
@@ -384,6 +412,7 @@ fn rospy_vicon_and_ecb_nodes_interoperate_with_emns() {
             &rig,
             "--operator",
             "auto",
+            "--force",
             "--record",
             rec.to_str().expect("utf8"),
         ],
@@ -406,6 +435,12 @@ fn rospy_vicon_and_ecb_nodes_interoperate_with_emns() {
     let code = run.wait_for(Duration::from_secs(30));
     assert_eq!(code, 0, "{}", run.log());
     assert!(run.log().contains("coils at zero: yes"), "{}", run.log());
+    assert!(
+        run.log()
+            .contains("not offered (--force): /ECB/enable_currents"),
+        "{}",
+        run.log()
+    );
     assert_eq!(ecb.wait_for(Duration::from_secs(20)), 0, "{}", ecb.log());
     let rep = json(&report);
     // declared types and sums
@@ -485,20 +520,9 @@ fn the_two_agent_circles_experiment_passes_through_a_ros_master_on_the_emulator(
     if !have_ros() {
         return;
     }
-    // the shipped 2×3D setup with the drivers' measured currents on a topic (the emulator
-    // publishes them; without one emns takes the commands as measured)
-    let setup = tmp("octomag-2x3d-ros.toml");
-    let shipped = std::fs::read_to_string(root().join("calibrations/setups/octomag-2x3d.toml"))
-        .expect("setup");
-    std::fs::write(
-        &setup,
-        shipped.replace(
-            "system = \"octomag\"\n",
-            "system = \"octomag\"\n\n[ros]\nmeasured_topic = \"/ECB/currents\"\n\n",
-        ),
-    )
-    .expect("setup");
-    let setup = setup.to_str().expect("utf8").to_string();
+    // the shipped 2×3D setup as it is: the measured currents come from the board's
+    // GetActCurrents service (no extra option, no measured topic)
+    let setup = "octomag-2x3d".to_string();
     let src = std::fs::read_to_string(root().join("experiments/octomag_2x3d_circles.rhai"))
         .expect("experiment");
     // a run the machine stalled (its own timing report says so: common::stalled) measures
@@ -549,6 +573,19 @@ fn the_two_agent_circles_experiment_passes_through_a_ros_master_on_the_emulator(
         assert_eq!(code, 0, "{out}");
         assert!(out.contains("expectations: 4 passed, 0 failed"), "{out}");
         assert!(out.contains("coils at zero: yes"), "{out}");
+        // the board's services: the heartbeat timeout set and confirmed, currents enabled
+        // for the run and disabled after it, the actual currents read from the board
+        assert!(
+            out.contains("ECB services: heartbeat timeout 50 ms, currents enabled for the run"),
+            "{out}"
+        );
+        assert!(!out.contains("the commands stand in"), "{out}");
+        let emu_log = _emu.log();
+        assert!(!emu_log.contains("command timeout"), "{emu_log}");
+        assert!(
+            emu_log.contains("the board's currents disabled"),
+            "{emu_log}"
+        );
         let end = Log::read(&rec)
             .expect("rec")
             .meta("emns.end")
@@ -628,6 +665,24 @@ fn when_the_vicon_publisher_stops_emns_ramps_down_and_publishes_zero() {
         "{}",
         rep["ecb"].as_array().map_or(0, |v| v.len())
     );
+}
+
+#[test]
+fn a_fault_the_board_reports_through_get_ecb_status_ramps_down_to_zero() {
+    let _g = serial();
+    if !have_ros() {
+        return;
+    }
+    // the emulated board latches a driver fault 2 s after emns's first command; emns reads
+    // it from GetECBStatus (off the tick) and ramps down
+    let (code, out, rep) = faulted("ecbstatus", "driver_fault=2", &one(8.0), |_| {});
+    assert_eq!(code, 1, "{out}");
+    assert!(
+        out.contains("the ECB reports status 0x1 (/ECB/get_ecb_status)"),
+        "{out}"
+    );
+    assert!(out.contains("coils at zero: yes"), "{out}");
+    assert!(last_block_is_zero(&rep));
 }
 
 #[test]

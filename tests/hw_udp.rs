@@ -495,8 +495,14 @@ fn the_two_agent_circles_experiment_passes_on_the_emulator_as_on_the_simulated_r
     )
     .expect("experiment");
     let r = emns_script("circles", &src, dp, mp, VM_STALE, 90);
+    std::thread::sleep(Duration::from_millis(100));
+    let emu_log = emu.log();
     drop(emu);
     assert_eq!(r.code, 0, "{}", r.out);
+    // the driver heard from emns every period, from the first command to the session's end
+    assert!(!emu_log.contains("command timeout"), "{emu_log}");
+    assert!(emu_log.contains("emns ended its session"), "{emu_log}");
+    assert!(r.out.contains("driver faults seen: none"), "{}", r.out);
     assert!(
         r.out.contains("expectations: 4 passed, 0 failed"),
         "{}",
@@ -509,6 +515,28 @@ fn the_two_agent_circles_experiment_passes_on_the_emulator_as_on_the_simulated_r
         end.contains_key("jitter_p99_s") && end.contains_key("latency_p50_s"),
         "{end:?}"
     );
+}
+
+#[test]
+fn a_second_run_on_the_same_driver_is_a_new_session_and_no_timeout_trips_between() {
+    let _g = serial();
+    let (emu, dp, mp) = emulator("sessions", "octomag-1x3d", "");
+    let first = emns_script("sessions1", &one(1.0), dp, mp, VM_STALE, 60);
+    // the operator puts the pendulum back (the emulator's hand takes it at the end)
+    std::thread::sleep(Duration::from_secs(2));
+    let second = emns_script("sessions2", &one(1.0), dp, mp, VM_STALE, 60);
+    std::thread::sleep(Duration::from_millis(100));
+    let log = emu.log();
+    drop(emu);
+    for r in [&first, &second] {
+        assert_eq!(r.code, 0, "{}", r.out);
+        assert!(r.out.contains("driver faults seen: none"), "{}", r.out);
+        finalized(r);
+    }
+    // each run's numbers start at 1: the second is applied as a new session after the end
+    assert_eq!(log.matches("emns ended its session").count(), 2, "{log}");
+    assert!(log.contains("a new session"), "{log}");
+    assert!(!log.contains("command timeout"), "{log}");
 }
 
 #[test]
@@ -534,6 +562,9 @@ fn the_python_bridge_written_from_the_protocol_document_drives_emns() {
         .arg(&port_file)
         .args(["--mocap-to", &format!("127.0.0.1:{mp}")])
         .args(["--coils", "8", "--bodies", "1,2", "--tilt-deg", "1.0"])
+        // a driver stricter than emns's default: its 20-ms timeout must never trip on a
+        // healthy run (the heartbeat runs from the first packet to the last)
+        .args(["--timeout-ms", "20"])
         .args(["--duration", "8", "--report"])
         .arg(&report)
         .stderr(Stdio::piped())
@@ -581,6 +612,11 @@ fn the_python_bridge_written_from_the_protocol_document_drives_emns() {
     assert_eq!(rep["releases"], serde_json::json!([0]), "{rep}");
     assert_eq!(rep["last_enable"], false, "{rep}");
     assert_eq!(rep["timeout_ms_seen"], 50, "{rep}");
+    assert_eq!(rep["timeouts"], serde_json::json!([]), "{rep}");
+    assert_eq!(rep["sessions"], 1, "{rep}");
+    assert_eq!(rep["ended"], true, "the session ends with END: {rep}");
+    let gap = rep["max_gap_ms"].as_f64().unwrap_or(f64::INFINITY);
+    assert!(gap < 15.0, "a command every period from the first: {rep}");
     assert!(
         rep["last_currents"]
             .as_array()

@@ -41,6 +41,7 @@ VERSION = 1
 HEADER = struct.Struct("<4sBBHQQQ")  # magic, version, kind, length, seq, stamp_ns, sent_ns
 KIND_COMMAND, KIND_STATUS, KIND_FRAME, KIND_RELEASE = 1, 2, 3, 4
 FAULT_CLAMPED, FAULT_TIMEOUT = 1 << 2, 1 << 3
+FLAG_ENABLE, FLAG_END = 1 << 0, 1 << 1
 
 
 def packet(kind: int, seq: int, stamp_ns: int, payload: bytes) -> bytes:
@@ -103,13 +104,15 @@ def main():
     faults = 0
     heartbeat = 0
     peer = None
+    ended = False
     last_cmd = None
     last_status = 0.0
     frame_no = 0
     next_frame = time.monotonic()
     rep = {"commands": 0, "dropped_old": 0, "rejected": 0, "releases": [], "timeouts": [],
            "max_abs_current_a": 0.0, "seq_increasing": True, "last_enable": None,
-           "last_currents": None, "frames_sent": 0, "timeout_ms_seen": None}
+           "last_currents": None, "frames_sent": 0, "timeout_ms_seen": None,
+           "sessions": 0, "ended": False, "max_gap_ms": 0.0, "first_enable_seq": None}
     end = time.monotonic() + a.duration
     while time.monotonic() < end:
         now = time.monotonic()
@@ -133,15 +136,30 @@ def main():
             if n != a.coils or len(pl) != 4 + 4 * n:
                 rep["rejected"] += 1
                 continue
+            end_flag = bool(flags & FLAG_END)
+            # §2.4.1: a new session (the first command, one after END, another source)
+            # starts its numbers over
+            if peer is None or src != peer or (ended and not end_flag):
+                applied_seq = 0
+                ended = False
+                rep["sessions"] += 1
             if seq <= applied_seq:  # §2.4.1: newer only
                 rep["dropped_old"] += 1
                 continue
             applied_seq = seq
             peer = src
-            last_cmd = now
+            if last_cmd is not None and not ended:
+                rep["max_gap_ms"] = max(rep["max_gap_ms"], (now - last_cmd) * 1e3)
+            # §2.4.4: END disarms the timeout
+            last_cmd = None if end_flag else now
+            if end_flag:
+                ended = True
+                rep["ended"] = True
             rep["timeout_ms_seen"] = timeout_ms
             currents = struct.unpack_from("<%df" % n, pl, 4)
-            enabled = bool(flags & 1)
+            enabled = bool(flags & FLAG_ENABLE)
+            if enabled and rep["first_enable_seq"] is None:
+                rep["first_enable_seq"] = seq
             faults &= ~(FAULT_CLAMPED | FAULT_TIMEOUT)
             for k, i in enumerate(currents):
                 if not math.isfinite(i):
@@ -163,7 +181,7 @@ def main():
                                     "max_abs_before_a": max(abs(i) for i in outputs)})
             outputs = [0.0] * a.coils
         # §2.4.5: a status after each command and at least every 10 ms
-        if peer is not None and now - last_status >= 0.01:
+        if peer is not None and not ended and now - last_status >= 0.01:
             heartbeat = (heartbeat + 1) & 0xFFFFFFFF
             pl = struct.pack("<QIIBBH", applied_seq, heartbeat, faults, a.coils,
                              1 if enabled else 0, 0)

@@ -364,7 +364,7 @@ fn udp_decode_one(data: &[u8]) {
             Packet::Command(c) => p::encode_command(
                 &mut buf,
                 &c.header,
-                c.enable,
+                c.flags(),
                 c.timeout_ms,
                 &c.currents_a[..c.n_coils]
                     .iter()

@@ -112,9 +112,9 @@ impl RtArgs {
 }
 
 /// The backend factory for `--rig` (and the setup's `rig`).
-pub fn backend_factory(cli: Option<String>) -> crate::script::runner::BackendFactory {
+pub fn backend_factory(cli: Option<String>, force: bool) -> crate::script::runner::BackendFactory {
     crate::script::runner::BackendFactory(std::sync::Arc::new(move |setup| {
-        crate::hw::RigSpec::choose(cli.as_deref(), setup)?.connect(setup)
+        crate::hw::RigSpec::choose(cli.as_deref(), setup)?.connect(setup, force)
     }))
 }
 
@@ -233,7 +233,7 @@ pub fn run_options(
         scene_hz: a.split.scene_hz()?,
         foxglove: None,
         script_path: file.map(std::path::Path::to_path_buf),
-        backend: Some(backend_factory(a.rig.clone())),
+        backend: Some(backend_factory(a.rig.clone(), a.force)),
         auto_release: a.operator == "auto",
         rt: Some(a.rt.config()),
         max_duration_s: Some(a.max_duration),

@@ -57,6 +57,45 @@ struct RosEntry {
     ecb_topic: Option<String>,
     measured_topic: Option<String>,
     frame_id: Option<String>,
+    ecb_services: Option<String>,
+    max_current_a: Option<f64>,
+    #[serde(default)]
+    services: std::collections::BTreeMap<String, String>,
+}
+
+/// The ECB node's services emns calls (`ecb_msgs/srv`), by role: (key in `[ros.services]`,
+/// the service's name under the `ecb_services` namespace by default).
+pub const ECB_SERVICES: [(&str, &str); 9] = [
+    ("enable_currents", "enable_currents"),
+    ("set_heartbeat_timeout", "set_heartbeat_timeout"),
+    ("get_heartbeat_timeout", "get_heartbeat_timeout"),
+    ("set_max_current", "set_max_current"),
+    ("get_max_current", "get_max_current"),
+    ("get_act_currents", "get_act_currents"),
+    ("get_coil_temp", "get_coil_temp"),
+    ("get_drive_temp", "get_drive_temp"),
+    ("get_ecb_status", "get_ecb_status"),
+];
+
+/// The ECB node's service names (resolved), in the order of [`ECB_SERVICES`]; empty when the
+/// setup turns the services off (`ecb_services = ""`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct EcbServiceNames(pub Vec<String>);
+
+impl EcbServiceNames {
+    /// The name of the service with `key` (one of [`ECB_SERVICES`]).
+    pub fn name(&self, key: &str) -> &str {
+        ECB_SERVICES
+            .iter()
+            .position(|(k, _)| *k == key)
+            .and_then(|i| self.0.get(i))
+            .map_or("", String::as_str)
+    }
+
+    /// Whether the setup uses the services at all.
+    pub fn enabled(&self) -> bool {
+        !self.0.is_empty()
+    }
 }
 
 /// The setup's `[ros]` table: what the ROS 1 backend publishes and reads (plain data; the
@@ -74,6 +113,11 @@ pub struct RosTopics {
     pub measured_topic: String,
     /// `header.frame_id` of what emns publishes (default `mns`).
     pub frame_id: String,
+    /// The ECB node's safety services (default under `/ECB`: `/ECB/enable_currents`, …;
+    /// `ecb_services = ""` turns them off, `[ros.services]` renames one).
+    pub services: EcbServiceNames,
+    /// `SetMaxCurrent` at start to this (A), read back (default: not set, only read).
+    pub max_current_a: Option<f64>,
 }
 
 /// `rig = "udp:driver=…,mocap=…"` or a `[rig]` table (`kind = "udp"`, then the same keys).
@@ -363,7 +407,20 @@ impl Setup {
                 .unwrap_or_else(|| "/ECB/desired_currents_block".into()),
             measured_topic: r.measured_topic.clone().unwrap_or_default(),
             frame_id: r.frame_id.clone().unwrap_or_else(|| "mns".into()),
+            services: ecb_service_names(path, r)?,
+            max_current_a: r.max_current_a,
         };
+        if let Some(m) = ros.max_current_a {
+            if !(m.is_finite() && m > 0.0) {
+                return Err(CalibrationError::invalid(
+                    path,
+                    None,
+                    "ros.max_current_a",
+                    &format!("{m} is not a positive current"),
+                    "give the board's limit in A (e.g. 16.0), or leave it out to keep the board's",
+                ));
+            }
+        }
         if ros.currents_topic.is_empty() && ros.ecb_topic.is_empty() {
             return Err(CalibrationError::invalid(
                 path,
@@ -400,4 +457,37 @@ pub fn find_setup(name_or_path: &str) -> Result<Setup, CalibrationError> {
 /// Names of the shipped setups.
 pub fn shipped_setup_names() -> Vec<String> {
     super::paths::names(super::paths::Kind::Calibrations, "setups", "toml")
+}
+
+/// The ECB service names of a `[ros]` table: `ecb_services` (namespace, default `/ECB`; empty:
+/// none) joined with each role's name, `[ros.services]` overriding one by its key.
+fn ecb_service_names(path: &Path, r: &RosEntry) -> Result<EcbServiceNames, CalibrationError> {
+    for k in r.services.keys() {
+        if !ECB_SERVICES.iter().any(|(key, _)| key == k) {
+            let known: Vec<&str> = ECB_SERVICES.iter().map(|(k, _)| *k).collect();
+            return Err(CalibrationError::invalid(
+                path,
+                None,
+                &format!("ros.services.{k}"),
+                "is not a service emns calls",
+                &format!("use one of: {}", known.join(", ")),
+            ));
+        }
+    }
+    let ns = r.ecb_services.clone().unwrap_or_else(|| "/ECB".into());
+    if ns.is_empty() {
+        return Ok(EcbServiceNames(Vec::new()));
+    }
+    let ns = ns.trim_end_matches('/');
+    Ok(EcbServiceNames(
+        ECB_SERVICES
+            .iter()
+            .map(|(k, n)| {
+                r.services
+                    .get(*k)
+                    .cloned()
+                    .unwrap_or_else(|| format!("{ns}/{n}"))
+            })
+            .collect(),
+    ))
 }

@@ -12,6 +12,9 @@
 //! [`super::faults`]. Events go to the log callback as one line each, prefixed `emulator:`;
 //! the command-timeout line carries the measured gap between the last valid command and
 //! the zeroing, and the time the coil currents took to fall below 1 % afterwards.
+//! Sessions as `docs/protocol.md` §2.1 defines them: an END command disarms the timeout,
+//! stops the statuses and puts the pendulums back into the hand; the next command (or one
+//! from another source) begins a new session whose sequence numbers start over.
 
 use super::faults::{mangle, FaultSpec, Impairment};
 use super::mocap::quat_for_axis;
@@ -156,6 +159,23 @@ pub trait EmulatorIo {
     fn command_lost(&mut self) -> bool {
         false
     }
+    /// Whether the board lets currents flow (the ECB's `EnableCurrents`; always on UDP).
+    fn outputs_enabled(&self) -> bool {
+        true
+    }
+    /// The board's heartbeat timeout as a service set it (ms).
+    fn heartbeat_timeout_ms(&self) -> Option<u16> {
+        None
+    }
+    /// The board's current limit as a service set it (A).
+    fn max_current_a(&self) -> Option<f64> {
+        None
+    }
+    /// The command just received comes from another source than the session's (UDP: a
+    /// new address and port — another emns): true once per change.
+    fn new_source(&mut self) -> bool {
+        false
+    }
     /// Send a driver status to whoever commands.
     fn status(&mut self, st: &Status, now_ns: u64);
     /// Publish a motion-capture frame.
@@ -173,6 +193,7 @@ pub struct UdpIo {
     sock: UdpSocket,
     link: Link,
     peer: Option<SocketAddr>,
+    source_changed: bool,
     mocap_to: SocketAddr,
     driver_bind: SocketAddr,
     last_frame: Option<([u8; MAX_PACKET], usize)>,
@@ -197,6 +218,7 @@ impl UdpIo {
                 held: None,
             },
             peer: None,
+            source_changed: false,
             mocap_to: cfg.mocap_to,
             driver_bind: cfg.driver_bind,
             last_frame: None,
@@ -211,6 +233,7 @@ impl EmulatorIo for UdpIo {
         let (len, from) = self.sock.recv_from(&mut self.buf).ok()?;
         Some(match protocol::decode(&self.buf[..len]) {
             Ok(Packet::Command(c)) => {
+                self.source_changed = self.peer.is_some_and(|p| p != from);
                 self.peer = Some(from);
                 Incoming::Command(c)
             }
@@ -220,6 +243,9 @@ impl EmulatorIo for UdpIo {
     }
     fn command_lost(&mut self) -> bool {
         self.link.imp.command_lost()
+    }
+    fn new_source(&mut self) -> bool {
+        std::mem::take(&mut self.source_changed)
     }
     fn status(&mut self, st: &Status, now_ns: u64) {
         if let Some(to) = self.peer {
@@ -306,6 +332,8 @@ pub fn run_with(
     let mut peer = false;
     let mut applied_seq = 0u64;
     let mut last_cmd_ns: Option<u64> = None;
+    let mut ended = false;
+    let mut board_enabled = io.outputs_enabled();
     let mut cmd_timeout_ms = cfg.driver_timeout_ms;
     let mut faults = 0u32;
     let mut latched = 0u32;
@@ -344,6 +372,14 @@ pub fn run_with(
                     if io.command_lost() {
                         continue;
                     }
+                    // a new session (after END, or from another source): its numbers start over
+                    if (ended && !c.end) || io.new_source() {
+                        if applied_seq > 0 {
+                            log("emulator: a new session: its sequence numbers start over");
+                        }
+                        applied_seq = 0;
+                        ended = false;
+                    }
                     if c.header.seq <= applied_seq || c.n_coils != n {
                         sum.commands_rejected += 1;
                         continue;
@@ -354,25 +390,35 @@ pub fn run_with(
                     }
                     peer = true;
                     applied_seq = c.header.seq;
-                    last_cmd_ns = Some(now);
-                    cmd_timeout_ms = cfg.driver_timeout_ms.min(c.timeout_ms.max(1));
+                    // the session's last command: outputs off, no timeout armed, emns gone
+                    last_cmd_ns = (!c.end).then_some(now);
+                    if c.end && !ended {
+                        ended = true;
+                        // as the lab's operator does: the pendulums back into the hand
+                        for k in 0..na {
+                            rig.hold(k);
+                        }
+                        log("emulator: emns ended its session (outputs off); the hand holds every pendulum again");
+                    }
+                    cmd_timeout_ms = cfg
+                        .driver_timeout_ms
+                        .min(c.timeout_ms.max(1))
+                        .min(io.heartbeat_timeout_ms().unwrap_or(u16::MAX).max(1));
                     if faults & fault::TIMEOUT != 0 {
                         faults &= !fault::TIMEOUT;
                         log("emulator: commands again after a timeout");
                     }
                     faults &= !fault::CLAMPED;
-                    let off = !c.enable || latched != 0;
+                    let off = !c.enable || latched != 0 || !io.outputs_enabled();
+                    let board_limit = io.max_current_a().unwrap_or(f64::INFINITY);
                     for k in 0..n {
                         let v = f64::from(c.currents_a[k]);
                         let v = if v.is_finite() { v } else { 0.0 };
-                        if v.abs() > limits[k] {
+                        let lim = limits[k].min(board_limit);
+                        if v.abs() > lim {
                             faults |= fault::CLAMPED;
                         }
-                        target[k] = if off {
-                            0.0
-                        } else {
-                            v.clamp(-limits[k], limits[k])
-                        };
+                        target[k] = if off { 0.0 } else { v.clamp(-lim, lim) };
                     }
                     sum.commands += 1;
                     heartbeat = heartbeat.wrapping_add(1);
@@ -402,8 +448,28 @@ pub fn run_with(
                 Incoming::Rejected => sum.commands_rejected += 1,
             }
         }
-        // the driver's command timeout
-        if let Some(last) = last_cmd_ns {
+        // the board's enable (ROS: EnableCurrents): off ends a session, on begins one
+        let enabled = io.outputs_enabled();
+        if enabled != board_enabled {
+            board_enabled = enabled;
+            if enabled {
+                applied_seq = 0;
+                ended = false;
+                log("emulator: the board's currents enabled (a session begins)");
+            } else {
+                target.fill(0.0);
+                last_cmd_ns = None;
+                if !ended {
+                    ended = true;
+                    for k in 0..na {
+                        rig.hold(k);
+                    }
+                }
+                log("emulator: the board's currents disabled (outputs off; the hand holds every pendulum again)");
+            }
+        }
+        // the driver's command timeout (while the board's outputs are on)
+        if let (Some(last), true) = (last_cmd_ns, enabled) {
             let gap_ns = now - last;
             if gap_ns > u64::from(cmd_timeout_ms) * 1_000_000 && faults & fault::TIMEOUT == 0 {
                 faults |= fault::TIMEOUT;
@@ -526,7 +592,7 @@ pub fn run_with(
             }
         }
         // heartbeat
-        if peer && now - last_status_ns > 10_000_000 {
+        if peer && !ended && now - last_status_ns > 10_000_000 {
             heartbeat = heartbeat.wrapping_add(1);
             let on = target.iter().any(|&v| v != 0.0);
             let st = status(

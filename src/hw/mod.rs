@@ -6,6 +6,7 @@
 
 pub mod emulator;
 pub mod faults;
+pub mod keepalive;
 pub mod mocap;
 pub mod protocol;
 #[cfg(feature = "ros")]
@@ -100,7 +101,10 @@ impl RigSpec {
 
     /// Connect a hardware rig: the backend and the safety settings for it (the staleness
     /// budget of the link). `None` for the simulated rig.
-    pub fn connect(&self, setup: &Setup) -> Result<Option<Connected>, String> {
+    /// `force`: a ROS rig starts without the ECB services its board lacks (warned).
+    pub fn connect(&self, setup: &Setup, force: bool) -> Result<Option<Connected>, String> {
+        #[cfg(not(feature = "ros"))]
+        let _ = force;
         match self {
             RigSpec::Sim => Ok(None),
             RigSpec::Udp(cfg) => {
@@ -119,7 +123,13 @@ impl RigSpec {
                     stale_budget_periods: cfg.stale_s / period,
                     ..SafetyConfig::default()
                 };
-                let b = ros::RosBackend::connect(cfg.clone(), setup)?;
+                let b = ros::RosBackend::connect(
+                    ros::RosConfig {
+                        force,
+                        ..cfg.clone()
+                    },
+                    setup,
+                )?;
                 Ok(Some((Box::new(b), safety)))
             }
         }

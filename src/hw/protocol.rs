@@ -41,6 +41,16 @@ pub enum Kind {
     Release = 4,
 }
 
+/// Command flag bits (byte 33 of a command).
+pub mod flag {
+    /// Outputs enabled: clear → the driver sets zero whatever the currents say. emns sets it
+    /// exactly when some set-point of the command is nonzero.
+    pub const ENABLE: u8 = 1 << 0;
+    /// The session's last commands (always with ENABLE clear and zero currents): no further
+    /// command follows, the driver disarms its command timeout and forgets emns.
+    pub const END: u8 = 1 << 1;
+}
+
 /// Driver status fault bits.
 pub mod fault {
     /// Amplifier or hardware fault: the driver has zeroed its outputs.
@@ -129,6 +139,8 @@ pub struct Command {
     pub header: Header,
     /// Outputs enabled (false: the driver sets zero whatever the currents say).
     pub enable: bool,
+    /// The session ends with this command ([`flag::END`]).
+    pub end: bool,
     /// The driver's command timeout emns expects (ms): the driver zeroes its outputs when no
     /// valid command arrived for min(this, its own setting).
     pub timeout_ms: u16,
@@ -136,6 +148,13 @@ pub struct Command {
     pub n_coils: usize,
     /// Currents (A).
     pub currents_a: [f32; MAX_COILS],
+}
+
+impl Command {
+    /// The flag byte as sent ([`flag`]).
+    pub fn flags(&self) -> u8 {
+        (if self.enable { flag::ENABLE } else { 0 }) | (if self.end { flag::END } else { 0 })
+    }
 }
 
 /// A driver status.
@@ -284,14 +303,14 @@ fn finish(w: Writer<'_>) -> usize {
 pub fn encode_command(
     buf: &mut [u8],
     h: &Header,
-    enable: bool,
+    flags: u8,
     timeout_ms: u16,
     currents_a: &[f64],
 ) -> usize {
     let n = currents_a.len().min(MAX_COILS);
     let mut w = start(buf, Kind::Command, h);
     w.u8(n as u8);
-    w.u8(u8::from(enable));
+    w.u8(flags & (flag::ENABLE | flag::END));
     w.u16(timeout_ms);
     for &i in &currents_a[..n] {
         w.f32(i as f32);
@@ -436,7 +455,8 @@ pub fn decode(d: &[u8]) -> Result<Packet, DecodeError> {
             }
             Packet::Command(Command {
                 header,
-                enable: flags & 1 != 0,
+                enable: flags & flag::ENABLE != 0,
+                end: flags & flag::END != 0,
                 timeout_ms,
                 n_coils: n,
                 currents_a,
@@ -547,7 +567,7 @@ mod tests {
     #[test]
     fn command_round_trip_and_layout() {
         let mut b = [0u8; MAX_PACKET];
-        let n = encode_command(&mut b, &hdr(7), true, 50, &[1.5, -2.25, 0.0]);
+        let n = encode_command(&mut b, &hdr(7), flag::ENABLE, 50, &[1.5, -2.25, 0.0]);
         assert_eq!(n, HEADER_LEN + 4 + 3 * 4 + CRC_LEN);
         assert_eq!(&b[0..4], b"EMNS");
         assert_eq!(b[4], 1);
@@ -556,7 +576,7 @@ mod tests {
         match decode(&b[..n]).expect("decodes") {
             Packet::Command(c) => {
                 assert_eq!(c.header.seq, 7);
-                assert!(c.enable);
+                assert!(c.enable && !c.end);
                 assert_eq!(c.timeout_ms, 50);
                 assert_eq!(&c.currents_a[..3], &[1.5, -2.25, 0.0]);
             }
@@ -615,7 +635,7 @@ mod tests {
     #[test]
     fn every_corruption_is_rejected_not_misread() {
         let mut b = [0u8; MAX_PACKET];
-        let n = encode_command(&mut b, &hdr(7), true, 50, &[1.0; 8]);
+        let n = encode_command(&mut b, &hdr(7), flag::ENABLE, 50, &[1.0; 8]);
         let good = b[..n].to_vec();
         // every single-bit flip is caught (CRC-32C detects all of them; header checks first)
         for i in 0..n {

@@ -13,18 +13,24 @@
 //! skipped and the link report says so.
 //!
 //! Invariants: the driver is told `driver_timeout_ms` with every command (it zeroes its
-//! outputs when commands stop, so a dead emns cannot leave coils on); dropping the backend
-//! sends disabled zero commands; a driver fault bit or a silent driver is an error of
-//! `read` (the runtime stops, ramping down).
+//! outputs when commands stop, so a dead emns cannot leave coils on); from the first
+//! command to the last the driver hears one every control period — the tick's while the
+//! loop runs, the [`Keepalive`]'s disabled zero commands before and after it — so its
+//! timeout trips only when emns dies or the link breaks; dropping the backend ends the
+//! session with disabled zero commands flagged END; a driver fault bit or a silent driver
+//! is an error of `read` (the runtime stops, ramping down).
 
+use super::keepalive::Keepalive;
 use super::mocap::angles_of_quat;
-use super::protocol::{self, fault, Header, Packet, MAX_PACKET};
+use super::protocol::{self, fault, flag, Header, Packet, MAX_PACKET};
 use crate::config::setup::Setup;
 use crate::runtime::backend::{Backend, BackendError, Clock, Measurement, SimBackend};
 use crate::runtime::realtime::mono_ns;
 use nalgebra::Vector3;
 use std::io::ErrorKind;
 use std::net::{SocketAddr, ToSocketAddrs, UdpSocket};
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
 
 /// Settings of the UDP backend (`--rig udp:driver=HOST:PORT,mocap=[ADDR:]PORT,…`).
 #[derive(Clone, Debug, PartialEq)]
@@ -154,7 +160,10 @@ pub struct UdpBackend {
     frame_capture_ns: u64,
     frame_used_ns: u64,
     latency_s: f64,
-    cmd_seq: u64,
+    /// The commands' sequence number, shared with the heartbeat (which sends only while the
+    /// tick does not: the numbers stay in order on the wire).
+    cmd_seq: Arc<AtomicU64>,
+    keepalive: Keepalive,
     last_cmd: Vec<f64>,
     measured: Vec<f64>,
     temperatures_c: Vec<f32>,
@@ -195,10 +204,32 @@ impl UdpBackend {
                 .map_err(|e| format!("udp rig: {e}"))?;
         }
         let na = setup.agents.len();
+        let period_s = 1.0 / setup.system.control_rate_hz;
+        let (mono0_ns, unix0_ns) = (mono_ns(), protocol::unix_ns());
+        let cmd_seq = Arc::new(AtomicU64::new(0));
+        let keepalive = {
+            let sock = driver.try_clone().map_err(|e| format!("udp rig: {e}"))?;
+            let seq = cmd_seq.clone();
+            let timeout_ms = cfg.driver_timeout_ms;
+            let zero = vec![0.0; n];
+            let mut out = [0u8; MAX_PACKET];
+            Keepalive::start("emns-udp-heartbeat", period_s, move || {
+                let now = unix0_ns + (mono_ns() - mono0_ns);
+                let h = Header {
+                    kind: 0,
+                    seq: seq.fetch_add(1, Ordering::Relaxed) + 1,
+                    stamp_ns: now,
+                    sent_ns: now,
+                };
+                let len = protocol::encode_command(&mut out, &h, 0, timeout_ms, &zero);
+                let _ = sock.send(&out[..len]);
+            })
+            .map_err(|e| format!("udp rig: {e}"))?
+        };
         let mut b = UdpBackend {
-            period_s: 1.0 / setup.system.control_rate_hz,
-            mono0_ns: mono_ns(),
-            unix0_ns: protocol::unix_ns(),
+            period_s,
+            mono0_ns,
+            unix0_ns,
             bodies: setup.agents.iter().map(|a| a.mocap_bodies).collect(),
             pivots: setup.agents.iter().map(|a| a.pivot_m).collect(),
             released: vec![false; na],
@@ -210,7 +241,8 @@ impl UdpBackend {
             frame_capture_ns: 0,
             frame_used_ns: 0,
             latency_s: f64::NAN,
-            cmd_seq: 0,
+            cmd_seq,
+            keepalive,
             last_cmd: vec![0.0; n],
             measured: vec![0.0; n],
             temperatures_c: vec![f32::NAN; n],
@@ -228,9 +260,9 @@ impl UdpBackend {
             cfg,
         };
         let t_end = b.now_s() + b.cfg.connect_timeout_s;
+        // the heartbeat announces emns (disabled zero commands at the control rate)
         loop {
-            b.send(&vec![0.0; n], false);
-            std::thread::sleep(std::time::Duration::from_millis(10));
+            std::thread::sleep(std::time::Duration::from_millis(2));
             b.drain();
             let status = b.counters.statuses > 0;
             let tracked = b.agent_stamp_s.iter().all(|s| s.is_finite());
@@ -305,19 +337,18 @@ impl UdpBackend {
         self.unix0_ns + (mono_ns() - self.mono0_ns)
     }
 
-    fn send(&mut self, currents_a: &[f64], enable: bool) {
-        self.cmd_seq += 1;
+    fn send(&mut self, currents_a: &[f64], flags: u8) {
         let now = self.unix_now_ns();
         let h = Header {
             kind: 0,
-            seq: self.cmd_seq,
+            seq: self.cmd_seq.fetch_add(1, Ordering::Relaxed) + 1,
             stamp_ns: now,
             sent_ns: now,
         };
         let n = protocol::encode_command(
             &mut self.out,
             &h,
-            enable,
+            flags,
             self.cfg.driver_timeout_ms,
             currents_a,
         );
@@ -456,7 +487,8 @@ impl Backend for UdpBackend {
     fn write(&mut self, currents_a: &[f64]) -> Result<(), BackendError> {
         self.last_cmd.copy_from_slice(currents_a);
         let enable = currents_a.iter().any(|&i| i != 0.0);
-        self.send(currents_a, enable);
+        self.keepalive.ticking();
+        self.send(currents_a, if enable { flag::ENABLE } else { 0 });
         self.latency_s = if self.frame_capture_ns != self.frame_used_ns && !self.clocks_unsynced {
             self.frame_used_ns = self.frame_capture_ns;
             (self.unix_now_ns() as f64 - self.frame_capture_ns as f64) * 1e-9
@@ -476,7 +508,7 @@ impl Backend for UdpBackend {
         let now = self.unix_now_ns();
         let h = Header {
             kind: 0,
-            seq: self.cmd_seq,
+            seq: self.cmd_seq.load(Ordering::Relaxed),
             stamp_ns: now,
             sent_ns: now,
         };
@@ -485,6 +517,9 @@ impl Backend for UdpBackend {
     }
     fn sim(&mut self) -> Option<&mut SimBackend> {
         None
+    }
+    fn idle(&mut self) {
+        self.keepalive.idle();
     }
     fn latency_s(&self) -> f64 {
         self.latency_s
@@ -511,10 +546,12 @@ impl Backend for UdpBackend {
 
 impl Drop for UdpBackend {
     fn drop(&mut self) {
-        // every path out ends with the outputs disabled (the runtime already ramped to zero)
+        // every path out ends with the outputs disabled (the runtime already ramped to zero):
+        // the heartbeat stops, then the session's last commands say so
+        self.keepalive.stop();
         let zero = vec![0.0; self.last_cmd.len()];
         for _ in 0..3 {
-            self.send(&zero, false);
+            self.send(&zero, flag::END);
         }
     }
 }

@@ -105,6 +105,15 @@ pub trait Backend: Send {
     fn release(&mut self, k: usize);
     /// Simulation-only controls; `None` on hardware and replay.
     fn sim(&mut self) -> Option<&mut SimBackend>;
+    /// The loop has stopped ticking with the coils at zero: a hardware backend keeps its
+    /// driver link alive (disabled zero commands at the control period) until it is dropped
+    /// or written again, so the driver's timeout means only a dead emns or a broken link.
+    fn idle(&mut self) {}
+    /// The preflight passed and nothing nonzero has been sent: a hardware backend enables
+    /// the board's outputs (the ECB's `EnableCurrents`). An error refuses the start.
+    fn arm(&mut self) -> Result<(), BackendError> {
+        Ok(())
+    }
     /// Latency of the measurement this tick's command was computed from: capture → command
     /// sent (s); NaN when the backend cannot tell or no new measurement arrived.
     fn latency_s(&self) -> f64 {

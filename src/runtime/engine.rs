@@ -432,7 +432,11 @@ impl Runtime {
         self.tick_index += 1;
         match self.safety.state() {
             SafetyState::Normal => TickStatus::Running,
-            SafetyState::Off => TickStatus::Off,
+            SafetyState::Off => {
+                // nobody may tick again: the backend keeps its link alive on its own
+                self.backend.idle();
+                TickStatus::Off
+            }
             _ => TickStatus::Stopping,
         }
     }

@@ -349,7 +349,14 @@ impl Session {
             Some(v) if !self.rt.backend().simulated() && !self.force => Err(format!(
                 "{v} — refusing to energise the coils on this backend (pass --force to run anyway)"
             )),
-            v => Ok(v),
+            v => {
+                // the board's outputs on only now (idempotent: once per run)
+                self.rt
+                    .backend()
+                    .arm()
+                    .map_err(|e| format!("{e} — refusing to energise the coils"))?;
+                Ok(v)
+            }
         }
     }
 

@@ -1,5 +1,8 @@
 //! The node's tick side: pose subscribers and the currents publisher thread around the
-//! [`RosBackend`] the runtime ticks.
+//! [`RosBackend`] the runtime ticks. From the first currents message to the last the
+//! drivers hear one every control period: the tick's while the loop runs, the
+//! [`Keepalive`]'s zero currents while emns connects, computes its preflight, and after the
+//! loop has ramped the coils down.
 
 use super::msg;
 use super::slot::{CurrentsSlot, PoseSlot};
@@ -8,6 +11,7 @@ use super::wire::{
 };
 use super::{init_node, RosConfig};
 use crate::config::setup::Setup;
+use crate::hw::keepalive::Keepalive;
 use crate::runtime::backend::{Backend, BackendError, Clock, Measurement, SimBackend};
 use crate::runtime::realtime::mono_ns;
 use nalgebra::Vector3;
@@ -127,14 +131,27 @@ impl CurrentsOut {
     }
 
     fn send(&self, currents_a: &[f64]) {
-        let mut v = [0.0; 17];
-        let k = currents_a.len().min(16);
-        v[0] = k as f64;
-        v[1..1 + k].copy_from_slice(&currents_a[..k]);
-        self.cmd.write(&v);
+        self.cmd.write(&slot_value(currents_a));
         if let Some(t) = &self.thread {
             t.thread().unpark();
         }
+    }
+
+    /// The heartbeat: zero currents through the same slot and publisher thread, at the
+    /// period while the tick does not write (the keepalive's lock orders the two writers).
+    fn keepalive(&self, period_s: f64, n: usize) -> Result<Keepalive, String> {
+        let (cmd, publisher) = (
+            self.cmd.clone(),
+            self.thread.as_ref().map(|t| t.thread().clone()),
+        );
+        let zero = slot_value(&vec![0.0; n]);
+        Keepalive::start("emns-ros-heartbeat", period_s, move || {
+            cmd.write(&zero);
+            if let Some(t) = &publisher {
+                t.unpark();
+            }
+        })
+        .map_err(|e| format!("ros1 rig: {e}"))
     }
 
     fn finish(&mut self) -> u64 {
@@ -147,6 +164,15 @@ impl CurrentsOut {
             None => 0,
         }
     }
+}
+
+/// `[n, i_0 … i_15]` of a command.
+fn slot_value(currents_a: &[f64]) -> [f64; 17] {
+    let mut v = [0.0; 17];
+    let k = currents_a.len().min(16);
+    v[0] = k as f64;
+    v[1..1 + k].copy_from_slice(&currents_a[..k]);
+    v
 }
 
 /// The ROS 1 backend.
@@ -174,6 +200,9 @@ pub struct RosBackend {
     measured: Vec<f64>,
     measured_slot: Option<Arc<CurrentsSlot>>,
     out: CurrentsOut,
+    keepalive: Keepalive,
+    /// The ECB node's safety services (none when the setup turns them off).
+    ecb: Option<super::ecb::EcbLink>,
     release_pub: Option<rosrust::Publisher<msg::std_msgs::String>>,
     master_alive: Arc<AtomicBool>,
     master_lost_seen: bool,
@@ -225,6 +254,8 @@ impl RosBackend {
             Some(slot)
         };
         let out = CurrentsOut::start(setup)?;
+        let period_s = 1.0 / setup.system.control_rate_hz;
+        let keepalive = out.keepalive(period_s, setup.system.coils.len())?;
         let release_pub = rosrust::publish::<msg::std_msgs::String>("/emns/release", 4).ok();
         let master_alive = Arc::new(AtomicBool::new(true));
         let stop_watch = Arc::new(AtomicBool::new(false));
@@ -237,7 +268,7 @@ impl RosBackend {
         let n = setup.system.coils.len();
         let na = setup.agents.len();
         let mut b = RosBackend {
-            period_s: 1.0 / setup.system.control_rate_hz,
+            period_s,
             mono0_ns,
             unix0_s: unix_s(),
             poses,
@@ -257,6 +288,8 @@ impl RosBackend {
             measured: vec![0.0; n],
             measured_slot,
             out,
+            keepalive,
+            ecb: None,
             release_pub,
             master_alive,
             master_lost_seen: false,
@@ -267,8 +300,8 @@ impl RosBackend {
         };
         let end =
             std::time::Instant::now() + std::time::Duration::from_secs_f64(b.cfg.connect_timeout_s);
+        // the heartbeat publishes zero currents meanwhile
         loop {
-            b.out.send(&vec![0.0; n]);
             std::thread::sleep(std::time::Duration::from_millis(20));
             let missing: Vec<&str> = b
                 .poses
@@ -290,6 +323,16 @@ impl RosBackend {
                 ));
             }
         }
+        if setup.ros.services.enabled() {
+            let poll = b.measured_slot.is_none();
+            match super::ecb::EcbLink::connect(setup, b.cfg.driver_timeout_ms, b.cfg.force, poll) {
+                Ok(l) => b.ecb = Some(l),
+                Err(e) => {
+                    b.finish();
+                    return Err(e);
+                }
+            }
+        }
         Ok(b)
     }
 
@@ -299,6 +342,16 @@ impl RosBackend {
 
     fn finish(&mut self) -> u64 {
         self.stop_watch.store(true, Ordering::Relaxed);
+        // the zero blocks keep coming (the heartbeat) while the board's outputs go off, so
+        // its timeout never trips between the last block and the disable
+        self.keepalive.idle();
+        std::thread::sleep(std::time::Duration::from_secs_f64(2.0 * self.period_s));
+        if let Some(mut l) = self.ecb.take() {
+            if let Err(e) = l.disarm() {
+                eprintln!("warning: ros1 rig: {e}");
+            }
+        }
+        self.keepalive.stop();
         self.out.finish()
     }
 }
@@ -341,12 +394,18 @@ impl Backend for RosBackend {
         }
         out.stamp_s = self.newest_arrival_s;
         out.seq = self.versions.iter().map(|v| v[0] + v[1]).sum();
-        if let Some(slot) = &self.measured_slot {
+        let from_service = self.ecb.as_ref().map(|l| &l.readings.currents);
+        if let Some(slot) = self.measured_slot.as_deref().or(from_service) {
             let (v, version) = slot.read();
             if version > 0 {
                 let k = (v[0] as usize).min(self.measured.len());
                 self.measured[..k].copy_from_slice(&v[1..1 + k]);
             }
+        }
+        if let Some((status, name)) = self.ecb.as_ref().and_then(|l| l.fault()) {
+            return Err(BackendError::Driver(format!(
+                "the ECB reports status {status:#x} ({name})"
+            )));
         }
         if !self.master_alive.load(Ordering::Relaxed) {
             self.master_lost_seen = true;
@@ -356,8 +415,14 @@ impl Backend for RosBackend {
     fn write(&mut self, currents_a: &[f64]) -> Result<(), BackendError> {
         self.last_cmd.copy_from_slice(currents_a);
         self.seq += 1;
+        self.keepalive.ticking();
         self.out.send(currents_a);
-        if self.measured_slot.is_none() {
+        let polled = self
+            .ecb
+            .as_ref()
+            .is_some_and(|l| l.readings.act_answers.load(Ordering::Relaxed) > 0);
+        if self.measured_slot.is_none() && !polled {
+            // nothing measures them: the commands stand in (said in the link report)
             self.measured.copy_from_slice(currents_a);
         }
         self.latency_s = if self.newest_stamp_unix_s != self.used_stamp_unix_s {
@@ -390,6 +455,15 @@ impl Backend for RosBackend {
     fn sim(&mut self) -> Option<&mut SimBackend> {
         None
     }
+    fn idle(&mut self) {
+        self.keepalive.idle();
+    }
+    fn arm(&mut self) -> Result<(), BackendError> {
+        match &mut self.ecb {
+            Some(l) => l.arm().map_err(BackendError::Driver),
+            None => Ok(()),
+        }
+    }
     fn latency_s(&self) -> f64 {
         self.latency_s
     }
@@ -407,6 +481,21 @@ impl Backend for RosBackend {
                 .collect::<Vec<_>>()
                 .join(", ")
         );
+        match &self.ecb {
+            Some(l) => {
+                s.push_str("; ");
+                s.push_str(&l.report());
+            }
+            None => s.push_str("; ECB services off (the setup's ecb_services = \"\")"),
+        }
+        if self.measured_slot.is_none()
+            && !self
+                .ecb
+                .as_ref()
+                .is_some_and(|l| l.readings.act_answers.load(Ordering::Relaxed) > 0)
+        {
+            s.push_str("; no measured currents (no measured_topic, no GetActCurrents): the commands stand in for them");
+        }
         if self.master_lost_seen {
             s.push_str("; the ROS master stopped answering during the run (connections between nodes stayed up)");
         }

@@ -5,7 +5,136 @@ use super::init_node;
 use super::msg;
 use super::wire::{currents_msg, CurrentsIn};
 use crate::config::setup::Setup;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
+
+/// The emulated board behind the ECB services: what the services set and read.
+#[derive(Clone, Debug)]
+pub struct EcbBoard {
+    /// `EnableCurrents`: outputs flow only while true.
+    pub enabled: bool,
+    /// `SetHeartbeatTimeout` (ms; 0: not set, the emulator's own timeout).
+    pub heartbeat_timeout_ms: u32,
+    /// `SetMaxCurrent` (mA).
+    pub max_current_ma: u32,
+    /// Driver outputs (mA), coil order.
+    pub currents_ma: [i32; 8],
+    /// Coil temperatures (°C).
+    pub coil_temps: [u32; 8],
+    /// Drive temperatures (°C).
+    pub drive_temps: [u32; 8],
+    /// Latched faults (the emulator's fault bits; 0: none).
+    pub status: u32,
+}
+
+type Board = Arc<Mutex<EcbBoard>>;
+
+fn board(b: &Board) -> std::sync::MutexGuard<'_, EcbBoard> {
+    b.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Serve the ECB services of `setup` on `b` (the board's semantics; `ret_code` 0).
+fn serve_ecb(setup: &Setup, b: &Board) -> Result<Vec<rosrust::Service>, String> {
+    use msg::ecb_msgs as srv;
+    let names = &setup.ros.services;
+    let mut v = Vec::new();
+    let err = |n: &str, e: rosrust::error::Error| format!("rig-emulator: cannot serve {n}: {e}");
+    macro_rules! serve {
+        ($key:literal, $t:ty, $h:expr) => {{
+            let n = names.name($key);
+            let b = b.clone();
+            let h = $h;
+            v.push(
+                rosrust::service::<$t, _>(n, move |req| Ok(h(&mut board(&b), req)))
+                    .map_err(|e| err(n, e))?,
+            );
+        }};
+    }
+    serve!(
+        "enable_currents",
+        srv::EnableCurrents,
+        |g: &mut EcbBoard, r: srv::EnableCurrentsReq| {
+            g.enabled = r.enable;
+            srv::EnableCurrentsRes { ret_code: 0 }
+        }
+    );
+    serve!(
+        "set_heartbeat_timeout",
+        srv::SetHeartbeatTimeout,
+        |g: &mut EcbBoard, r: srv::SetHeartbeatTimeoutReq| {
+            g.heartbeat_timeout_ms = r.timeout;
+            srv::SetHeartbeatTimeoutRes { ret_code: 0 }
+        }
+    );
+    serve!(
+        "get_heartbeat_timeout",
+        srv::GetHeartbeatTimeout,
+        |g: &mut EcbBoard, _r: srv::GetHeartbeatTimeoutReq| {
+            srv::GetHeartbeatTimeoutRes {
+                ret_code: 0,
+                timeout: g.heartbeat_timeout_ms,
+            }
+        }
+    );
+    serve!(
+        "set_max_current",
+        srv::SetMaxCurrent,
+        |g: &mut EcbBoard, r: srv::SetMaxCurrentReq| {
+            g.max_current_ma = r.max_current_mA;
+            srv::SetMaxCurrentRes { ret_code: 0 }
+        }
+    );
+    serve!(
+        "get_max_current",
+        srv::GetMaxCurrent,
+        |g: &mut EcbBoard, _r: srv::GetMaxCurrentReq| {
+            srv::GetMaxCurrentRes {
+                ret_code: 0,
+                max_current_mA: g.max_current_ma,
+            }
+        }
+    );
+    serve!(
+        "get_act_currents",
+        srv::GetActCurrents,
+        |g: &mut EcbBoard, _r: srv::GetActCurrentsReq| {
+            srv::GetActCurrentsRes {
+                ret_code: 0,
+                currents_mA: g.currents_ma,
+            }
+        }
+    );
+    serve!(
+        "get_coil_temp",
+        srv::GetCoilTemp,
+        |g: &mut EcbBoard, _r: srv::GetCoilTempReq| {
+            srv::GetCoilTempRes {
+                ret_code: 0,
+                coil_temps: g.coil_temps,
+            }
+        }
+    );
+    serve!(
+        "get_drive_temp",
+        srv::GetDriveTemp,
+        |g: &mut EcbBoard, _r: srv::GetDriveTempReq| {
+            srv::GetDriveTempRes {
+                ret_code: 0,
+                drive_temps: g.drive_temps,
+            }
+        }
+    );
+    serve!(
+        "get_ecb_status",
+        srv::GetECBStatus,
+        |g: &mut EcbBoard, _r: srv::GetECBStatusReq| {
+            srv::GetECBStatusRes {
+                ret_code: 0,
+                ecb_status: g.status,
+            }
+        }
+    );
+    Ok(v)
+}
 
 /// The ROS side of `emns rig-emulator --ros`: publishes one `TransformStamped` per rigid
 /// body on the agents' Vicon topics, listens to the currents topic (the ECB block when the
@@ -22,6 +151,8 @@ pub struct RosEmulatorIo {
     last_frame: Option<crate::hw::protocol::Frame>,
     master: String,
     listening: String,
+    board: Board,
+    _services: Vec<rosrust::Service>,
     _subs: Vec<rosrust::Subscriber>,
 }
 
@@ -66,6 +197,7 @@ fn command_from(seq: u32, currents_a: &[f64]) -> crate::hw::emulator::Incoming {
             sent_ns: 0,
         },
         enable: true,
+        end: false,
         timeout_ms: u16::MAX,
         n_coils: currents_a.len().min(crate::hw::protocol::MAX_COILS),
         currents_a: [0.0; crate::hw::protocol::MAX_COILS],
@@ -158,6 +290,27 @@ impl RosEmulatorIo {
                     })?,
             )
         };
+        let limit_ma = setup
+            .system
+            .coils
+            .iter()
+            .map(|c| c.hardware_limit())
+            .fold(0.0f64, f64::max);
+        let board: Board = Arc::new(Mutex::new(EcbBoard {
+            // a board with services starts disabled; without them, as the UDP driver does
+            enabled: !setup.ros.services.enabled(),
+            heartbeat_timeout_ms: 0,
+            max_current_ma: (limit_ma * 1e3).round() as u32,
+            currents_ma: [0; 8],
+            coil_temps: [25; 8],
+            drive_temps: [25; 8],
+            status: 0,
+        }));
+        let services = if setup.ros.services.enabled() {
+            serve_ecb(setup, &board)?
+        } else {
+            Vec::new()
+        };
         Ok(RosEmulatorIo {
             queue,
             bodies,
@@ -165,6 +318,8 @@ impl RosEmulatorIo {
             last_frame: None,
             master: master.to_string(),
             listening,
+            board,
+            _services: services,
             _subs: subs,
         })
     }
@@ -200,7 +355,30 @@ impl crate::hw::emulator::EmulatorIo for RosEmulatorIo {
             .unwrap_or_else(|e| e.into_inner())
             .pop_front()
     }
+    fn outputs_enabled(&self) -> bool {
+        board(&self.board).enabled
+    }
+    fn heartbeat_timeout_ms(&self) -> Option<u16> {
+        let t = board(&self.board).heartbeat_timeout_ms;
+        (t > 0).then(|| t.min(u32::from(u16::MAX)) as u16)
+    }
+    fn max_current_a(&self) -> Option<f64> {
+        Some(f64::from(board(&self.board).max_current_ma) * 1e-3)
+    }
     fn status(&mut self, st: &crate::hw::protocol::Status, _now_ns: u64) {
+        {
+            let mut g = board(&self.board);
+            for k in 0..st.n_coils.min(8) {
+                g.currents_ma[k] = (f64::from(st.currents_a[k]) * 1e3).round() as i32;
+                if let Some(t) = &st.temperatures_c {
+                    // the drive's own rise: half its coil's (the emulator's model)
+                    let c = f64::from(t[k]).max(0.0);
+                    g.coil_temps[k] = c.round() as u32;
+                    g.drive_temps[k] = (25.0 + 0.5 * (c - 25.0)).max(0.0).round() as u32;
+                }
+            }
+            g.status = st.faults & crate::hw::protocol::fault::STOPPING;
+        }
         if let Some(p) = &self.measured {
             let currents: Vec<f64> = st.currents_a[..st.n_coils]
                 .iter()

@@ -20,6 +20,7 @@
 pub use rosrust;
 
 mod backend;
+pub mod ecb;
 mod emulator_io;
 mod slot;
 mod wire;
@@ -38,6 +39,15 @@ pub mod msg {
         geometry_msgs / TransformStamped,
         mag_msgs / CurrentsStamped,
         ecb_msgs / CurrentsBlockStamped,
+        ecb_msgs / EnableCurrents,
+        ecb_msgs / SetHeartbeatTimeout,
+        ecb_msgs / GetHeartbeatTimeout,
+        ecb_msgs / SetMaxCurrent,
+        ecb_msgs / GetMaxCurrent,
+        ecb_msgs / GetActCurrents,
+        ecb_msgs / GetCoilTemp,
+        ecb_msgs / GetDriveTemp,
+        ecb_msgs / GetECBStatus,
         std_msgs / String
     );
 }
@@ -54,6 +64,11 @@ pub struct RosConfig {
     pub max_latency_s: f64,
     /// How long to wait at the start for every pose topic (s).
     pub connect_timeout_s: f64,
+    /// The ECB's heartbeat timeout emns sets at start (`SetHeartbeatTimeout`, ms): the
+    /// board zeroes its outputs when no currents message arrived for this long.
+    pub driver_timeout_ms: u32,
+    /// `--force`: start without the ECB services a board does not have (warned).
+    pub force: bool,
 }
 
 impl RosConfig {
@@ -64,6 +79,8 @@ impl RosConfig {
             stale_s: 4.0 * period_s,
             max_latency_s: 4.0 * period_s,
             connect_timeout_s: 5.0,
+            driver_timeout_ms: 50,
+            force: false,
         };
         const RIG: &str = "ros1 rig";
         let num = |k: &str, v: &str| super::spec::positive(RIG, k, v, "");
@@ -80,11 +97,26 @@ impl RosConfig {
                 ("stale_ms", v) => c.stale_s = 1e-3 * num("stale_ms", v)?,
                 ("max_latency_ms", v) => c.max_latency_s = 1e-3 * num("max_latency_ms", v)?,
                 ("connect_s", v) => c.connect_timeout_s = num("connect_s", v)?,
+                ("timeout_ms", v) => {
+                    let t = num("timeout_ms", v)?;
+                    if t > 1000.0 {
+                        return Err(format!(
+                            "ros1 rig: timeout_ms={v} — the ECB heartbeat timeout must be at most 1000 ms (default 50)"
+                        ));
+                    }
+                    c.driver_timeout_ms = t.round() as u32;
+                }
                 (k, _) => {
                     return Err(super::spec::unknown(
                         RIG,
                         k,
-                        &["master", "stale_ms", "max_latency_ms", "connect_s"],
+                        &[
+                            "master",
+                            "stale_ms",
+                            "max_latency_ms",
+                            "connect_s",
+                            "timeout_ms",
+                        ],
                     ))
                 }
             }
