@@ -48,7 +48,8 @@ pub struct RunArgs {
     #[arg(long)]
     pub(super) quiet: bool,
     /// Energise even when the preflight says the configuration cannot work (backends other
-    /// than the simulated rig refuse without it; the simulated rig only warns).
+    /// than the simulated rig refuse without it; the simulated rig only warns); on a ROS rig,
+    /// also start on a board that lacks the ECB services (listed at the end).
     #[arg(long)]
     force: bool,
     /// Model error of the simulated rig: `gain=σ,shift_mm=σ,seed=N` — per-coil gain error

@@ -416,7 +416,7 @@ impl Setup {
                     path,
                     None,
                     "ros.max_current_a",
-                    &format!("{m} is not a positive current"),
+                    format!("{m} is not a positive current"),
                     "give the board's limit in A (e.g. 16.0), or leave it out to keep the board's",
                 ));
             }
@@ -468,9 +468,9 @@ fn ecb_service_names(path: &Path, r: &RosEntry) -> Result<EcbServiceNames, Calib
             return Err(CalibrationError::invalid(
                 path,
                 None,
-                &format!("ros.services.{k}"),
+                format!("ros.services.{k}"),
                 "is not a service emns calls",
-                &format!("use one of: {}", known.join(", ")),
+                format!("use one of: {}", known.join(", ")),
             ));
         }
     }

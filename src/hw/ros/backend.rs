@@ -340,6 +340,13 @@ impl RosBackend {
         (mono_ns() - self.mono0_ns) as f64 * 1e-9
     }
 
+    /// Whether the board's GetActCurrents has answered (the measured currents come from it).
+    fn polled_currents(&self) -> bool {
+        self.ecb
+            .as_ref()
+            .is_some_and(|l| l.readings.act_answers.load(Ordering::Relaxed) > 0)
+    }
+
     fn finish(&mut self) -> u64 {
         self.stop_watch.store(true, Ordering::Relaxed);
         // the zero blocks keep coming (the heartbeat) while the board's outputs go off, so
@@ -417,11 +424,7 @@ impl Backend for RosBackend {
         self.seq += 1;
         self.keepalive.ticking();
         self.out.send(currents_a);
-        let polled = self
-            .ecb
-            .as_ref()
-            .is_some_and(|l| l.readings.act_answers.load(Ordering::Relaxed) > 0);
-        if self.measured_slot.is_none() && !polled {
+        if self.measured_slot.is_none() && !self.polled_currents() {
             // nothing measures them: the commands stand in (said in the link report)
             self.measured.copy_from_slice(currents_a);
         }
@@ -488,12 +491,7 @@ impl Backend for RosBackend {
             }
             None => s.push_str("; ECB services off (the setup's ecb_services = \"\")"),
         }
-        if self.measured_slot.is_none()
-            && !self
-                .ecb
-                .as_ref()
-                .is_some_and(|l| l.readings.act_answers.load(Ordering::Relaxed) > 0)
-        {
+        if self.measured_slot.is_none() && !self.polled_currents() {
             s.push_str("; no measured currents (no measured_topic, no GetActCurrents): the commands stand in for them");
         }
         if self.master_lost_seen {
