@@ -97,6 +97,10 @@ pub struct RtArgs {
     /// 0 µs through /dev/cpu_dma_latency, as cyclictest does).
     #[arg(long)]
     no_cpu_latency_hold: bool,
+    /// Keep the tick on its fixed grid from the start (by default, on hardware, the grid's
+    /// phase follows the motion capture's frames: each tick starts 0.3 ms after its frame).
+    #[arg(long)]
+    no_phase_lock: bool,
 }
 
 impl RtArgs {
@@ -108,6 +112,7 @@ impl RtArgs {
             cpu: self.rt_cpu,
             spin_s: 1e-6 * self.spin_us.clamp(0.0, 5000.0),
             cpu_wakeup_latency_us: (!self.no_cpu_latency_hold).then_some(0),
+            phase_lock: !self.no_phase_lock,
         }
     }
 }
@@ -155,9 +160,17 @@ fn write_csv(
 fn print_timing(g: &mut crate::script::session::Session, a: &RunArgs) {
     if let Some((p50, p99)) = g.timing.latency_summary() {
         println!(
-            "latency capture → command: p50 {:.2} ms, p99 {:.2} ms",
+            "latency capture → command: p50 {:.2} ms, p99 {:.2} ms{}",
             1e3 * p50,
-            1e3 * p99
+            1e3 * p99,
+            match g.timing.phase_lock {
+                Some((true, shift)) => format!(
+                    " (tick phase-locked to the frames, grid moved {:+.2} ms)",
+                    1e3 * shift
+                ),
+                Some((false, _)) => " (tick phase lock not settled)".into(),
+                None => String::new(),
+            }
         );
     }
     if !g.timing.jitter_s.is_empty() {

@@ -11,6 +11,7 @@ pub mod mocap;
 pub mod protocol;
 #[cfg(feature = "ros")]
 pub mod ros;
+pub mod rxstamp;
 pub mod spec;
 pub mod udp;
 

@@ -157,6 +157,8 @@ pub struct UdpBackend {
     agent_capture_s: Vec<f64>,
     newest_frame: u64,
     frame_arrival_s: f64,
+    /// The kernel's arrival stamp of the newest frame (CLOCK_MONOTONIC ns; 0: none).
+    frame_arrival_ns: u64,
     frame_capture_ns: u64,
     frame_used_ns: u64,
     latency_s: f64,
@@ -203,6 +205,8 @@ impl UdpBackend {
             s.set_nonblocking(true)
                 .map_err(|e| format!("udp rig: {e}"))?;
         }
+        // the frames' arrival, for the tick's phase lock (without it: no lock)
+        super::rxstamp::enable(&mocap);
         let na = setup.agents.len();
         let period_s = 1.0 / setup.system.control_rate_hz;
         let (mono0_ns, unix0_ns) = (mono_ns(), protocol::unix_ns());
@@ -238,6 +242,7 @@ impl UdpBackend {
             agent_capture_s: vec![0.0; na],
             newest_frame: 0,
             frame_arrival_s: f64::NEG_INFINITY,
+            frame_arrival_ns: 0,
             frame_capture_ns: 0,
             frame_used_ns: 0,
             latency_s: f64::NAN,
@@ -358,7 +363,13 @@ impl UdpBackend {
         }
     }
 
-    fn on_frame(&mut self, f: &protocol::Frame, arrival_s: f64, arrival_unix_ns: u64) {
+    fn on_frame(
+        &mut self,
+        f: &protocol::Frame,
+        arrival_s: f64,
+        arrival_unix_ns: u64,
+        kernel_ns: Option<u64>,
+    ) {
         if f.header.seq <= self.newest_frame {
             self.counters.frames_old += 1;
             return;
@@ -377,6 +388,7 @@ impl UdpBackend {
         }
         self.newest_frame = f.header.seq;
         self.counters.frames += 1;
+        self.frame_arrival_ns = kernel_ns.unwrap_or(0);
         self.frame_arrival_s = arrival_s;
         self.frame_capture_ns = f.header.stamp_ns;
         let capture_s = f.header.stamp_ns.wrapping_sub(self.unix0_ns) as i64 as f64 * 1e-9;
@@ -418,11 +430,11 @@ impl UdpBackend {
     fn drain(&mut self) {
         let started = self.unix_now_ns();
         loop {
-            match self.mocap.recv(&mut self.buf) {
-                Ok(n) => {
+            match super::rxstamp::recv(&self.mocap, &mut self.buf) {
+                Ok((n, kernel_ns)) => {
                     let (arr_s, arr_ns) = (self.now_s(), self.unix_now_ns());
                     match protocol::decode(&self.buf[..n]) {
-                        Ok(Packet::Frame(f)) => self.on_frame(&f, arr_s, arr_ns),
+                        Ok(Packet::Frame(f)) => self.on_frame(&f, arr_s, arr_ns, kernel_ns),
                         _ => self.counters.rejected += 1,
                     }
                 }
@@ -520,6 +532,9 @@ impl Backend for UdpBackend {
     }
     fn idle(&mut self) {
         self.keepalive.idle();
+    }
+    fn arrival_ns(&self) -> Option<u64> {
+        (self.frame_arrival_ns > 0).then_some(self.frame_arrival_ns)
     }
     fn latency_s(&self) -> f64 {
         self.latency_s

@@ -230,6 +230,10 @@ pub fn end_record(
     if let Some(r) = &timing.rt_report {
         m.insert("realtime".into(), r.clone());
     }
+    if let Some((locked, shift_s)) = timing.phase_lock {
+        m.insert("phase_locked".into(), locked.to_string());
+        m.insert("phase_shift_s".into(), shift_s.to_string());
+    }
     if let Some(r) = rt.backend().link_report() {
         m.insert("link".into(), r);
     }

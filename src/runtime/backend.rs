@@ -119,6 +119,12 @@ pub trait Backend: Send {
     fn latency_s(&self) -> f64 {
         f64::NAN
     }
+    /// When the newest measurement `read` took in arrived on this machine (ns,
+    /// CLOCK_MONOTONIC): what the real-time driver locks the tick's phase to. `None` when
+    /// the backend cannot tell (the simulated rig: its frames come with the tick).
+    fn arrival_ns(&self) -> Option<u64> {
+        None
+    }
     /// Where the backend connects, for the run log and the recording.
     fn describe(&self) -> String;
     /// Counters of the link (packets received, rejected, …) for the end of the run.

@@ -67,6 +67,9 @@ pub struct LoopTiming {
     pub latency_s: Vec<f64>,
     /// What the OS granted the runtime thread (SCHED_FIFO, memory lock, CPU).
     pub rt_report: Option<String>,
+    /// The phase lock at the end: (locked, total shift of the grid in s); `None` when the
+    /// loop did not lock (simulated rig, `--no-phase-lock`, no arrival stamps).
+    pub phase_lock: Option<(bool, f64)>,
 }
 
 impl LoopTiming {
@@ -121,6 +124,10 @@ pub trait RealtimeDriven: Driven {
     fn finished(&mut self) {}
 }
 
+/// How long after its frame's arrival a phase-locked tick starts (s): the arrival's jitter
+/// quantile is already in the lock's estimate; this covers the reading.
+pub const PHASE_MARGIN_S: f64 = 300e-6;
+
 /// Real time: one tick per deadline of period `pace_s` (the control period, or the period
 /// divided by a playback speed for a paced simulation) until the coils are off.
 pub fn realtime<D: RealtimeDriven>(d: &mut D, cfg: &RtConfig, pace_s: f64) {
@@ -131,6 +138,10 @@ pub fn realtime<D: RealtimeDriven>(d: &mut D, cfg: &RtConfig, pace_s: f64) {
     d.started(&report);
     let nominal_s = d.runtime().period_s();
     let mut pacer = Pacer::new(pace_s, cfg.spin_s);
+    // the tick's phase follows the frames' on a wall clock (hardware), never in simulation
+    let mut phase = (cfg.phase_lock
+        && d.runtime().backend().clock() == super::backend::Clock::Wall)
+        .then(|| super::phase::PhaseLock::new(pace_s, PHASE_MARGIN_S));
     let mut last_wake: Option<u64> = None;
     let mut overran = false;
     let mut controlled = true;
@@ -174,6 +185,15 @@ pub fn realtime<D: RealtimeDriven>(d: &mut D, cfg: &RtConfig, pace_s: f64) {
         let lat = d.runtime().backend().latency_s();
         if lat.is_finite() {
             LoopTiming::push_bounded(&mut d.timing().latency_s, lat);
+        }
+        if let Some(p) = &mut phase {
+            if let Some(a) = d.runtime().backend().arrival_ns() {
+                p.observe(a, pacer.grid_ns());
+            }
+            pacer.shift(p.step_ns());
+            if p.shifted_ns != 0 {
+                d.timing().phase_lock = Some((p.locked(), p.shifted_ns as f64 * 1e-9));
+            }
         }
         d.between_ticks();
         overran = pacer.overran();

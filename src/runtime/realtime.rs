@@ -31,6 +31,9 @@ pub struct RtConfig {
     /// Hold the CPUs' wake-up latency at this many µs while the loop runs (PM QoS,
     /// `/dev/cpu_dma_latency`); `None`: leave the CPUs' idle states alone.
     pub cpu_wakeup_latency_us: Option<u32>,
+    /// Lock the tick's phase to the motion capture's frames on hardware
+    /// ([`super::phase`]); off: the fixed grid from the start.
+    pub phase_lock: bool,
 }
 
 impl Default for RtConfig {
@@ -41,6 +44,7 @@ impl Default for RtConfig {
             cpu: None,
             spin_s: 300e-6,
             cpu_wakeup_latency_us: Some(0),
+            phase_lock: true,
         }
     }
 }
@@ -54,6 +58,7 @@ impl RtConfig {
             cpu: None,
             spin_s: 0.0,
             cpu_wakeup_latency_us: None,
+            phase_lock: true,
         }
     }
 }
@@ -268,6 +273,16 @@ impl Pacer {
         let late = sleep_until_ns(d, self.spin_ns);
         self.k += 1;
         late as f64 * 1e-9
+    }
+
+    /// Move every later deadline by `delta_ns` (the phase lock; positive: later).
+    pub fn shift(&mut self, delta_ns: i64) {
+        self.start_ns = self.start_ns.saturating_add_signed(delta_ns);
+    }
+
+    /// Where the grid's deadlines are: `grid_ns() + k·period`.
+    pub fn grid_ns(&self) -> u64 {
+        self.start_ns
     }
 
     /// The current deadline is already past by more than a period (after the work of a tick).

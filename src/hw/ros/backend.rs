@@ -461,6 +461,12 @@ impl Backend for RosBackend {
     fn idle(&mut self) {
         self.keepalive.idle();
     }
+    fn arrival_ns(&self) -> Option<u64> {
+        // the later body of the newest pair, as its subscriber took it in
+        self.newest_arrival_s
+            .is_finite()
+            .then(|| self.mono0_ns + (self.newest_arrival_s * 1e9) as u64)
+    }
     fn arm(&mut self) -> Result<(), BackendError> {
         match &mut self.ecb {
             Some(l) => l.arm().map_err(BackendError::Driver),
