@@ -31,6 +31,11 @@ pub struct BenchArgs {
     /// Only the lockstep simulation rows (wall time per simulated second, best of 3).
     #[arg(long, conflicts_with = "realtime")]
     sim: bool,
+    /// Instead: capture → command latency over the hardware links side by side — UDP and
+    /// (when `roscore` is installed) ROS 1 on `emns rig-emulator`, each phase-locked and on
+    /// the fixed grid; `--seconds` per case (default here: 20).
+    #[arg(long, conflicts_with_all = ["realtime", "sim"])]
+    links: bool,
     #[command(flatten)]
     rt: super::script::RtArgs,
 }
@@ -38,6 +43,9 @@ pub struct BenchArgs {
 pub fn run(a: BenchArgs) -> Result<(), CliError> {
     if a.realtime {
         return realtime(a.seconds.clamp(1.0, 3600.0), &a.rt.config());
+    }
+    if a.links {
+        return super::bench_links::run(a.seconds.clamp(2.0, 600.0), a.json);
     }
     let (model, source): (FieldModel, String) = match &a.calibration {
         Some(c) => (load_mpem_yaml(c)?, c.display().to_string()),

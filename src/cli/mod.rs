@@ -4,6 +4,7 @@
 
 mod allocate;
 mod bench;
+mod bench_links;
 mod doc;
 mod emulator;
 mod export_channels;

@@ -173,6 +173,13 @@ fn print_timing(g: &mut crate::script::session::Session, a: &RunArgs) {
             }
         );
     }
+    if let Some((p50, p99)) = g.timing.frame_age_summary() {
+        println!(
+            "  of which capture → arrival: p50 {:.2} ms, p99 {:.2} ms",
+            1e3 * p50,
+            1e3 * p99
+        );
+    }
     if !g.timing.jitter_s.is_empty() {
         let (mean, p99, max) = g.timing.summary();
         let sim = g.rt.backend().simulated();

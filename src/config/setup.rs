@@ -491,3 +491,61 @@ fn ecb_service_names(path: &Path, r: &RosEntry) -> Result<EcbServiceNames, Calib
             .collect(),
     ))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn setup_with(dir: &str, ros: &str) -> Result<Setup, CalibrationError> {
+        let d = std::env::temp_dir().join(format!("emns-setup-{dir}-{}", std::process::id()));
+        std::fs::create_dir_all(&d).expect("dir");
+        let p = d.join("s.toml");
+        std::fs::write(
+            &p,
+            format!(
+                "name = \"s\"\nsystem = \"octomag\"\n\n[[agents]]\nname = \"a\"\n\
+                 agent = \"octomag_pendulum\"\npivot_m = [0.0, 0.0, -0.033]\n\n{ros}"
+            ),
+        )
+        .expect("write");
+        find_setup(p.to_str().expect("utf8"))
+    }
+
+    #[test]
+    fn the_ecb_service_names_default_under_ecb_and_each_can_be_renamed_or_all_turned_off() {
+        let s = find_setup("octomag-2x3d").expect("ships");
+        assert!(s.ros.services.enabled());
+        assert_eq!(
+            s.ros.services.name("enable_currents"),
+            "/ECB/enable_currents"
+        );
+        assert_eq!(s.ros.services.name("get_ecb_status"), "/ECB/get_ecb_status");
+        assert_eq!(s.ros.max_current_a, None);
+        let s = setup_with(
+            "rename",
+            "[ros]\necb_services = \"/board/\"\nmax_current_a = 12.5\n\n[ros.services]\n\
+             get_act_currents = \"/x/act\"\n",
+        )
+        .expect("parses");
+        assert_eq!(s.ros.services.name("get_act_currents"), "/x/act");
+        assert_eq!(
+            s.ros.services.name("enable_currents"),
+            "/board/enable_currents"
+        );
+        assert_eq!(s.ros.max_current_a, Some(12.5));
+        let s = setup_with("off", "[ros]\necb_services = \"\"\n").expect("parses");
+        assert!(!s.ros.services.enabled());
+        // a key that is not a service emns calls names the table and the choices
+        let e = setup_with("bad", "[ros.services]\nget_currents = \"/x\"\n")
+            .expect_err("unknown")
+            .to_string();
+        assert!(
+            e.contains("ros.services.get_currents") && e.contains("get_act_currents"),
+            "{e}"
+        );
+        let e = setup_with("badmax", "[ros]\nmax_current_a = -1.0\n")
+            .expect_err("negative")
+            .to_string();
+        assert!(e.contains("ros.max_current_a"), "{e}");
+    }
+}

@@ -162,6 +162,7 @@ pub struct UdpBackend {
     frame_capture_ns: u64,
     frame_used_ns: u64,
     latency_s: f64,
+    frame_age_s: f64,
     /// The commands' sequence number, shared with the heartbeat (which sends only while the
     /// tick does not: the numbers stay in order on the wire).
     cmd_seq: Arc<AtomicU64>,
@@ -246,6 +247,7 @@ impl UdpBackend {
             frame_capture_ns: 0,
             frame_used_ns: 0,
             latency_s: f64::NAN,
+            frame_age_s: f64::NAN,
             cmd_seq,
             keepalive,
             last_cmd: vec![0.0; n],
@@ -503,6 +505,13 @@ impl Backend for UdpBackend {
         self.send(currents_a, if enable { flag::ENABLE } else { 0 });
         self.latency_s = if self.frame_capture_ns != self.frame_used_ns && !self.clocks_unsynced {
             self.frame_used_ns = self.frame_capture_ns;
+            // the kernel's arrival stamp on this backend's Unix timeline
+            self.frame_age_s = if self.frame_arrival_ns > self.mono0_ns {
+                let arrival_unix = self.unix0_ns + (self.frame_arrival_ns - self.mono0_ns);
+                (arrival_unix as f64 - self.frame_capture_ns as f64) * 1e-9
+            } else {
+                f64::NAN
+            };
             (self.unix_now_ns() as f64 - self.frame_capture_ns as f64) * 1e-9
         } else {
             f64::NAN
@@ -535,6 +544,9 @@ impl Backend for UdpBackend {
     }
     fn arrival_ns(&self) -> Option<u64> {
         (self.frame_arrival_ns > 0).then_some(self.frame_arrival_ns)
+    }
+    fn frame_age_s(&self) -> f64 {
+        self.frame_age_s
     }
     fn latency_s(&self) -> f64 {
         self.latency_s

@@ -227,6 +227,10 @@ pub fn end_record(
         m.insert("latency_p50_s".into(), p50.to_string());
         m.insert("latency_p99_s".into(), p99.to_string());
     }
+    if let Some((p50, p99)) = timing.frame_age_summary() {
+        m.insert("frame_age_p50_s".into(), p50.to_string());
+        m.insert("frame_age_p99_s".into(), p99.to_string());
+    }
     if let Some(r) = &timing.rt_report {
         m.insert("realtime".into(), r.clone());
     }

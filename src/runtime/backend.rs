@@ -119,6 +119,12 @@ pub trait Backend: Send {
     fn latency_s(&self) -> f64 {
         f64::NAN
     }
+    /// How old the frame this tick's command was computed from was when it arrived: capture
+    /// → arrival on this machine (s; NaN when the backend cannot tell or no new frame came).
+    /// With [`Backend::latency_s`], what emns itself adds (arrival → command).
+    fn frame_age_s(&self) -> f64 {
+        f64::NAN
+    }
     /// When the newest measurement `read` took in arrived on this machine (ns,
     /// CLOCK_MONOTONIC): what the real-time driver locks the tick's phase to. `None` when
     /// the backend cannot tell (the simulated rig: its frames come with the tick).

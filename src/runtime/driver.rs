@@ -65,6 +65,8 @@ pub struct LoopTiming {
     pub overruns: u64,
     /// Hardware: capture → command latency per tick with a new measurement (s), preallocated.
     pub latency_s: Vec<f64>,
+    /// Hardware: the same frames' capture → arrival (s), preallocated like `latency_s`.
+    pub frame_age_s: Vec<f64>,
     /// What the OS granted the runtime thread (SCHED_FIFO, memory lock, CPU).
     pub rt_report: Option<String>,
     /// The phase lock at the end: (locked, total shift of the grid in s); `None` when the
@@ -96,6 +98,15 @@ impl LoopTiming {
             return None;
         }
         let (p50, p99, _) = super::realtime::lateness_stats(&self.latency_s);
+        Some((p50, p99))
+    }
+
+    /// Capture → arrival (p50, p99) in s, when the backend measured it.
+    pub fn frame_age_summary(&self) -> Option<(f64, f64)> {
+        if self.frame_age_s.is_empty() {
+            return None;
+        }
+        let (p50, p99, _) = super::realtime::lateness_stats(&self.frame_age_s);
         Some((p50, p99))
     }
 
@@ -141,7 +152,9 @@ pub fn realtime<D: RealtimeDriven>(d: &mut D, cfg: &RtConfig, pace_s: f64) {
     // the tick's phase follows the frames' on a wall clock (hardware), never in simulation
     let mut phase = (cfg.phase_lock
         && d.runtime().backend().clock() == super::backend::Clock::Wall)
-        .then(|| super::phase::PhaseLock::new(pace_s, PHASE_MARGIN_S));
+        // past the spin tail too: a spinning tick must not hold the CPU a subscriber needs to
+        // take the frame in (its stamp would come late and pull the lock after it)
+        .then(|| super::phase::PhaseLock::new(pace_s, PHASE_MARGIN_S.max(cfg.spin_s + 100e-6)));
     let mut last_wake: Option<u64> = None;
     let mut overran = false;
     let mut controlled = true;
@@ -185,6 +198,10 @@ pub fn realtime<D: RealtimeDriven>(d: &mut D, cfg: &RtConfig, pace_s: f64) {
         let lat = d.runtime().backend().latency_s();
         if lat.is_finite() {
             LoopTiming::push_bounded(&mut d.timing().latency_s, lat);
+            let age = d.runtime().backend().frame_age_s();
+            if age.is_finite() {
+                LoopTiming::push_bounded(&mut d.timing().frame_age_s, age);
+            }
         }
         if let Some(p) = &mut phase {
             if let Some(a) = d.runtime().backend().arrival_ns() {

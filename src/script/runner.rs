@@ -502,6 +502,7 @@ impl OpenRun {
         session.local(move |g| {
             g.timing.jitter_s = Vec::with_capacity(1 << 20);
             g.timing.latency_s = Vec::with_capacity(if hardware { 1 << 20 } else { 0 });
+            g.timing.frame_age_s = Vec::with_capacity(if hardware { 1 << 20 } else { 0 });
         })?;
         let (rt, speed) = if paced {
             // a paced simulation needs no real-time privileges: normal scheduling, no spin

@@ -195,6 +195,7 @@ pub struct RosBackend {
     newest_stamp_unix_s: f64,
     used_stamp_unix_s: f64,
     latency_s: f64,
+    frame_age_s: f64,
     seq: u64,
     last_cmd: Vec<f64>,
     measured: Vec<f64>,
@@ -216,7 +217,8 @@ impl RosBackend {
     /// currents), advertise the currents, and wait until every pose topic has delivered.
     pub fn connect(cfg: RosConfig, setup: &Setup) -> Result<RosBackend, String> {
         init_node(&cfg.master, &setup.ros.node_name)?;
-        let mono0_ns = mono_ns();
+        // the two clocks' origins taken together (a frame's age compares them)
+        let (mono0_ns, unix0_s) = (mono_ns(), unix_s());
         let mut subs = Vec::new();
         let mut poses = Vec::new();
         let mut topics = Vec::new();
@@ -270,7 +272,7 @@ impl RosBackend {
         let mut b = RosBackend {
             period_s,
             mono0_ns,
-            unix0_s: unix_s(),
+            unix0_s,
             poses,
             topics,
             pivots: setup.agents.iter().map(|a| a.pivot_m).collect(),
@@ -283,6 +285,7 @@ impl RosBackend {
             newest_stamp_unix_s: 0.0,
             used_stamp_unix_s: 0.0,
             latency_s: f64::NAN,
+            frame_age_s: f64::NAN,
             seq: 0,
             last_cmd: vec![0.0; n],
             measured: vec![0.0; n],
@@ -431,6 +434,7 @@ impl Backend for RosBackend {
         self.latency_s = if self.newest_stamp_unix_s != self.used_stamp_unix_s {
             self.used_stamp_unix_s = self.newest_stamp_unix_s;
             let l = unix_s() - self.newest_stamp_unix_s;
+            self.frame_age_s = self.unix0_s + self.newest_arrival_s - self.newest_stamp_unix_s;
             if (0.0..5.0).contains(&l) {
                 l
             } else {
@@ -460,6 +464,9 @@ impl Backend for RosBackend {
     }
     fn idle(&mut self) {
         self.keepalive.idle();
+    }
+    fn frame_age_s(&self) -> f64 {
+        self.frame_age_s
     }
     fn arrival_ns(&self) -> Option<u64> {
         // the later body of the newest pair, as its subscriber took it in
