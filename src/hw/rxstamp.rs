@@ -3,6 +3,11 @@
 //! backend locks the tick's phase to the motion capture's frames with it
 //! (`runtime::phase`).
 //!
+//! A datagram the kernel did not stamp on arrival gets the time of the read from it (Linux
+//! turns receive stamping on system-wide with deferred work, so the first packets after
+//! `enable` can come without): such a stamp equals the read time and is given as `None`,
+//! never as an arrival.
+//!
 //! Invariants: no allocation; a socket or kernel without the option gives `None` stamps
 //! and the datagrams as usual.
 
@@ -44,6 +49,7 @@ pub fn recv(sock: &UdpSocket, buf: &mut [u8]) -> std::io::Result<(usize, Option<
     if n < 0 {
         return Err(std::io::Error::last_os_error());
     }
+    let read_at = crate::runtime::realtime::mono_ns();
     let mut stamp = None;
     // SAFETY: the CMSG macros walk the control buffer the kernel filled, within its length.
     unsafe {
@@ -56,8 +62,13 @@ pub fn recv(sock: &UdpSocket, buf: &mut [u8]) -> std::io::Result<(usize, Option<
             c = libc::CMSG_NXTHDR(&msg, c);
         }
     }
+    // a stamp taken by the read itself is no arrival
+    let stamp = stamp.filter(|&a| a + READ_STAMP_NS < read_at);
     Ok((n as usize, stamp))
 }
+
+/// A stamp this close to the read is the read's own (ns).
+const READ_STAMP_NS: u64 = 20_000;
 
 /// A CLOCK_REALTIME instant as CLOCK_MONOTONIC ns (by the two clocks' offset now).
 fn realtime_to_mono(ts: libc::timespec) -> u64 {
@@ -77,18 +88,31 @@ mod tests {
         rx.set_nonblocking(true).expect("nb");
         assert!(enable(&rx));
         let tx = UdpSocket::bind("127.0.0.1:0").expect("bind");
-        tx.send_to(b"frame", rx.local_addr().expect("addr"))
-            .expect("send");
-        let sent = crate::runtime::realtime::mono_ns();
-        std::thread::sleep(std::time::Duration::from_millis(20));
         let mut buf = [0u8; 64];
-        let (n, at) = recv(&rx, &mut buf).expect("a datagram");
-        let read = crate::runtime::realtime::mono_ns();
-        assert_eq!(&buf[..n], b"frame");
-        let at = at.expect("stamped");
-        // it arrived about when it was sent, ~20 ms before it was read
+        // the kernel may switch stamping on a moment after `enable`: those first datagrams
+        // come unstamped (None, never the read time); soon after they are stamped
+        let mut stamped = None;
+        for _ in 0..40 {
+            let before = crate::runtime::realtime::mono_ns();
+            tx.send_to(b"frame", rx.local_addr().expect("addr"))
+                .expect("send");
+            let sent = crate::runtime::realtime::mono_ns();
+            std::thread::sleep(std::time::Duration::from_millis(20));
+            let (n, at) = recv(&rx, &mut buf).expect("a datagram");
+            let read = crate::runtime::realtime::mono_ns();
+            assert_eq!(&buf[..n], b"frame");
+            if let Some(at) = at {
+                stamped = Some((before, sent, at, read));
+                break;
+            }
+        }
+        let (before, sent, at, read) = stamped.expect("stamped within 40 datagrams");
+        // it arrived when it was sent, ~20 ms before it was read
         assert!(read - at > 15_000_000, "{} ms", (read - at) as f64 * 1e-6);
-        assert!(at + 5_000_000 > sent, "arrival {at}, sent {sent}");
+        assert!(
+            at + 1_000_000 > before && at < sent + 5_000_000,
+            "arrival {at}, sent {before}–{sent}"
+        );
         assert!(recv(&rx, &mut buf).is_err(), "nothing more: WouldBlock");
     }
 }
