@@ -98,7 +98,7 @@ pub struct RtArgs {
     #[arg(long)]
     no_cpu_latency_hold: bool,
     /// Keep the tick on its fixed grid from the start (by default, on hardware, the grid's
-    /// phase follows the motion capture's frames: each tick starts 0.3 ms after its frame).
+    /// phase follows the motion capture's frames: each tick starts 0.4 ms after nearly all its frames have arrived).
     #[arg(long)]
     no_phase_lock: bool,
 }

@@ -26,8 +26,9 @@ pub const WINDOW: usize = 64;
 pub const MIN_SAMPLES: usize = 16;
 /// Largest move of the grid per tick (ns): 100 µs, 2 % of a 200-Hz period.
 pub const MAX_STEP_NS: i64 = 100_000;
-/// The quantile of the arrival phases the deadline follows.
-const QUANTILE: f64 = 0.9;
+/// The quantile of the arrival phases the deadline follows: high, so that a tick rarely
+/// misses its frame by a period (at 0.9 the ROS path had a p99 of 9 ms).
+const QUANTILE: f64 = 0.98;
 
 /// The phase lock of one real-time loop.
 #[derive(Clone, Debug)]
@@ -156,7 +157,7 @@ mod tests {
     fn the_deadlines_move_to_just_after_the_frames_and_stay() {
         for phase in [500_000i64, 2_500_000, 4_900_000] {
             let (grid, lock) = converge(phase, 100_000, 2000);
-            // deadline phase relative to the frames: margin after their 90 % quantile
+            // deadline phase relative to the frames: margin after their 98 % quantile
             let d = (grid - 1_000_000_000 - phase).rem_euclid(5_000_000);
             assert!(
                 (300_000..=500_000).contains(&d),
