@@ -686,6 +686,23 @@ fn a_fault_the_board_reports_through_get_ecb_status_ramps_down_to_zero() {
 }
 
 #[test]
+fn a_coil_the_board_reads_hot_through_get_coil_temp_ramps_down_at_its_limit() {
+    let _g = serial();
+    if !have_ros() {
+        return;
+    }
+    // coil 0's reading climbs 20 °C/s from 1 s; emns polls GetCoilTemp at 5 Hz
+    let (code, out, rep) = faulted("heating", "heating=1", &one(8.0), |_| {});
+    assert_eq!(code, 1, "{out}");
+    assert!(
+        out.contains("limit 80.0 °C") && out.contains("reached its limit of 80.0 °C"),
+        "{out}"
+    );
+    assert!(out.contains("coils at zero: yes"), "{out}");
+    assert!(last_block_is_zero(&rep));
+}
+
+#[test]
 fn a_killed_master_does_not_cut_the_running_links_and_the_run_ends_at_zero() {
     let _g = serial();
     if !have_ros() {

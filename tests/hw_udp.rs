@@ -395,6 +395,32 @@ fn driver_over_temperature_ramps_down() {
 }
 
 #[test]
+fn a_coil_the_driver_reads_hot_ramps_down_at_its_limit_before_the_boards_latch() {
+    // from 1 s coil 0's reading climbs 20 °C/s (a failed cooling circuit): emns warns at
+    // 70 °C, ramps down at the default 80 °C, before the board latches its own at 95 °C
+    let r = stops("heating", &one(8.0), "heating=1", "coil 0 at 8", 200.0);
+    let ev = r.safety_events();
+    assert!(
+        ev.iter()
+            .any(|e| e.contains("coil 0 at 7") && e.contains("limit 80.0 °C")),
+        "the warning 10 °C below the limit: {ev:?}"
+    );
+    let stop = ev.iter().find(|e| e.contains("stopping")).expect("stop");
+    assert!(stop.contains("reached its limit of 80.0 °C"), "{stop}");
+    let safety = r.log().json("/safety").expect("/safety");
+    let hottest = safety
+        .iter()
+        .filter_map(|m| emns::record::reader::numbers(m, "coil_temp_c"))
+        .filter_map(|t| t.first().copied())
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert!(
+        (80.0..95.0).contains(&hottest),
+        "the recorded readings of coil 0 peak at {hottest} °C"
+    );
+    eprintln!("MEASURED heating: {stop}; hottest recorded {hottest:.1} °C");
+}
+
+#[test]
 fn a_silent_driver_is_a_lost_link_and_emns_ramps_down() {
     // statuses stop at 2 s (commands still applied): lost after 100 ms, then the ramp
     let r = stops(

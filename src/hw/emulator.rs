@@ -516,8 +516,23 @@ pub fn run_with(
             thermal[k] = i * i + (thermal[k] - i * i) * a;
             temps[k] = (25.0 + 30.0 * thermal[k] / c.continuous_current_a.powi(2)) as f32;
         }
+        if let (Some(h), Some(t)) = (cfg.faults.heating_s, t_run) {
+            if t >= h {
+                temps[0] += (super::faults::HEATING_C_PER_S * (t - h)) as f32;
+                if f64::from(temps[0]) >= super::faults::BOARD_OVERTEMP_C
+                    && latched & fault::OVER_TEMPERATURE == 0
+                {
+                    latched |= fault::OVER_TEMPERATURE;
+                    target.fill(0.0);
+                    log(&format!(
+                        "emulator: coil 0 at {:.1} °C at t = {t:.3} s: the board's own over-temperature latch, outputs off",
+                        temps[0]
+                    ));
+                }
+            }
+        }
         if latched & fault::OVER_TEMPERATURE != 0 {
-            temps[0] = 95.0;
+            temps[0] = temps[0].max(super::faults::BOARD_OVERTEMP_C as f32);
         }
         if let Some((at, imax)) = zeroing {
             let now_max = rig.currents_a().iter().fold(0.0f64, |m, i| m.max(i.abs()));

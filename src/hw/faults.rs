@@ -9,11 +9,18 @@
 //! - scheduled: `freeze=T+D` (frames repeated unchanged), `dropout=T+D` (no frames),
 //!   `body_lost=ID@T[+D]` (a rigid body reported invalid), `driver_fault=T`,
 //!   `overtemp=T` (coil 0 over its temperature limit); the driver faults latch and zero
-//!   the outputs, as a driver does; `driver_silent=T` (no more statuses, commands still
+//!   the outputs, as a driver does; `heating=T` (coil 0's temperature reading climbs
+//!   [`HEATING_C_PER_S`] from T, as with a failed cooling circuit, until the board's own
+//!   latch at [`BOARD_OVERTEMP_C`]); `driver_silent=T` (no more statuses, commands still
 //!   applied: a broken report path).
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+
+/// How fast coil 0 heats under `heating=T` (°C/s).
+pub const HEATING_C_PER_S: f64 = 20.0;
+/// The emulated board's own over-temperature latch (°C).
+pub const BOARD_OVERTEMP_C: f64 = 95.0;
 
 /// A window `[from_s, from_s + for_s)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -60,6 +67,8 @@ pub struct FaultSpec {
     pub driver_fault_s: Option<f64>,
     /// Coil 0 over temperature at this time (latched).
     pub overtemp_s: Option<f64>,
+    /// Coil 0 heats from this time ([`HEATING_C_PER_S`]).
+    pub heating_s: Option<f64>,
     /// From this time the driver sends no more statuses (its report path is broken; it
     /// still applies commands).
     pub driver_silent_s: Option<f64>,
@@ -128,10 +137,11 @@ impl FaultSpec {
                 }
                 "driver_fault" => f.driver_fault_s = Some(secs(k, v)?),
                 "overtemp" => f.overtemp_s = Some(secs(k, v)?),
+                "heating" => f.heating_s = Some(secs(k, v)?),
                 "driver_silent" => f.driver_silent_s = Some(secs(k, v)?),
                 _ => {
                     return Err(format!(
-                        "--faults: unknown fault `{k}` — known: loss, delay_ms, jitter_ms, reorder, dup, corrupt, bad_version, truncate, freeze, dropout, body_lost, driver_fault, overtemp, driver_silent"
+                        "--faults: unknown fault `{k}` — known: loss, delay_ms, jitter_ms, reorder, dup, corrupt, bad_version, truncate, freeze, dropout, body_lost, driver_fault, overtemp, heating, driver_silent"
                     ))
                 }
             }

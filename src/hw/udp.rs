@@ -169,7 +169,10 @@ pub struct UdpBackend {
     keepalive: Keepalive,
     last_cmd: Vec<f64>,
     measured: Vec<f64>,
-    temperatures_c: Vec<f32>,
+    /// The coil temperatures the driver's statuses carry (no drive temperatures).
+    temperatures: crate::runtime::backend::Temperatures,
+    /// The hottest coil a status reported (°C; −∞ before the first).
+    coil_temp_max_c: f64,
     faults: u32,
     faults_seen: u32,
     last_status_s: f64,
@@ -252,7 +255,12 @@ impl UdpBackend {
             keepalive,
             last_cmd: vec![0.0; n],
             measured: vec![0.0; n],
-            temperatures_c: vec![f32::NAN; n],
+            temperatures: crate::runtime::backend::Temperatures {
+                readings: 0,
+                coil_c: vec![f64::NAN; n],
+                drive_c: Vec::new(),
+            },
+            coil_temp_max_c: f64::NEG_INFINITY,
             faults: 0,
             faults_seen: 0,
             last_status_s: f64::NEG_INFINITY,
@@ -329,11 +337,6 @@ impl UdpBackend {
     /// The link counters.
     pub fn counters(&self) -> LinkCounters {
         self.counters
-    }
-
-    /// Coil temperatures the driver reports (°C; NaN when it does not).
-    pub fn temperatures_c(&self) -> &[f32] {
-        &self.temperatures_c
     }
 
     fn now_s(&self) -> f64 {
@@ -422,8 +425,10 @@ impl UdpBackend {
             *m = f64::from(*v);
         }
         if let Some(t) = &s.temperatures_c {
-            for (m, v) in self.temperatures_c.iter_mut().zip(t) {
-                *m = *v;
+            self.temperatures.readings += 1;
+            for (m, v) in self.temperatures.coil_c.iter_mut().zip(t) {
+                *m = f64::from(*v);
+                self.coil_temp_max_c = self.coil_temp_max_c.max(*m);
             }
         }
     }
@@ -542,6 +547,9 @@ impl Backend for UdpBackend {
     fn idle(&mut self) {
         self.keepalive.idle();
     }
+    fn temperatures(&self) -> Option<&crate::runtime::backend::Temperatures> {
+        (self.temperatures.readings > 0).then_some(&self.temperatures)
+    }
     fn arrival_ns(&self) -> Option<u64> {
         (self.frame_arrival_ns > 0).then_some(self.frame_arrival_ns)
     }
@@ -564,6 +572,12 @@ impl Backend for UdpBackend {
             c.frames, c.frames_old, c.frames_late, c.statuses, c.rejected, c.commands, c.send_errors,
             fault::describe(self.faults_seen)
         );
+        if self.coil_temp_max_c.is_finite() {
+            s.push_str(&format!(
+                ", hottest coil {:.1} °C (the driver's reading)",
+                self.coil_temp_max_c
+            ));
+        }
         if self.clocks_unsynced {
             s.push_str("; motion-capture clock not synchronised with this machine's — latency judged from arrival only");
         }

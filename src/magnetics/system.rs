@@ -30,12 +30,43 @@ pub struct CoilSpec {
     pub thermal_time_constant_s: f64,
     /// Current that, held indefinitely, brings the I²t model to 100 % (A, > 0).
     pub continuous_current_a: f64,
+    /// The coil's temperature limit (°C) where the board reports temperatures (the ECB's
+    /// `GetCoilTemp`, the UDP driver's status): the safety monitor warns
+    /// [`TEMPERATURE_WARN_MARGIN_C`] below it and ramps down at it. Default
+    /// [`DEFAULT_COIL_TEMPERATURE_LIMIT_C`].
+    #[serde(default)]
+    pub max_temperature_c: Option<f64>,
+    /// The same for the coil's drive (amplifier; the ECB's `GetDriveTemp`). Default
+    /// [`DEFAULT_DRIVE_TEMPERATURE_LIMIT_C`].
+    #[serde(default)]
+    pub max_drive_temperature_c: Option<f64>,
 }
+
+/// A coil's temperature limit when its system file names none (°C): well below the
+/// 105–155 °C of the usual enamelled-wire insulation classes, above what a healthy run
+/// reaches.
+pub const DEFAULT_COIL_TEMPERATURE_LIMIT_C: f64 = 80.0;
+/// A drive's temperature limit when the system file names none (°C).
+pub const DEFAULT_DRIVE_TEMPERATURE_LIMIT_C: f64 = 70.0;
+/// How far below a temperature limit the safety monitor warns (°C).
+pub const TEMPERATURE_WARN_MARGIN_C: f64 = 10.0;
 
 impl CoilSpec {
     /// The hardware limit (A), defaulting to the operating limit.
     pub fn hardware_limit(&self) -> f64 {
         self.hardware_limit_a.unwrap_or(self.max_current_a)
+    }
+
+    /// The coil's temperature limit (°C).
+    pub fn temperature_limit_c(&self) -> f64 {
+        self.max_temperature_c
+            .unwrap_or(DEFAULT_COIL_TEMPERATURE_LIMIT_C)
+    }
+
+    /// Its drive's temperature limit (°C).
+    pub fn drive_temperature_limit_c(&self) -> f64 {
+        self.max_drive_temperature_c
+            .unwrap_or(DEFAULT_DRIVE_TEMPERATURE_LIMIT_C)
     }
 }
 
@@ -208,6 +239,19 @@ impl System {
                         &key(field),
                         format!("{v} is not a positive finite number"),
                         "give a positive value in the unit the key names",
+                    ));
+                }
+            }
+            for (field, v) in [
+                ("max_temperature_c", c.max_temperature_c),
+                ("max_drive_temperature_c", c.max_drive_temperature_c),
+            ] {
+                if let Some(v) = v.filter(|v| !(v.is_finite() && *v > TEMPERATURE_WARN_MARGIN_C)) {
+                    return Err(err(
+                        coils_line,
+                        &key(field),
+                        format!("{v} is not a temperature limit"),
+                        "give the limit in °C (e.g. 80.0), or leave it out for the default",
                     ));
                 }
             }

@@ -275,6 +275,12 @@ pub static SAFETY: MsgDef = MsgDef {
         f("state", 3, Kind::Str).one_of(&["normal", "holding", "ramp_down", "off"]),
         f("thermal_max", 4, Kind::Double).doc("highest coil I²t level (fraction of the budget)"),
         f("event", 5, Kind::Str).doc("what happened (empty for periodic state messages)"),
+        f("coil_temp_c", 6, Kind::Doubles).doc(
+            "hardware: the board's newest coil temperature readings per coil (°C); empty when it reports none",
+        ),
+        f("drive_temp_c", 7, Kind::Doubles).doc(
+            "hardware: the board's newest drive temperature readings per coil (°C); empty when it reports none",
+        ),
     ],
 };
 

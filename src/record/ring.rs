@@ -16,7 +16,7 @@ use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
 const HEADER_WORDS: usize = 16;
 const AGENT_WORDS: usize = 30;
-const COIL_WORDS: usize = 5;
+const COIL_WORDS: usize = 7;
 
 /// Words one sample of `n_agents` × `n_coils` takes.
 pub fn stride(n_agents: usize, n_coils: usize) -> usize {
@@ -154,6 +154,7 @@ impl Ring {
         for k in 0..self.n_coils {
             c.puts(&[s.alloc_a[k], s.cmd_a[k], s.meas_a[k], s.limits_a[k]]);
             c.put_u(u64::from(s.saturated[k]));
+            c.puts(&[s.coil_temp_c[k], s.drive_temp_c[k]]);
         }
         self.tail.store(tail + 1, Ordering::Release);
         true
@@ -224,6 +225,8 @@ impl Ring {
             out.meas_a[k] = c.get();
             out.limits_a[k] = c.get();
             out.saturated[k] = c.get_u() != 0;
+            out.coil_temp_c[k] = c.get();
+            out.drive_temp_c[k] = c.get();
         }
         self.head.store(head + 1, Ordering::Release);
         true

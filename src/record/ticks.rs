@@ -129,12 +129,21 @@ pub fn for_each_tick(
                 agent_message(&mut s, k, kind, m);
             }
         }
-        while next_safety < safety.len() && safety[next_safety].0 <= s.t_s {
+        while next_safety < safety.len() && safety[next_safety].t_s <= s.t_s {
             next_safety += 1;
         }
-        if let Some(&(_, level, thermal)) = next_safety.checked_sub(1).map(|k| &safety[k]) {
-            s.safety_state = level;
-            s.thermal_max = thermal;
+        if let Some(m) = next_safety.checked_sub(1).map(|k| &safety[k]) {
+            s.safety_state = m.level;
+            s.thermal_max = m.thermal;
+            for (out, src) in [
+                (&mut s.coil_temp_c, &m.coil_temp_c),
+                (&mut s.drive_temp_c, &m.drive_temp_c),
+            ] {
+                out.fill(f64::NAN);
+                for (o, v) in out.iter_mut().zip(src) {
+                    *o = *v;
+                }
+            }
         }
         f(&s)
     })?;
@@ -148,19 +157,36 @@ fn table_agent_channels() -> usize {
         .count()
 }
 
-/// (time, state, thermal level) of every `/safety` message, in order (few: one per
+/// One `/safety` message: what the ticks after it carry until the next.
+struct SafetyMessage {
+    t_s: f64,
+    level: SafetyLevel,
+    thermal: f64,
+    coil_temp_c: Vec<f64>,
+    drive_temp_c: Vec<f64>,
+}
+
+/// Every `/safety` message, in order (few: one per
 /// [`super::writer::SAFETY_EVERY_TICKS`] ticks and one per safety event).
-fn safety_states(log: &Log) -> Result<Vec<(f64, SafetyLevel, f64)>, ReadError> {
+fn safety_states(log: &Log) -> Result<Vec<SafetyMessage>, ReadError> {
     let mut out = Vec::new();
     if log.topic_id(sch::SAFETY).is_none() {
         return Ok(out);
     }
+    let numbers = |m: &Value, key: &str| -> Vec<f64> {
+        m.get(key)
+            .and_then(Value::as_array)
+            .map(|a| a.iter().map(|v| v.as_f64().unwrap_or(f64::NAN)).collect())
+            .unwrap_or_default()
+    };
     log.scan(&[sch::SAFETY.to_string()], |_, m| {
-        out.push((
-            num(&m, "t_s"),
-            SafetyLevel::from_name(text(&m, "state")),
-            num(&m, "thermal_max"),
-        ));
+        out.push(SafetyMessage {
+            t_s: num(&m, "t_s"),
+            level: SafetyLevel::from_name(text(&m, "state")),
+            thermal: num(&m, "thermal_max"),
+            coil_temp_c: numbers(&m, "coil_temp_c"),
+            drive_temp_c: numbers(&m, "drive_temp_c"),
+        });
         Ok(())
     })?;
     Ok(out)

@@ -778,11 +778,22 @@ fn write_tick(
             .str("state", s.safety_state.name())
             .num("thermal_max", s.thermal_max)
             .str("event", "")
+            .nums("coil_temp_c", board_reading(&s.coil_temp_c[..n]))
+            .nums("drive_temp_c", board_reading(&s.drive_temp_c[..n]))
             .end();
         put(w, &mut ch.safety, t, buf.bytes())?;
         written += 1;
     }
     Ok(written)
+}
+
+/// A board's temperature readings, or none when it reported none (the simulated rig).
+fn board_reading(temps_c: &[f64]) -> &[f64] {
+    if temps_c.iter().any(|t| t.is_finite()) {
+        temps_c
+    } else {
+        &[]
+    }
 }
 
 fn log_level(level: &str) -> u64 {
@@ -798,10 +809,11 @@ fn write_event(
     w: &mut Out,
     ch: &mut Channels,
     e: &RunEvent,
-    last: (&str, f64),
+    last: (&str, f64, &TickSample),
     buf: &mut Buffers,
 ) -> mcap::McapResult<u64> {
-    let (last_state, last_thermal) = last;
+    let (last_state, last_thermal, sample) = last;
+    let coils = sample.n_coils;
     let t = e.t_s;
     let mut n = 0;
     let kind = match &e.kind {
@@ -836,6 +848,8 @@ fn write_event(
                 // the level of the last tick (a number, as the channel's schema says)
                 .num("thermal_max", last_thermal)
                 .str("event", &e.text)
+                .nums("coil_temp_c", board_reading(&sample.coil_temp_c[..coils]))
+                .nums("drive_temp_c", board_reading(&sample.drive_temp_c[..coils]))
                 .end();
             put(w, &mut ch.safety, t, buf.bytes())?;
             n += 1;
@@ -921,9 +935,14 @@ fn write_loop(
                 .is_some_and(|(after, _)| *after <= sample.tick)
             {
                 if let Some((_, e)) = pending.pop_front() {
-                    sum.messages +=
-                        write_event(&mut w, &mut ch, &e, (last_state, last_thermal), &mut buf)
-                            .map_err(err)?;
+                    sum.messages += write_event(
+                        &mut w,
+                        &mut ch,
+                        &e,
+                        (last_state, last_thermal, &sample),
+                        &mut buf,
+                    )
+                    .map_err(err)?;
                 }
             }
             part_start_t.get_or_insert(sample.t_s);
@@ -942,9 +961,14 @@ fn write_loop(
         if (finish.is_some() || closed) && ring.next_index() >= ring.published() {
             // the owner finishes after the last tick: nothing more can arrive
             for (_, e) in pending.drain(..) {
-                sum.messages +=
-                    write_event(&mut w, &mut ch, &e, (last_state, last_thermal), &mut buf)
-                        .map_err(err)?;
+                sum.messages += write_event(
+                    &mut w,
+                    &mut ch,
+                    &e,
+                    (last_state, last_thermal, &sample),
+                    &mut buf,
+                )
+                .map_err(err)?;
             }
             break;
         }

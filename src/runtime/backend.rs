@@ -67,6 +67,17 @@ impl Measurement {
     }
 }
 
+/// The board's newest temperature readings (°C, in coil order; NaN where it reads none).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Temperatures {
+    /// How many readings have arrived: a new one changes it.
+    pub readings: u64,
+    /// Per coil, the coil's temperature (°C).
+    pub coil_c: Vec<f64>,
+    /// Per coil, its drive's (amplifier's) temperature (°C).
+    pub drive_c: Vec<f64>,
+}
+
 /// Backend failures.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum BackendError {
@@ -129,6 +140,12 @@ pub trait Backend: Send {
     /// CLOCK_MONOTONIC): what the real-time driver locks the tick's phase to. `None` when
     /// the backend cannot tell (the simulated rig: its frames come with the tick).
     fn arrival_ns(&self) -> Option<u64> {
+        None
+    }
+    /// The board's temperature readings, when it reports any (the ECB's `GetCoilTemp` /
+    /// `GetDriveTemp`, the UDP driver's status); `None` otherwise (the simulated rig: its
+    /// thermal model is the I²t level).
+    fn temperatures(&self) -> Option<&Temperatures> {
         None
     }
     /// Where the backend connects, for the run log and the recording.

@@ -43,6 +43,8 @@ pub struct Runtime {
     sample: TickSample,
     tick_index: u64,
     safety_events_sent: usize,
+    /// The board's temperature readings checked so far ([`super::backend::Temperatures`]).
+    temperature_readings: u64,
     agent_names: Vec<String>,
     /// (measured period, wake-up lateness, previous tick overran) for the next sample.
     loop_timing: (f64, f64, bool),
@@ -73,6 +75,7 @@ impl Runtime {
             telemetry: None,
             tick_index: 0,
             safety_events_sent: 0,
+            temperature_readings: 0,
             agent_names: setup.agents.iter().map(|a| a.name.clone()).collect(),
             loop_timing: (1.0 / setup.system.control_rate_hz, 0.0, false),
         }
@@ -328,6 +331,30 @@ impl Runtime {
         };
     }
 
+    /// A new temperature reading of the board: the safety monitor checks it, the samples
+    /// carry it until the next.
+    fn check_temperatures(&mut self, t: f64) {
+        let Some(temps) = self.backend.temperatures() else {
+            return;
+        };
+        if temps.readings == self.temperature_readings {
+            return;
+        }
+        self.temperature_readings = temps.readings;
+        self.safety
+            .check_temperatures(t, &temps.coil_c, &temps.drive_c);
+        let s = &mut self.sample;
+        for (out, src) in [
+            (&mut s.coil_temp_c, &temps.coil_c),
+            (&mut s.drive_temp_c, &temps.drive_c),
+        ] {
+            out.fill(f64::NAN);
+            for (o, v) in out.iter_mut().zip(src) {
+                *o = *v;
+            }
+        }
+    }
+
     /// What the sample learns after the command went out: the safety state (a failed write
     /// stops the run), the thermal level, the loop timing and the backend's latency.
     fn finish_sample(&mut self) {
@@ -400,6 +427,7 @@ impl Runtime {
         if let Err(e) = self.backend.read(&mut self.meas) {
             self.backend_failed(t, &e);
         }
+        self.check_temperatures(t);
         let fresh = self.safety.check_measurement(
             t,
             self.meas.stamp_s,

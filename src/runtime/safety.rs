@@ -3,7 +3,8 @@
 //! measurement older than its budget (default 2 periods) → hold the last command one
 //! period, then a controlled ramp-down; (4) per-agent angle trip (default 25°) → that
 //! agent is dropped from the allocation, the others continue; (5) coil I²t thermal model
-//! (warn at 80 %, stop at 100 %); (6) NaN/inf → safe state; (7) stop requests (script
+//! (warn at 80 %, stop at 100 %), and the board's own temperature readings where it reports
+//! them (warn 10 °C below each coil's and drive's limit, stop at it); (6) NaN/inf → safe state; (7) stop requests (script
 //! error, panic, Ctrl-C, watchdog) → ramp-down, a second request → immediate zero.
 //! Every event is recorded with its time. After construction `filter` does not allocate
 //! (the event log has reserved capacity; events are rare).
@@ -29,6 +30,13 @@ pub enum StopReason {
     NonFinite(String),
     /// A coil reached 100 % of its thermal budget.
     Thermal(usize),
+    /// The board read a coil's (or its drive's) temperature at or above its limit.
+    Overtemperature {
+        coil: usize,
+        drive: bool,
+        temp_c: f64,
+        limit_c: f64,
+    },
     /// Every agent tripped.
     AllTripped,
     /// The hardware backend reported a fault or lost its link (message).
@@ -50,6 +58,16 @@ impl std::fmt::Display for StopReason {
             }
             StopReason::NonFinite(w) => write!(f, "non-finite value in {w}"),
             StopReason::Thermal(c) => write!(f, "coil {c} reached 100 % of its I²t thermal budget"),
+            StopReason::Overtemperature {
+                coil,
+                drive,
+                temp_c,
+                limit_c,
+            } => write!(
+                f,
+                "{} at {temp_c:.1} °C (the board's reading) reached its limit of {limit_c:.1} °C",
+                part_name(*coil, *drive)
+            ),
             StopReason::AllTripped => {
                 write!(f, "every agent tripped (angle limit or tracking lost)")
             }
@@ -81,6 +99,15 @@ pub enum SafetyEvent {
     TrackingLost { t_s: f64, agent: usize, age_s: f64 },
     /// A coil passed 80 % of its thermal budget.
     ThermalWarning { t_s: f64, coil: usize, level: f64 },
+    /// The board read a coil's (or its drive's) temperature within the warning margin of
+    /// its limit (first occurrence per coil, part and run).
+    TemperatureWarning {
+        t_s: f64,
+        coil: usize,
+        drive: bool,
+        temp_c: f64,
+        limit_c: f64,
+    },
     /// A stop began (ramp-down).
     Stop { t_s: f64, reason: StopReason },
     /// Second stop request: currents set to zero at once.
@@ -136,6 +163,10 @@ pub struct SafetyMonitor {
     i2_budget: Vec<f64>,
     thermal: Vec<f64>,
     warned: Vec<bool>,
+    /// Per coil: the coil's and its drive's temperature limits (°C).
+    temp_limits_c: Vec<[f64; 2]>,
+    /// Per coil: the coil's and its drive's temperature warning given.
+    temp_warned: Vec<[bool; 2]>,
     clamped_once: Vec<bool>,
     state: SafetyState,
     ramp_from: Vec<f64>,
@@ -178,6 +209,12 @@ impl SafetyMonitor {
                 .collect(),
             thermal: vec![0.0; n],
             warned: vec![false; n],
+            temp_limits_c: system
+                .coils
+                .iter()
+                .map(|c| [c.temperature_limit_c(), c.drive_temperature_limit_c()])
+                .collect(),
+            temp_warned: vec![[false; 2]; n],
             clamped_once: vec![false; n],
             state: SafetyState::Normal,
             ramp_from: vec![0.0; n],
@@ -323,6 +360,48 @@ impl SafetyMonitor {
         fresh
     }
 
+    /// The board's newest temperature readings (°C, per coil; NaN or missing where it reads
+    /// none): a reading within the margin of its limit warns once, one at the limit ramps
+    /// the run down (the first reason stands).
+    pub fn check_temperatures(&mut self, t_s: f64, coil_c: &[f64], drive_c: &[f64]) {
+        use crate::magnetics::system::TEMPERATURE_WARN_MARGIN_C;
+        for (drive, temps) in [(false, coil_c), (true, drive_c)] {
+            let part = usize::from(drive);
+            for (coil, &temp_c) in temps.iter().enumerate().take(self.temp_limits_c.len()) {
+                let limit_c = self.temp_limits_c[coil][part];
+                if !temp_c.is_finite() || temp_c < limit_c - TEMPERATURE_WARN_MARGIN_C {
+                    continue;
+                }
+                if !self.temp_warned[coil][part] {
+                    self.temp_warned[coil][part] = true;
+                    self.events.push(SafetyEvent::TemperatureWarning {
+                        t_s,
+                        coil,
+                        drive,
+                        temp_c,
+                        limit_c,
+                    });
+                }
+                if temp_c >= limit_c
+                    && matches!(
+                        self.state,
+                        SafetyState::Normal | SafetyState::Holding { .. }
+                    )
+                {
+                    self.request_stop(
+                        t_s,
+                        StopReason::Overtemperature {
+                            coil,
+                            drive,
+                            temp_c,
+                            limit_c,
+                        },
+                    );
+                }
+            }
+        }
+    }
+
     /// Turn the controller's command into what goes to the coils (`out`). `cmd` may be
     /// `None` when the controller produced nothing usable this tick.
     pub fn filter(&mut self, t_s: f64, cmd: Option<&[f64]>, out: &mut [f64]) {
@@ -402,10 +481,20 @@ impl SafetyEvent {
             | SafetyEvent::AngleTrip { t_s, .. }
             | SafetyEvent::TrackingLost { t_s, .. }
             | SafetyEvent::ThermalWarning { t_s, .. }
+            | SafetyEvent::TemperatureWarning { t_s, .. }
             | SafetyEvent::Stop { t_s, .. }
             | SafetyEvent::ImmediateZero { t_s }
             | SafetyEvent::Off { t_s } => *t_s,
         }
+    }
+}
+
+/// "coil 3" or "coil 3's drive".
+fn part_name(coil: usize, drive: bool) -> String {
+    if drive {
+        format!("coil {coil}'s drive")
+    } else {
+        format!("coil {coil}")
     }
 }
 
@@ -444,6 +533,7 @@ pub fn describe(e: &SafetyEvent, agent: impl Fn(usize) -> String) -> String {
         SafetyEvent::AngleTrip { t_s, agent: k, angle_rad } => format!("t = {t_s:.3} s: agent {} tripped at {:.1}° — its currents are off", agent(*k), angle_rad.to_degrees()),
         SafetyEvent::TrackingLost { t_s, agent: k, age_s } => format!("t = {t_s:.3} s: agent {} not tracked for {:.1} ms (rigid body lost) — its currents are off", agent(*k), 1e3 * age_s),
         SafetyEvent::ThermalWarning { t_s, coil, level } => format!("t = {t_s:.3} s: coil {coil} at {:.0} % of its thermal budget", 100.0 * level),
+        SafetyEvent::TemperatureWarning { t_s, coil, drive, temp_c, limit_c } => format!("t = {t_s:.3} s: {} at {temp_c:.1} °C (the board's reading), limit {limit_c:.1} °C", part_name(*coil, *drive)),
         SafetyEvent::Stop { t_s, reason } => format!("t = {t_s:.3} s: stopping ({reason}) — ramping the coils down"),
         SafetyEvent::ImmediateZero { t_s } => format!("t = {t_s:.3} s: second stop request — coils set to zero"),
         SafetyEvent::Off { t_s } => format!("t = {t_s:.3} s: coils at zero"),
@@ -453,6 +543,39 @@ pub fn describe(e: &SafetyEvent, agent: impl Fn(usize) -> String) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_boards_temperatures_warn_below_the_limit_and_stop_at_it() {
+        let setup = crate::config::setup::find_setup("octomag-1x3d").expect("ships");
+        let mut m = SafetyMonitor::new(&setup.system, 1, SafetyConfig::default());
+        let n = setup.system.coils.len();
+        let cool = vec![40.0; n];
+        let mut hot = cool.clone();
+        // unknown readings (NaN) and cool ones do nothing
+        m.check_temperatures(0.1, &vec![f64::NAN; n], &cool);
+        assert!(m.events.is_empty(), "{:?}", m.events);
+        // the drive of coil 3 within 10 °C of its 70 °C: one warning, however often read
+        hot[3] = 61.0;
+        m.check_temperatures(0.2, &cool, &hot);
+        m.check_temperatures(0.4, &cool, &hot);
+        assert_eq!(m.events.len(), 1, "{:?}", m.events);
+        assert_eq!(m.state(), SafetyState::Normal);
+        let line = describe(&m.events[0], |k| k.to_string());
+        assert!(
+            line.contains("coil 3's drive at 61.0 °C") && line.contains("limit 70.0 °C"),
+            "{line}"
+        );
+        // coil 5 at its 80 °C: the run ramps down, the reason names it
+        let mut coils = cool.clone();
+        coils[5] = 80.0;
+        m.check_temperatures(0.6, &coils, &cool);
+        assert!(matches!(m.state(), SafetyState::RampDown { .. }));
+        let why = m.stop_reason().expect("a stop").to_string();
+        assert_eq!(
+            why,
+            "coil 5 at 80.0 °C (the board's reading) reached its limit of 80.0 °C"
+        );
+    }
 
     #[test]
     fn a_fall_after_the_planned_end_reads_as_the_expected_end() {

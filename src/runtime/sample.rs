@@ -148,6 +148,11 @@ pub struct TickSample {
     pub safety_state: SafetyLevel,
     /// Highest coil thermal level (fraction of the I²t budget).
     pub thermal_max: f64,
+    /// The board's newest coil temperature readings (°C; NaN where it reads none: the
+    /// simulated rig, a board without the readings).
+    pub coil_temp_c: [f64; MAX_COILS],
+    /// The board's newest drive temperature readings (°C; NaN where it reads none).
+    pub drive_temp_c: [f64; MAX_COILS],
     /// Measured period since the previous tick (s; nominal in lockstep).
     pub period_s: f64,
     /// Wake-up lateness of this tick (s; 0 in lockstep).
@@ -201,6 +206,8 @@ impl Default for TickSample {
             shadow_norm2_a: f64::NAN,
             safety_state: SafetyLevel::Normal,
             thermal_max: 0.0,
+            coil_temp_c: [f64::NAN; MAX_COILS],
+            drive_temp_c: [f64::NAN; MAX_COILS],
             period_s: 0.0,
             jitter_s: 0.0,
             overrun: false,

@@ -200,6 +200,8 @@ pub struct RosBackend {
     last_cmd: Vec<f64>,
     measured: Vec<f64>,
     measured_slot: Option<Arc<CurrentsSlot>>,
+    /// The board's newest temperatures, copied from the ECB poller's.
+    temperatures: crate::runtime::backend::Temperatures,
     out: CurrentsOut,
     keepalive: Keepalive,
     /// The ECB node's safety services (none when the setup turns them off).
@@ -290,6 +292,7 @@ impl RosBackend {
             last_cmd: vec![0.0; n],
             measured: vec![0.0; n],
             measured_slot,
+            temperatures: Default::default(),
             out,
             keepalive,
             ecb: None,
@@ -412,6 +415,15 @@ impl Backend for RosBackend {
                 self.measured[..k].copy_from_slice(&v[1..1 + k]);
             }
         }
+        if let Some(Ok(t)) = self
+            .ecb
+            .as_ref()
+            .map(|l| l.readings.temperatures.try_lock())
+        {
+            if t.readings != self.temperatures.readings {
+                self.temperatures.clone_from(&t);
+            }
+        }
         if let Some((status, name)) = self.ecb.as_ref().and_then(|l| l.fault()) {
             return Err(BackendError::Driver(format!(
                 "the ECB reports status {status:#x} ({name})"
@@ -421,6 +433,9 @@ impl Backend for RosBackend {
             self.master_lost_seen = true;
         }
         Ok(())
+    }
+    fn temperatures(&self) -> Option<&crate::runtime::backend::Temperatures> {
+        (self.temperatures.readings > 0).then_some(&self.temperatures)
     }
     fn write(&mut self, currents_a: &[f64]) -> Result<(), BackendError> {
         self.last_cmd.copy_from_slice(currents_a);

@@ -12,8 +12,10 @@
 //! During the run a poller thread — never the tick — calls `GetActCurrents` as fast as
 //! the node answers (at most at the control rate; the rate reached is reported): the
 //! measured currents, when the setup names no measured topic; `GetCoilTemp` /
-//! `GetDriveTemp` at 5 Hz and `GetECBStatus` at 10 Hz. A nonzero status is a driver fault
-//! (the tick's `read` returns it: the runtime ramps down and records why).
+//! `GetDriveTemp` at 5 Hz (the backend hands each reading to the safety monitor, which
+//! checks it against the coils' and drives' limits, and to the recording) and `GetECBStatus`
+//! at 10 Hz. A nonzero status is a driver fault (the tick's `read` returns it: the runtime
+//! ramps down and records why).
 //!
 //! Conventions (the public repository states none; check them on the lab's machine, see the
 //! README): `ret_code` 0 is success; the heartbeat timeout is in ms; `GetActCurrents`' eight
@@ -41,6 +43,9 @@ pub struct EcbReadings {
     pub coil_temp_max_c: AtomicU32,
     /// Hottest drive seen (°C, f32 bits).
     pub drive_temp_max_c: AtomicU32,
+    /// The newest coil and drive temperatures (the tick takes them with `try_lock`: it
+    /// never waits for the poller).
+    pub temperatures: std::sync::Mutex<crate::runtime::backend::Temperatures>,
 }
 
 /// The ECB services of one run.
@@ -360,21 +365,36 @@ fn start_poller(
                         }
                     }
                 }
-                if t0 >= next_temp {
+                if t0 >= next_temp && (coil.is_some() || drive.is_some()) {
                     next_temp = t0 + Duration::from_millis(200);
+                    let mut coil_c = vec![f64::NAN; n_coils];
+                    let mut drive_c = vec![f64::NAN; n_coils];
                     if let Some((c, n)) = &coil {
                         match call(c, &srv::GetCoilTempReq {}, n) {
-                            Ok(r) if r.ret_code == 0 => max_of(&out.coil_temp_max_c, &r.coil_temps),
+                            Ok(r) if r.ret_code == 0 => {
+                                max_of(&out.coil_temp_max_c, &r.coil_temps[..n_coils]);
+                                for (o, v) in coil_c.iter_mut().zip(&r.coil_temps) {
+                                    *o = f64::from(*v);
+                                }
+                            }
                             _ => fail(),
                         }
                     }
                     if let Some((c, n)) = &drive {
                         match call(c, &srv::GetDriveTempReq {}, n) {
                             Ok(r) if r.ret_code == 0 => {
-                                max_of(&out.drive_temp_max_c, &r.drive_temps)
+                                max_of(&out.drive_temp_max_c, &r.drive_temps[..n_coils]);
+                                for (o, v) in drive_c.iter_mut().zip(&r.drive_temps) {
+                                    *o = f64::from(*v);
+                                }
                             }
                             _ => fail(),
                         }
+                    }
+                    if let Ok(mut t) = out.temperatures.lock() {
+                        t.readings += 1;
+                        t.coil_c = coil_c;
+                        t.drive_c = drive_c;
                     }
                 }
                 let spent = t0.elapsed();
