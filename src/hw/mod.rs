@@ -9,7 +9,7 @@ pub mod faults;
 pub mod keepalive;
 pub mod mocap;
 pub mod protocol;
-#[cfg(feature = "ros")]
+#[cfg(any(feature = "ros", feature = "ros2"))]
 pub mod ros;
 pub mod rxstamp;
 pub mod spec;
@@ -37,12 +37,18 @@ pub const RIG_FORMS: &[(&str, &str, &str)] = &[
         "ros1:master=http://HOST:11311",
         "the lab's ROS 1 stack (ECB currents, Vicon poses); real-time clock",
     ),
+    (
+        "ros2",
+        "ros2:domain=0",
+        "a ROS 2 graph on a DDS domain (the same topics and ECB services); real-time clock",
+    ),
 ];
 
 /// The `--rig` help text, from [`RIG_FORMS`].
 pub const RIG_HELP: &str = "The rig: `sim` (default, or the setup's `rig = \"…\"`), \
     `udp:driver=HOST:PORT,mocap=PORT` (coil drivers and motion capture over UDP, docs/protocol.md) \
-    or `ros1:master=http://HOST:11311` (the lab's ROS 1 stack); hardware rigs run on the real-time clock";
+    `ros1:master=http://HOST:11311` (the lab's ROS 1 stack) or `ros2:domain=0` (a ROS 2 graph); \
+    hardware rigs run on the real-time clock";
 
 /// `write sim, udp:…, or ros1:…` — the forms of [`RIG_FORMS`] as one phrase.
 pub fn rig_forms_phrase() -> String {
@@ -63,8 +69,8 @@ pub enum RigSpec {
     Sim,
     /// Drivers and motion capture over UDP.
     Udp(udp::UdpConfig),
-    /// The lab's ROS 1 stack.
-    #[cfg(feature = "ros")]
+    /// The lab's ROS 1 stack, or a ROS 2 graph.
+    #[cfg(any(feature = "ros", feature = "ros2"))]
     Ros(ros::RosConfig),
 }
 
@@ -81,6 +87,10 @@ impl RigSpec {
             Some(("ros1", rest)) => Ok(RigSpec::Ros(ros::RosConfig::parse(rest, period_s)?)),
             #[cfg(not(feature = "ros"))]
             Some(("ros1", _)) => Err("rig `ros1:…`: this emns was built without the `ros` feature — rebuild with default features".into()),
+            #[cfg(feature = "ros2")]
+            Some(("ros2", rest)) => Ok(RigSpec::Ros(ros::RosConfig::parse_ros2(rest, period_s)?)),
+            #[cfg(not(feature = "ros2"))]
+            Some(("ros2", _)) => Err("rig `ros2:…`: this emns was built without the `ros2` feature — rebuild with default features".into()),
             _ => Err(format!(
                 "rig `{spec}`: write {} (see `emns script --help`)",
                 rig_forms_phrase()
@@ -104,7 +114,7 @@ impl RigSpec {
     /// budget of the link). `None` for the simulated rig.
     /// `force`: a ROS rig starts without the ECB services its board lacks (warned).
     pub fn connect(&self, setup: &Setup, force: bool) -> Result<Option<Connected>, String> {
-        #[cfg(not(feature = "ros"))]
+        #[cfg(not(any(feature = "ros", feature = "ros2")))]
         let _ = force;
         match self {
             RigSpec::Sim => Ok(None),
@@ -117,7 +127,7 @@ impl RigSpec {
                 let b = udp::UdpBackend::connect(cfg.clone(), setup)?;
                 Ok(Some((Box::new(b), safety)))
             }
-            #[cfg(feature = "ros")]
+            #[cfg(any(feature = "ros", feature = "ros2"))]
             RigSpec::Ros(cfg) => {
                 let period = 1.0 / setup.system.control_rate_hz;
                 let safety = SafetyConfig {
@@ -130,6 +140,7 @@ impl RigSpec {
                         ..cfg.clone()
                     },
                     setup,
+                    cfg.join(setup)?,
                 )?;
                 Ok(Some((Box::new(b), safety)))
             }

@@ -4,12 +4,10 @@
 //! [`Keepalive`]'s zero currents while emns connects, computes its preflight, and after the
 //! loop has ramped the coils down.
 
-use super::msg;
+use super::graph::{Graph, Publish};
 use super::slot::{CurrentsSlot, PoseSlot};
-use super::wire::{
-    agent_angles, currents_msg, ecb_block, measured_sample, pose_sample, CurrentsIn,
-};
-use super::{init_node, RosConfig};
+use super::wire::agent_angles;
+use super::RosConfig;
 use crate::config::setup::Setup;
 use crate::hw::keepalive::Keepalive;
 use crate::runtime::backend::{Backend, BackendError, Clock, Measurement, SimBackend};
@@ -18,11 +16,10 @@ use nalgebra::Vector3;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-/// Watches the master (every 0.5 s): false once it stops answering.
-fn watch_master(alive: Arc<AtomicBool>, stop: Arc<AtomicBool>) {
+/// Watches the graph's centre (every 0.5 s): false once it stops answering.
+fn watch(check: Box<dyn Fn() -> bool + Send>, alive: Arc<AtomicBool>, stop: Arc<AtomicBool>) {
     while !stop.load(Ordering::Relaxed) {
-        let ok = rosrust::state().is_ok();
-        alive.store(ok, Ordering::Relaxed);
+        alive.store(check(), Ordering::Relaxed);
         for _ in 0..5 {
             if stop.load(Ordering::Relaxed) {
                 return;
@@ -36,25 +33,6 @@ fn unix_s() -> f64 {
     crate::hw::protocol::unix_ns() as f64 * 1e-9
 }
 
-/// Subscribe to a pose topic; the callback (a rosrust thread) writes the newest pose,
-/// dropping poses whose stamp is older than `max_latency_s` on arrival.
-pub fn subscribe_pose(
-    topic: &str,
-    slot: Arc<PoseSlot>,
-    mono0_ns: u64,
-    max_latency_s: f64,
-) -> Result<rosrust::Subscriber, String> {
-    rosrust::subscribe(topic, 2, move |m: msg::geometry_msgs::TransformStamped| {
-        let arrival = (mono_ns().saturating_sub(mono0_ns)) as f64 * 1e-9;
-        // single writer: the previous sample is the newest of the slot
-        let (old, _) = slot.read();
-        if let Some(v) = pose_sample(&m, unix_s(), arrival, max_latency_s, &old) {
-            slot.write(&v);
-        }
-    })
-    .map_err(|e| format!("ros1 rig: cannot subscribe to {topic}: {e}"))
-}
-
 /// The publisher half: a thread that publishes what the tick left in `cmd` (woken by
 /// `unpark`), and zero currents when told to stop, before it returns.
 struct CurrentsOut {
@@ -64,45 +42,15 @@ struct CurrentsOut {
 }
 
 impl CurrentsOut {
-    fn start(setup: &Setup) -> Result<CurrentsOut, String> {
-        let ros = &setup.ros;
-        let mag = if ros.currents_topic.is_empty() {
-            None
-        } else {
-            Some(
-                rosrust::publish::<msg::mag_msgs::CurrentsStamped>(&ros.currents_topic, 4)
-                    .map_err(|e| {
-                        format!("ros1 rig: cannot advertise {}: {e}", ros.currents_topic)
-                    })?,
-            )
-        };
-        let ecb = if ros.ecb_topic.is_empty() {
-            None
-        } else {
-            Some(
-                rosrust::publish::<msg::ecb_msgs::CurrentsBlockStamped>(&ros.ecb_topic, 4)
-                    .map_err(|e| format!("ros1 rig: cannot advertise {}: {e}", ros.ecb_topic))?,
-            )
-        };
+    fn start(mut publish: Publish, n: usize, kind: &str) -> Result<CurrentsOut, String> {
         let cmd = Arc::new(CurrentsSlot::default());
         let stop = Arc::new(AtomicBool::new(false));
         let (c2, s2) = (cmd.clone(), stop.clone());
-        let frame = ros.frame_id.clone();
-        let channels = setup.system.driver_channels.clone();
-        let n = setup.system.coils.len();
         let thread = std::thread::Builder::new()
             .name("emns-ros-publish".into())
             .spawn(move || {
                 let mut last = 0u64;
                 let mut sent = 0u64;
-                let publish = |currents: &[f64]| {
-                    if let Some(p) = &mag {
-                        let _ = p.send(currents_msg(&frame, currents));
-                    }
-                    if let Some(p) = &ecb {
-                        let _ = p.send(ecb_block(&frame, currents, &channels));
-                    }
-                };
                 while !s2.load(Ordering::Acquire) {
                     std::thread::park_timeout(std::time::Duration::from_millis(20));
                     let (v, version) = c2.read();
@@ -113,7 +61,7 @@ impl CurrentsOut {
                         sent += 1;
                     }
                 }
-                // the way out: zero, published, and time for TCPROS to deliver it
+                // the way out: zero, published, and time for the transport to deliver it
                 let zero = vec![0.0; n];
                 for _ in 0..3 {
                     publish(&zero);
@@ -122,7 +70,7 @@ impl CurrentsOut {
                 std::thread::sleep(std::time::Duration::from_millis(100));
                 sent + 3
             })
-            .map_err(|e| format!("ros1 rig: cannot start the publisher thread: {e}"))?;
+            .map_err(|e| format!("{kind} rig: cannot start the publisher thread: {e}"))?;
         Ok(CurrentsOut {
             cmd,
             stop,
@@ -139,7 +87,7 @@ impl CurrentsOut {
 
     /// The heartbeat: zero currents through the same slot and publisher thread, at the
     /// period while the tick does not write (the keepalive's lock orders the two writers).
-    fn keepalive(&self, period_s: f64, n: usize) -> Result<Keepalive, String> {
+    fn keepalive(&self, period_s: f64, n: usize, kind: &str) -> Result<Keepalive, String> {
         let (cmd, publisher) = (
             self.cmd.clone(),
             self.thread.as_ref().map(|t| t.thread().clone()),
@@ -151,7 +99,7 @@ impl CurrentsOut {
                 t.unpark();
             }
         })
-        .map_err(|e| format!("ros1 rig: {e}"))
+        .map_err(|e| format!("{kind} rig: {e}"))
     }
 
     fn finish(&mut self) -> u64 {
@@ -175,7 +123,7 @@ fn slot_value(currents_a: &[f64]) -> [f64; 17] {
     v
 }
 
-/// The ROS 1 backend.
+/// The ROS backend (ROS 1 or ROS 2: the [`Graph`] it joined).
 pub struct RosBackend {
     cfg: RosConfig,
     period_s: f64,
@@ -206,33 +154,32 @@ pub struct RosBackend {
     keepalive: Keepalive,
     /// The ECB node's safety services (none when the setup turns them off).
     ecb: Option<super::ecb::EcbLink>,
-    release_pub: Option<rosrust::Publisher<msg::std_msgs::String>>,
+    release_pub: Option<Box<dyn FnMut(&str) + Send>>,
     master_alive: Arc<AtomicBool>,
     master_lost_seen: bool,
     stop_watch: Arc<AtomicBool>,
     names: Vec<String>,
-    _subs: Vec<rosrust::Subscriber>,
+    /// The node (its subscriptions live as long as it).
+    graph: Box<dyn Graph>,
 }
 
 impl RosBackend {
     /// Join the graph, subscribe to every agent's two pose topics (and the measured
     /// currents), advertise the currents, and wait until every pose topic has delivered.
-    pub fn connect(cfg: RosConfig, setup: &Setup) -> Result<RosBackend, String> {
-        init_node(&cfg.master, &setup.ros.node_name)?;
+    pub fn connect(
+        cfg: RosConfig,
+        setup: &Setup,
+        mut graph: Box<dyn Graph>,
+    ) -> Result<RosBackend, String> {
+        let kind = graph.kind();
         // the two clocks' origins taken together (a frame's age compares them)
         let (mono0_ns, unix0_s) = (mono_ns(), unix_s());
-        let mut subs = Vec::new();
         let mut poses = Vec::new();
         let mut topics = Vec::new();
         for a in &setup.agents {
             let pair = [Arc::new(PoseSlot::default()), Arc::new(PoseSlot::default())];
             for (slot, topic) in pair.iter().zip(&a.vicon_topics) {
-                subs.push(subscribe_pose(
-                    topic,
-                    slot.clone(),
-                    mono0_ns,
-                    cfg.max_latency_s,
-                )?);
+                graph.subscribe_pose(topic, slot.clone(), mono0_ns, cfg.max_latency_s)?;
             }
             poses.push(pair);
             topics.push(a.vicon_topics.clone());
@@ -241,35 +188,22 @@ impl RosBackend {
             None
         } else {
             let slot = Arc::new(CurrentsSlot::default());
-            let s2 = slot.clone();
-            subs.push(
-                rosrust::subscribe(&setup.ros.measured_topic, 2, move |m: CurrentsIn| {
-                    if let Some(v) = measured_sample(&m.0) {
-                        s2.write(&v);
-                    }
-                })
-                .map_err(|e| {
-                    format!(
-                        "ros1 rig: cannot subscribe to {}: {e}",
-                        setup.ros.measured_topic
-                    )
-                })?,
-            );
+            graph.subscribe_measured(&setup.ros.measured_topic, slot.clone())?;
             Some(slot)
         };
-        let out = CurrentsOut::start(setup)?;
+        let n = setup.system.coils.len();
+        let out = CurrentsOut::start(graph.currents_publisher(setup)?, n, kind)?;
         let period_s = 1.0 / setup.system.control_rate_hz;
-        let keepalive = out.keepalive(period_s, setup.system.coils.len())?;
-        let release_pub = rosrust::publish::<msg::std_msgs::String>("/emns/release", 4).ok();
+        let keepalive = out.keepalive(period_s, n, kind)?;
+        let release_pub = graph.release_publisher();
         let master_alive = Arc::new(AtomicBool::new(true));
         let stop_watch = Arc::new(AtomicBool::new(false));
-        {
+        if let Some(check) = graph.liveness() {
             let (a, s) = (master_alive.clone(), stop_watch.clone());
             let _ = std::thread::Builder::new()
                 .name("emns-ros-master".into())
-                .spawn(move || watch_master(a, s));
+                .spawn(move || watch(check, a, s));
         }
-        let n = setup.system.coils.len();
         let na = setup.agents.len();
         let mut b = RosBackend {
             period_s,
@@ -301,7 +235,7 @@ impl RosBackend {
             master_lost_seen: false,
             stop_watch,
             names: setup.agents.iter().map(|a| a.name.clone()).collect(),
-            _subs: subs,
+            graph,
             cfg,
         };
         let end =
@@ -323,15 +257,27 @@ impl RosBackend {
             if std::time::Instant::now() > end {
                 let m = missing.join(", ");
                 b.finish();
+                let (bridge, list) = if kind == "ros2" {
+                    (
+                        "a Vicon bridge (or `emns rig-emulator --ros2`)",
+                        "`ros2 topic list`",
+                    )
+                } else {
+                    (
+                        "vicon_bridge (or `emns rig-emulator --ros`)",
+                        "`rostopic list`",
+                    )
+                };
                 return Err(format!(
-                    "ros1 rig: no pose on {m} within {:.1} s — is vicon_bridge (or `emns rig-emulator --ros`) publishing? check `rostopic list` and the setup's `vicon = [actuator, pendulum]`",
+                    "{kind} rig: no pose on {m} within {:.1} s — is {bridge} publishing? check {list} and the setup's `vicon = [actuator, pendulum]`",
                     b.cfg.connect_timeout_s
                 ));
             }
         }
         if setup.ros.services.enabled() {
             let poll = b.measured_slot.is_none();
-            match super::ecb::EcbLink::connect(setup, b.cfg.driver_timeout_ms, b.cfg.force, poll) {
+            let (timeout, force) = (b.cfg.driver_timeout_ms, b.cfg.force);
+            match super::ecb::EcbLink::connect(b.graph.as_mut(), setup, timeout, force, poll) {
                 Ok(l) => b.ecb = Some(l),
                 Err(e) => {
                     b.finish();
@@ -361,7 +307,7 @@ impl RosBackend {
         std::thread::sleep(std::time::Duration::from_secs_f64(2.0 * self.period_s));
         if let Some(mut l) = self.ecb.take() {
             if let Err(e) = l.disarm() {
-                eprintln!("warning: ros1 rig: {e}");
+                eprintln!("warning: {} rig: {e}", self.graph.kind());
             }
         }
         self.keepalive.stop();
@@ -468,10 +414,8 @@ impl Backend for RosBackend {
     }
     fn release(&mut self, k: usize) {
         self.released[k] = true;
-        if let Some(p) = &self.release_pub {
-            let _ = p.send(msg::std_msgs::String {
-                data: self.names[k].clone(),
-            });
+        if let Some(p) = &mut self.release_pub {
+            p(&self.names[k]);
         }
     }
     fn sim(&mut self) -> Option<&mut SimBackend> {
@@ -499,11 +443,12 @@ impl Backend for RosBackend {
         self.latency_s
     }
     fn describe(&self) -> String {
-        format!("ros1: master {}", self.cfg.master)
+        format!("{}: {}", self.graph.kind(), self.graph.describe())
     }
     fn link_report(&self) -> Option<String> {
         let mut s = format!(
-            "ros1 link: {} commands published; pose topics {}",
+            "{} link: {} commands published; pose topics {}",
+            self.graph.kind(),
             self.seq,
             self.topics
                 .iter()

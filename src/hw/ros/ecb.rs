@@ -21,7 +21,7 @@
 //! README): `ret_code` 0 is success; the heartbeat timeout is in ms; `GetActCurrents`' eight
 //! values are mA in the system's coil order; temperatures are °C.
 
-use super::msg::ecb_msgs as srv;
+use super::graph::{EcbAnswer, EcbCalls, EcbRequest, Graph};
 use super::slot::CurrentsSlot;
 use crate::config::setup::Setup;
 use std::sync::atomic::{AtomicBool, AtomicU32, AtomicU64, Ordering};
@@ -53,7 +53,8 @@ pub struct EcbLink {
     names: crate::config::setup::EcbServiceNames,
     /// Services the board does not offer (started with `--force`).
     pub missing: Vec<String>,
-    enable: Option<rosrust::Client<srv::EnableCurrents>>,
+    /// The link's own calls (enable/disable); the poller has its own.
+    calls: Box<dyn EcbCalls>,
     armed: bool,
     /// What the poller reads.
     pub readings: Arc<EcbReadings>,
@@ -66,23 +67,14 @@ pub struct EcbLink {
     started: Instant,
 }
 
-fn call<T: rosrust::ServicePair>(
-    c: &rosrust::Client<T>,
-    req: &T::Request,
-    name: &str,
-) -> Result<T::Response, String> {
-    match c.req(req) {
-        Ok(Ok(r)) => Ok(r),
-        Ok(Err(e)) => Err(format!("the ECB service {name} failed: {e}")),
-        Err(e) => Err(format!("the ECB service {name} cannot be called: {e}")),
-    }
-}
-
-fn ok(code: u8, name: &str) -> Result<(), String> {
-    if code == 0 {
-        Ok(())
+fn ok(a: EcbAnswer, name: &str) -> Result<EcbAnswer, String> {
+    if a.ret_code == 0 {
+        Ok(a)
     } else {
-        Err(format!("the ECB service {name} answered ret_code {code}"))
+        Err(format!(
+            "the ECB service {name} answered ret_code {}",
+            a.ret_code
+        ))
     }
 }
 
@@ -90,35 +82,39 @@ impl EcbLink {
     /// Find the services, set and verify the heartbeat timeout (and the current limit),
     /// start the poller. `poll_currents`: the measured currents come from `GetActCurrents`.
     pub fn connect(
+        graph: &mut dyn Graph,
         setup: &Setup,
         timeout_ms: u32,
         force: bool,
         poll_currents: bool,
     ) -> Result<EcbLink, String> {
+        let kind = graph.kind();
         let names = setup.ros.services.clone();
-        let mut missing = Vec::new();
-        // what the master knows (asked again for up to 1 s while some are missing)
-        let offered = || -> Vec<String> {
-            rosrust::state()
-                .map(|s| s.services.into_iter().map(|t| t.name).collect())
-                .unwrap_or_default()
-        };
+        let mut calls = graph.ecb_calls()?;
         let wanted: Vec<&str> = crate::config::setup::ECB_SERVICES
             .iter()
             .map(|(k, _)| names.name(k))
             .collect();
-        let t_end = Instant::now() + Duration::from_secs(1);
-        let mut known = offered();
-        while wanted.iter().any(|w| !known.iter().any(|k| k == w)) && Instant::now() < t_end {
+        // what the graph offers (asked again for up to 2 s while some are missing: DDS
+        // discovery takes its time)
+        let t_end = Instant::now() + Duration::from_secs(2);
+        let mut known = calls.offered(&wanted);
+        while known.len() < wanted.len() && Instant::now() < t_end {
             std::thread::sleep(Duration::from_millis(100));
-            known = offered();
+            known = calls.offered(&wanted);
         }
+        let listing = if kind == "ros2" {
+            "`ros2 service list`"
+        } else {
+            "`rosservice list`"
+        };
+        let mut missing = Vec::new();
         for (key, _) in crate::config::setup::ECB_SERVICES {
             let name = names.name(key);
             if !known.iter().any(|k| k == name) {
                 if !force {
                     return Err(format!(
-                        "ros1 rig: the ECB service {name} is not offered — check `rosservice list` on the lab's machine and name it in the setup's [ros.services] table ({key} = \"…\"), or pass --force for a board without it"
+                        "{kind} rig: the ECB service {name} is not offered — check {listing} on the lab's machine and name it in the setup's [ros.services] table ({key} = \"…\"), or pass --force for a board without it"
                     ));
                 }
                 missing.push(name.to_string());
@@ -126,77 +122,49 @@ impl EcbLink {
         }
         let has = |key: &str| !missing.iter().any(|m| m == names.name(key));
         let refuse = |e: String| {
-            format!("ros1 rig: {e} — refusing to start (pass --force to run without it)")
+            format!("{kind} rig: {e} — refusing to start (pass --force to run without it)")
+        };
+        let mut ask = |req: EcbRequest| -> Result<EcbAnswer, String> {
+            let name = names.name(req.key());
+            calls
+                .call(name, req)
+                .and_then(|a| ok(a, name))
+                .map_err(refuse)
         };
         let mut heartbeat_timeout_ms = 0;
         if has("set_heartbeat_timeout") && has("get_heartbeat_timeout") {
-            let (set, get) = (
-                names.name("set_heartbeat_timeout"),
-                names.name("get_heartbeat_timeout"),
-            );
-            let cs = rosrust::client::<srv::SetHeartbeatTimeout>(set).map_err(|e| e.to_string())?;
-            let r = call(
-                &cs,
-                &srv::SetHeartbeatTimeoutReq {
-                    timeout: timeout_ms,
-                },
-                set,
-            )
-            .map_err(refuse)?;
-            ok(r.ret_code, set).map_err(refuse)?;
-            let cg = rosrust::client::<srv::GetHeartbeatTimeout>(get).map_err(|e| e.to_string())?;
-            let r = call(&cg, &srv::GetHeartbeatTimeoutReq {}, get).map_err(refuse)?;
-            ok(r.ret_code, get).map_err(refuse)?;
-            if r.timeout != timeout_ms {
+            ask(EcbRequest::SetHeartbeatTimeout(timeout_ms))?;
+            let r = ask(EcbRequest::GetHeartbeatTimeout)?;
+            if r.value != timeout_ms {
                 return Err(format!(
-                    "ros1 rig: the ECB reports a heartbeat timeout of {} after {set} set {timeout_ms} — refusing to start",
-                    r.timeout
+                    "{kind} rig: the ECB reports a heartbeat timeout of {} after {} set {timeout_ms} — refusing to start",
+                    r.value,
+                    names.name("set_heartbeat_timeout")
                 ));
             }
-            heartbeat_timeout_ms = r.timeout;
+            heartbeat_timeout_ms = r.value;
         }
         let mut max_current_ma = None;
         if let (Some(a), true) = (setup.ros.max_current_a, has("set_max_current")) {
-            let set = names.name("set_max_current");
-            let want = (a * 1e3).round() as u32;
-            let c = rosrust::client::<srv::SetMaxCurrent>(set).map_err(|e| e.to_string())?;
-            let r = call(
-                &c,
-                &srv::SetMaxCurrentReq {
-                    max_current_mA: want,
-                },
-                set,
-            )
-            .map_err(refuse)?;
-            ok(r.ret_code, set).map_err(refuse)?;
+            ask(EcbRequest::SetMaxCurrent((a * 1e3).round() as u32))?;
         }
         if has("get_max_current") {
-            let get = names.name("get_max_current");
-            let c = rosrust::client::<srv::GetMaxCurrent>(get).map_err(|e| e.to_string())?;
-            let r = call(&c, &srv::GetMaxCurrentReq {}, get).map_err(refuse)?;
-            ok(r.ret_code, get).map_err(refuse)?;
+            let r = ask(EcbRequest::GetMaxCurrent)?;
             if let Some(a) = setup.ros.max_current_a {
                 let want = (a * 1e3).round() as u32;
-                if r.max_current_mA != want {
+                if r.value != want {
                     return Err(format!(
-                        "ros1 rig: the ECB reports a current limit of {} mA after setting {want} mA — refusing to start",
-                        r.max_current_mA
+                        "{kind} rig: the ECB reports a current limit of {} mA after setting {want} mA — refusing to start",
+                        r.value
                     ));
                 }
             }
-            max_current_ma = Some(r.max_current_mA);
+            max_current_ma = Some(r.value);
         }
-        let enable = if has("enable_currents") {
-            Some(
-                rosrust::client::<srv::EnableCurrents>(names.name("enable_currents"))
-                    .map_err(|e| e.to_string())?,
-            )
-        } else {
-            None
-        };
         let readings = Arc::new(EcbReadings::default());
         let stop = Arc::new(AtomicBool::new(false));
         let poller = start_poller(
+            graph.ecb_calls()?,
             &names,
             &missing,
             readings.clone(),
@@ -207,7 +175,7 @@ impl EcbLink {
         Ok(EcbLink {
             names,
             missing,
-            enable,
+            calls,
             armed: false,
             readings,
             heartbeat_timeout_ms,
@@ -220,13 +188,13 @@ impl EcbLink {
 
     fn set_enable(&mut self, on: bool) -> Result<(), String> {
         let name = self.names.name("enable_currents").to_string();
-        match &self.enable {
-            Some(c) => {
-                let r = call(c, &srv::EnableCurrentsReq { enable: on }, &name)?;
-                ok(r.ret_code, &name)
-            }
-            None => Ok(()),
+        if self.missing.contains(&name) {
+            return Ok(());
         }
+        self.calls
+            .call(&name, EcbRequest::EnableCurrents(on))
+            .and_then(|a| ok(a, &name))
+            .map(|_| ())
     }
 
     /// `EnableCurrents(true)`, once (the preflight passed; nothing nonzero was sent yet).
@@ -294,6 +262,7 @@ impl Drop for EcbLink {
 /// The poller: `GetActCurrents` at up to the control rate, temperatures at 5 Hz, the
 /// status at 10 Hz; each call off the tick's thread.
 fn start_poller(
+    mut calls: Box<dyn EcbCalls>,
     names: &crate::config::setup::EcbServiceNames,
     missing: &[String],
     out: Arc<EcbReadings>,
@@ -305,26 +274,13 @@ fn start_poller(
         let n = names.name(key);
         (!missing.iter().any(|m| m == n)).then(|| n.to_string())
     };
-    let act = have("get_act_currents")
-        .filter(|_| poll_currents)
-        .map(|n| rosrust::client::<srv::GetActCurrents>(&n).map(|c| (c, n)))
-        .transpose()
-        .map_err(|e| e.to_string())?;
-    let coil = have("get_coil_temp")
-        .map(|n| rosrust::client::<srv::GetCoilTemp>(&n).map(|c| (c, n)))
-        .transpose()
-        .map_err(|e| e.to_string())?;
-    let drive = have("get_drive_temp")
-        .map(|n| rosrust::client::<srv::GetDriveTemp>(&n).map(|c| (c, n)))
-        .transpose()
-        .map_err(|e| e.to_string())?;
-    let status = have("get_ecb_status")
-        .map(|n| rosrust::client::<srv::GetECBStatus>(&n).map(|c| (c, n)))
-        .transpose()
-        .map_err(|e| e.to_string())?;
+    let act = have("get_act_currents").filter(|_| poll_currents);
+    let coil = have("get_coil_temp");
+    let drive = have("get_drive_temp");
+    let status = have("get_ecb_status");
     let n_coils = setup.system.coils.len().min(8);
     let period = Duration::from_secs_f64(1.0 / setup.system.control_rate_hz);
-    let max_of = |a: &AtomicU32, v: &[u32]| {
+    let max_of = |a: &AtomicU32, v: &[i64]| {
         let m = v.iter().copied().max().unwrap_or(0) as f32;
         if m > f32::from_bits(a.load(Ordering::Relaxed)) {
             a.store(m.to_bits(), Ordering::Relaxed);
@@ -335,62 +291,51 @@ fn start_poller(
         .spawn(move || {
             let mut next_temp = Instant::now();
             let mut next_status = Instant::now();
-            let fail = || {
-                out.failures.fetch_add(1, Ordering::Relaxed);
+            let mut ask = |name: &str, req: EcbRequest| -> Option<EcbAnswer> {
+                match calls.call(name, req) {
+                    Ok(r) if r.ret_code == 0 => Some(r),
+                    _ => {
+                        out.failures.fetch_add(1, Ordering::Relaxed);
+                        None
+                    }
+                }
             };
             while !stop.load(Ordering::Acquire) {
                 let t0 = Instant::now();
-                if let Some((c, n)) = &act {
-                    match call(c, &srv::GetActCurrentsReq {}, n) {
-                        Ok(r) if r.ret_code == 0 => {
-                            let mut v = [0.0; 17];
-                            v[0] = n_coils as f64;
-                            for (k, ma) in r.currents_mA.iter().take(n_coils).enumerate() {
-                                v[1 + k] = f64::from(*ma) * 1e-3;
-                            }
-                            out.currents.write(&v);
-                            out.act_answers.fetch_add(1, Ordering::Relaxed);
+                if let Some(n) = &act {
+                    if let Some(r) = ask(n, EcbRequest::GetActCurrents) {
+                        let mut v = [0.0; 17];
+                        v[0] = n_coils as f64;
+                        for (k, ma) in r.values.iter().take(n_coils).enumerate() {
+                            v[1 + k] = *ma as f64 * 1e-3;
                         }
-                        _ => fail(),
+                        out.currents.write(&v);
+                        out.act_answers.fetch_add(1, Ordering::Relaxed);
                     }
                 }
                 if t0 >= next_status {
                     next_status = t0 + Duration::from_millis(100);
-                    if let Some((c, n)) = &status {
-                        match call(c, &srv::GetECBStatusReq {}, n) {
-                            Ok(r) if r.ret_code == 0 => {
-                                out.status.store(r.ecb_status, Ordering::Relaxed)
-                            }
-                            _ => fail(),
-                        }
+                    if let Some(r) = status
+                        .as_deref()
+                        .and_then(|n| ask(n, EcbRequest::GetEcbStatus))
+                    {
+                        out.status.store(r.value, Ordering::Relaxed);
                     }
                 }
                 if t0 >= next_temp && (coil.is_some() || drive.is_some()) {
                     next_temp = t0 + Duration::from_millis(200);
-                    let mut coil_c = vec![f64::NAN; n_coils];
-                    let mut drive_c = vec![f64::NAN; n_coils];
-                    if let Some((c, n)) = &coil {
-                        match call(c, &srv::GetCoilTempReq {}, n) {
-                            Ok(r) if r.ret_code == 0 => {
-                                max_of(&out.coil_temp_max_c, &r.coil_temps[..n_coils]);
-                                for (o, v) in coil_c.iter_mut().zip(&r.coil_temps) {
-                                    *o = f64::from(*v);
-                                }
+                    let mut read = |name: &Option<String>, req, max: &AtomicU32| {
+                        let mut temps = vec![f64::NAN; n_coils];
+                        if let Some(r) = name.as_deref().and_then(|n| ask(n, req)) {
+                            max_of(max, &r.values[..n_coils]);
+                            for (o, v) in temps.iter_mut().zip(&r.values) {
+                                *o = *v as f64;
                             }
-                            _ => fail(),
                         }
-                    }
-                    if let Some((c, n)) = &drive {
-                        match call(c, &srv::GetDriveTempReq {}, n) {
-                            Ok(r) if r.ret_code == 0 => {
-                                max_of(&out.drive_temp_max_c, &r.drive_temps[..n_coils]);
-                                for (o, v) in drive_c.iter_mut().zip(&r.drive_temps) {
-                                    *o = f64::from(*v);
-                                }
-                            }
-                            _ => fail(),
-                        }
-                    }
+                        temps
+                    };
+                    let coil_c = read(&coil, EcbRequest::GetCoilTemp, &out.coil_temp_max_c);
+                    let drive_c = read(&drive, EcbRequest::GetDriveTemp, &out.drive_temp_max_c);
                     if let Ok(mut t) = out.temperatures.lock() {
                         t.readings += 1;
                         t.coil_c = coil_c;
@@ -405,5 +350,5 @@ fn start_poller(
                 }
             }
         })
-        .map_err(|e| format!("ros1 rig: cannot start the ECB poller: {e}"))
+        .map_err(|e| format!("cannot start the ECB poller: {e}"))
 }

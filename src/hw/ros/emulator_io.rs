@@ -3,7 +3,7 @@
 
 use super::init_node;
 use super::msg;
-use super::wire::{currents_msg, CurrentsIn};
+use super::ros1::{currents_msg, CurrentsIn};
 use crate::config::setup::Setup;
 use std::sync::{Arc, Mutex};
 

@@ -1,0 +1,668 @@
+//! The ROS 2 graph (`--rig ros2:domain=N[,services=cyclone|enhanced|basic]`): `ros2-client` on
+//! RustDDS (pure Rust; no ROS 2 installation to build or run). The same roles as ROS 1, in
+//! ROS 2's names: topics `rt/<name>`, types `pkg::msg::dds_::Type_`, services as the request
+//! and reply topics `rq/<name>Request` / `rr/<name>Reply` of `pkg::srv::dds_::Type_Request_` /
+//! `…_Response_`, all CDR. The lab's `mag_msgs` and `ecb_msgs` are taken as they would be
+//! ported to ROS 2: the same package, message and field names; ROS 1's `Header.seq` is gone
+//! (ROS 2's header has none) and a request without fields carries ROS 2's placeholder byte.
+//!
+//! QoS: poses as a Vicon bridge publishes sensor data (best effort, keep last 1); currents
+//! and the release notice reliable (keep last 1: a newer command replaces an older one that
+//! was not yet delivered); services reliable. Service calls wait at most 1 s for their reply.
+//!
+//! Invariants: a subscription's thread only writes its slot; the node (and with it its
+//! discovery information, which ROS 2 tools read) lives as long as the backend; every
+//! thread here stops when the graph is dropped.
+
+use super::graph::{EcbAnswer, EcbCalls, EcbRequest, Graph, Publish};
+use super::slot::{CurrentsSlot, PoseSlot};
+use super::wire::{
+    ecb_block_ma, measured_sample_of, pose_sample_of, ECB_CHANNELS, MAX_ROS_CURRENTS,
+};
+use crate::config::setup::Setup;
+use crate::runtime::realtime::mono_ns;
+use ros2_client::{
+    Context, ContextOptions, Message, MessageTypeName, Name, Node, NodeName, NodeOptions,
+    QosProfile, ServiceMapping, ServiceTypeName,
+};
+use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+/// The ROS 2 messages emns speaks (CDR through serde, fields in the definitions' order).
+#[allow(missing_docs, non_snake_case)]
+pub mod msg {
+    use serde::{Deserialize, Serialize};
+
+    /// `builtin_interfaces/msg/Time`.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Time {
+        pub sec: i32,
+        pub nanosec: u32,
+    }
+
+    impl Time {
+        /// From unix ns.
+        pub fn from_unix_ns(ns: u64) -> Time {
+            Time {
+                sec: (ns / 1_000_000_000) as i32,
+                nanosec: (ns % 1_000_000_000) as u32,
+            }
+        }
+        /// As unix s.
+        pub fn unix_s(&self) -> f64 {
+            f64::from(self.sec) + f64::from(self.nanosec) * 1e-9
+        }
+    }
+
+    /// `std_msgs/msg/Header`.
+    #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Header {
+        pub stamp: Time,
+        pub frame_id: String,
+    }
+
+    /// `geometry_msgs/msg/Vector3`.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Vector3 {
+        pub x: f64,
+        pub y: f64,
+        pub z: f64,
+    }
+
+    /// `geometry_msgs/msg/Quaternion`.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Quaternion {
+        pub x: f64,
+        pub y: f64,
+        pub z: f64,
+        pub w: f64,
+    }
+
+    /// `geometry_msgs/msg/Transform`.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Transform {
+        pub translation: Vector3,
+        pub rotation: Quaternion,
+    }
+
+    /// `geometry_msgs/msg/TransformStamped`.
+    #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+    pub struct TransformStamped {
+        pub header: Header,
+        pub child_frame_id: String,
+        pub transform: Transform,
+    }
+
+    /// `mag_msgs/msg/CurrentsStamped` (A, coil order).
+    #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+    pub struct CurrentsStamped {
+        pub header: Header,
+        pub currents: Vec<f64>,
+    }
+
+    /// `ecb_msgs/msg/CurrentsBlock` (`int32[320] currents_mA`, `bool direct`).
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct CurrentsBlock {
+        pub currents_mA: [i32; super::ECB_CHANNELS],
+        pub direct: bool,
+    }
+
+    impl Default for CurrentsBlock {
+        fn default() -> Self {
+            CurrentsBlock {
+                currents_mA: [0; super::ECB_CHANNELS],
+                direct: false,
+            }
+        }
+    }
+
+    // a fixed array is a CDR tuple (no length); serde's arrays stop at 32 elements
+    impl Serialize for CurrentsBlock {
+        fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+            use serde::ser::SerializeTuple;
+            let mut t = s.serialize_tuple(super::ECB_CHANNELS + 1)?;
+            for v in &self.currents_mA {
+                t.serialize_element(v)?;
+            }
+            t.serialize_element(&self.direct)?;
+            t.end()
+        }
+    }
+
+    impl<'de> Deserialize<'de> for CurrentsBlock {
+        fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            struct V;
+            impl<'de> serde::de::Visitor<'de> for V {
+                type Value = CurrentsBlock;
+                fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                    write!(f, "int32[320] then a bool")
+                }
+                fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                    self,
+                    mut a: A,
+                ) -> Result<CurrentsBlock, A::Error> {
+                    let mut b = CurrentsBlock::default();
+                    for (k, v) in b.currents_mA.iter_mut().enumerate() {
+                        *v = a
+                            .next_element()?
+                            .ok_or_else(|| serde::de::Error::invalid_length(k, &self))?;
+                    }
+                    b.direct = a
+                        .next_element()?
+                        .ok_or_else(|| serde::de::Error::invalid_length(320, &self))?;
+                    Ok(b)
+                }
+            }
+            d.deserialize_tuple(super::ECB_CHANNELS + 1, V)
+        }
+    }
+
+    /// `ecb_msgs/msg/CurrentsBlockStamped`.
+    #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+    pub struct CurrentsBlockStamped {
+        pub header: Header,
+        pub block: CurrentsBlock,
+    }
+
+    /// `std_msgs/msg/String`.
+    #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+    pub struct StringMsg {
+        pub data: String,
+    }
+
+    /// A request without fields (ROS 2's IDL gives it one placeholder byte).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Empty {
+        pub structure_needs_at_least_one_member: u8,
+    }
+
+    /// `EnableCurrents` request.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Enable {
+        pub enable: bool,
+    }
+
+    /// A request of one `uint32` (`SetHeartbeatTimeout.timeout`, `SetMaxCurrent.max_current_mA`).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+    pub struct U32 {
+        pub value: u32,
+    }
+
+    /// A response of `uint8 ret_code`.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+    pub struct Code {
+        pub ret_code: u8,
+    }
+
+    /// A response of `uint8 ret_code`, `uint32 …` (timeout, limit, status).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+    pub struct CodeU32 {
+        pub ret_code: u8,
+        pub value: u32,
+    }
+
+    /// `GetActCurrents` response (`int32[8] currents_mA`).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+    pub struct CodeI32x8 {
+        pub ret_code: u8,
+        pub values: [i32; 8],
+    }
+
+    /// `GetCoilTemp` / `GetDriveTemp` response (`uint32[8]`).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+    pub struct CodeU32x8 {
+        pub ret_code: u8,
+        pub values: [u32; 8],
+    }
+}
+
+macro_rules! messages {
+    ($($t:ty),*) => { $(impl Message for $t {})* };
+}
+messages!(
+    msg::TransformStamped,
+    msg::CurrentsStamped,
+    msg::CurrentsBlockStamped,
+    msg::StringMsg,
+    msg::Empty,
+    msg::Enable,
+    msg::U32,
+    msg::Code,
+    msg::CodeU32,
+    msg::CodeI32x8,
+    msg::CodeU32x8
+);
+
+/// A fully qualified name (`/vicon/a/a`) as ros2-client's namespace + base name.
+pub fn name(full: &str) -> Result<Name, String> {
+    let full = if full.starts_with('/') {
+        full.to_string()
+    } else {
+        format!("/{full}")
+    };
+    let (ns, base) = full.rsplit_once('/').unwrap_or(("", &full));
+    Name::new(if ns.is_empty() { "/" } else { ns }, base)
+        .map_err(|e| format!("ros2 rig: `{full}` is not a ROS 2 name: {e:?}"))
+}
+
+/// The mapping of `services=`.
+pub fn service_mapping(s: &str) -> ServiceMapping {
+    match s {
+        "enhanced" => ServiceMapping::Enhanced,
+        "basic" => ServiceMapping::Basic,
+        _ => ServiceMapping::Cyclone,
+    }
+}
+
+/// Sensor data (poses): best effort, keep last 1.
+pub fn sensor_qos() -> QosProfile {
+    QosProfile::subscription_default()
+}
+
+/// Commands and services: reliable, keep last 1.
+pub fn reliable_qos() -> QosProfile {
+    QosProfile::publisher_default()
+}
+
+/// Join a DDS domain as a ROS 2 node (its spinner thread serves ROS 2's node services and
+/// stops with the node).
+pub fn join_node(domain: u16, node_name: &str) -> Result<(Context, Node), String> {
+    let ctx = Context::with_options(ContextOptions::new().domain_id(domain))
+        .map_err(|e| format!("ros2 rig: cannot join DDS domain {domain}: {e:?}"))?;
+    let (ns, base) = match node_name.rsplit_once('/') {
+        Some((ns, b)) if !ns.is_empty() => (ns.to_string(), b.to_string()),
+        _ => (
+            "/".to_string(),
+            node_name.trim_start_matches('/').to_string(),
+        ),
+    };
+    let mut node = ctx
+        .new_node(
+            NodeName::new(&ns, &base)
+                .map_err(|e| format!("ros2 rig: node name `{node_name}`: {e:?}"))?,
+            NodeOptions::new(),
+        )
+        .map_err(|e| format!("ros2 rig: cannot create the node `{node_name}`: {e:?}"))?;
+    let spinner = node
+        .spinner()
+        .map_err(|e| format!("ros2 rig: cannot start the node's spinner: {e:?}"))?;
+    std::thread::Builder::new()
+        .name("emns-ros2-spin".into())
+        .spawn(move || {
+            let _ = futures::executor::block_on(spinner.spin());
+        })
+        .map_err(|e| format!("ros2 rig: cannot start the node's spinner: {e}"))?;
+    Ok((ctx, node))
+}
+
+/// Run `on_message` for every message of `sub` on its own thread until `stop`.
+pub fn spawn_reader<M: Message + 'static>(
+    what: &str,
+    mut sub: ros2_client::Subscription<M>,
+    stop: Arc<AtomicBool>,
+    mut on_message: impl FnMut(M) + Send + 'static,
+) -> Result<(), String>
+where
+    ros2_client::Subscription<M>: Send,
+{
+    use ros2_client::dds::rustdds::mio1::{Events, Interest, Poll, Token};
+    let mut poll = Poll::new().map_err(|e| format!("ros2 rig: {what}: {e}"))?;
+    poll.registry()
+        .register(&mut sub, Token(0), Interest::READABLE)
+        .map_err(|e| format!("ros2 rig: {what}: {e}"))?;
+    std::thread::Builder::new()
+        .name("emns-ros2-rx".into())
+        .spawn(move || {
+            let mut events = Events::with_capacity(8);
+            while !stop.load(Ordering::Relaxed) {
+                let _ = poll.poll(&mut events, Some(Duration::from_millis(100)));
+                // edge-triggered: take everything that has arrived
+                while let Ok(Some((m, _))) = sub.take() {
+                    on_message(m);
+                }
+            }
+        })
+        .map(|_| ())
+        .map_err(|e| format!("ros2 rig: {what}: {e}"))
+}
+
+fn unix_s() -> f64 {
+    crate::hw::protocol::unix_ns() as f64 * 1e-9
+}
+
+fn header(frame_id: &str) -> msg::Header {
+    msg::Header {
+        stamp: msg::Time::from_unix_ns(crate::hw::protocol::unix_ns()),
+        frame_id: frame_id.to_string(),
+    }
+}
+
+/// emns as a ROS 2 node.
+pub struct Ros2Graph {
+    domain: u16,
+    services: String,
+    ctx: Context,
+    node: Arc<Mutex<Node>>,
+    stop: Arc<AtomicBool>,
+}
+
+impl Ros2Graph {
+    /// Join `domain` as `node_name`; `services` is the service mapping (`cyclone`, …).
+    pub fn join(domain: u16, services: &str, node_name: &str) -> Result<Ros2Graph, String> {
+        let (ctx, node) = join_node(domain, node_name)?;
+        Ok(Ros2Graph {
+            domain,
+            services: services.to_string(),
+            ctx,
+            node: Arc::new(Mutex::new(node)),
+            stop: Arc::new(AtomicBool::new(false)),
+        })
+    }
+
+    fn with_node<T>(&self, f: impl FnOnce(&mut Node) -> Result<T, String>) -> Result<T, String> {
+        let mut n = self
+            .node
+            .lock()
+            .map_err(|_| "ros2 rig: the node's lock is poisoned".to_string())?;
+        f(&mut n)
+    }
+
+    fn publisher<M: Message + Serialize>(
+        &self,
+        topic: &str,
+        pkg: &str,
+        ty: &str,
+    ) -> Result<ros2_client::Publisher<M>, String> {
+        self.with_node(|n| {
+            let t = n
+                .create_topic(
+                    &name(topic)?,
+                    MessageTypeName::new(pkg, ty),
+                    &reliable_qos(),
+                )
+                .map_err(|e| format!("ros2 rig: cannot create {topic}: {e:?}"))?;
+            n.create_publisher::<M>(&t, None)
+                .map_err(|e| format!("ros2 rig: cannot advertise {topic}: {e:?}"))
+        })
+    }
+
+    fn subscription<M: Message + for<'de> Deserialize<'de> + 'static>(
+        &self,
+        topic: &str,
+        pkg: &str,
+        ty: &str,
+        qos: QosProfile,
+    ) -> Result<ros2_client::Subscription<M>, String> {
+        self.with_node(|n| {
+            let t = n
+                .create_topic(&name(topic)?, MessageTypeName::new(pkg, ty), &qos)
+                .map_err(|e| format!("ros2 rig: cannot create {topic}: {e:?}"))?;
+            n.create_subscription::<M>(&t, Some(qos))
+                .map_err(|e| format!("ros2 rig: cannot subscribe to {topic}: {e:?}"))
+        })
+    }
+}
+
+impl Drop for Ros2Graph {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+    }
+}
+
+impl Graph for Ros2Graph {
+    fn kind(&self) -> &'static str {
+        "ros2"
+    }
+    fn describe(&self) -> String {
+        format!(
+            "DDS domain {}, services mapped as {}",
+            self.domain, self.services
+        )
+    }
+    fn subscribe_pose(
+        &mut self,
+        topic: &str,
+        slot: Arc<PoseSlot>,
+        mono0_ns: u64,
+        max_latency_s: f64,
+    ) -> Result<(), String> {
+        let sub = self.subscription::<msg::TransformStamped>(
+            topic,
+            "geometry_msgs",
+            "TransformStamped",
+            sensor_qos(),
+        )?;
+        spawn_reader(topic, sub, self.stop.clone(), move |m| {
+            let arrival = (mono_ns().saturating_sub(mono0_ns)) as f64 * 1e-9;
+            let q = &m.transform.rotation;
+            let (old, _) = slot.read();
+            if let Some(v) = pose_sample_of(
+                m.header.stamp.unix_s(),
+                [q.w, q.x, q.y, q.z],
+                unix_s(),
+                arrival,
+                max_latency_s,
+                &old,
+            ) {
+                slot.write(&v);
+            }
+        })
+    }
+    fn subscribe_measured(&mut self, topic: &str, slot: Arc<CurrentsSlot>) -> Result<(), String> {
+        let sub = self.subscription::<msg::CurrentsStamped>(
+            topic,
+            "mag_msgs",
+            "CurrentsStamped",
+            reliable_qos(),
+        )?;
+        spawn_reader(topic, sub, self.stop.clone(), move |m| {
+            if m.currents.len() <= MAX_ROS_CURRENTS {
+                if let Some(v) = measured_sample_of(&m.currents) {
+                    slot.write(&v);
+                }
+            }
+        })
+    }
+    fn currents_publisher(&mut self, setup: &Setup) -> Result<Publish, String> {
+        let ros = &setup.ros;
+        let mag = if ros.currents_topic.is_empty() {
+            None
+        } else {
+            Some(self.publisher::<msg::CurrentsStamped>(
+                &ros.currents_topic,
+                "mag_msgs",
+                "CurrentsStamped",
+            )?)
+        };
+        let ecb = if ros.ecb_topic.is_empty() {
+            None
+        } else {
+            Some(self.publisher::<msg::CurrentsBlockStamped>(
+                &ros.ecb_topic,
+                "ecb_msgs",
+                "CurrentsBlockStamped",
+            )?)
+        };
+        let frame = ros.frame_id.clone();
+        let channels = setup.system.driver_channels.clone();
+        Ok(Box::new(move |currents: &[f64]| {
+            if let Some(p) = &mag {
+                let _ = p.publish(msg::CurrentsStamped {
+                    header: header(&frame),
+                    currents: currents.to_vec(),
+                });
+            }
+            if let Some(p) = &ecb {
+                let _ = p.publish(msg::CurrentsBlockStamped {
+                    header: header(&frame),
+                    block: msg::CurrentsBlock {
+                        currents_mA: ecb_block_ma(currents, &channels),
+                        direct: false,
+                    },
+                });
+            }
+        }))
+    }
+    fn release_publisher(&mut self) -> Option<Box<dyn FnMut(&str) + Send>> {
+        let p = self
+            .publisher::<msg::StringMsg>("/emns/release", "std_msgs", "String")
+            .ok()?;
+        Some(Box::new(move |agent: &str| {
+            let _ = p.publish(msg::StringMsg {
+                data: agent.to_string(),
+            });
+        }))
+    }
+    fn ecb_calls(&mut self) -> Result<Box<dyn EcbCalls>, String> {
+        Ok(Box::new(Ros2Ecb {
+            ctx: self.ctx.clone(),
+            node: self.node.clone(),
+            mapping: service_mapping(&self.services),
+            clients: Default::default(),
+        }))
+    }
+    fn liveness(&self) -> Option<Box<dyn Fn() -> bool + Send>> {
+        None
+    }
+}
+
+/// The ECB services over ROS 2: one client per service, made at its first call.
+struct Ros2Ecb {
+    ctx: Context,
+    node: Arc<Mutex<Node>>,
+    mapping: ServiceMapping,
+    clients: std::collections::HashMap<String, Box<dyn std::any::Any + Send>>,
+}
+
+/// The `ecb_msgs/srv` type name of a request.
+fn service_type(req: EcbRequest) -> &'static str {
+    match req {
+        EcbRequest::EnableCurrents(_) => "EnableCurrents",
+        EcbRequest::SetHeartbeatTimeout(_) => "SetHeartbeatTimeout",
+        EcbRequest::GetHeartbeatTimeout => "GetHeartbeatTimeout",
+        EcbRequest::SetMaxCurrent(_) => "SetMaxCurrent",
+        EcbRequest::GetMaxCurrent => "GetMaxCurrent",
+        EcbRequest::GetActCurrents => "GetActCurrents",
+        EcbRequest::GetCoilTemp => "GetCoilTemp",
+        EcbRequest::GetDriveTemp => "GetDriveTemp",
+        EcbRequest::GetEcbStatus => "GetECBStatus",
+    }
+}
+
+impl Ros2Ecb {
+    fn call_typed<Req, Resp>(&mut self, service: &str, ty: &str, req: Req) -> Result<Resp, String>
+    where
+        Req: Message + Clone + Serialize + Send + 'static,
+        Resp: Message + for<'de> Deserialize<'de> + Send + 'static,
+        ros2_client::Client<Req, Resp>: Send,
+    {
+        if !self.clients.contains_key(service) {
+            let mut node = self
+                .node
+                .lock()
+                .map_err(|_| "ros2 rig: the node's lock is poisoned".to_string())?;
+            let c = node
+                .create_client::<Req, Resp>(
+                    self.mapping,
+                    &name(service)?,
+                    &ServiceTypeName::new("ecb_msgs", ty),
+                    reliable_qos(),
+                    reliable_qos(),
+                )
+                .map_err(|e| format!("the ECB service {service} cannot be called: {e:?}"))?;
+            self.clients.insert(service.to_string(), Box::new(c));
+        }
+        let c = self
+            .clients
+            .get(service)
+            .and_then(|c| c.downcast_ref::<ros2_client::Client<Req, Resp>>())
+            .ok_or_else(|| format!("the ECB service {service} is used with two types"))?;
+        let id = c
+            .send_request(req)
+            .map_err(|e| format!("the ECB service {service} cannot be called: {e:?}"))?;
+        let end = Instant::now() + Duration::from_secs(1);
+        while Instant::now() < end {
+            match c.receive_response() {
+                Ok(Some((rid, r))) if rid == id => return Ok(r),
+                Ok(Some(_)) => {}
+                Ok(None) => std::thread::sleep(Duration::from_micros(200)),
+                Err(e) => return Err(format!("the ECB service {service} failed: {e:?}")),
+            }
+        }
+        Err(format!(
+            "the ECB service {service} did not answer within 1 s"
+        ))
+    }
+}
+
+fn eight<T: Copy + Into<i64>>(v: &[T]) -> [i64; 8] {
+    let mut out = [0; 8];
+    for (o, x) in out.iter_mut().zip(v) {
+        *o = (*x).into();
+    }
+    out
+}
+
+impl EcbCalls for Ros2Ecb {
+    fn offered(&self, wanted: &[&str]) -> Vec<String> {
+        // a server is a reader of the service's request topic
+        let readers: Vec<String> = self
+            .ctx
+            .domain_participant()
+            .discovered_readers()
+            .iter()
+            .map(|r| r.subscription_topic_data.topic_name().clone())
+            .collect();
+        wanted
+            .iter()
+            .filter(|w| {
+                let rq = format!(
+                    "rq{}Request",
+                    if w.starts_with('/') {
+                        w.to_string()
+                    } else {
+                        format!("/{w}")
+                    }
+                );
+                readers.iter().any(|t| *t == rq)
+            })
+            .map(|w| w.to_string())
+            .collect()
+    }
+    fn call(&mut self, service: &str, req: EcbRequest) -> Result<EcbAnswer, String> {
+        use msg::*;
+        let ty = service_type(req);
+        let empty = Empty::default();
+        let a = |ret_code: u8, value: u32, values: [i64; 8]| EcbAnswer {
+            ret_code,
+            value,
+            values,
+        };
+        Ok(match req {
+            EcbRequest::EnableCurrents(enable) => {
+                let r: Code = self.call_typed(service, ty, Enable { enable })?;
+                a(r.ret_code, 0, [0; 8])
+            }
+            EcbRequest::SetHeartbeatTimeout(value) | EcbRequest::SetMaxCurrent(value) => {
+                let r: Code = self.call_typed(service, ty, U32 { value })?;
+                a(r.ret_code, 0, [0; 8])
+            }
+            EcbRequest::GetHeartbeatTimeout
+            | EcbRequest::GetMaxCurrent
+            | EcbRequest::GetEcbStatus => {
+                let r: CodeU32 = self.call_typed(service, ty, empty)?;
+                a(r.ret_code, r.value, [0; 8])
+            }
+            EcbRequest::GetActCurrents => {
+                let r: CodeI32x8 = self.call_typed(service, ty, empty)?;
+                a(r.ret_code, 0, eight(&r.values))
+            }
+            EcbRequest::GetCoilTemp | EcbRequest::GetDriveTemp => {
+                let r: CodeU32x8 = self.call_typed(service, ty, empty)?;
+                a(r.ret_code, 0, eight(&r.values))
+            }
+        })
+    }
+}
