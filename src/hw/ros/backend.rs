@@ -154,7 +154,7 @@ pub struct RosBackend {
     keepalive: Keepalive,
     /// The ECB node's safety services (none when the setup turns them off).
     ecb: Option<super::ecb::EcbLink>,
-    release_pub: Option<Box<dyn FnMut(&str) + Send>>,
+    release_pub: Option<super::graph::PublishRelease>,
     master_alive: Arc<AtomicBool>,
     master_lost_seen: bool,
     stop_watch: Arc<AtomicBool>,

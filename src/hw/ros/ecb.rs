@@ -56,6 +56,8 @@ pub struct EcbLink {
     /// The link's own calls (enable/disable); the poller has its own.
     calls: Box<dyn EcbCalls>,
     armed: bool,
+    /// The board confirmed `EnableCurrents(false)`.
+    disabled: bool,
     /// What the poller reads.
     pub readings: Arc<EcbReadings>,
     /// The heartbeat timeout the board confirmed (ms).
@@ -177,6 +179,7 @@ impl EcbLink {
             missing,
             calls,
             armed: false,
+            disabled: false,
             readings,
             heartbeat_timeout_ms,
             max_current_ma,
@@ -212,8 +215,14 @@ impl EcbLink {
         if let Some(p) = self.poller.take() {
             let _ = p.join();
         }
-        // disabled also when it never armed: a board left enabled by someone else
-        self.set_enable(false)
+        // disabled also when it never armed: a board left enabled by someone else; once
+        // the board confirmed it, not again (the drop after an explicit disarm)
+        if self.disabled {
+            return Ok(());
+        }
+        self.set_enable(false)?;
+        self.disabled = true;
+        Ok(())
     }
 
     /// The newest status, when it is a fault.

@@ -76,6 +76,9 @@ pub trait EcbCalls: Send {
 /// A publisher closure: called with the currents (A, coil order) from the publisher thread.
 pub type Publish = Box<dyn FnMut(&[f64]) + Send>;
 
+/// The release notice's publisher: called with the agent's name.
+pub type PublishRelease = Box<dyn FnMut(&str) + Send>;
+
 /// A ROS graph the backend joined as a node.
 pub trait Graph: Send {
     /// `ros1` or `ros2`, for messages.
@@ -96,7 +99,7 @@ pub trait Graph: Send {
     /// Advertise the setup's currents topics; the closure publishes one command on each.
     fn currents_publisher(&mut self, setup: &Setup) -> Result<Publish, String>;
     /// Advertise `/emns/release` (`std_msgs/String`, the agent's name); `None` if it cannot.
-    fn release_publisher(&mut self) -> Option<Box<dyn FnMut(&str) + Send>>;
+    fn release_publisher(&mut self) -> Option<PublishRelease>;
     /// A client for the ECB node's services.
     fn ecb_calls(&mut self) -> Result<Box<dyn EcbCalls>, String>;
     /// A check the backend's watcher thread calls every 0.5 s: false once the graph's

@@ -8,7 +8,7 @@
 
 pub use rosrust;
 
-use super::graph::{EcbAnswer, EcbCalls, EcbRequest, Graph, Publish};
+use super::graph::{EcbAnswer, EcbCalls, EcbRequest, Graph, Publish, PublishRelease};
 use super::slot::{CurrentsSlot, PoseSlot};
 use super::wire::{ecb_block_ma, measured_sample_of, pose_sample_of, MAX_ROS_CURRENTS};
 use crate::config::setup::Setup;
@@ -236,7 +236,7 @@ impl Graph for Ros1Graph {
             }
         }))
     }
-    fn release_publisher(&mut self) -> Option<Box<dyn FnMut(&str) + Send>> {
+    fn release_publisher(&mut self) -> Option<PublishRelease> {
         let p = rosrust::publish::<msg::std_msgs::String>("/emns/release", 4).ok()?;
         Some(Box::new(move |name: &str| {
             let _ = p.send(msg::std_msgs::String {

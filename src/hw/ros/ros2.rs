@@ -14,7 +14,7 @@
 //! discovery information, which ROS 2 tools read) lives as long as the backend; every
 //! thread here stops when the graph is dropped.
 
-use super::graph::{EcbAnswer, EcbCalls, EcbRequest, Graph, Publish};
+use super::graph::{EcbAnswer, EcbCalls, EcbRequest, Graph, Publish, PublishRelease};
 use super::slot::{CurrentsSlot, PoseSlot};
 use super::wire::{
     ecb_block_ma, measured_sample_of, pose_sample_of, ECB_CHANNELS, MAX_ROS_CURRENTS,
@@ -505,7 +505,7 @@ impl Graph for Ros2Graph {
             }
         }))
     }
-    fn release_publisher(&mut self) -> Option<Box<dyn FnMut(&str) + Send>> {
+    fn release_publisher(&mut self) -> Option<PublishRelease> {
         let p = self
             .publisher::<msg::StringMsg>("/emns/release", "std_msgs", "String")
             .ok()?;
@@ -558,7 +558,8 @@ impl Ros2Ecb {
         Resp: Message + for<'de> Deserialize<'de> + Send + 'static,
         ros2_client::Client<Req, Resp>: Send,
     {
-        if !self.clients.contains_key(service) {
+        let fresh = !self.clients.contains_key(service);
+        if fresh {
             let mut node = self
                 .node
                 .lock()
@@ -579,20 +580,29 @@ impl Ros2Ecb {
             .get(service)
             .and_then(|c| c.downcast_ref::<ros2_client::Client<Req, Resp>>())
             .ok_or_else(|| format!("the ECB service {service} is used with two types"))?;
-        let id = c
-            .send_request(req)
-            .map_err(|e| format!("the ECB service {service} cannot be called: {e:?}"))?;
-        let end = Instant::now() + Duration::from_secs(1);
+        // a new client's request writer matches the server's reader only after discovery
+        // (a reliable, volatile writer drops what it sent before): the request is sent again
+        // every 250 ms until its reply comes (the ECB's requests are idempotent), for up to 3 s
+        // on a new client and 1 s after
+        let budget = Duration::from_secs(if fresh { 3 } else { 1 });
+        let end = Instant::now() + budget;
         while Instant::now() < end {
-            match c.receive_response() {
-                Ok(Some((rid, r))) if rid == id => return Ok(r),
-                Ok(Some(_)) => {}
-                Ok(None) => std::thread::sleep(Duration::from_micros(200)),
-                Err(e) => return Err(format!("the ECB service {service} failed: {e:?}")),
+            let id = c
+                .send_request(req.clone())
+                .map_err(|e| format!("the ECB service {service} cannot be called: {e:?}"))?;
+            let resend = (Instant::now() + Duration::from_millis(250)).min(end);
+            while Instant::now() < resend {
+                match c.receive_response() {
+                    Ok(Some((rid, r))) if rid == id => return Ok(r),
+                    Ok(Some(_)) => {}
+                    Ok(None) => std::thread::sleep(Duration::from_micros(200)),
+                    Err(e) => return Err(format!("the ECB service {service} failed: {e:?}")),
+                }
             }
         }
         Err(format!(
-            "the ECB service {service} did not answer within 1 s"
+            "the ECB service {service} did not answer within {} s",
+            budget.as_secs()
         ))
     }
 }
@@ -626,7 +636,7 @@ impl EcbCalls for Ros2Ecb {
                         format!("/{w}")
                     }
                 );
-                readers.iter().any(|t| *t == rq)
+                readers.contains(&rq)
             })
             .map(|w| w.to_string())
             .collect()
