@@ -5,6 +5,8 @@
 //! (`unshare -n`, loopback only, multicast on for DDS discovery), bounded in time; the
 //! namespace's processes are killed by their group when a test ends.
 
+mod common;
+
 use std::path::PathBuf;
 use std::process::Command;
 use std::time::{Duration, Instant};
@@ -55,8 +57,7 @@ fn run(name: &str, script: &str, peer_args: &str, emns_args: &str, bound_s: u64)
     let log = tmp(&format!("{name}.emns.log"));
     let peer_log = tmp(&format!("{name}.peer.log"));
     let sh = format!(
-        "ip link set lo up && ip link set lo multicast on || exit 97\n\
-         python3 {peer} --report {report} {peer_args} /vicon/a_actuator/a_actuator /vicon/a_pendulum/a_pendulum > {peer_log} 2>&1 &\n\
+        "python3 {peer} --report {report} {peer_args} /vicon/a_actuator/a_actuator /vicon/a_pendulum/a_pendulum > {peer_log} 2>&1 &\n\
          PEER=$!\n\
          sleep 1.5\n\
          {emns} script {s} --rig ros2:domain=0 --operator auto --record {rec} {emns_args} > {log} 2>&1\n\
@@ -71,28 +72,9 @@ fn run(name: &str, script: &str, peer_args: &str, emns_args: &str, bound_s: u64)
         rec = rec.display(),
         log = log.display(),
     );
-    let mut child = {
-        use std::os::unix::process::CommandExt;
-        let mut c = Command::new("unshare");
-        c.args(["-n", "sh", "-c", &sh]).process_group(0);
-        c.spawn().expect("unshare")
-    };
-    let t0 = Instant::now();
-    let code = loop {
-        if let Some(st) = child.try_wait().expect("wait") {
-            break st.code().unwrap_or(-1);
-        }
-        if t0.elapsed() > Duration::from_secs(bound_s) {
-            // the namespace's processes, by their group
-            kill_group(child.id());
-            let _ = child.wait();
-            panic!(
-                "{name}: not done within {bound_s} s: {}",
-                std::fs::read_to_string(&log).unwrap_or_default()
-            );
-        }
-        std::thread::sleep(Duration::from_millis(50));
-    };
+    let code = in_namespace(name, &sh, bound_s, || {
+        std::fs::read_to_string(&log).unwrap_or_default()
+    });
     let out = std::fs::read_to_string(&log).unwrap_or_default();
     assert_ne!(code, 97, "{name}: no loopback in the namespace");
     let report = std::fs::read_to_string(&report)
@@ -109,6 +91,31 @@ fn run(name: &str, script: &str, peer_args: &str, emns_args: &str, bound_s: u64)
         out,
         report,
         recording: rec,
+    }
+}
+
+/// Run `sh` in a private network namespace (loopback up, multicast on), at most `bound_s`;
+/// past it every process of the namespace is killed by its group and the test fails with
+/// `log()`. Returns the shell's exit code (97: no loopback).
+fn in_namespace(name: &str, sh: &str, bound_s: u64, log: impl Fn() -> String) -> i32 {
+    use std::os::unix::process::CommandExt;
+    let sh = format!("ip link set lo up && ip link set lo multicast on || exit 97\n{sh}");
+    let mut child = Command::new("unshare")
+        .args(["-n", "sh", "-c", &sh])
+        .process_group(0)
+        .spawn()
+        .expect("unshare");
+    let t0 = Instant::now();
+    loop {
+        if let Some(st) = child.try_wait().expect("wait") {
+            return st.code().unwrap_or(-1);
+        }
+        if t0.elapsed() > Duration::from_secs(bound_s) {
+            kill_group(child.id());
+            let _ = child.wait();
+            panic!("{name}: not done within {bound_s} s: {}", log());
+        }
+        std::thread::sleep(Duration::from_millis(50));
     }
 }
 
@@ -255,4 +262,96 @@ fn when_the_peers_poses_stop_emns_ramps_down_and_the_last_block_is_zero() {
         "{}",
         o.report
     );
+}
+
+/// The shell of a test against `emns rig-emulator --ros2 --setup SETUP`: the emulator in the
+/// background, then `body` (which sets CODE), then the emulator stopped. Returns it with the
+/// emulator's and emns's logs.
+fn with_emulator(
+    name: &str,
+    setup: &str,
+    body: impl Fn(&str) -> String,
+) -> (String, PathBuf, PathBuf) {
+    let emu_log = tmp(&format!("{name}.emulator.log"));
+    let log = tmp(&format!("{name}.emns.log"));
+    let sh = format!(
+        "{emns} rig-emulator --ros2 --setup {setup} --duration 90 > {emu_log} 2>&1 &\n\
+         EMU=$!\n\
+         sleep 1\n\
+         {body}\n\
+         kill $EMU; wait $EMU\n\
+         exit $CODE\n",
+        emns = env!("CARGO_BIN_EXE_emns"),
+        emu_log = emu_log.display(),
+        body = body(&log.display().to_string()),
+    );
+    (sh, emu_log, log)
+}
+
+#[test]
+fn the_two_agent_circles_experiment_passes_through_rig_emulator_ros2() {
+    if !have_dds() {
+        return;
+    }
+    let (sh, emu_log, log) = with_emulator("circles", "octomag-2x3d", |log| {
+        format!(
+            "{emns} script {exp} --rig ros2:domain=0,stale_ms=40 --operator auto > {log} 2>&1\nCODE=$?",
+            emns = env!("CARGO_BIN_EXE_emns"),
+            exp = root().join("experiments/octomag_2x3d_circles.rhai").display(),
+        )
+    });
+    let code = in_namespace("circles", &sh, 150, || {
+        std::fs::read_to_string(&log).unwrap_or_default()
+    });
+    let out = std::fs::read_to_string(&log).unwrap_or_default();
+    let emu = std::fs::read_to_string(&emu_log).unwrap_or_default();
+    if let Some(stall) = common::stalled(&out) {
+        eprintln!("the machine stalled the run (not a ROS 2 result): {stall}");
+    }
+    assert_eq!(code, 0, "{out}\n--- emulator:\n{emu}");
+    assert!(out.contains("expectations: 4 passed, 0 failed"), "{out}");
+    assert!(out.contains("coils at zero: yes"), "{out}");
+    assert!(out.contains("heartbeat timeout 50 ms"), "{out}");
+    assert!(emu.contains(" 0 timeouts"), "{emu}");
+    assert!(!emu.contains("command timeout"), "{emu}");
+    eprintln!(
+        "MEASURED ros2 circles: {}",
+        out.lines()
+            .filter(|l| l.contains("largest current")
+                || l.starts_with("latency")
+                || l.contains("of which"))
+            .collect::<Vec<_>>()
+            .join(" · ")
+    );
+}
+
+#[test]
+fn emns_killed_over_ros2_the_emulators_driver_timeout_zeroes_the_coils() {
+    if !have_dds() {
+        return;
+    }
+    let src = "// setup: octomag-1x3d\n\
+        let a = rig().agent(\"a\");\n\
+        a.release();\n\
+        wait(30.0);\n";
+    let s = tmp("sigkill.rhai");
+    std::fs::write(&s, src).expect("script");
+    let (sh, emu_log, log) = with_emulator("sigkill", "octomag-1x3d", |log| {
+        format!(
+            "{emns} script {s} --rig ros2:domain=0,stale_ms=40 --operator auto > {log} 2>&1 &\nRUN=$!\nsleep 5\nkill -0 $RUN && kill -KILL $RUN\nCODE=$?\nsleep 1",
+            emns = env!("CARGO_BIN_EXE_emns"),
+            s = s.display(),
+        )
+    });
+    let code = in_namespace("sigkill", &sh, 60, || {
+        std::fs::read_to_string(&log).unwrap_or_default()
+    });
+    let out = std::fs::read_to_string(&log).unwrap_or_default();
+    assert_eq!(code, 0, "emns was not running at the kill: {out}");
+    let (line, gap_ms) = common::emulator_timeout(
+        || std::fs::read_to_string(&emu_log).unwrap_or_default(),
+        || out.clone(),
+    );
+    assert!((50.0..=53.0).contains(&gap_ms), "{line}");
+    eprintln!("MEASURED ros2 sigkill: {line}");
 }

@@ -58,6 +58,12 @@ pub struct EmulatorArgs {
     /// The ROS master for `--ros` (default: $ROS_MASTER_URI).
     #[arg(long, value_name = "http://HOST:11311")]
     master: Option<String>,
+    /// Serve the same topics and the ECB services on ROS 2 (a DDS domain, `--domain`).
+    #[arg(long, conflicts_with = "ros")]
+    ros2: bool,
+    /// The DDS domain for `--ros2` (default: $ROS_DOMAIN_ID, else 0).
+    #[arg(long, value_name = "N")]
+    domain: Option<u16>,
     /// Serve the rig's true state in 3D to Foxglove (WebSocket on PORT, loopback, or
     /// ADDR:PORT): the scene channels (/scene/transforms, /scene/entities) at 30 Hz, coils
     /// coloured by the drivers' actual currents.
@@ -145,6 +151,8 @@ pub fn run_cmd(a: EmulatorArgs) -> Result<(), CliError> {
     };
     let result = if a.ros {
         run_ros(&cfg, a.master.as_deref(), &stop, &mut log)
+    } else if a.ros2 {
+        run_ros2(&cfg, a.domain, &stop, &mut log)
     } else {
         run(&cfg, &stop, &mut log)
             .map(|_| ())
@@ -177,8 +185,11 @@ fn run_ros(
             CliError::input("--ros: pass --master http://HOST:11311 (ROS_MASTER_URI is not set)")
         })?,
     };
-    let mut io =
-        crate::hw::ros::RosEmulatorIo::connect(&master, &cfg.setup).map_err(CliError::input)?;
+    let setup = &cfg.setup;
+    let mut io = crate::hw::ros::RosEmulatorIo::connect(setup, |q, b| {
+        crate::hw::ros::ros1::Ros1EmulatorSide::join(&master, setup, q, b)
+    })
+    .map_err(CliError::input)?;
     crate::hw::emulator::run_with(cfg, &mut io, stop, log).map_err(CliError::input)?;
     // let the last messages go out before the node ends
     std::thread::sleep(std::time::Duration::from_millis(100));
@@ -194,5 +205,42 @@ fn run_ros(
 ) -> Result<(), CliError> {
     Err(CliError::input(
         "--ros: this emns was built without the `ros` feature — rebuild with default features",
+    ))
+}
+
+#[cfg(feature = "ros2")]
+fn run_ros2(
+    cfg: &EmulatorConfig,
+    domain: Option<u16>,
+    stop: &AtomicBool,
+    log: &mut dyn FnMut(&str),
+) -> Result<(), CliError> {
+    let domain = match domain {
+        Some(d) => d,
+        None => std::env::var("ROS_DOMAIN_ID")
+            .ok()
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(0),
+    };
+    let setup = &cfg.setup;
+    let mut io = crate::hw::ros::RosEmulatorIo::connect(setup, |q, b| {
+        crate::hw::ros::ros2::Ros2EmulatorSide::join(domain, setup, q, b)
+    })
+    .map_err(CliError::input)?;
+    crate::hw::emulator::run_with(cfg, &mut io, stop, log).map_err(CliError::input)?;
+    // let the last messages go out before the node ends
+    std::thread::sleep(std::time::Duration::from_millis(100));
+    Ok(())
+}
+
+#[cfg(not(feature = "ros2"))]
+fn run_ros2(
+    _cfg: &EmulatorConfig,
+    _domain: Option<u16>,
+    _stop: &AtomicBool,
+    _log: &mut dyn FnMut(&str),
+) -> Result<(), CliError> {
+    Err(CliError::input(
+        "--ros2: this emns was built without the `ros2` feature — rebuild with default features",
     ))
 }

@@ -1,10 +1,14 @@
-//! The rig emulator's ROS side: it subscribes to what emns publishes and publishes the
-//! simulated rig's poses, so the tests drive emns against a real ROS master.
+//! The rig emulator's ROS side, whichever ROS (`emns rig-emulator --ros` / `--ros2`): it
+//! takes what emns publishes (the ECB block or the currents, the release notice) into the
+//! emulator's queue, publishes the simulated rig's poses, and plays the ECB node behind its
+//! services with the board's semantics ([`EcbBoard`], [`answer`]) — so the tests drive emns
+//! against a real ROS master or a real DDS domain. The transport is an [`EmulatorSide`]
+//! (ROS 1: [`super::ros1`], ROS 2: [`super::ros2`]); everything else is this one code.
 
-use super::init_node;
-use super::msg;
-use super::ros1::{currents_msg, CurrentsIn};
+use super::graph::{EcbAnswer, EcbRequest};
 use crate::config::setup::Setup;
+use crate::hw::emulator::Incoming;
+use std::collections::VecDeque;
 use std::sync::{Arc, Mutex};
 
 /// The emulated board behind the ECB services: what the services set and read.
@@ -26,168 +30,64 @@ pub struct EcbBoard {
     pub status: u32,
 }
 
-type Board = Arc<Mutex<EcbBoard>>;
+/// The board, shared with the service handlers.
+pub type Board = Arc<Mutex<EcbBoard>>;
 
-fn board(b: &Board) -> std::sync::MutexGuard<'_, EcbBoard> {
+/// The board, whatever a handler thread did (a poisoned lock still holds the board).
+pub fn board(b: &Board) -> std::sync::MutexGuard<'_, EcbBoard> {
     b.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// Serve the ECB services of `setup` on `b` (the board's semantics; `ret_code` 0).
-fn serve_ecb(setup: &Setup, b: &Board) -> Result<Vec<rosrust::Service>, String> {
-    use msg::ecb_msgs as srv;
-    let names = &setup.ros.services;
-    let mut v = Vec::new();
-    let err = |n: &str, e: rosrust::error::Error| format!("rig-emulator: cannot serve {n}: {e}");
-    macro_rules! serve {
-        ($key:literal, $t:ty, $h:expr) => {{
-            let n = names.name($key);
-            let b = b.clone();
-            let h = $h;
-            v.push(
-                rosrust::service::<$t, _>(n, move |req| Ok(h(&mut board(&b), req)))
-                    .map_err(|e| err(n, e))?,
-            );
-        }};
+/// The board's answer to a request (`ret_code` 0; the values of its state).
+pub fn answer(g: &mut EcbBoard, req: EcbRequest) -> EcbAnswer {
+    let mut a = EcbAnswer::default();
+    let wide = |v: &[u32; 8]| v.map(i64::from);
+    match req {
+        EcbRequest::EnableCurrents(on) => g.enabled = on,
+        EcbRequest::SetHeartbeatTimeout(ms) => g.heartbeat_timeout_ms = ms,
+        EcbRequest::GetHeartbeatTimeout => a.value = g.heartbeat_timeout_ms,
+        EcbRequest::SetMaxCurrent(ma) => g.max_current_ma = ma,
+        EcbRequest::GetMaxCurrent => a.value = g.max_current_ma,
+        EcbRequest::GetActCurrents => a.values = g.currents_ma.map(i64::from),
+        EcbRequest::GetCoilTemp => a.values = wide(&g.coil_temps),
+        EcbRequest::GetDriveTemp => a.values = wide(&g.drive_temps),
+        EcbRequest::GetEcbStatus => a.value = g.status,
     }
-    serve!(
-        "enable_currents",
-        srv::EnableCurrents,
-        |g: &mut EcbBoard, r: srv::EnableCurrentsReq| {
-            g.enabled = r.enable;
-            srv::EnableCurrentsRes { ret_code: 0 }
-        }
-    );
-    serve!(
-        "set_heartbeat_timeout",
-        srv::SetHeartbeatTimeout,
-        |g: &mut EcbBoard, r: srv::SetHeartbeatTimeoutReq| {
-            g.heartbeat_timeout_ms = r.timeout;
-            srv::SetHeartbeatTimeoutRes { ret_code: 0 }
-        }
-    );
-    serve!(
-        "get_heartbeat_timeout",
-        srv::GetHeartbeatTimeout,
-        |g: &mut EcbBoard, _r: srv::GetHeartbeatTimeoutReq| {
-            srv::GetHeartbeatTimeoutRes {
-                ret_code: 0,
-                timeout: g.heartbeat_timeout_ms,
-            }
-        }
-    );
-    serve!(
-        "set_max_current",
-        srv::SetMaxCurrent,
-        |g: &mut EcbBoard, r: srv::SetMaxCurrentReq| {
-            g.max_current_ma = r.max_current_mA;
-            srv::SetMaxCurrentRes { ret_code: 0 }
-        }
-    );
-    serve!(
-        "get_max_current",
-        srv::GetMaxCurrent,
-        |g: &mut EcbBoard, _r: srv::GetMaxCurrentReq| {
-            srv::GetMaxCurrentRes {
-                ret_code: 0,
-                max_current_mA: g.max_current_ma,
-            }
-        }
-    );
-    serve!(
-        "get_act_currents",
-        srv::GetActCurrents,
-        |g: &mut EcbBoard, _r: srv::GetActCurrentsReq| {
-            srv::GetActCurrentsRes {
-                ret_code: 0,
-                currents_mA: g.currents_ma,
-            }
-        }
-    );
-    serve!(
-        "get_coil_temp",
-        srv::GetCoilTemp,
-        |g: &mut EcbBoard, _r: srv::GetCoilTempReq| {
-            srv::GetCoilTempRes {
-                ret_code: 0,
-                coil_temps: g.coil_temps,
-            }
-        }
-    );
-    serve!(
-        "get_drive_temp",
-        srv::GetDriveTemp,
-        |g: &mut EcbBoard, _r: srv::GetDriveTempReq| {
-            srv::GetDriveTempRes {
-                ret_code: 0,
-                drive_temps: g.drive_temps,
-            }
-        }
-    );
-    serve!(
-        "get_ecb_status",
-        srv::GetECBStatus,
-        |g: &mut EcbBoard, _r: srv::GetECBStatusReq| {
-            srv::GetECBStatusRes {
-                ret_code: 0,
-                ecb_status: g.status,
-            }
-        }
-    );
-    Ok(v)
+    a
 }
 
-/// The ROS side of `emns rig-emulator --ros`: publishes one `TransformStamped` per rigid
-/// body on the agents' Vicon topics, listens to the currents topic (the ECB block when the
-/// setup has one, else `mag_msgs/CurrentsStamped`) and to `/emns/release`, and publishes
-/// the measured currents when the setup names a topic for them.
-pub struct RosEmulatorIo {
-    queue: Arc<std::sync::Mutex<std::collections::VecDeque<crate::hw::emulator::Incoming>>>,
-    bodies: Vec<(
-        u16,
-        String,
-        rosrust::Publisher<msg::geometry_msgs::TransformStamped>,
-    )>,
-    measured: Option<rosrust::Publisher<msg::mag_msgs::CurrentsStamped>>,
-    last_frame: Option<crate::hw::protocol::Frame>,
-    master: String,
-    listening: String,
-    board: Board,
-    _services: Vec<rosrust::Service>,
-    _subs: Vec<rosrust::Subscriber>,
+/// What the emulator has received and not yet taken (bounded: a flood is dropped).
+pub type Queue = Arc<Mutex<VecDeque<Incoming>>>;
+
+/// Put what arrived in the queue (dropped beyond 1024 waiting).
+pub fn push(q: &Queue, item: Incoming) {
+    let mut g = q.lock().unwrap_or_else(|e| e.into_inner());
+    if g.len() < 1024 {
+        g.push_back(item);
+    }
 }
 
-/// The emulator's ECB handler: the block's mA on the system's driver channels as a coil
-/// command in A (a channel beyond the block reads 0).
-pub fn command_of_ecb(
-    m: &msg::ecb_msgs::CurrentsBlockStamped,
-    channels: &[usize],
-) -> crate::hw::emulator::Incoming {
+/// The ECB handler: the block's mA on the system's driver channels as a coil command in A
+/// (a channel beyond the block reads 0); `seq` counts the blocks from 0.
+pub fn command_of_block(currents_ma: &[i32], seq: u32, channels: &[usize]) -> Incoming {
     let currents: Vec<f64> = channels
         .iter()
-        .map(|&ch| {
-            m.block
-                .currents_mA
-                .get(ch)
-                .map_or(0.0, |ma| f64::from(*ma) * 1e-3)
-        })
+        .map(|&ch| currents_ma.get(ch).map_or(0.0, |ma| f64::from(*ma) * 1e-3))
         .collect();
-    command_from(m.header.seq, &currents)
+    command_from(seq, &currents)
 }
 
-/// The emulator's currents handler: a command when the message has one finite current per
-/// coil, else a rejection (the driver side's duty: never apply a malformed command).
-pub fn command_of_currents(
-    m: &msg::mag_msgs::CurrentsStamped,
-    n_coils: usize,
-) -> crate::hw::emulator::Incoming {
-    if m.currents.len() == n_coils && m.currents.iter().all(|i| i.is_finite()) {
-        command_from(m.header.seq, &m.currents)
+/// The currents handler: a command when the message has one finite current per coil, else
+/// a rejection (the driver side's duty: never apply a malformed command).
+pub fn command_of_currents_a(currents: &[f64], seq: u32, n_coils: usize) -> Incoming {
+    if currents.len() == n_coils && currents.iter().all(|i| i.is_finite()) {
+        command_from(seq, currents)
     } else {
-        crate::hw::emulator::Incoming::Rejected
+        Incoming::Rejected
     }
 }
 
-fn command_from(seq: u32, currents_a: &[f64]) -> crate::hw::emulator::Incoming {
+fn command_from(seq: u32, currents_a: &[f64]) -> Incoming {
     let mut c = crate::hw::protocol::Command {
         header: crate::hw::protocol::Header {
             kind: 1,
@@ -205,91 +105,46 @@ fn command_from(seq: u32, currents_a: &[f64]) -> crate::hw::emulator::Incoming {
     for (o, i) in c.currents_a.iter_mut().zip(currents_a) {
         *o = *i as f32;
     }
-    crate::hw::emulator::Incoming::Command(c)
+    Incoming::Command(c)
+}
+
+/// The release notice's handler: the agent's index by name.
+pub fn release_of(names: &[String], agent: &str) -> Option<Incoming> {
+    names
+        .iter()
+        .position(|n| n == agent)
+        .map(|k| Incoming::Release(k as u8))
+}
+
+/// One ROS's publishers for the emulator (its subscriptions and services push into the
+/// [`Queue`] and answer from the [`Board`] on their own threads).
+pub trait EmulatorSide {
+    /// Publish body `index` (in the setup's order of agents' bodies) of a frame.
+    fn pose(&mut self, index: usize, body: &crate::hw::protocol::Body, stamp_ns: u64);
+    /// Publish the measured currents (A) when the setup names a topic for them.
+    fn measured(&mut self, currents_a: &[f64]);
+    /// Where it publishes and listens.
+    fn describe(&self) -> String;
+}
+
+/// The ROS side of the rig emulator: the board, the queue, the side.
+pub struct RosEmulatorIo {
+    queue: Queue,
+    board: Board,
+    side: Box<dyn EmulatorSide>,
+    /// The body ids, in the order the side publishes them.
+    body_ids: Vec<u16>,
+    last_frame: Option<crate::hw::protocol::Frame>,
 }
 
 impl RosEmulatorIo {
-    /// Join the graph at `master` as `emns_rig_emulator` and set up the topics of `setup`.
-    pub fn connect(master: &str, setup: &Setup) -> Result<RosEmulatorIo, String> {
-        init_node(master, "emns_rig_emulator")?;
-        type Queue = std::collections::VecDeque<crate::hw::emulator::Incoming>;
-        let queue: Arc<std::sync::Mutex<Queue>> = Arc::default();
-        let push = |q: &Arc<std::sync::Mutex<Queue>>, item| {
-            let mut g = q.lock().unwrap_or_else(|e| e.into_inner());
-            if g.len() < 1024 {
-                g.push_back(item);
-            }
-        };
-        let mut subs = Vec::new();
-        let n = setup.system.coils.len();
-        let listening = if !setup.ros.ecb_topic.is_empty() {
-            let q = queue.clone();
-            let channels = setup.system.driver_channels.clone();
-            subs.push(
-                rosrust::subscribe(
-                    &setup.ros.ecb_topic,
-                    4,
-                    move |m: msg::ecb_msgs::CurrentsBlockStamped| {
-                        push(&q, command_of_ecb(&m, &channels));
-                    },
-                )
-                .map_err(|e| {
-                    format!(
-                        "rig-emulator: cannot subscribe to {}: {e}",
-                        setup.ros.ecb_topic
-                    )
-                })?,
-            );
-            format!("{} (ecb_msgs/CurrentsBlockStamped)", setup.ros.ecb_topic)
-        } else {
-            let q = queue.clone();
-            subs.push(
-                rosrust::subscribe(&setup.ros.currents_topic, 4, move |m: CurrentsIn| {
-                    push(&q, command_of_currents(&m.0, n));
-                })
-                .map_err(|e| {
-                    format!(
-                        "rig-emulator: cannot subscribe to {}: {e}",
-                        setup.ros.currents_topic
-                    )
-                })?,
-            );
-            format!("{} (mag_msgs/CurrentsStamped)", setup.ros.currents_topic)
-        };
-        {
-            let q = queue.clone();
-            let names: Vec<String> = setup.agents.iter().map(|a| a.name.clone()).collect();
-            subs.push(
-                rosrust::subscribe("/emns/release", 4, move |m: msg::std_msgs::String| {
-                    if let Some(k) = names.iter().position(|n| *n == m.data) {
-                        push(&q, crate::hw::emulator::Incoming::Release(k as u8));
-                    }
-                })
-                .map_err(|e| format!("rig-emulator: cannot subscribe to /emns/release: {e}"))?,
-            );
-        }
-        let mut bodies = Vec::new();
-        for a in &setup.agents {
-            for (id, topic) in a.mocap_bodies.iter().zip(&a.vicon_topics) {
-                let p = rosrust::publish::<msg::geometry_msgs::TransformStamped>(topic, 4)
-                    .map_err(|e| format!("rig-emulator: cannot advertise {topic}: {e}"))?;
-                let child = topic.trim_start_matches('/').to_string();
-                bodies.push((*id, child, p));
-            }
-        }
-        let measured = if setup.ros.measured_topic.is_empty() {
-            None
-        } else {
-            Some(
-                rosrust::publish::<msg::mag_msgs::CurrentsStamped>(&setup.ros.measured_topic, 4)
-                    .map_err(|e| {
-                        format!(
-                            "rig-emulator: cannot advertise {}: {e}",
-                            setup.ros.measured_topic
-                        )
-                    })?,
-            )
-        };
+    /// The emulator's side for `setup` on `join`'s transport: `join` subscribes and serves
+    /// (given the queue and the board) and returns its publishers.
+    pub fn connect(
+        setup: &Setup,
+        join: impl FnOnce(&Queue, &Board) -> Result<Box<dyn EmulatorSide>, String>,
+    ) -> Result<RosEmulatorIo, String> {
+        let queue: Queue = Arc::default();
         let limit_ma = setup
             .system
             .coils
@@ -306,50 +161,30 @@ impl RosEmulatorIo {
             drive_temps: [25; 8],
             status: 0,
         }));
-        let services = if setup.ros.services.enabled() {
-            serve_ecb(setup, &board)?
-        } else {
-            Vec::new()
-        };
+        let side = join(&queue, &board)?;
         Ok(RosEmulatorIo {
             queue,
-            bodies,
-            measured,
-            last_frame: None,
-            master: master.to_string(),
-            listening,
             board,
-            _services: services,
-            _subs: subs,
+            side,
+            body_ids: setup.agents.iter().flat_map(|a| a.mocap_bodies).collect(),
+            last_frame: None,
         })
     }
 
-    fn publish(&self, f: &crate::hw::protocol::Frame) {
-        for (id, child, p) in &self.bodies {
+    fn publish(&mut self, f: &crate::hw::protocol::Frame) {
+        for (k, id) in self.body_ids.iter().enumerate() {
             let Some(b) = f.body(*id) else { continue };
             if !b.valid {
                 // vicon_bridge publishes nothing for an occluded subject
                 continue;
             }
-            let mut m = msg::geometry_msgs::TransformStamped::default();
-            m.header.stamp = rosrust::Time::from_nanos(f.header.stamp_ns as i64);
-            m.header.frame_id = "world".into();
-            m.child_frame_id = child.clone();
-            m.transform.translation.x = b.position_m[0];
-            m.transform.translation.y = b.position_m[1];
-            m.transform.translation.z = b.position_m[2];
-            let [w, x, y, z] = b.quat_wxyz;
-            m.transform.rotation.w = w;
-            m.transform.rotation.x = x;
-            m.transform.rotation.y = y;
-            m.transform.rotation.z = z;
-            let _ = p.send(m);
+            self.side.pose(k, b, f.header.stamp_ns);
         }
     }
 }
 
 impl crate::hw::emulator::EmulatorIo for RosEmulatorIo {
-    fn recv(&mut self) -> Option<crate::hw::emulator::Incoming> {
+    fn recv(&mut self) -> Option<Incoming> {
         self.queue
             .lock()
             .unwrap_or_else(|e| e.into_inner())
@@ -379,13 +214,11 @@ impl crate::hw::emulator::EmulatorIo for RosEmulatorIo {
             }
             g.status = st.faults & crate::hw::protocol::fault::STOPPING;
         }
-        if let Some(p) = &self.measured {
-            let currents: Vec<f64> = st.currents_a[..st.n_coils]
-                .iter()
-                .map(|&i| f64::from(i))
-                .collect();
-            let _ = p.send(currents_msg("mns", &currents));
-        }
+        let currents: Vec<f64> = st.currents_a[..st.n_coils]
+            .iter()
+            .map(|&i| f64::from(i))
+            .collect();
+        self.side.measured(&currents);
     }
     fn frame(&mut self, f: &crate::hw::protocol::Frame, _now_ns: u64) {
         self.publish(f);
@@ -397,15 +230,6 @@ impl crate::hw::emulator::EmulatorIo for RosEmulatorIo {
         }
     }
     fn describe(&self) -> String {
-        format!(
-            "ROS master {} · currents from {} · poses on {}",
-            self.master,
-            self.listening,
-            self.bodies
-                .iter()
-                .map(|(_, c, _)| format!("/{c}"))
-                .collect::<Vec<_>>()
-                .join(", ")
-        )
+        self.side.describe()
     }
 }

@@ -17,13 +17,12 @@
 //! Rooms: `graph` (what the backend needs of a ROS, whichever), `ros1` / `ros2` (the two
 //! implementations and their messages), `wire` (what the messages mean to emns, bounded),
 //! `slot` (the lock-free hand-over between ROS threads and the tick), `backend` (the node's
-//! tick side), `ecb` (the ECB's safety services), `emulator_io` (the rig emulator's ROS 1
+//! tick side), `ecb` (the ECB's safety services), `emulator_io` (the rig emulator's ROS
 //! side, which the tests drive emns against).
 
 mod backend;
 pub mod ecb;
-#[cfg(feature = "ros")]
-mod emulator_io;
+pub mod emulator_io;
 pub mod graph;
 #[cfg(feature = "ros")]
 pub mod ros1;
@@ -33,10 +32,12 @@ mod slot;
 mod wire;
 
 pub use backend::RosBackend;
+pub use emulator_io::RosEmulatorIo;
 #[cfg(feature = "ros")]
-pub use emulator_io::{command_of_currents, command_of_ecb, RosEmulatorIo};
-#[cfg(feature = "ros")]
-pub use ros1::{ecb_block, init_node, measured_sample, msg, pose_sample, rosrust, CurrentsIn};
+pub use ros1::{
+    command_of_currents, command_of_ecb, ecb_block, init_node, measured_sample, msg, pose_sample,
+    rosrust, CurrentsIn,
+};
 pub use slot::{CurrentsSlot, PoseSlot, Slot};
 pub use wire::{
     agent_angles, ecb_block_ma, measured_sample_of, pose_sample_of, ECB_CHANNELS, MAX_ROS_CURRENTS,
@@ -299,15 +300,15 @@ mod tests {
                 master: "http://127.0.0.1:11311".into()
             }
         );
-        let c = RosConfig::parse_ros2("domain=7,timeout_ms=40", 0.005).expect("parses");
+        let c2 = RosConfig::parse_ros2("domain=7,timeout_ms=40", 0.005).expect("parses");
         assert_eq!(
-            c.graph,
+            c2.graph,
             RosGraph::Ros2 {
                 domain: 7,
                 services: "cyclone".into()
             }
         );
-        assert_eq!(c.driver_timeout_ms, 40);
+        assert_eq!(c2.driver_timeout_ms, 40);
         for (bad, says) in [
             ("domain=300", "0–232"),
             ("services=zenoh", "cyclone"),

@@ -8,10 +8,15 @@
 
 pub use rosrust;
 
+use super::emulator_io::{
+    answer, board, command_of_block, command_of_currents_a, push, release_of, Board, EmulatorSide,
+    Queue,
+};
 use super::graph::{EcbAnswer, EcbCalls, EcbRequest, Graph, Publish, PublishRelease};
 use super::slot::{CurrentsSlot, PoseSlot};
 use super::wire::{ecb_block_ma, measured_sample_of, pose_sample_of, MAX_ROS_CURRENTS};
 use crate::config::setup::Setup;
+use crate::hw::emulator::Incoming;
 use crate::runtime::realtime::mono_ns;
 use std::sync::Arc;
 
@@ -367,5 +372,254 @@ impl EcbCalls for Ros1Ecb {
                 a(r.ret_code, r.ecb_status, [0; 8])
             }
         })
+    }
+}
+
+/// The emulator's ECB handler of a ROS 1 block (see [`command_of_block`]).
+pub fn command_of_ecb(m: &msg::ecb_msgs::CurrentsBlockStamped, channels: &[usize]) -> Incoming {
+    command_of_block(&m.block.currents_mA, m.header.seq, channels)
+}
+
+/// The emulator's currents handler of a ROS 1 message (see [`command_of_currents_a`]).
+pub fn command_of_currents(m: &msg::mag_msgs::CurrentsStamped, n_coils: usize) -> Incoming {
+    command_of_currents_a(&m.currents, m.header.seq, n_coils)
+}
+
+/// Serve the ECB services of `setup` on `b` (the board's semantics: [`answer`]).
+fn serve_ecb(setup: &Setup, b: &Board) -> Result<Vec<rosrust::Service>, String> {
+    use msg::ecb_msgs as srv;
+    let names = &setup.ros.services;
+    let mut v = Vec::new();
+    macro_rules! serve {
+        ($key:literal, $t:ty, |$r:ident| $req:expr, |$a:ident| $res:expr) => {{
+            let n = names.name($key);
+            let b = b.clone();
+            v.push(
+                rosrust::service::<$t, _>(n, move |$r| {
+                    let $a = answer(&mut board(&b), $req);
+                    Ok($res)
+                })
+                .map_err(|e| format!("rig-emulator: cannot serve {n}: {e}"))?,
+            );
+        }};
+    }
+    let eight_i32 = |v: [i64; 8]| v.map(|x| x as i32);
+    let eight_u32 = |v: [i64; 8]| v.map(|x| x as u32);
+    serve!(
+        "enable_currents",
+        srv::EnableCurrents,
+        |r| EcbRequest::EnableCurrents(r.enable),
+        |a| srv::EnableCurrentsRes {
+            ret_code: a.ret_code
+        }
+    );
+    serve!(
+        "set_heartbeat_timeout",
+        srv::SetHeartbeatTimeout,
+        |r| EcbRequest::SetHeartbeatTimeout(r.timeout),
+        |a| srv::SetHeartbeatTimeoutRes {
+            ret_code: a.ret_code
+        }
+    );
+    serve!(
+        "get_heartbeat_timeout",
+        srv::GetHeartbeatTimeout,
+        |_r| EcbRequest::GetHeartbeatTimeout,
+        |a| srv::GetHeartbeatTimeoutRes {
+            ret_code: a.ret_code,
+            timeout: a.value
+        }
+    );
+    serve!(
+        "set_max_current",
+        srv::SetMaxCurrent,
+        |r| EcbRequest::SetMaxCurrent(r.max_current_mA),
+        |a| srv::SetMaxCurrentRes {
+            ret_code: a.ret_code
+        }
+    );
+    serve!(
+        "get_max_current",
+        srv::GetMaxCurrent,
+        |_r| EcbRequest::GetMaxCurrent,
+        |a| srv::GetMaxCurrentRes {
+            ret_code: a.ret_code,
+            max_current_mA: a.value
+        }
+    );
+    serve!(
+        "get_act_currents",
+        srv::GetActCurrents,
+        |_r| EcbRequest::GetActCurrents,
+        |a| srv::GetActCurrentsRes {
+            ret_code: a.ret_code,
+            currents_mA: eight_i32(a.values)
+        }
+    );
+    serve!(
+        "get_coil_temp",
+        srv::GetCoilTemp,
+        |_r| EcbRequest::GetCoilTemp,
+        |a| srv::GetCoilTempRes {
+            ret_code: a.ret_code,
+            coil_temps: eight_u32(a.values)
+        }
+    );
+    serve!(
+        "get_drive_temp",
+        srv::GetDriveTemp,
+        |_r| EcbRequest::GetDriveTemp,
+        |a| srv::GetDriveTempRes {
+            ret_code: a.ret_code,
+            drive_temps: eight_u32(a.values)
+        }
+    );
+    serve!(
+        "get_ecb_status",
+        srv::GetECBStatus,
+        |_r| EcbRequest::GetEcbStatus,
+        |a| srv::GetECBStatusRes {
+            ret_code: a.ret_code,
+            ecb_status: a.value
+        }
+    );
+    Ok(v)
+}
+
+/// The rig emulator's ROS 1 side: one `TransformStamped` publisher per rigid body on the
+/// agents' Vicon topics, the measured currents when the setup names a topic; it listens to
+/// the ECB block (or `mag_msgs/CurrentsStamped` when the setup has no block topic) and
+/// `/emns/release`, and serves the ECB services.
+pub struct Ros1EmulatorSide {
+    master: String,
+    listening: String,
+    bodies: Vec<(
+        String,
+        rosrust::Publisher<msg::geometry_msgs::TransformStamped>,
+    )>,
+    measured: Option<rosrust::Publisher<msg::mag_msgs::CurrentsStamped>>,
+    _services: Vec<rosrust::Service>,
+    _subs: Vec<rosrust::Subscriber>,
+}
+
+impl Ros1EmulatorSide {
+    /// Join the graph at `master` as `emns_rig_emulator` with the topics of `setup`.
+    pub fn join(
+        master: &str,
+        setup: &Setup,
+        queue: &Queue,
+        b: &Board,
+    ) -> Result<Box<dyn EmulatorSide>, String> {
+        init_node(master, "emns_rig_emulator")?;
+        let mut subs = Vec::new();
+        let n = setup.system.coils.len();
+        let cant = |t: &str, e: rosrust::error::Error| {
+            format!("rig-emulator: cannot subscribe to {t}: {e}")
+        };
+        let ros = &setup.ros;
+        let listening = if !ros.ecb_topic.is_empty() {
+            let q = queue.clone();
+            let channels = setup.system.driver_channels.clone();
+            subs.push(
+                rosrust::subscribe(
+                    &ros.ecb_topic,
+                    4,
+                    move |m: msg::ecb_msgs::CurrentsBlockStamped| {
+                        push(&q, command_of_ecb(&m, &channels));
+                    },
+                )
+                .map_err(|e| cant(&ros.ecb_topic, e))?,
+            );
+            format!("{} (ecb_msgs/CurrentsBlockStamped)", ros.ecb_topic)
+        } else {
+            let q = queue.clone();
+            subs.push(
+                rosrust::subscribe(&ros.currents_topic, 4, move |m: CurrentsIn| {
+                    push(&q, command_of_currents(&m.0, n));
+                })
+                .map_err(|e| cant(&ros.currents_topic, e))?,
+            );
+            format!("{} (mag_msgs/CurrentsStamped)", ros.currents_topic)
+        };
+        let q = queue.clone();
+        let names: Vec<String> = setup.agents.iter().map(|a| a.name.clone()).collect();
+        subs.push(
+            rosrust::subscribe("/emns/release", 4, move |m: msg::std_msgs::String| {
+                if let Some(r) = release_of(&names, &m.data) {
+                    push(&q, r);
+                }
+            })
+            .map_err(|e| cant("/emns/release", e))?,
+        );
+        let mut bodies = Vec::new();
+        for a in &setup.agents {
+            for topic in &a.vicon_topics {
+                let p = rosrust::publish::<msg::geometry_msgs::TransformStamped>(topic, 4)
+                    .map_err(|e| format!("rig-emulator: cannot advertise {topic}: {e}"))?;
+                bodies.push((topic.trim_start_matches('/').to_string(), p));
+            }
+        }
+        let measured = if ros.measured_topic.is_empty() {
+            None
+        } else {
+            Some(
+                rosrust::publish::<msg::mag_msgs::CurrentsStamped>(&ros.measured_topic, 4)
+                    .map_err(|e| {
+                        format!("rig-emulator: cannot advertise {}: {e}", ros.measured_topic)
+                    })?,
+            )
+        };
+        let services = if ros.services.enabled() {
+            serve_ecb(setup, b)?
+        } else {
+            Vec::new()
+        };
+        Ok(Box::new(Ros1EmulatorSide {
+            master: master.to_string(),
+            listening,
+            bodies,
+            measured,
+            _services: services,
+            _subs: subs,
+        }))
+    }
+}
+
+impl EmulatorSide for Ros1EmulatorSide {
+    fn pose(&mut self, index: usize, body: &crate::hw::protocol::Body, stamp_ns: u64) {
+        let Some((child, p)) = self.bodies.get(index) else {
+            return;
+        };
+        let mut m = msg::geometry_msgs::TransformStamped::default();
+        m.header.stamp = rosrust::Time::from_nanos(stamp_ns as i64);
+        m.header.frame_id = "world".into();
+        m.child_frame_id = child.clone();
+        let [x, y, z] = body.position_m;
+        m.transform.translation.x = x;
+        m.transform.translation.y = y;
+        m.transform.translation.z = z;
+        let [w, qx, qy, qz] = body.quat_wxyz;
+        m.transform.rotation.w = w;
+        m.transform.rotation.x = qx;
+        m.transform.rotation.y = qy;
+        m.transform.rotation.z = qz;
+        let _ = p.send(m);
+    }
+    fn measured(&mut self, currents_a: &[f64]) {
+        if let Some(p) = &self.measured {
+            let _ = p.send(currents_msg("mns", currents_a));
+        }
+    }
+    fn describe(&self) -> String {
+        format!(
+            "ROS master {} · currents from {} · poses on {}",
+            self.master,
+            self.listening,
+            self.bodies
+                .iter()
+                .map(|(c, _)| format!("/{c}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
     }
 }

@@ -14,6 +14,10 @@
 //! discovery information, which ROS 2 tools read) lives as long as the backend; every
 //! thread here stops when the graph is dropped.
 
+use super::emulator_io::{
+    answer, board, command_of_block, command_of_currents_a, push, release_of, Board, EmulatorSide,
+    Queue,
+};
 use super::graph::{EcbAnswer, EcbCalls, EcbRequest, Graph, Publish, PublishRelease};
 use super::slot::{CurrentsSlot, PoseSlot};
 use super::wire::{
@@ -674,5 +678,334 @@ impl EcbCalls for Ros2Ecb {
                 a(r.ret_code, 0, eight(&r.values))
             }
         })
+    }
+}
+
+/// One service of the emulated board: answer every waiting request (returns how many).
+type Serve = Box<dyn FnMut() -> usize + Send>;
+
+fn serve<Req, Resp>(
+    node: &mut Node,
+    service: &str,
+    ty: &str,
+    b: &Board,
+    request: fn(Req) -> EcbRequest,
+    response: fn(EcbAnswer) -> Resp,
+) -> Result<Serve, String>
+where
+    Req: Message + Clone + for<'de> Deserialize<'de> + Send + 'static,
+    Resp: Message + Serialize + Send + 'static,
+    ros2_client::Server<Req, Resp>: Send,
+{
+    let server = node
+        .create_server::<Req, Resp>(
+            ServiceMapping::Cyclone,
+            &name(service)?,
+            &ServiceTypeName::new("ecb_msgs", ty),
+            reliable_qos(),
+            reliable_qos(),
+        )
+        .map_err(|e| format!("rig-emulator: cannot serve {service}: {e:?}"))?;
+    let b = b.clone();
+    Ok(Box::new(move || {
+        let mut n = 0;
+        while let Ok(Some((id, req))) = server.receive_request() {
+            let a = answer(&mut board(&b), request(req));
+            let _ = server.send_response(id, response(a));
+            n += 1;
+        }
+        n
+    }))
+}
+
+/// The emulated board's nine services (rmw_cyclonedds's mapping).
+fn serve_ecb(node: &mut Node, setup: &Setup, b: &Board) -> Result<Vec<Serve>, String> {
+    use msg::*;
+    let n = |key: &str| setup.ros.services.name(key).to_string();
+    let code = |a: EcbAnswer| Code {
+        ret_code: a.ret_code,
+    };
+    let code_u32 = |a: EcbAnswer| CodeU32 {
+        ret_code: a.ret_code,
+        value: a.value,
+    };
+    let code_u32x8 = |a: EcbAnswer| CodeU32x8 {
+        ret_code: a.ret_code,
+        values: a.values.map(|v| v as u32),
+    };
+    Ok(vec![
+        serve(
+            node,
+            &n("enable_currents"),
+            "EnableCurrents",
+            b,
+            |r: Enable| EcbRequest::EnableCurrents(r.enable),
+            code,
+        )?,
+        serve(
+            node,
+            &n("set_heartbeat_timeout"),
+            "SetHeartbeatTimeout",
+            b,
+            |r: U32| EcbRequest::SetHeartbeatTimeout(r.value),
+            code,
+        )?,
+        serve(
+            node,
+            &n("get_heartbeat_timeout"),
+            "GetHeartbeatTimeout",
+            b,
+            |_: Empty| EcbRequest::GetHeartbeatTimeout,
+            code_u32,
+        )?,
+        serve(
+            node,
+            &n("set_max_current"),
+            "SetMaxCurrent",
+            b,
+            |r: U32| EcbRequest::SetMaxCurrent(r.value),
+            code,
+        )?,
+        serve(
+            node,
+            &n("get_max_current"),
+            "GetMaxCurrent",
+            b,
+            |_: Empty| EcbRequest::GetMaxCurrent,
+            code_u32,
+        )?,
+        serve(
+            node,
+            &n("get_act_currents"),
+            "GetActCurrents",
+            b,
+            |_: Empty| EcbRequest::GetActCurrents,
+            |a| CodeI32x8 {
+                ret_code: a.ret_code,
+                values: a.values.map(|v| v as i32),
+            },
+        )?,
+        serve(
+            node,
+            &n("get_coil_temp"),
+            "GetCoilTemp",
+            b,
+            |_: Empty| EcbRequest::GetCoilTemp,
+            code_u32x8,
+        )?,
+        serve(
+            node,
+            &n("get_drive_temp"),
+            "GetDriveTemp",
+            b,
+            |_: Empty| EcbRequest::GetDriveTemp,
+            code_u32x8,
+        )?,
+        serve(
+            node,
+            &n("get_ecb_status"),
+            "GetECBStatus",
+            b,
+            |_: Empty| EcbRequest::GetEcbStatus,
+            code_u32,
+        )?,
+    ])
+}
+
+/// The rig emulator's ROS 2 side (`emns rig-emulator --ros2`): the same topics and services
+/// as ROS 1's ([`super::ros1::Ros1EmulatorSide`]), in ROS 2's names.
+pub struct Ros2EmulatorSide {
+    domain: u16,
+    listening: String,
+    bodies: Vec<(String, ros2_client::Publisher<msg::TransformStamped>)>,
+    measured: Option<ros2_client::Publisher<msg::CurrentsStamped>>,
+    stop: Arc<AtomicBool>,
+    _node: Node,
+}
+
+impl Drop for Ros2EmulatorSide {
+    fn drop(&mut self) {
+        self.stop.store(true, Ordering::Relaxed);
+    }
+}
+
+impl Ros2EmulatorSide {
+    /// Join `domain` as `emns_rig_emulator` with the topics and services of `setup`.
+    pub fn join(
+        domain: u16,
+        setup: &Setup,
+        queue: &Queue,
+        b: &Board,
+    ) -> Result<Box<dyn EmulatorSide>, String> {
+        let (_ctx, mut node) = join_node(domain, "emns_rig_emulator")?;
+        let stop = Arc::new(AtomicBool::new(false));
+        let ros = &setup.ros;
+        let topic = |node: &mut Node, t: &str, pkg: &str, ty: &str, qos: &QosProfile| {
+            node.create_topic(&name(t)?, MessageTypeName::new(pkg, ty), qos)
+                .map_err(|e| format!("rig-emulator: cannot create {t}: {e:?}"))
+        };
+        let cant = |t: &str, e: ros2_client::CreateError| {
+            format!("rig-emulator: cannot subscribe to {t}: {e:?}")
+        };
+        let listening = if !ros.ecb_topic.is_empty() {
+            let t = topic(
+                &mut node,
+                &ros.ecb_topic,
+                "ecb_msgs",
+                "CurrentsBlockStamped",
+                &reliable_qos(),
+            )?;
+            let sub = node
+                .create_subscription::<msg::CurrentsBlockStamped>(&t, None)
+                .map_err(|e| cant(&ros.ecb_topic, e))?;
+            let (q, channels, mut seq) =
+                (queue.clone(), setup.system.driver_channels.clone(), 0u32);
+            spawn_reader(&ros.ecb_topic, sub, stop.clone(), move |m| {
+                push(&q, command_of_block(&m.block.currents_mA, seq, &channels));
+                seq = seq.wrapping_add(1);
+            })?;
+            format!("{} (ecb_msgs/CurrentsBlockStamped)", ros.ecb_topic)
+        } else {
+            let t = topic(
+                &mut node,
+                &ros.currents_topic,
+                "mag_msgs",
+                "CurrentsStamped",
+                &reliable_qos(),
+            )?;
+            let sub = node
+                .create_subscription::<msg::CurrentsStamped>(&t, None)
+                .map_err(|e| cant(&ros.currents_topic, e))?;
+            let (q, n, mut seq) = (queue.clone(), setup.system.coils.len(), 0u32);
+            spawn_reader(&ros.currents_topic, sub, stop.clone(), move |m| {
+                push(&q, command_of_currents_a(&m.currents, seq, n));
+                seq = seq.wrapping_add(1);
+            })?;
+            format!("{} (mag_msgs/CurrentsStamped)", ros.currents_topic)
+        };
+        {
+            let t = topic(
+                &mut node,
+                "/emns/release",
+                "std_msgs",
+                "String",
+                &reliable_qos(),
+            )?;
+            let sub = node
+                .create_subscription::<msg::StringMsg>(&t, None)
+                .map_err(|e| cant("/emns/release", e))?;
+            let q = queue.clone();
+            let names: Vec<String> = setup.agents.iter().map(|a| a.name.clone()).collect();
+            spawn_reader("/emns/release", sub, stop.clone(), move |m| {
+                if let Some(r) = release_of(&names, &m.data) {
+                    push(&q, r);
+                }
+            })?;
+        }
+        let mut bodies = Vec::new();
+        for a in &setup.agents {
+            for t in &a.vicon_topics {
+                let topic = topic(
+                    &mut node,
+                    t,
+                    "geometry_msgs",
+                    "TransformStamped",
+                    &sensor_qos(),
+                )?;
+                let p = node
+                    .create_publisher::<msg::TransformStamped>(&topic, None)
+                    .map_err(|e| format!("rig-emulator: cannot advertise {t}: {e:?}"))?;
+                bodies.push((t.trim_start_matches('/').to_string(), p));
+            }
+        }
+        let measured = if ros.measured_topic.is_empty() {
+            None
+        } else {
+            let t = topic(
+                &mut node,
+                &ros.measured_topic,
+                "mag_msgs",
+                "CurrentsStamped",
+                &reliable_qos(),
+            )?;
+            Some(
+                node.create_publisher::<msg::CurrentsStamped>(&t, None)
+                    .map_err(|e| {
+                        format!(
+                            "rig-emulator: cannot advertise {}: {e:?}",
+                            ros.measured_topic
+                        )
+                    })?,
+            )
+        };
+        if ros.services.enabled() {
+            let mut servers = serve_ecb(&mut node, setup, b)?;
+            let s = stop.clone();
+            std::thread::Builder::new()
+                .name("emns-ros2-ecb".into())
+                .spawn(move || {
+                    while !s.load(Ordering::Relaxed) {
+                        let answered: usize = servers.iter_mut().map(|f| f()).sum();
+                        if answered == 0 {
+                            std::thread::sleep(Duration::from_micros(300));
+                        }
+                    }
+                })
+                .map_err(|e| format!("rig-emulator: cannot start the ECB services: {e}"))?;
+        }
+        Ok(Box::new(Ros2EmulatorSide {
+            domain,
+            listening,
+            bodies,
+            measured,
+            stop,
+            _node: node,
+        }))
+    }
+}
+
+impl EmulatorSide for Ros2EmulatorSide {
+    fn pose(&mut self, index: usize, body: &crate::hw::protocol::Body, stamp_ns: u64) {
+        let Some((child, p)) = self.bodies.get(index) else {
+            return;
+        };
+        let [x, y, z] = body.position_m;
+        let [w, qx, qy, qz] = body.quat_wxyz;
+        let _ = p.publish(msg::TransformStamped {
+            header: msg::Header {
+                stamp: msg::Time::from_unix_ns(stamp_ns),
+                frame_id: "world".into(),
+            },
+            child_frame_id: child.clone(),
+            transform: msg::Transform {
+                translation: msg::Vector3 { x, y, z },
+                rotation: msg::Quaternion {
+                    x: qx,
+                    y: qy,
+                    z: qz,
+                    w,
+                },
+            },
+        });
+    }
+    fn measured(&mut self, currents_a: &[f64]) {
+        if let Some(p) = &self.measured {
+            let _ = p.publish(msg::CurrentsStamped {
+                header: header("mns"),
+                currents: currents_a.to_vec(),
+            });
+        }
+    }
+    fn describe(&self) -> String {
+        format!(
+            "ROS 2 DDS domain {} · currents from {} · poses on {}",
+            self.domain,
+            self.listening,
+            self.bodies
+                .iter()
+                .map(|(c, _)| format!("/{c}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
     }
 }
