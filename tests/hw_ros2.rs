@@ -193,6 +193,15 @@ fn a_cyclone_dds_peer_plays_vicon_and_the_ecb_node_and_emns_runs_through_it() {
     assert!(last_block_is_zero(rep), "{rep}");
     assert!(rep["peak_mA"].as_i64() > Some(0), "{rep}");
     assert_eq!(rep["releases"][0], "a", "{rep}");
+    // the heartbeat from the first block to the last: no gap a 50-ms board timeout trips on
+    // (mlockall once stalled the whole process for 54 ms at the loop's start: now the memory
+    // is locked before the backend starts)
+    let gap = rep["max_gap_s"].as_f64().expect("gaps");
+    assert!(
+        gap < 0.05,
+        "a {:.1} ms gap between blocks: {rep}",
+        gap * 1e3
+    );
     eprintln!(
         "MEASURED ros2 interop: {blocks} blocks for {ticks} ticks, largest gap {:.1} ms; {}",
         rep["max_gap_s"].as_f64().unwrap_or(f64::NAN) * 1e3,

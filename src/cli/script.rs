@@ -118,9 +118,20 @@ impl RtArgs {
 }
 
 /// The backend factory for `--rig` (and the setup's `rig`).
-pub fn backend_factory(cli: Option<String>, force: bool) -> crate::script::runner::BackendFactory {
+/// `lock_memory`: a hardware rig's process memory is locked before the backend's heartbeat
+/// starts (see [`crate::runtime::realtime::lock_memory_once`]).
+pub fn backend_factory(
+    cli: Option<String>,
+    force: bool,
+    lock_memory: bool,
+) -> crate::script::runner::BackendFactory {
     crate::script::runner::BackendFactory(std::sync::Arc::new(move |setup| {
-        crate::hw::RigSpec::choose(cli.as_deref(), setup)?.connect(setup, force)
+        let spec = crate::hw::RigSpec::choose(cli.as_deref(), setup)?;
+        if lock_memory && spec != crate::hw::RigSpec::Sim {
+            // a refusal is reported by the loop's own attempt
+            let _ = crate::runtime::realtime::lock_memory_once();
+        }
+        spec.connect(setup, force)
     }))
 }
 
@@ -254,7 +265,7 @@ pub fn run_options(
         scene_hz: a.split.scene_hz()?,
         foxglove: None,
         script_path: file.map(std::path::Path::to_path_buf),
-        backend: Some(backend_factory(a.rig.clone(), a.force)),
+        backend: Some(backend_factory(a.rig.clone(), a.force, !a.rt.no_mlock)),
         auto_release: a.operator == "auto",
         rt: Some(a.rt.config()),
         max_duration_s: Some(a.max_duration),

@@ -127,6 +127,42 @@ fn hold_cpu_wakeup_latency(us: u32) -> std::io::Result<std::fs::File> {
     Ok(f)
 }
 
+static MEMORY_LOCKED: std::sync::OnceLock<Result<&'static str, String>> =
+    std::sync::OnceLock::new();
+
+/// Lock the process's memory (`mlockall`), once per process: "current+future" or "current",
+/// or why not. A hardware run calls it before its backend starts the driver heartbeat —
+/// `mlockall` faults every mapping in and stalls the process's threads meanwhile (≈ 50 ms
+/// with a DDS stack in the process: a gap a 50-ms board timeout trips on).
+pub fn lock_memory_once() -> Result<&'static str, String> {
+    MEMORY_LOCKED
+        .get_or_init(|| {
+            // MCL_FUTURE only where locking cannot make later allocations fail: as root or
+            // with an unlimited RLIMIT_MEMLOCK
+            let mut lim = libc::rlimit {
+                rlim_cur: 0,
+                rlim_max: 0,
+            };
+            // SAFETY: getrlimit writes into the struct we own.
+            let unlimited = unsafe { libc::getrlimit(libc::RLIMIT_MEMLOCK, &mut lim) } == 0
+                && lim.rlim_cur == libc::RLIM_INFINITY;
+            // SAFETY: geteuid has no preconditions.
+            let root = unsafe { libc::geteuid() } == 0;
+            let (flags, what) = if root || unlimited {
+                (libc::MCL_CURRENT | libc::MCL_FUTURE, "current+future")
+            } else {
+                (libc::MCL_CURRENT, "current")
+            };
+            // SAFETY: mlockall takes flags only.
+            if unsafe { libc::mlockall(flags) } == 0 {
+                Ok(what)
+            } else {
+                Err(format!("mlockall: {}", errno_text()))
+            }
+        })
+        .clone()
+}
+
 /// Apply `cfg` to the calling thread (and, for `mlockall`, the process); keep the returned
 /// hold alive for as long as the loop runs.
 pub fn enter(cfg: &RtConfig) -> (RtReport, RtHold) {
@@ -144,27 +180,9 @@ pub fn enter(cfg: &RtConfig) -> (RtReport, RtHold) {
         }
     }
     if cfg.lock_memory {
-        // MCL_FUTURE only where locking cannot make later allocations fail: as root or
-        // with an unlimited RLIMIT_MEMLOCK
-        let mut lim = libc::rlimit {
-            rlim_cur: 0,
-            rlim_max: 0,
-        };
-        // SAFETY: getrlimit writes into the struct we own.
-        let unlimited = unsafe { libc::getrlimit(libc::RLIMIT_MEMLOCK, &mut lim) } == 0
-            && lim.rlim_cur == libc::RLIM_INFINITY;
-        // SAFETY: geteuid has no preconditions.
-        let root = unsafe { libc::geteuid() } == 0;
-        let (flags, what) = if root || unlimited {
-            (libc::MCL_CURRENT | libc::MCL_FUTURE, "current+future")
-        } else {
-            (libc::MCL_CURRENT, "current")
-        };
-        // SAFETY: mlockall takes flags only.
-        if unsafe { libc::mlockall(flags) } == 0 {
-            r.memory_locked = Some(what);
-        } else {
-            r.refused.push(format!("mlockall: {}", errno_text()));
+        match lock_memory_once() {
+            Ok(what) => r.memory_locked = Some(what),
+            Err(e) => r.refused.push(e),
         }
     }
     if let Some(cpu) = cfg.cpu {

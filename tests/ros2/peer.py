@@ -157,12 +157,12 @@ def main():
     a = ap.parse_args()
 
     dp = DomainParticipant(0)
-    reliable = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)), Policy.History.KeepLast(10))
+    reliable = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=1)), Policy.History.KeepLast(10))
     writers = [DataWriter(dp, Topic(dp, "rt" + t, TransformStamped)) for t in a.topics]
     block_r = DataReader(dp, Topic(dp, "rt/ECB/desired_currents_block", CurrentsBlockStamped), qos=reliable)
     cur_r = DataReader(dp, Topic(dp, "rt/emns/currents", CurrentsStamped), qos=reliable)
     rel_r = DataReader(dp, Topic(dp, "rt/emns/release", StringMsg), qos=reliable)
-    disc_qos = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=100)), Policy.Durability.TransientLocal,
+    disc_qos = Qos(Policy.Reliability.Reliable(max_blocking_time=duration(milliseconds=1)), Policy.Durability.TransientLocal,
                    Policy.History.KeepLast(1))
     disc_r = DataReader(dp, Topic(dp, "ros_discovery_info", ParticipantEntitiesInfo), qos=disc_qos)
 
@@ -246,6 +246,8 @@ def main():
         "first_block_s": times[0] if times else None,
         "last_block_s": times[-1] if times else None,
         "max_gap_s": max(gaps) if gaps else None,
+        "max_gap_at_s": times[gaps.index(max(gaps))] if gaps else None,
+        "gaps_over_25ms": [[round(times[k], 3), round(g, 4)] for k, g in enumerate(gaps) if g > 0.025],
         "last_block_mA": blocks[-1][1] if blocks else None,
         "nonzero_channels_max": max((b[2] for b in blocks), default=0),
         "peak_mA": max((max(abs(v) for v in b[1]) for b in blocks), default=0),
