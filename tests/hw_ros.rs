@@ -708,11 +708,23 @@ fn a_killed_master_does_not_cut_the_running_links_and_the_run_ends_at_zero() {
     if !have_ros() {
         return;
     }
-    // ROS 1 connections are peer to peer: without the master, poses and currents keep flowing
-    let (code, out, rep) = faulted("master", "", &one(6.0), |core| {
-        std::thread::sleep(Duration::from_secs(3));
-        core.kill_master();
-    });
+    // ROS 1 connections are peer to peer: without the master, poses and currents keep flowing.
+    // A run the machine stalled (its own timing report says so: a 13-ms wake-up at the start
+    // went stale once on a loaded 2-core machine) measures the VM, not the master's loss: it
+    // is reported and run once more
+    let attempt = || {
+        faulted("master", "", &one(6.0), |core| {
+            std::thread::sleep(Duration::from_secs(3));
+            core.kill_master();
+        })
+    };
+    let (mut code, mut out, mut rep) = attempt();
+    if code != 0 {
+        if let Some(stall) = common::stalled(&out) {
+            eprintln!("the machine stalled the first run ({stall}); running it again");
+            (code, out, rep) = attempt();
+        }
+    }
     assert_eq!(code, 0, "{out}");
     assert!(out.contains("the ROS master stopped answering"), "{out}");
     assert!(out.contains("coils at zero: yes"), "{out}");

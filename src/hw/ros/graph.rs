@@ -64,6 +64,15 @@ pub struct EcbAnswer {
     pub values: [i64; 8],
 }
 
+/// The eight values of an answer (`int32[8]`, `uint32[8]`) as [`EcbAnswer::values`].
+pub fn eight<T: Copy + Into<i64>>(v: &[T]) -> [i64; 8] {
+    let mut out = [0; 8];
+    for (o, x) in out.iter_mut().zip(v) {
+        *o = (*x).into();
+    }
+    out
+}
+
 /// Calls to the ECB node's services.
 pub trait EcbCalls: Send {
     /// The service names of `wanted` the graph offers now.

@@ -12,7 +12,7 @@ use super::emulator_io::{
     answer, board, command_of_block, command_of_currents_a, push, release_of, Board, EmulatorSide,
     Queue,
 };
-use super::graph::{EcbAnswer, EcbCalls, EcbRequest, Graph, Publish, PublishRelease};
+use super::graph::{eight, EcbAnswer, EcbCalls, EcbRequest, Graph, Publish, PublishRelease};
 use super::slot::{CurrentsSlot, PoseSlot};
 use super::wire::{ecb_block_ma, measured_sample_of, pose_sample_of, MAX_ROS_CURRENTS};
 use crate::config::setup::Setup;
@@ -283,14 +283,6 @@ fn call<T: rosrust::ServicePair>(
         Ok(Err(e)) => Err(format!("the ECB service {name} failed: {e}")),
         Err(e) => Err(format!("the ECB service {name} cannot be called: {e}")),
     }
-}
-
-fn eight<T: Copy + Into<i64>>(v: &[T]) -> [i64; 8] {
-    let mut out = [0; 8];
-    for (o, x) in out.iter_mut().zip(v) {
-        *o = (*x).into();
-    }
-    out
 }
 
 impl EcbCalls for Ros1Ecb {

@@ -18,7 +18,7 @@ use super::emulator_io::{
     answer, board, command_of_block, command_of_currents_a, push, release_of, Board, EmulatorSide,
     Queue,
 };
-use super::graph::{EcbAnswer, EcbCalls, EcbRequest, Graph, Publish, PublishRelease};
+use super::graph::{eight, EcbAnswer, EcbCalls, EcbRequest, Graph, Publish, PublishRelease};
 use super::slot::{CurrentsSlot, PoseSlot};
 use super::wire::{
     ecb_block_ma, measured_sample_of, pose_sample_of, ECB_CHANNELS, MAX_ROS_CURRENTS,
@@ -609,14 +609,6 @@ impl Ros2Ecb {
             budget.as_secs()
         ))
     }
-}
-
-fn eight<T: Copy + Into<i64>>(v: &[T]) -> [i64; 8] {
-    let mut out = [0; 8];
-    for (o, x) in out.iter_mut().zip(v) {
-        *o = (*x).into();
-    }
-    out
 }
 
 impl EcbCalls for Ros2Ecb {
