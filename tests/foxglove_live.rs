@@ -551,7 +551,82 @@ fn foxglove_control_confirms_releases_pauses_and_aborts_on_hardware_read_only_wi
     }
     let _g = common::serial();
     let dir = common::fresh_dir("foxglove", "control");
+    let mut attempt = control_on_hardware(&dir);
+    // a machine that stalled the run (the real-time line says so) gets one more attempt
+    if attempt.v.get("closed_early").is_some() {
+        if let Some(stall) = common::stalled(&attempt.out) {
+            eprintln!("the machine stalled the run ({stall}); once more");
+            attempt = control_on_hardware(&dir);
+        }
+    }
+    let ControlAttempt {
+        v,
+        code,
+        out,
+        err,
+        emulator_log,
+        rec,
+    } = attempt;
+    let ctx =
+        format!("client: {v}\nemns stdout:\n{out}\nemns stderr:\n{err}\nemulator:\n{emulator_log}");
+    assert!(
+        v.get("closed_early").is_none(),
+        "the run ended under the client\n{ctx}"
+    );
+    let caps = v["capabilities"].as_array().expect("capabilities");
+    assert!(caps.iter().any(|c| c == "services"), "{ctx}");
+    assert!(caps.iter().any(|c| c == "parameters"), "{ctx}");
+    // the parameter as the script read it; a set is refused (the value comes back unchanged)
+    assert_eq!(v["params"]["hold_s"], 40.0, "{ctx}");
+    assert_eq!(v["set_reply"]["hold_s"], 40.0, "{ctx}");
+    // both releases confirmed from Foxglove, in the script's order
+    assert_eq!(
+        v["confirmed"],
+        serde_json::json!(["left", "right"]),
+        "{ctx}"
+    );
+    assert_eq!(v["pause"]["paused"], true, "{ctx}");
+    assert_eq!(v["resume"]["paused"], false, "{ctx}");
+    // the abort asks once
+    assert_eq!(v["abort_unconfirmed"][0], "error", "{ctx}");
+    assert!(
+        v["abort_unconfirmed"][1]
+            .as_str()
+            .unwrap_or("")
+            .contains("{\"confirm\": true}"),
+        "{ctx}"
+    );
+    assert_eq!(v["abort"][0], "ok", "{ctx}");
+    // the run ended early through the controlled stop: coils at zero, recording finalized
+    assert_ne!(code, 0, "an aborted run is not a success: {ctx}");
+    assert!(out.contains("coils at zero: yes"), "{ctx}");
+    let log = emns::record::reader::Log::read(&rec).expect("finalized recording");
+    let end = log.meta("emns.end").expect("emns.end");
+    let t_end = log.time_span_s().1;
+    assert!(
+        t_end < 40.0,
+        "aborted before the 40 s hold ended: {t_end} s ({end:?})"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// One run of the control test: the client's summary, emns's exit and output, the
+/// emulator's log and the recording's path.
+struct ControlAttempt {
+    v: Value,
+    code: i32,
+    out: String,
+    err: String,
+    emulator_log: String,
+    rec: PathBuf,
+}
+
+/// The UDP rig emulator, a held 2×3D script served with `--foxglove-control`, and the
+/// control client against it.
+fn control_on_hardware(dir: &Path) -> ControlAttempt {
     let (dp, mp) = (common::free_udp_port(), common::free_udp_port());
+    let emulator_path = dir.join("emulator.log");
+    let emulator_file = std::fs::File::create(&emulator_path).expect("emulator log");
     let mut emu = Command::new(env!("CARGO_BIN_EXE_emns"))
         .args([
             "rig-emulator",
@@ -564,11 +639,15 @@ fn foxglove_control_confirms_releases_pauses_and_aborts_on_hardware_read_only_wi
             "--duration",
             "90",
         ])
-        .stdout(Stdio::null())
+        .stdout(emulator_file)
         .stderr(Stdio::null())
         .spawn()
         .expect("emulator");
-    std::thread::sleep(Duration::from_millis(500));
+    let emulator_log = || std::fs::read_to_string(&emulator_path).unwrap_or_default();
+    let t0 = Instant::now();
+    while !emulator_log().contains("emulator:") && t0.elapsed() < Duration::from_secs(10) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
     let src = dir.join("hold.rhai");
     std::fs::write(
         &src,
@@ -602,37 +681,14 @@ fn foxglove_control_confirms_releases_pauses_and_aborts_on_hardware_read_only_wi
     let (code, out, err) = run.finish(60);
     let _ = emu.kill();
     let _ = emu.wait();
-    let caps = v["capabilities"].as_array().expect("capabilities");
-    assert!(caps.iter().any(|c| c == "services"), "{v}");
-    assert!(caps.iter().any(|c| c == "parameters"), "{v}");
-    // the parameter as the script read it; a set is refused (the value comes back unchanged)
-    assert_eq!(v["params"]["hold_s"], 40.0, "{v}");
-    assert_eq!(v["set_reply"]["hold_s"], 40.0, "{v}");
-    // both releases confirmed from Foxglove, in the script's order
-    assert_eq!(v["confirmed"], serde_json::json!(["left", "right"]), "{v}");
-    assert_eq!(v["pause"]["paused"], true, "{v}");
-    assert_eq!(v["resume"]["paused"], false, "{v}");
-    // the abort asks once
-    assert_eq!(v["abort_unconfirmed"][0], "error", "{v}");
-    assert!(
-        v["abort_unconfirmed"][1]
-            .as_str()
-            .unwrap_or("")
-            .contains("{\"confirm\": true}"),
-        "{v}"
-    );
-    assert_eq!(v["abort"][0], "ok", "{v}");
-    // the run ended early through the controlled stop: coils at zero, recording finalized
-    assert_ne!(code, 0, "an aborted run is not a success: {out}\n{err}");
-    assert!(out.contains("coils at zero: yes"), "{out}\n{err}");
-    let log = emns::record::reader::Log::read(&rec).expect("finalized recording");
-    let end = log.meta("emns.end").expect("emns.end");
-    let t_end = log.time_span_s().1;
-    assert!(
-        t_end < 40.0,
-        "aborted before the 40 s hold ended: {t_end} s ({end:?})"
-    );
-    let _ = std::fs::remove_dir_all(&dir);
+    ControlAttempt {
+        v,
+        code,
+        out,
+        err,
+        emulator_log: emulator_log(),
+        rec,
+    }
 }
 
 /// `emns rig-emulator --foxglove`: the rig's true state in 3D, the scene channels at 30 Hz,

@@ -17,6 +17,15 @@ import websockets
 
 async def run(url: str, releases: int) -> dict:
     out = {"calls": [], "params": None, "set_reply": None}
+    try:
+        await session(url, releases, out)
+    except websockets.ConnectionClosed as e:
+        # the server went away before the client was done: say where, keep what was seen
+        out["closed_early"] = {"reason": str(e), "after_calls": len(out["calls"])}
+    return out
+
+
+async def session(url: str, releases: int, out: dict) -> None:
     async with websockets.connect(url, subprotocols=["foxglove.sdk.v1"], max_size=None) as ws:
         services, pending = {}, {}
         call_id = [0]
@@ -88,7 +97,6 @@ async def run(url: str, releases: int) -> dict:
             await pump(20.0)
         except websockets.ConnectionClosed:
             out["closed"] = True
-    return out
 
 
 if __name__ == "__main__":
