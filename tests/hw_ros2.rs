@@ -4,6 +4,7 @@
 //! rmw_cyclonedds maps them). Each test runs the peer and emns in a private network namespace
 //! (`unshare -n`, loopback only, multicast on for DDS discovery), bounded in time; the
 //! namespace's processes are killed by their group when a test ends.
+#![cfg(feature = "ros2")]
 
 mod common;
 
