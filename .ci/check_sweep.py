@@ -10,7 +10,7 @@ pq = pd.read_parquet(f"{out}/results.parquet")
 csv = pd.read_csv(f"{out}/results.csv", keep_default_na=False, na_values=[""])
 fixed = ["run", "status", "exit_code", "message", "upright", "expectations_passed",
          "expectations_failed", "expectations", "p98_current_a", "peak_current_a", "peak_i2t",
-         "safety_events", "trips", "end_s"]
+         "rms_actuator_deg", "rms_pendulum_deg", "safety_events", "trips", "end_s"]
 for c in fixed + ["param.amplitude_deg", "calibration.gain_error", "seed",
                   "report.phi_max_deg", "report.big", "report.label"]:
     assert c in pq.columns, f"{c} missing from the Parquet table: {list(pq.columns)}"

@@ -33,6 +33,7 @@ fn cfg(paradigm: RunParadigm, integrator_until_s: Option<f64>) -> LoopConfig {
         gravity_offset_rad: Vec::new(),
         weights: Default::default(),
         velocity_cutoff_hz: None,
+        delay: None,
     }
 }
 

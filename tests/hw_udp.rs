@@ -860,3 +860,55 @@ fn frames_arriving_in_bursts_after_the_sender_stalls_keep_it_balancing() {
     );
     assert!(rate_max < 0.5, "velocity estimate {rate_max} rad/s");
 }
+
+/// The 2×3D balance over the UDP emulator with 25 ms of link delay on its frames (30 ms from
+/// capture to command with the motion capture's own 5 ms): the delay-compensated controller
+/// (the default, its horizon from the frames' capture stamps) keeps both pendulums up for 12 s;
+/// the paper's controller (`delay_compensation: false`) brings them down.
+#[test]
+fn at_30_ms_over_the_link_the_compensated_controller_stands_and_the_papers_falls() {
+    let _g = serial();
+    let script = |compensated: bool| {
+        format!(
+            "// setup: octomag-2x3d\n\
+             import \"emns/release\" as release;\n\
+             rig().control(#{{ delay_compensation: {compensated} }});\n\
+             let l = rig().agent(\"left\");\n\
+             let r = rig().agent(\"right\");\n\
+             release::sequential([l, r], #{{ integrator_s: 2.0 }});\n\
+             wait(12.0);\n\
+             let sl = l.stats(10.0);\n\
+             let sr = r.stats(10.0);\n\
+             expect_lt(sl.phi_max, deg(2.0), \"left upright\");\n\
+             expect_lt(sr.phi_max, deg(2.0), \"right upright\");\n"
+        )
+    };
+    for compensated in [true, false] {
+        let name = format!("delay30_{compensated}");
+        let (_emu, dp, mp) = emulator(&name, "octomag-2x3d", "delay_ms=25");
+        let r = emns_script(
+            &name,
+            &script(compensated),
+            dp,
+            mp,
+            ",max_latency_ms=60",
+            90,
+        );
+        finalized(&r);
+        if compensated {
+            assert_eq!(r.code, 0, "{}", r.out);
+            // the horizon was the frames' measured age: capture → command about 30 ms
+            let p50 = r
+                .out
+                .split("latency capture → command: p50 ")
+                .nth(1)
+                .and_then(|s| s.split(" ms").next())
+                .and_then(|s| s.trim().parse::<f64>().ok())
+                .unwrap_or_else(|| panic!("{}", r.out));
+            assert!((28.0..33.0).contains(&p50), "p50 {p50} ms: {}", r.out);
+        } else {
+            assert_ne!(r.code, 0, "the paper's controller at 30 ms: {}", r.out);
+            assert!(r.out.contains("tripped"), "{}", r.out);
+        }
+    }
+}

@@ -112,8 +112,12 @@ fn the_closed_loop_tick_is_heap_free() {
         gravity_offset_rad: vec![],
         weights: Default::default(),
         velocity_cutoff_hz: Some(30.0),
+        // the setup's delay compensation: with 22 ms of delay below, predicting
+        delay: None,
     };
     let opts = SimOptions {
+        mocap_latency_s: 0.0123,
+        driver_delay_periods: 2,
         pushes: vec![emns::sim::rig::Push {
             agent: 0,
             t_s: 1.0,
@@ -144,6 +148,25 @@ fn the_closed_loop_tick_is_heap_free() {
         0,
         "heap allocations in the control tick + rig"
     );
+}
+
+#[test]
+fn the_predictor_with_a_jittering_horizon_is_heap_free() {
+    use emns::control::predictor::Predictor;
+    use emns::plant::linear::{plane_model, ModelInput};
+    let setup = emns::config::setup::find_setup("octomag-2x3d").expect("ships");
+    let model = plane_model(&setup.agents[0].agent, ModelInput::Torque, 9.81);
+    let mut p = Predictor::new(&model, 0.005, 26.4);
+    let mut sum = 0.0;
+    let before = allocs();
+    for k in 0..2000 {
+        p.push(1e-4 * f64::from(k % 7));
+        // a hardware frame's age: a new fractional part (a new exponential) every tick
+        let horizon = 0.0231 + 1e-5 * f64::from(k % 13);
+        sum += p.predict([0.01, 0.0, 0.0, 0.1], horizon)[0];
+    }
+    assert_eq!(allocs() - before, 0, "heap allocations in the predictor");
+    assert!(sum.is_finite());
 }
 
 #[test]
@@ -198,6 +221,7 @@ fn the_tick_with_a_live_recorder_does_not_allocate() {
         gravity_offset_rad: vec![[0.0; 2]; 2],
         weights: Default::default(),
         velocity_cutoff_hz: None,
+        delay: None,
     };
     let mut rt = Runtime::new_sim(
         &setup,

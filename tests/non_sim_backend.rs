@@ -40,6 +40,7 @@ fn sim_only_calls_fail_clearly_on_other_backends_and_the_coils_end_at_zero() {
         gravity_offset_rad: vec![[0.0; 2]],
         weights: Default::default(),
         velocity_cutoff_hz: None,
+        delay: None,
     };
     let controller = Controller::new(&setup, setup.system.field.clone(), &cfg).expect("controller");
     let backend = SyntheticBackend::new(&setup, 0.0);

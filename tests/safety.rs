@@ -20,6 +20,7 @@ fn cfg() -> LoopConfig {
         gravity_offset_rad: vec![],
         weights: Default::default(),
         velocity_cutoff_hz: None,
+        delay: None,
     }
 }
 

@@ -31,10 +31,11 @@ fn s(p: &Path) -> &str {
     p.to_str().expect("utf-8")
 }
 
-/// 2 delays × 2 gain errors × 2 seeds of the 1×3D torque controller, 4 s each.
+/// 2 delays (0, and 100 ms: past even the delay compensation) × 2 gain errors × 2 seeds of
+/// the 1×3D torque controller, 4 s each.
 const PLAN: &str = "[study]\nname = \"t\"\nseed = 1\n\
     [run]\nkind = \"simulate\"\nsetup = \"octomag-1x3d\"\nduration_s = 4.0\njudge_from_s = 2.0\n\
-    [[axis]]\nkey = \"rig.delay_ms\"\nvalues = [0, 40]\n\
+    [[axis]]\nkey = \"rig.delay_ms\"\nvalues = [0, 100]\n\
     [[axis]]\nkey = \"calibration.gain_error\"\nvalues = [0.0, 0.1]\n\
     [[axis]]\nkey = \"seed\"\nvalues = [1, 2]\n";
 
@@ -66,9 +67,9 @@ fn a_plan_runs_on_two_cores_resumes_and_its_shards_merge_to_the_same_table() {
     let lines: Vec<&str> = table.lines().collect();
     assert_eq!(lines.len(), 9);
     assert!(lines[0].starts_with("run,rig.delay_ms,calibration.gain_error,seed,status,exit_code"));
-    // the last axis varies fastest: run 5 = delay 40, gain 0, seed 2
+    // the last axis varies fastest: run 5 = delay 100, gain 0, seed 2
     assert!(
-        lines[6].starts_with("5,40,0.0,2,stopped,1,"),
+        lines[6].starts_with("5,100,0.0,2,stopped,1,"),
         "{}",
         lines[6]
     );

@@ -180,6 +180,22 @@ struct ControlEntry {
     r: Option<f64>,
     #[serde(default)]
     tau_max_nm: Option<f64>,
+    /// Delay compensation on (default) or off.
+    #[serde(default)]
+    predictor: Option<bool>,
+    /// A fixed prediction horizon (ms) instead of the measured age + command delay.
+    #[serde(default)]
+    delay_ms: Option<f64>,
+    /// The command delay (ms) added to the frames' measured age (hardware; the simulated
+    /// rig knows its own).
+    #[serde(default)]
+    command_delay_ms: Option<f64>,
+    /// The delay (ms) left to the paper's controller: only the excess is predicted.
+    #[serde(default)]
+    tolerated_delay_ms: Option<f64>,
+    /// Cancel the agents' mutual dipole torques (default) or not.
+    #[serde(default)]
+    interaction: Option<bool>,
 }
 
 /// The setup's `[control]` table: LQR weights for this rig (over the agents' defaults) and
@@ -190,6 +206,8 @@ pub struct SetupControl {
     pub weights: WeightOverride,
     /// τ̄ (N·m, > 0): the preflight checks `‖τ_B‖∞ ≤ τ̄` per agent (paper: 10 mN·m).
     pub tau_max_nm: f64,
+    /// Delay compensation (`predictor`, `delay_ms`, `command_delay_ms`).
+    pub delay: DelayCompensation,
 }
 
 impl Default for SetupControl {
@@ -197,9 +215,12 @@ impl Default for SetupControl {
         SetupControl {
             weights: WeightOverride::default(),
             tau_max_nm: DEFAULT_TAU_MAX_NM,
+            delay: DelayCompensation::default(),
         }
     }
 }
+
+use crate::control::predictor::DelayCompensation;
 
 /// The paper's torque bound of the feasibility margin, τ̄ = 10 mN·m.
 pub const DEFAULT_TAU_MAX_NM: f64 = 0.01;
@@ -389,9 +410,34 @@ impl Setup {
                 "give four finite q ≥ 0, a finite r > 0 and a positive tau_max_nm (N·m)",
             ));
         }
+        let ms_ok = |v: Option<f64>| v.is_none_or(|v| v.is_finite() && (0.0..250.0).contains(&v));
+        if !ms_ok(c.delay_ms) || !ms_ok(c.command_delay_ms) || !ms_ok(c.tolerated_delay_ms) {
+            return Err(CalibrationError::invalid(
+                path,
+                None,
+                "control",
+                format!(
+                    "delay_ms = {:?}, command_delay_ms = {:?}, tolerated_delay_ms = {:?} are not valid",
+                    c.delay_ms, c.command_delay_ms, c.tolerated_delay_ms
+                ),
+                "give delays in milliseconds, 0 ≤ d < 250 (the predictor's history), or leave them out: the frames' measured age is used",
+            ));
+        }
         let control = SetupControl {
             weights: WeightOverride { q: c.q, r: c.r },
             tau_max_nm: c.tau_max_nm.unwrap_or(DEFAULT_TAU_MAX_NM),
+            delay: DelayCompensation {
+                predictor: c.predictor.unwrap_or(true),
+                fixed_s: c.delay_ms.map(|v| 1e-3 * v),
+                command_delay_s: c.command_delay_ms.map(|v| 1e-3 * v),
+                estimate_error: 0.0,
+                tolerated_s: c
+                    .tolerated_delay_ms
+                    .map_or(crate::control::predictor::DEFAULT_TOLERATED_DELAY_S, |v| {
+                        1e-3 * v
+                    }),
+                interaction: c.interaction.unwrap_or(true),
+            },
         };
         let rig = spec.rig.as_ref().map(|r| r.spec(path)).transpose()?;
         let r = &spec.ros;
@@ -547,5 +593,35 @@ mod tests {
             .expect_err("negative")
             .to_string();
         assert!(e.contains("ros.max_current_a"), "{e}");
+    }
+
+    #[test]
+    fn the_delay_compensation_is_on_by_default_and_its_keys_are_checked() {
+        let s = find_setup("octomag-2x3d").expect("ships");
+        let d = s.control.delay;
+        assert!(d.predictor && d.interaction);
+        assert_eq!((d.fixed_s, d.command_delay_s), (None, None));
+        assert_eq!(
+            d.tolerated_s,
+            crate::control::predictor::DEFAULT_TOLERATED_DELAY_S
+        );
+        let s = setup_with(
+            "delay",
+            "[control]\npredictor = false\ninteraction = false\ndelay_ms = 30.0\n\
+             command_delay_ms = 1.5\ntolerated_delay_ms = 0.0\n",
+        )
+        .expect("parses");
+        let d = s.control.delay;
+        assert!(!d.predictor && !d.interaction);
+        assert_eq!(d.fixed_s, Some(0.030));
+        assert_eq!(d.command_delay_s, Some(0.0015));
+        assert_eq!(d.tolerated_s, 0.0);
+        let e = setup_with("baddelay", "[control]\ndelay_ms = 400.0\n")
+            .expect_err("beyond the history")
+            .to_string();
+        assert!(
+            e.contains("control") && e.contains("delay_ms") && e.contains("250"),
+            "{e}"
+        );
     }
 }

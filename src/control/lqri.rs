@@ -10,10 +10,17 @@
 //! not read twice the rate. With one frame per tick (the simulated rig) the divisor is
 //! exactly the loop period, as before.
 //!
+//! Delay compensation ([`super::predictor`]): with a predictor set, the state the gains act
+//! on is the plane predicted `horizon_s` ahead — from the middle of the newest frame
+//! interval (where the finite-difference rate belongs) to the moment the command starts to
+//! act — under the commands already sent; without one, the newest angles and rates as
+//! measured (the paper's controller).
+//!
 //! `step` does not allocate. Outputs: torque paradigm `(u_α, u_β)` = torques about the
 //! α and β axes (N·m), i.e. `τ_B = (τx, τy) = (u_β, u_α)`; field paradigm: field angles (rad).
 
 use super::design::PlaneDesign;
+use super::predictor::Predictor;
 
 /// Integrator state machine.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -60,6 +67,14 @@ pub struct PlaneController {
     pub velocity_filter: f64,
     /// Gravity-offset correction subtracted from both angles of the plane (rad).
     pub offset_rad: f64,
+    /// Delay compensation; `None`: the gains act on the measured state.
+    pub predictor: Option<Predictor>,
+    /// The middle of the newest frame interval: offset-corrected angles there and how long
+    /// before the newest frame's capture it lies (s).
+    mid: ([f64; 2], f64),
+    /// The state `[α, φ, α̇, φ̇]` the gains acted on at the last step (offset-corrected;
+    /// the prediction when there is a predictor).
+    acted: [f64; 4],
 }
 
 impl PlaneController {
@@ -76,7 +91,22 @@ impl PlaneController {
             vel: [0.0; 2],
             velocity_filter: 1.0,
             offset_rad: 0.0,
+            predictor: None,
+            mid: ([0.0; 2], 0.0),
+            acted: [0.0; 4],
         }
+    }
+
+    /// The state `[α, φ, α̇, φ̇]` the gains acted on at the last step (rad, rad/s; offset
+    /// corrected; with a predictor, the prediction).
+    pub fn acted_state(&self) -> [f64; 4] {
+        self.acted
+    }
+
+    /// Compensate a loop delay: predict with the design's model through drivers of
+    /// `driver_bandwidth_hz` (see [`super::predictor`]).
+    pub fn enable_predictor(&mut self, d: &PlaneDesign, driver_bandwidth_hz: f64) {
+        self.predictor = Some(Predictor::new(&d.model, d.dt_s, driver_bandwidth_hz));
     }
 
     /// Set the velocity filter by its cut-off (Hz); `None` = raw finite differences.
@@ -122,7 +152,8 @@ impl PlaneController {
     /// One control step from measured absolute angles (actuator, pendulum) in rad, captured
     /// at `capture_s` (s, the motion capture's clock: only differences matter), and the
     /// setpoint (angle, rate); returns u. A frame not newer than the previous one leaves the
-    /// velocity estimate as it was.
+    /// velocity estimate as it was. `horizon_s`: how long after the capture the command
+    /// starts to act (used only with a predictor; not finite: no prediction).
     pub fn step(
         &mut self,
         actuator_rad: f64,
@@ -130,11 +161,15 @@ impl PlaneController {
         capture_s: f64,
         sp_angle: f64,
         sp_rate: f64,
+        horizon_s: f64,
     ) -> f64 {
         let a = actuator_rad - self.offset_rad;
         let p = pendulum_rad - self.offset_rad;
         match self.prev {
-            None => self.prev = Some(([a, p], capture_s)),
+            None => {
+                self.prev = Some(([a, p], capture_s));
+                self.mid = ([a, p], 0.0);
+            }
             Some((prev, prev_capture_s)) => {
                 let gap_s = capture_s - prev_capture_s;
                 // an unknown stamp counts as one period (the behaviour before stamps)
@@ -148,11 +183,22 @@ impl PlaneController {
                     for k in 0..2 {
                         self.vel[k] += self.velocity_filter * (raw[k] - self.vel[k]);
                     }
+                    self.mid = ([0.5 * (a + prev[0]), 0.5 * (p + prev[1])], 0.5 * dt);
                     self.prev = Some(([a, p], capture_s));
                 }
             }
         }
-        let err = [sp_angle - a, -p, sp_rate - self.vel[0], -self.vel[1]];
+        let x = match &mut self.predictor {
+            Some(pr) if horizon_s.is_finite() => {
+                // the frame interval's middle, `mid.1` before the newest capture (a
+                // filtered rate belongs further back: not compensated)
+                let (m, back_s) = self.mid;
+                pr.predict([m[0], m[1], self.vel[0], self.vel[1]], horizon_s + back_s)
+            }
+            _ => [a, p, self.vel[0], self.vel[1]],
+        };
+        self.acted = x;
+        let err = [sp_angle - x[0], -x[1], sp_rate - x[2], -x[3]];
         let mut u: f64 = (0..4).map(|i| self.k[i] * err[i]).sum();
         if self.mode == IntegratorMode::Enabled {
             self.integral += self.dt_s * (sp_angle - a);
@@ -162,7 +208,26 @@ impl PlaneController {
         if self.mode != IntegratorMode::Disabled {
             u += self.k_i * self.integral;
         }
+        if let Some(pr) = &mut self.predictor {
+            pr.push(u);
+        }
         u
+    }
+
+    /// A new design replacing `old` (same paradigm): the predictor keeps the commands
+    /// already sent.
+    pub fn continue_from(&mut self, old: &PlaneController) {
+        if let (Some(new), Some(old)) = (&mut self.predictor, &old.predictor) {
+            new.continue_from(old);
+        }
+    }
+
+    /// A tick without a control step (the last command held, a stale measurement): the
+    /// predictor's history advances with the command that stays on.
+    pub fn hold(&mut self, u: f64) {
+        if let Some(pr) = &mut self.predictor {
+            pr.push(u);
+        }
     }
 }
 
@@ -178,12 +243,27 @@ pub struct AgentController {
 impl AgentController {
     /// Step both planes from measured `[α, β, φ, θ]` and setpoints `[α_SP, β_SP, α̇_SP, β̇_SP]`;
     /// returns `(u_α, u_β)`.
-    /// `capture_s` is the frame's capture stamp (see [`PlaneController::step`]).
-    pub fn step(&mut self, meas: &[f64; 4], capture_s: f64, sp: &[f64; 4]) -> [f64; 2] {
+    /// `capture_s` is the frame's capture stamp, `horizon_s` the time from it to the moment
+    /// the command acts (see [`PlaneController::step`]).
+    pub fn step(
+        &mut self,
+        meas: &[f64; 4],
+        capture_s: f64,
+        sp: &[f64; 4],
+        horizon_s: f64,
+    ) -> [f64; 2] {
         [
-            self.alpha.step(meas[0], meas[2], capture_s, sp[0], sp[2]),
-            self.beta.step(meas[1], meas[3], capture_s, sp[1], sp[3]),
+            self.alpha
+                .step(meas[0], meas[2], capture_s, sp[0], sp[2], horizon_s),
+            self.beta
+                .step(meas[1], meas[3], capture_s, sp[1], sp[3], horizon_s),
         ]
+    }
+
+    /// A tick without a control step: the commands `u` stay on (see [`PlaneController::hold`]).
+    pub fn hold(&mut self, u: [f64; 2]) {
+        self.alpha.hold(u[0]);
+        self.beta.hold(u[1]);
     }
 
     /// Set the integrator mode of both planes.
@@ -209,6 +289,9 @@ mod tests {
             vel: [0.0; 2],
             velocity_filter: 1.0,
             offset_rad: 0.0,
+            predictor: None,
+            mid: ([0.0; 2], 0.0),
+            acted: [0.0; 4],
         }
     }
 
@@ -232,7 +315,7 @@ mod tests {
         let rate = 0.2;
         for frame in [0u32, 1, 1, 3, 4, 6] {
             let t = f64::from(frame) * 0.005;
-            c.step(0.0, rate * t, t, 0.0, 0.0);
+            c.step(0.0, rate * t, t, 0.0, 0.0, f64::NAN);
             if frame > 0 {
                 let v = c.velocity_estimate()[1];
                 assert!((v - rate).abs() < 1e-9, "frame {frame}: {v} rad/s");
@@ -243,8 +326,8 @@ mod tests {
     #[test]
     fn one_frame_per_tick_divides_by_exactly_the_period() {
         let mut c = plane(0.005);
-        c.step(0.0, 0.0, 0.0, 0.0, 0.0);
-        c.step(0.0, 1e-3, 0.005 * 3.0 - 0.005 * 2.0, 0.0, 0.0);
+        c.step(0.0, 0.0, 0.0, 0.0, 0.0, f64::NAN);
+        c.step(0.0, 1e-3, 0.005 * 3.0 - 0.005 * 2.0, 0.0, 0.0, f64::NAN);
         assert_eq!(c.velocity_estimate()[1], 1e-3 / 0.005);
     }
 }

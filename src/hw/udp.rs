@@ -486,6 +486,12 @@ impl Backend for UdpBackend {
             out.agent_stamp_s[k] = self.agent_stamp_s[k];
             out.agent_capture_s[k] = self.agent_capture_s[k];
         }
+        // capture stamps are Unix time since `unix0_ns`, as is this clock
+        out.capture_clock_s = if self.clocks_unsynced {
+            f64::NAN
+        } else {
+            self.now_s()
+        };
         if self.faults & fault::STOPPING != 0 {
             return Err(BackendError::Driver(format!(
                 "the driver reports {} (fault bits {:#06x})",

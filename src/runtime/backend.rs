@@ -40,6 +40,10 @@ pub struct Measurement {
     /// clock, any epoch: only differences matter). The controller's velocity estimate divides
     /// by the interval between frames, not by the loop period.
     pub agent_capture_s: Vec<f64>,
+    /// When the measurement was read, on the capture stamps' clock (s; NaN when the backend
+    /// cannot relate them to its own clock): `capture_clock_s − agent_capture_s[k]` is the
+    /// age of agent k's frame, the delay compensation's measured part.
+    pub capture_clock_s: f64,
 }
 
 impl Measurement {
@@ -53,6 +57,7 @@ impl Measurement {
             released: vec![false; n],
             agent_stamp_s: vec![0.0; n],
             agent_capture_s: vec![0.0; n],
+            capture_clock_s: f64::NAN,
         }
     }
 
@@ -134,6 +139,12 @@ pub trait Backend: Send {
     /// → arrival on this machine (s; NaN when the backend cannot tell or no new frame came).
     /// With [`Backend::latency_s`], what emns itself adds (arrival → command).
     fn frame_age_s(&self) -> f64 {
+        f64::NAN
+    }
+    /// How long after `write` a command acts on the coils, when the backend knows it (the
+    /// simulated rig's driver delay); NaN when it cannot tell (hardware: the setup's
+    /// `[control] command_delay_ms` says).
+    fn command_delay_s(&self) -> f64 {
         f64::NAN
     }
     /// When the newest measurement `read` took in arrived on this machine (ns,
@@ -222,9 +233,12 @@ impl Backend for SimBackend {
         self.seq += 1;
         out.stamp_s = t;
         out.seq = self.seq;
+        // the frame was captured the motion capture's latency ago
+        out.capture_clock_s = t;
+        let capture_s = t - self.rig.mocap_latency_s();
         for k in 0..self.rig.n_agents() {
             out.agent_stamp_s[k] = t;
-            out.agent_capture_s[k] = t;
+            out.agent_capture_s[k] = capture_s;
             out.angles_rad[k] = self.rig.measure(k);
             out.pivots_m[k] = self.rig.pivot(k);
             out.released[k] = self.rig.released(k);
@@ -248,6 +262,9 @@ impl Backend for SimBackend {
     }
     fn measured_currents_a(&self) -> &[f64] {
         self.rig.currents_a()
+    }
+    fn command_delay_s(&self) -> f64 {
+        self.rig.command_delay_s()
     }
     fn release(&mut self, k: usize) {
         self.rig.release(k);
@@ -306,6 +323,7 @@ impl Backend for SyntheticBackend {
             *a = [w, -w, 0.5 * w, 0.2 * w];
             out.agent_stamp_s[k] = self.t_s;
             out.agent_capture_s[k] = self.t_s;
+            out.capture_clock_s = self.t_s;
             out.pivots_m[k] = self.pivots[k];
             out.released[k] = true;
         }

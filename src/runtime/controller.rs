@@ -1,6 +1,11 @@
 //! The controller half of the tick (ARCHITECTURE §3), the same code on every backend: measured
 //! angles → LQRI per agent (gravity-offset correction, finite-difference velocities) →
 //! allocation with the controller's calibration for the active agents → currents.
+//! Delay compensation (issue 26, [`crate::control::predictor`]): each agent's horizon is the
+//! age of its frame (the measurement's capture stamp against the capture clock) plus the
+//! command delay (the backend's when it knows it — the simulated rig — else the setup's
+//! `[control] command_delay_ms`), or a fixed `[control] delay_ms`; an age the clocks cannot
+//! give (NaN, negative, beyond the predictor's history) falls back to the last valid one.
 //! `control_step` does not allocate.
 
 use super::backend::Measurement;
@@ -10,9 +15,18 @@ use crate::allocation::{
 use crate::config::setup::Setup;
 use crate::control::design::{design_plane, weights_for, DesignError, WeightOverride};
 use crate::control::lqri::{AgentController, IntegratorMode, PlaneController};
+pub use crate::control::predictor::DelayCompensation;
+use crate::control::predictor::{HORIZON_SMOOTHING_S, TOLERANCE_HYSTERESIS_S};
+use crate::magnetics::dipole::dipole_pair_force_torque;
 use crate::magnetics::FieldModel;
-use crate::plant::kinematics::magnet_position;
+use crate::plant::kinematics::{dipole_axis, magnet_position};
 use crate::plant::linear::ModelInput;
+use crate::sim::dynamics::actuator_generalised_forces;
+use nalgebra::Vector3;
+
+/// A frame older than this (s) is not a delay to compensate but a clock the capture stamps do
+/// not share (or a stale frame the safety monitor handles).
+pub const MAX_FRAME_AGE_S: f64 = 0.25;
 
 /// Control paradigm of a run.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -41,6 +55,8 @@ pub struct LoopConfig {
     pub weights: WeightOverride,
     /// Velocity filter cut-off (Hz), `None` = raw finite differences.
     pub velocity_cutoff_hz: Option<f64>,
+    /// Delay compensation; `None`: the setup's `[control]`.
+    pub delay: Option<DelayCompensation>,
 }
 
 impl LoopConfig {
@@ -59,6 +75,7 @@ impl LoopConfig {
             gravity_offset_rad: vec![[0.0; 2]; n_agents],
             weights: WeightOverride::default(),
             velocity_cutoff_hz: None,
+            delay: None,
         }
     }
 }
@@ -101,6 +118,17 @@ pub struct Controller {
     /// Per agent controller output `(u_α, u_β)` of the last step.
     pub outputs: Vec<[f64; 2]>,
     shadow: Option<(Allocator, Allocation)>,
+    delay: DelayCompensation,
+    /// The command delay in use (s).
+    command_delay_s: f64,
+    /// Per agent, the last horizon estimate (s; NaN before the first).
+    horizons_s: Vec<f64>,
+    /// Per agent, this step predicted (its smoothed horizon is over the tolerated delay).
+    predicting: Vec<bool>,
+    /// Per agent, the smoothed horizon the switch looks at (s; NaN before the first).
+    smoothed_s: Vec<f64>,
+    /// Control period (s).
+    period_s: f64,
 }
 
 impl Controller {
@@ -133,6 +161,7 @@ impl Controller {
         }
         let sys = &setup.system;
         let g = (sys.gravity_m_s2.iter().map(|v| v * v).sum::<f64>()).sqrt();
+        let delay = cfg.delay.unwrap_or(setup.control.delay);
         let mut controllers = Vec::new();
         for (k, a) in setup.agents.iter().enumerate() {
             let input = match cfg.paradigm {
@@ -152,6 +181,10 @@ impl Controller {
             };
             let mut pa = PlaneController::new(&d, limit);
             let mut pb = PlaneController::new(&d, limit);
+            if delay.predictor {
+                pa.enable_predictor(&d, sys.driver_bandwidth_hz);
+                pb.enable_predictor(&d, sys.driver_bandwidth_hz);
+            }
             pa.set_velocity_cutoff(cfg.velocity_cutoff_hz);
             pb.set_velocity_cutoff(cfg.velocity_cutoff_hz);
             if let Some(off) = cfg.gravity_offset_rad.get(k) {
@@ -189,7 +222,132 @@ impl Controller {
             active_tasks: Vec::with_capacity(na),
             outputs: vec![[0.0; 2]; na],
             shadow: None,
+            delay,
+            command_delay_s: delay.command_delay_s.unwrap_or(0.0),
+            horizons_s: vec![f64::NAN; na],
+            predicting: vec![false; na],
+            smoothed_s: vec![f64::NAN; na],
+            period_s: 1.0 / sys.control_rate_hz,
         })
+    }
+
+    /// The backend's command delay (s; NaN: it cannot tell), used unless the configuration
+    /// gives one.
+    pub fn set_backend_command_delay(&mut self, delay_s: f64) {
+        if self.delay.command_delay_s.is_none() && delay_s.is_finite() && delay_s >= 0.0 {
+            self.command_delay_s = delay_s;
+        }
+    }
+
+    /// Per agent, the horizon estimate of the last step (s; NaN without a predictor or
+    /// before the first step; predicted only when over the tolerated delay).
+    pub fn horizons_s(&self) -> &[f64] {
+        &self.horizons_s
+    }
+
+    /// The delay compensation in use, in words (the run log).
+    pub fn describe_delay(&self) -> String {
+        if !self.delay.predictor {
+            return "delay compensation off (the gains act on the measured state)".into();
+        }
+        let err = if self.delay.estimate_error != 0.0 {
+            format!(", the estimate × {:.2}", 1.0 + self.delay.estimate_error)
+        } else {
+            String::new()
+        };
+        let what = match self.delay.fixed_s {
+            Some(h) => format!(
+                "delay compensation: a fixed horizon of {:.1} ms{err}",
+                1e3 * h
+            ),
+            None => format!(
+                "delay compensation: each frame's age + {:.1} ms command delay{err}",
+                1e3 * self.command_delay_s
+            ),
+        };
+        format!(
+            "{what}, predicted when over {:.1} ms",
+            1e3 * self.delay.tolerated_s
+        )
+    }
+
+    /// The horizon of agent `k` for this measurement: the frame's age plus the command
+    /// delay (or the fixed one), × (1 + estimate error); an age the clocks cannot give
+    /// keeps the last valid horizon.
+    fn horizon_s(&mut self, k: usize, meas: &Measurement) -> f64 {
+        if !self.delay.predictor {
+            return f64::NAN;
+        }
+        let h = match self.delay.fixed_s {
+            Some(h) => h,
+            None => {
+                let age = meas.capture_clock_s - meas.agent_capture_s[k];
+                if age.is_finite() && (0.0..MAX_FRAME_AGE_S).contains(&age) {
+                    age + self.command_delay_s
+                } else {
+                    return self.horizons_s[k];
+                }
+            }
+        };
+        let h = h * (1.0 + self.delay.estimate_error);
+        self.horizons_s[k] = h;
+        // a delay the paper's controller absorbs is not predicted: the switch looks at the
+        // smoothed horizon, with hysteresis (a delay near the threshold does not toggle it)
+        let s = &mut self.smoothed_s[k];
+        *s = if s.is_finite() {
+            let a = (self.period_s / HORIZON_SMOOTHING_S).min(1.0);
+            *s + a * (h - *s)
+        } else {
+            h
+        };
+        let tol = self.delay.tolerated_s;
+        let on = if self.predicting[k] {
+            *s > tol - TOLERANCE_HYSTERESIS_S
+        } else {
+            *s > tol + TOLERANCE_HYSTERESIS_S
+        };
+        if on {
+            h
+        } else {
+            f64::NAN
+        }
+    }
+
+    /// The generalised forces `(Q_α, Q_β)` (N·m) the other active agents' magnets exert on
+    /// agent `k`'s, at the angles the gains acted on (the prediction, with a predictor).
+    fn interaction_q(&self, k: usize, meas: &Measurement, active: &[bool]) -> [f64; 2] {
+        let pose = |j: usize| {
+            let c = &self.controllers[j];
+            let (a, b) = (
+                c.alpha.acted_state()[0] + c.alpha.offset_rad,
+                c.beta.acted_state()[0] + c.beta.offset_rad,
+            );
+            let ag = &self.setup.agents[j];
+            let n = dipole_axis(a, b);
+            (
+                a,
+                b,
+                meas.pivots_m[j] + ag.agent.magnet_lever_m * n,
+                ag.signed_moment() * n,
+            )
+        };
+        let (a, b, p, m) = pose(k);
+        let (mut f, mut tau) = (Vector3::zeros(), Vector3::zeros());
+        for j in (0..self.controllers.len()).filter(|&j| j != k && active[j]) {
+            let (_, _, pj, mj) = pose(j);
+            let (fj, tj) = dipole_pair_force_torque(&pj, &mj, &p, &m);
+            f += fj;
+            tau += tj;
+        }
+        actuator_generalised_forces(a, b, self.setup.agents[k].agent.magnet_lever_m, &tau, &f)
+    }
+
+    /// A tick without a control step (a held command, a stale measurement): the
+    /// predictors' histories advance with the outputs that stay on.
+    pub fn hold_step(&mut self) {
+        for (c, u) in self.controllers.iter_mut().zip(&self.outputs) {
+            c.hold(*u);
+        }
     }
 
     /// The last allocation.
@@ -307,7 +465,10 @@ impl Controller {
                 c.set_integrator_mode(mode);
             }
             let m = meas.angles_rad[k];
-            let u = c.step(&m, meas.agent_capture_s[k], &self.setpoints[k]);
+            let horizon = self.horizon_s(k, meas);
+            self.predicting[k] = horizon.is_finite();
+            let c = &mut self.controllers[k];
+            let u = c.step(&m, meas.agent_capture_s[k], &self.setpoints[k], horizon);
             let a = &self.setup.agents[k];
             let magnet = magnet_position(&meas.pivots_m[k], a.agent.magnet_lever_m, m[0], m[1]);
             self.tasks[k] = match self.paradigm {
@@ -327,9 +488,21 @@ impl Controller {
                 }),
             };
             self.outputs[k] = u;
-            if active[k] {
-                self.active_tasks.push(self.tasks[k]);
+        }
+        let cancel = self.delay.interaction && self.paradigm == RunParadigm::Torque;
+        for k in 0..self.controllers.len() {
+            if !active[k] {
+                continue;
             }
+            // with the prediction only: below the tolerated delay the controller is the paper's
+            if cancel && self.predicting[k] {
+                let q = self.interaction_q(k, meas, active);
+                if let AgentTask::Torque(t) = &mut self.tasks[k] {
+                    t.torque_body_nm[0] -= q[1];
+                    t.torque_body_nm[1] -= q[0];
+                }
+            }
+            self.active_tasks.push(self.tasks[k]);
         }
         if self.active_tasks.is_empty() {
             self.cmd.fill(0.0);

@@ -57,9 +57,10 @@ impl Runtime {
     pub fn new(
         setup: &Setup,
         backend: Box<dyn Backend>,
-        controller: Controller,
+        mut controller: Controller,
         safety: SafetyConfig,
     ) -> Runtime {
+        controller.set_backend_command_delay(backend.command_delay_s());
         let na = setup.agents.len();
         let n = setup.system.coils.len();
         Runtime {
@@ -208,7 +209,13 @@ impl Runtime {
                 keep_integrators,
             } => {
                 let mut c = *controller;
+                c.set_backend_command_delay(self.backend.command_delay_s());
+                let same_units = c.paradigm() == self.controller.paradigm();
                 for (new, old) in c.controllers.iter_mut().zip(&self.controller.controllers) {
+                    if same_units {
+                        new.alpha.continue_from(&old.alpha);
+                        new.beta.continue_from(&old.beta);
+                    }
                     if keep_integrators {
                         new.alpha.set_integrator_value(old.alpha.integrator_value());
                         new.beta.set_integrator_value(old.beta.integrator_value());
@@ -447,6 +454,8 @@ impl Runtime {
                 }
             }
         } else {
+            // the command held (or ramped): the predictors' histories go on
+            self.controller.hold_step();
             None
         };
         self.safety.filter(t, cmd, &mut self.out);

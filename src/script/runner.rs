@@ -494,6 +494,10 @@ impl OpenRun {
     pub fn start_clock(&mut self, opts: &RunOptions) -> Result<(), String> {
         let session = &self.session;
         let hardware = !session.simulated();
+        if hardware {
+            let delay = session.local(|g| g.rt.controller().describe_delay())?;
+            session.log("info", "control", &delay)?;
+        }
         let real_clock = opts.realtime || hardware;
         let paced = !real_clock && opts.pace_speed.is_some();
         if !(real_clock || paced) {

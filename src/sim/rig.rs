@@ -224,6 +224,18 @@ impl Rig {
         self.t_s
     }
 
+    /// How old a motion-capture frame is when measured (s: the configured latency, in
+    /// whole sub-steps).
+    pub fn mocap_latency_s(&self) -> f64 {
+        self.latency_steps as f64 * self.h_s
+    }
+
+    /// How long after a command is written it starts to act (s: the driver delay, whole
+    /// control periods).
+    pub fn command_delay_s(&self) -> f64 {
+        (self.delay_line.len() - 1) as f64 * self.dt_s
+    }
+
     /// Number of agents.
     pub fn n_agents(&self) -> usize {
         self.agents.len()

@@ -29,6 +29,7 @@ fn bench_loop_config() -> crate::runtime::controller::LoopConfig {
         gravity_offset_rad: vec![],
         weights: Default::default(),
         velocity_cutoff_hz: None,
+        delay: Default::default(),
     }
 }
 

@@ -56,7 +56,7 @@ pub fn cells(
     }
     if sum.iter().flatten().all(|c| c.1 == 0) {
         return Err(format!(
-            "--value {value_name}: no run of {what} has it (upright, passed, p98_current_a, peak_current_a, peak_i2t, end_s, safety_events, trips or report.NAME)"
+            "--value {value_name}: no run of {what} has it (upright, passed, p98_current_a, peak_current_a, peak_i2t, rms_actuator_deg, rms_pendulum_deg, end_s, safety_events, trips or report.NAME)"
         ));
     }
     let share = matches!(value_name, "upright" | "passed");
@@ -92,6 +92,8 @@ fn value(r: &RunRow, what: &str) -> Option<f64> {
         "p98_current_a" => r.p98_current_a,
         "peak_current_a" => r.peak_current_a,
         "peak_i2t" => r.peak_i2t,
+        "rms_actuator_deg" => r.rms_actuator_deg,
+        "rms_pendulum_deg" => r.rms_pendulum_deg,
         "end_s" => r.end_s,
         "safety_events" => r.safety_events as f64,
         "trips" => r.trips as f64,
@@ -132,6 +134,8 @@ mod tests {
             p98_current_a: p98,
             peak_current_a: p98,
             peak_i2t: 0.0,
+            rms_actuator_deg: f64::NAN,
+            rms_pendulum_deg: f64::NAN,
             safety_events: 0,
             trips: 0,
             end_s: 1.0,

@@ -30,14 +30,15 @@
 //! ```
 //!
 //! Keys ([`KEYS`]): `seed`; `param.NAME` (a script's `param`); `rig.*` (the simulated rig);
-//! `calibration.*` (the true field model); `setup.AGENT.*` (the placed agents).
+//! `calibration.*` (the true field model); `control.*` (the delay compensation);
+//! `setup.AGENT.*` (the placed agents).
 
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// The keys an axis may vary (besides `param.NAME` and `setup.AGENT.FIELD`), with units.
-pub const KEYS: [(&str, &str); 12] = [
+pub const KEYS: [(&str, &str); 15] = [
     (
         "seed",
         "the run's seed (noise, hand placement, perturbation draws)",
@@ -70,6 +71,18 @@ pub const KEYS: [(&str, &str); 12] = [
     (
         "calibration.true",
         "the true calibration: a bundled or given MPEM YAML (a string)",
+    ),
+    (
+        "control.predictor",
+        "delay compensation: 1 on (the default), 0 off (the paper's controller)",
+    ),
+    (
+        "control.interaction",
+        "cancel the agents' mutual dipole torques: 1 on (the default), 0 off",
+    ),
+    (
+        "control.delay_error",
+        "the predictor's delay estimate × (1 + this) (fraction, e.g. −0.25)",
     ),
 ];
 

@@ -41,6 +41,11 @@ pub struct RunRow {
     pub peak_current_a: f64,
     /// Highest coil I²t level (fraction of the budget).
     pub peak_i2t: f64,
+    /// Simulate runs: RMS of the actuator angles α, β of every agent over the judging
+    /// window (°, the true angles; NaN for scripts).
+    pub rms_actuator_deg: f64,
+    /// Simulate runs: RMS of the pendulum angles φ, θ likewise (°).
+    pub rms_pendulum_deg: f64,
     /// Safety events.
     pub safety_events: usize,
     /// Agents dropped by the safety monitor.
@@ -67,6 +72,8 @@ pub fn run_one(plan: &Plan, i: usize, record: Option<&Path>) -> RunRow {
         p98_current_a: f64::NAN,
         peak_current_a: f64::NAN,
         peak_i2t: f64::NAN,
+        rms_actuator_deg: f64::NAN,
+        rms_pendulum_deg: f64::NAN,
         safety_events: 0,
         trips: 0,
         end_s: 0.0,
@@ -190,6 +197,19 @@ fn run_simulate(plan: &Plan, params: &[(String, Level)], row: &mut RunRow) -> Re
         cfg.allocation = a.clone();
     }
     cfg.integrator_until_s = spec.integrator.then_some(f64::INFINITY);
+    let mut delay = setup.control.delay;
+    delay.predictor = num(
+        params,
+        "control.predictor",
+        f64::from(u8::from(delay.predictor)),
+    ) != 0.0;
+    delay.estimate_error = num(params, "control.delay_error", 0.0);
+    delay.interaction = num(
+        params,
+        "control.interaction",
+        f64::from(u8::from(delay.interaction)),
+    ) != 0.0;
+    cfg.delay = Some(delay);
     let period_s = 1.0 / setup.system.control_rate_hz;
     let (driver_ms, mocap_ms) = match get(params, "rig.delay_ms") {
         // whole periods at the driver, the rest at the motion capture
@@ -235,6 +255,20 @@ fn run_simulate(plan: &Plan, params: &[(String, Level)], row: &mut RunRow) -> Re
     row.p98_current_a = super::simrun::percentile_sorted(&peaks, 0.98);
     row.peak_current_a = peaks.last().copied().unwrap_or(0.0);
     row.peak_i2t = out.peak_i2t;
+    // RMS over agents and both planes: √(mean of the squared per-axis RMS values)
+    let rms = |i: usize, j: usize| {
+        let n = out.agents.len().max(1) as f64;
+        let s: f64 = out
+            .agents
+            .iter()
+            .map(|a| a.rms_rad[i].powi(2) + a.rms_rad[j].powi(2))
+            .sum();
+        (s / (2.0 * n)).sqrt().to_degrees()
+    };
+    // a run that ended before the judging window has no RMS to give
+    let judged = out.end_s > run.judge_from_s;
+    row.rms_actuator_deg = if judged { rms(0, 1) } else { f64::NAN };
+    row.rms_pendulum_deg = if judged { rms(2, 3) } else { f64::NAN };
     row.safety_events = out.safety_events;
     row.trips = out.trips;
     row.end_s = out.end_s;
@@ -356,6 +390,8 @@ impl RunRow {
             "p98_current_a": f(self.p98_current_a),
             "peak_current_a": f(self.peak_current_a),
             "peak_i2t": f(self.peak_i2t),
+            "rms_actuator_deg": f(self.rms_actuator_deg),
+            "rms_pendulum_deg": f(self.rms_pendulum_deg),
             "safety_events": self.safety_events,
             "trips": self.trips,
             "end_s": f(self.end_s),
@@ -418,6 +454,8 @@ impl RunRow {
             p98_current_a: n("p98_current_a"),
             peak_current_a: n("peak_current_a"),
             peak_i2t: n("peak_i2t"),
+            rms_actuator_deg: n("rms_actuator_deg"),
+            rms_pendulum_deg: n("rms_pendulum_deg"),
             safety_events: u("safety_events")? as usize,
             trips: u("trips")? as usize,
             end_s: n("end_s"),

@@ -3,7 +3,8 @@
 //! `run`; one per axis key (as written in the plan; numbers as doubles, text as strings);
 //! `status`, `exit_code`, `message`, `upright`, `expectations_passed`,
 //! `expectations_failed`, `expectations` (JSON list), `p98_current_a`, `peak_current_a`,
-//! `peak_i2t`, `safety_events`, `trips`, `end_s`; then `report.NAME` for every name any run
+//! `peak_i2t`, `rms_actuator_deg`, `rms_pendulum_deg` (simulate runs), `safety_events`,
+//! `trips`, `end_s`; then `report.NAME` for every name any run
 //! reported (null where a run did not). Nulls: Parquet nulls, empty CSV cells. The wall
 //! time is not in the table (it belongs to the machine; the run files keep it), so a table
 //! depends only on the plan.
@@ -120,6 +121,8 @@ pub fn table(rows: &[RunRow]) -> Table {
     columns.push(("p98_current_a".into(), num(&|r| r.p98_current_a)));
     columns.push(("peak_current_a".into(), num(&|r| r.peak_current_a)));
     columns.push(("peak_i2t".into(), num(&|r| r.peak_i2t)));
+    columns.push(("rms_actuator_deg".into(), num(&|r| r.rms_actuator_deg)));
+    columns.push(("rms_pendulum_deg".into(), num(&|r| r.rms_pendulum_deg)));
     columns.push(("safety_events".into(), int(&|r| r.safety_events as i64)));
     columns.push(("trips".into(), int(&|r| r.trips as i64)));
     columns.push(("end_s".into(), num(&|r| r.end_s)));
@@ -293,6 +296,8 @@ mod tests {
             p98_current_a: 1.5,
             peak_current_a: f64::NAN,
             peak_i2t: 0.01,
+            rms_actuator_deg: f64::NAN,
+            rms_pendulum_deg: f64::NAN,
             safety_events: 0,
             trips: 0,
             end_s: 10.0,

@@ -352,6 +352,8 @@ impl Backend for RosBackend {
             out.agent_capture_s[k] = self.agent_capture_s[k];
         }
         out.stamp_s = self.newest_arrival_s;
+        // capture stamps are Unix time since `unix0_s`, as is this clock
+        out.capture_clock_s = self.now_s();
         out.seq = self.versions.iter().map(|v| v[0] + v[1]).sum();
         let from_service = self.ecb.as_ref().map(|l| &l.readings.currents);
         if let Some(slot) = self.measured_slot.as_deref().or(from_service) {

@@ -28,7 +28,15 @@ pub struct RigHandle {
 }
 
 /// The keys `rig.control` accepts.
-pub const CONTROL_KEYS: &[&str] = &["paradigm", "allocation", "saturation", "field_t", "q", "r"];
+pub const CONTROL_KEYS: &[&str] = &[
+    "paradigm",
+    "allocation",
+    "saturation",
+    "field_t",
+    "q",
+    "r",
+    "delay_compensation",
+];
 /// The keys `rig.limits` accepts.
 pub const LIMIT_KEYS: &[&str] = &["max_current_a"];
 
@@ -165,14 +173,17 @@ pub fn register(engine: &mut Engine, session: &Shared) {
             Change the control for the next phase: keys `paradigm` ("torque" or "field"), `allocation`
             (one_step, two_step, field_alignment, …), `saturation` (the policy when a coil would pass
             its limit), `field_t` (T, field control's field magnitude, default 0.025), `q` (LQR state
-            weights [q_α, q_φ, q_α̇, q_φ̇]) and `r` (input weight, per (N·m)²). The controller is
+            weights [q_α, q_φ, q_α̇, q_φ̇]), `r` (input weight, per (N·m)²) and `delay_compensation`
+            (true: the setup's — a state predictor over the measured loop delay and the agents'
+            mutual dipole torques cancelled, when the delay is over `[control] tolerated_delay_ms`;
+            false: the paper's controller, acting on the measured state). The controller is
             designed off the loop (DARE), the preflight judges it at the present poses, and only then
             is it swapped in between two ticks; a refused change changes nothing.
 
             Units: field_t in T; q, r torque-equivalent, as in the setup's `[control]`.
 
             Errors: `` rig.control: unknown key `gain` — keys: paradigm, allocation, saturation, field_t, q,
-            r ``; `` rig.control: unknown paradigm `x` — use "torque" or "field" ``; `rig.control: q has 3
+            r, delay_compensation ``; `` rig.control: unknown paradigm `x` — use "torque" or "field" ``; `rig.control: q has 3
             entries; give 4 [q_α, q_φ, q_α̇, q_φ̇]`; `rig.control: field_t 1 T is more than the coils can
             produce at left's magnet …`; `rig.control: preflight: …` when the preflight says the
             configuration cannot work (on hardware: refused unless `--force`).
@@ -180,6 +191,7 @@ pub fn register(engine: &mut Engine, session: &Shared) {
             ```rhai
             rig().control(#{ paradigm: "torque" });
             rig().control(#{ q: [300.0, 1.0, 0.1, 0.1], r: 1e5 });
+            rig().control(#{ delay_compensation: false });
             expect_error(|| rig().control(#{ gain: 2 }), "unknown key");
             ```
         "#,
@@ -213,6 +225,14 @@ pub fn register(engine: &mut Engine, session: &Shared) {
                 return Err(format!("rig.control: r = {r} must be a positive weight (torque-equivalent, per (N·m)²)").into());
             }
             cfg.weights.r = Some(r);
+        }
+        if let Some(v) = m.get("delay_compensation") {
+            let on = v.as_bool().map_err(|t| -> Box<EvalAltResult> { format!("rig.control: delay_compensation must be true or false, not a {t}").into() })?;
+            cfg.delay = Some(if on {
+                crate::runtime::controller::DelayCompensation { predictor: true, interaction: true, ..setup.control.delay }
+            } else {
+                crate::runtime::controller::DelayCompensation::off()
+            });
         }
         let field_t = match m.get("field_t") {
             Some(v) => Some(num(v, "rig.control: field_t")?),
