@@ -16,6 +16,9 @@
 //! act — under the commands already sent; without one, the newest angles and rates as
 //! measured (the paper's controller).
 //!
+//! A feed-forward ([`PlaneController::feedforward`], units of u: what `emns/ilc` learns) is
+//! added to the feedback output; it is part of the command the predictor's history holds.
+//!
 //! `step` does not allocate. Outputs: torque paradigm `(u_α, u_β)` = torques about the
 //! α and β axes (N·m), i.e. `τ_B = (τx, τy) = (u_β, u_α)`; field paradigm: field angles (rad).
 
@@ -75,6 +78,9 @@ pub struct PlaneController {
     /// The state `[α, φ, α̇, φ̇]` the gains acted on at the last step (offset-corrected;
     /// the prediction when there is a predictor).
     acted: [f64; 4],
+    /// Added to the feedback output at every step (units of u; 0 unless a learned
+    /// feed-forward is in force).
+    pub feedforward: f64,
 }
 
 impl PlaneController {
@@ -94,6 +100,7 @@ impl PlaneController {
             predictor: None,
             mid: ([0.0; 2], 0.0),
             acted: [0.0; 4],
+            feedforward: 0.0,
         }
     }
 
@@ -208,6 +215,7 @@ impl PlaneController {
         if self.mode != IntegratorMode::Disabled {
             u += self.k_i * self.integral;
         }
+        u += self.feedforward;
         if let Some(pr) = &mut self.predictor {
             pr.push(u);
         }
@@ -292,6 +300,7 @@ mod tests {
             predictor: None,
             mid: ([0.0; 2], 0.0),
             acted: [0.0; 4],
+            feedforward: 0.0,
         }
     }
 

@@ -5,7 +5,7 @@
 //! `last_error()`), what it may change it changes here.
 //!
 //! Invariants: a command is validated before anything changes (a rejected command leaves
-//! the run as it was); applying a setpoint, an integrator change, a gravity offset or a
+//! the run as it was); applying a setpoint, a feed-forward, an integrator change, a gravity offset or a
 //! release does not allocate (schedules send a setpoint every tick); only installing a
 //! controller and tightening limits carry heap data (built off the tick's path).
 
@@ -21,6 +21,15 @@ pub enum Command {
         agent: usize,
         /// Target angles (rad).
         target_rad: [f64; 4],
+    },
+    /// A feed-forward `(α plane, β plane)` added to `agent`'s feedback output from the next
+    /// step on (units of u: N·m in torque control, rad in field alignment; `emns/ilc` sends
+    /// one per tick). Non-finite or beyond the output bound is refused.
+    FeedForward {
+        /// Agent index.
+        agent: usize,
+        /// Values (α plane, β plane).
+        u: [f64; 2],
     },
     /// Enable, hold or disable both planes' integrators of `agent`.
     IntegratorMode {

@@ -158,6 +158,26 @@ impl Runtime {
             Command::Setpoint { agent, target_rad } => {
                 self.controller.setpoints[agent_ok(agent)?] = target_rad;
             }
+            Command::FeedForward { agent, u } => {
+                let c = &mut self.controller.controllers[agent_ok(agent)?];
+                for (what, v, p) in [
+                    ("alpha feed-forward", u[0], &mut c.alpha),
+                    ("beta feed-forward", u[1], &mut c.beta),
+                ] {
+                    if !v.is_finite() {
+                        return Err(CommandError::NotFinite { what, value: v });
+                    }
+                    // as large as the integrator may ever make its own contribution
+                    let bound = p.integrator_limit;
+                    if v.abs() > bound {
+                        return Err(CommandError::Refused(format!(
+                            "{what} = {v:e} is beyond the anti-windup bound ±{bound:e} (units of the controller output: N·m in torque control, rad in field alignment)"
+                        )));
+                    }
+                }
+                c.alpha.feedforward = u[0];
+                c.beta.feedforward = u[1];
+            }
             Command::IntegratorMode { agent, mode } => {
                 self.controller.controllers[agent_ok(agent)?].set_integrator_mode(mode);
             }
