@@ -16,7 +16,8 @@ pub struct PlotArgs {
     /// A ready figure: currents (every coil), angles, paper (angles + current norms with
     /// the limit), allocation (recorded
     /// vs replayed ‖i‖₂, the paper's allocation comparison), scene (the 3D scene at --to, or
-    /// the end, as Foxglove's 3D panel is sent it).
+    /// the end, as Foxglove's 3D panel is sent it), ilc (the RMS tracking error per
+    /// learning-control trial, per agent and plane).
     #[arg(long)]
     preset: Option<String>,
     /// A channel to plot (repeatable; pairs with --field).
@@ -46,6 +47,13 @@ pub fn run(a: PlotArgs) -> Result<(), CliError> {
         let t = crate::figure::scene::render(&log, &a.out, &run_title(&log, "Scene"))
             .map_err(|e| CliError::input(e.to_string()))?;
         println!("{}: the scene at t = {t:.2} s", a.out.display());
+        return Ok(());
+    }
+    if a.preset.as_deref() == Some("ilc") {
+        // the learning curve: RMS tracking error per trial (the run log's trial lines)
+        let n = crate::figure::trials::render(&log, &a.out, &run_title(&log, "Learning control"))
+            .map_err(|e| CliError::input(e.to_string()))?;
+        println!("{}: {n} trials", a.out.display());
         return Ok(());
     }
     let (title, panels) = match (a.preset.as_deref(), a.channel.is_empty()) {
@@ -115,12 +123,12 @@ pub fn run(a: PlotArgs) -> Result<(), CliError> {
         }
         (Some(p), true) => {
             return Err(CliError::input(format!(
-                "--preset {p}: use currents, angles, paper, allocation or scene"
+                "--preset {p}: use currents, angles, paper, allocation, scene or ilc"
             )))
         }
         (None, true) => {
             return Err(CliError::input(
-                "give --preset currents|angles|paper|allocation|scene, or --channel C --field F",
+                "give --preset currents|angles|paper|allocation|scene|ilc, or --channel C --field F",
             ))
         }
         (None, false) => {

@@ -13,7 +13,7 @@ use crate::allocation::{
     AgentTask, Allocation, AllocationError, Allocator, FieldTask, SaturationPolicy, TorqueTask,
 };
 use crate::config::setup::Setup;
-use crate::control::design::{design_plane, weights_for, DesignError, WeightOverride};
+use crate::control::design::{design_plane, weights_for, DesignError, PlaneDesign, WeightOverride};
 use crate::control::lqri::{AgentController, IntegratorMode, PlaneController};
 pub use crate::control::predictor::DelayCompensation;
 use crate::control::predictor::{HORIZON_SMOOTHING_S, TOLERANCE_HYSTERESIS_S};
@@ -131,6 +131,23 @@ pub struct Controller {
     period_s: f64,
 }
 
+/// The design of agent `k`'s planes (both alike) under `cfg`: what [`Controller::new`]
+/// installs, for a caller that needs the model (the learning control's lifted model).
+pub fn plane_design(setup: &Setup, cfg: &LoopConfig, k: usize) -> Result<PlaneDesign, LoopError> {
+    let sys = &setup.system;
+    let g = (sys.gravity_m_s2.iter().map(|v| v * v).sum::<f64>()).sqrt();
+    let a = &setup.agents[k];
+    let input = match cfg.paradigm {
+        RunParadigm::Torque => ModelInput::Torque,
+        RunParadigm::Field(b) => ModelInput::Field { field_t: b },
+    };
+    let w = weights_for(&a.agent, input, cfg.weights.or(setup.control.weights));
+    design_plane(&a.agent, input, g, sys.control_rate_hz, &w).map_err(|e| LoopError::Design {
+        agent: a.name.clone(),
+        source: e,
+    })
+}
+
 impl Controller {
     /// Design the controllers and build the allocator.
     pub fn new(
@@ -160,21 +177,10 @@ impl Controller {
             )));
         }
         let sys = &setup.system;
-        let g = (sys.gravity_m_s2.iter().map(|v| v * v).sum::<f64>()).sqrt();
         let delay = cfg.delay.unwrap_or(setup.control.delay);
         let mut controllers = Vec::new();
-        for (k, a) in setup.agents.iter().enumerate() {
-            let input = match cfg.paradigm {
-                RunParadigm::Torque => ModelInput::Torque,
-                RunParadigm::Field(b) => ModelInput::Field { field_t: b },
-            };
-            let w = weights_for(&a.agent, input, cfg.weights.or(setup.control.weights));
-            let d = design_plane(&a.agent, input, g, sys.control_rate_hz, &w).map_err(|e| {
-                LoopError::Design {
-                    agent: a.name.clone(),
-                    source: e,
-                }
-            })?;
+        for k in 0..setup.agents.len() {
+            let d = plane_design(setup, cfg, k)?;
             let limit = match cfg.paradigm {
                 RunParadigm::Torque => 0.02,
                 RunParadigm::Field(_) => 0.5,
@@ -243,6 +249,11 @@ impl Controller {
     /// before the first step; predicted only when over the tolerated delay).
     pub fn horizons_s(&self) -> &[f64] {
         &self.horizons_s
+    }
+
+    /// Per agent, whether the last step acted on the prediction.
+    pub fn predicting(&self) -> &[bool] {
+        &self.predicting
     }
 
     /// The delay compensation in use, in words (the run log).

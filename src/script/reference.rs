@@ -102,7 +102,9 @@ fn host_group(name: &str, this_type: Option<&str>) -> &'static str {
         Some("Integrator") => "integrator",
         Some("Sim") => "sim",
         Some("Trajectory") => "schedules",
+        Some("Learner") => "learning",
         _ if name.starts_with("traj_") => "schedules",
+        _ if name.starts_with("ilc_") => "learning",
         _ if name.starts_with("store_") => "stores",
         _ if name == "rig" => "rig",
         _ if name.starts_with("expect") || name == "skip" || name.starts_with("reference_") => {
@@ -213,6 +215,7 @@ fn group_rank(g: &str) -> usize {
         "integrator",
         "sim",
         "schedules",
+        "learning",
         "run",
         "expectations",
         "stores",
@@ -310,12 +313,13 @@ pub fn stdlib_modules(engine: &Engine) -> Result<Vec<StdlibModule>, String> {
     Ok(out)
 }
 
-const GROUP_TITLES: [(&str, &str); 8] = [
+const GROUP_TITLES: [(&str, &str); 9] = [
     ("rig", "The rig: `rig()` and its methods"),
     ("agent", "Agents: `rig.agent(name)`"),
     ("integrator", "Integrators: `agent.integrator`"),
     ("sim", "The simulated rig: `rig.sim()`"),
     ("schedules", "Schedules: trajectories for `agent.track`"),
+    ("learning", "Learning control: learners and learned feed-forwards (`emns/ilc`)"),
     ("run", "The run: time, parameters, the log, units"),
     ("expectations", "Expectations and scripted tests"),
     ("stores", "Stores: warm starts and gravity offsets"),

@@ -78,6 +78,10 @@ pub enum Read {
     PreflightInputs,
     /// The simulated rig's true angles of an agent.
     TrueAngles(usize),
+    /// An agent's periodic schedule: its last trial, versions, ticks left.
+    Trials(usize),
+    /// What the learning control's model needs of an agent's loop now.
+    LoopState(usize),
     /// The simulated rig's pivot position of an agent (m).
     Pivot(usize),
 }
@@ -99,6 +103,26 @@ pub enum Request {
         agent: usize,
         /// The schedule.
         trajectory: Trajectory,
+    },
+    /// Let an agent follow a schedule repeated every `ticks` ticks with a learned
+    /// feed-forward, its trials kept (`emns/ilc`).
+    TrackPeriodic {
+        /// Agent index.
+        agent: usize,
+        /// The schedule.
+        trajectory: Trajectory,
+        /// Ticks per period.
+        ticks: usize,
+    },
+    /// A feed-forward table for an agent's periodic schedule, in force from its next
+    /// period's start, its trials counted after `settle_periods`; answered with its version.
+    FeedForward {
+        /// Agent index.
+        agent: usize,
+        /// Per tick of the period `(α plane, β plane)` (units of u).
+        table: Vec<[f64; 2]>,
+        /// Periods run with it before its trials count.
+        settle_periods: usize,
     },
     /// Record a preflight computed by the caller; an infeasible one is refused off the
     /// simulated rig unless forced, else answered with its warning.
@@ -148,6 +172,34 @@ pub struct AgentStats {
     pub shadow_ge_fraction: f64,
 }
 
+/// An agent's periodic schedule as the script sees it.
+#[derive(Clone, Debug)]
+pub struct TrialsState {
+    /// The last whole trial.
+    pub last: Option<super::periodic::Trial>,
+    /// The feed-forward version in force and the latest given.
+    pub versions: (u64, u64),
+    /// Ticks until the period being run ends (0: it has just ended).
+    pub ticks_left: usize,
+    /// Ticks per period.
+    pub ticks: usize,
+}
+
+/// What the learning control's model needs of an agent's loop now.
+#[derive(Clone, Debug)]
+pub struct LoopState {
+    /// The integrator is enabled.
+    pub integrator: bool,
+    /// The delay estimate (s; NaN without one) and whether the controller predicts over it.
+    pub horizon_s: f64,
+    /// The controller acts on the prediction.
+    pub predicting: bool,
+    /// The velocity filter's coefficient.
+    pub velocity_filter: f64,
+    /// The backend's first-order driver bandwidth (Hz), from the system file.
+    pub driver_bandwidth_hz: f64,
+}
+
 /// The answer to one request.
 pub enum Reply {
     /// Done.
@@ -179,6 +231,12 @@ pub enum Reply {
     Design(Box<(FieldModel, LoopConfig)>),
     /// Poses and limits.
     PreflightInputs(Box<PreflightInputs>),
+    /// A count (a feed-forward's version).
+    Count(u64),
+    /// A periodic schedule's state.
+    Trials(Box<TrialsState>),
+    /// An agent's loop, for a learning model.
+    LoopState(Box<LoopState>),
 }
 
 const MISMATCH: &str = "internal: the session answered a different request";
@@ -262,6 +320,30 @@ impl Reply {
         }
     }
 
+    /// A count.
+    pub fn count(self) -> Result<u64, String> {
+        match self {
+            Reply::Count(n) => Ok(n),
+            other => Err(other.refusal()),
+        }
+    }
+
+    /// A periodic schedule's state.
+    pub fn trials(self) -> Result<TrialsState, String> {
+        match self {
+            Reply::Trials(t) => Ok(*t),
+            other => Err(other.refusal()),
+        }
+    }
+
+    /// An agent's loop state.
+    pub fn loop_state(self) -> Result<LoopState, String> {
+        match self {
+            Reply::LoopState(l) => Ok(*l),
+            other => Err(other.refusal()),
+        }
+    }
+
     fn refusal(self) -> String {
         match self {
             Reply::Refused(e) => e,
@@ -278,6 +360,8 @@ fn from_result<E: std::fmt::Display>(r: Result<(), E>) -> Reply {
 }
 
 const NOT_SIMULATED: &str = "rig.sim(): not a simulated rig";
+const NOT_PERIODIC: &str =
+    "the agent does not track a periodic schedule (start one with agent.track_periodic(trajectory, period_s))";
 
 impl Session {
     /// Serve one request (between ticks; never blocks).
@@ -291,6 +375,19 @@ impl Session {
                 self.track(agent, trajectory);
                 Reply::Done
             }
+            Request::TrackPeriodic {
+                agent,
+                trajectory,
+                ticks,
+            } => {
+                self.track_periodic(agent, trajectory, ticks);
+                Reply::Done
+            }
+            Request::FeedForward {
+                agent,
+                table,
+                settle_periods,
+            } => self.queue_feedforward(agent, table, settle_periods),
             Request::Preflight(p) => match self.record_preflight(*p) {
                 Ok(Some(w)) => Reply::Warned(w),
                 Ok(None) => Reply::Done,
@@ -329,6 +426,37 @@ impl Session {
                 self.rt.shutdown(reason);
                 Reply::Done
             }
+        }
+    }
+
+    /// A feed-forward table for agent `k`'s periodic schedule: every value finite and within
+    /// the controller's output bound, one per tick of the period.
+    fn queue_feedforward(&mut self, k: usize, table: Vec<[f64; 2]>, settle: usize) -> Reply {
+        let Some(p) = &self.periodic[k] else {
+            return Reply::Refused(NOT_PERIODIC.into());
+        };
+        if table.len() != p.ticks {
+            return Reply::Refused(format!(
+                "{} values for a period of {} ticks: give one per tick",
+                table.len(),
+                p.ticks
+            ));
+        }
+        let c = &self.rt.controller().controllers[k];
+        let bound = c.alpha.integrator_limit;
+        if let Some((i, v)) = table
+            .iter()
+            .enumerate()
+            .find(|(_, v)| v.iter().any(|x| !(x.abs() <= bound)))
+        {
+            return Reply::Refused(format!(
+                "tick {i}: ({:e}, {:e}) is not finite or beyond the anti-windup bound ±{bound:e} (units of the controller output: N·m in torque control, rad in field alignment)",
+                v[0], v[1]
+            ));
+        }
+        match &mut self.periodic[k] {
+            Some(p) => Reply::Count(p.queue(table, settle)),
+            None => Reply::Refused(NOT_PERIODIC.into()),
         }
     }
 
@@ -410,6 +538,26 @@ impl Session {
             }
             Read::Design => Reply::Design(Box::new(self.design_inputs())),
             Read::PreflightInputs => Reply::PreflightInputs(Box::new(self.preflight_inputs())),
+            Read::Trials(k) => match &self.periodic[k] {
+                Some(p) => Reply::Trials(Box::new(TrialsState {
+                    last: p.last_trial().cloned(),
+                    versions: p.versions(),
+                    ticks_left: p.ticks_left(),
+                    ticks: p.ticks,
+                })),
+                None => Reply::Refused(NOT_PERIODIC.into()),
+            },
+            Read::LoopState(k) => {
+                let c = self.rt.controller();
+                let pc = &c.controllers[k];
+                Reply::LoopState(Box::new(LoopState {
+                    integrator: pc.alpha.mode == crate::control::lqri::IntegratorMode::Enabled,
+                    horizon_s: c.horizons_s()[k],
+                    predicting: c.predicting()[k],
+                    velocity_filter: pc.alpha.velocity_filter,
+                    driver_bandwidth_hz: self.setup.system.driver_bandwidth_hz,
+                }))
+            }
             Read::TrueAngles(k) => match self.rt.sim_rig() {
                 Some(r) => Reply::Angles(r.true_angles(k)),
                 None => Reply::Refused(NOT_SIMULATED.into()),

@@ -305,6 +305,16 @@ fn setup_directive_at(src: &str) -> Option<(usize, String)> {
     })
 }
 
+/// The `// perturb-true: gain=…,shift_mm=…,seed=…` line (the simulated rig's true model
+/// perturbed, as `--perturb-true` does; the option wins): its number (1-based) and text.
+fn perturbation_directive(src: &str) -> Option<(usize, String)> {
+    src.lines().take(30).enumerate().find_map(|(i, l)| {
+        let t = l.trim_start_matches(['/', '!', ' ']);
+        t.strip_prefix("perturb-true:")
+            .map(|s| (i + 1, s.trim().to_string()))
+    })
+}
+
 /// The folder a script's local imports come from (its own; `.` for a bare name).
 fn script_dir(path: &Path) -> PathBuf {
     path.parent()
@@ -328,12 +338,23 @@ pub fn new_session(src: &str, path: &Path, opts: &RunOptions) -> Result<Shared, 
         }
         _ => e.to_string(),
     })?;
+    // the simulated rig's model error: --perturb-true, else the script's own line
+    let perturbation = match opts.true_perturbation {
+        Some(p) => Some(p),
+        None => perturbation_directive(src)
+            .map(|(line, text)| {
+                crate::magnetics::perturb::Perturbation::parse(&text).map_err(|e| {
+                    format!("{}:{line}: `// perturb-true: {text}`: {e}", path.display())
+                })
+            })
+            .transpose()?,
+    };
     // the plan is checked (calibrations against the setup's coils) before a backend connects
     let mut plan = RunPlan::load(
         setup,
         opts.calibration.as_deref(),
         opts.true_calibration.as_deref(),
-        opts.true_perturbation.as_ref(),
+        perturbation.as_ref(),
     )?;
     let hardware = match &opts.backend {
         Some(f) => (f.0)(&plan.setup)?,

@@ -5,6 +5,7 @@
 //! reach it only through typed requests ([`super::request`]). The script side of the run —
 //! log, marks, parameters, expectations, reports — is the handle's [`super::ledger::Ledger`].
 
+use super::periodic::PeriodicTrack;
 use super::trajectory::Trajectory;
 use crate::config::setup::Setup;
 use crate::magnetics::FieldModel;
@@ -140,6 +141,8 @@ pub struct Session {
     /// The loop configuration in force.
     pub loop_cfg: LoopConfig,
     schedules: Vec<Option<(Trajectory, f64)>>,
+    /// Per agent, the learned feed-forward of a periodic schedule (`emns/ilc`).
+    pub periodic: Vec<Option<PeriodicTrack>>,
     /// Rolling history.
     pub history: History,
     /// Set to abort a busy script (first Ctrl-C).
@@ -219,6 +222,7 @@ impl Session {
             ctrl_model,
             loop_cfg,
             schedules: vec![None; setup.agents.len()],
+            periodic: vec![None; setup.agents.len()],
             history: History::new(cap, setup.agents.len()),
             abort: Arc::new(AtomicBool::new(false)),
             hard_abort: Arc::new(AtomicBool::new(false)),
@@ -360,10 +364,28 @@ impl Session {
         }
     }
 
-    /// Let agent `k` follow a schedule from now on.
+    /// Let agent `k` follow a schedule from now on (a learned feed-forward ends).
     pub fn track(&mut self, k: usize, t: Trajectory) {
         let now = self.rt.time_s();
         self.schedules[k] = Some((t, now));
+        self.end_periodic(k);
+    }
+
+    /// Let agent `k` follow a schedule from now on, repeated every `ticks` ticks with a
+    /// learned feed-forward (none until a table is given) and its trials kept.
+    pub fn track_periodic(&mut self, k: usize, t: Trajectory, ticks: usize) {
+        self.track(k, t);
+        self.periodic[k] = Some(PeriodicTrack::new(ticks));
+    }
+
+    /// The learned feed-forward of agent `k` ends (its output back to the feedback alone).
+    fn end_periodic(&mut self, k: usize) {
+        if self.periodic[k].take().is_some() {
+            let _ = self.rt.apply(Command::FeedForward {
+                agent: k,
+                u: [0.0; 2],
+            });
+        }
     }
 
     /// Fixed setpoint (cancels a schedule).
@@ -373,6 +395,7 @@ impl Session {
             target_rad: [alpha, beta, 0.0, 0.0],
         })?;
         self.schedules[k] = None;
+        self.end_periodic(k);
         Ok(())
     }
 
@@ -436,6 +459,7 @@ impl Driven for Session {
                 *t0 += dt;
             }
         }
+        let dt = self.rt.period_s();
         for (k, s) in self.schedules.iter().enumerate() {
             if let Some((t, t0)) = s {
                 let target_rad = t.eval(now - t0);
@@ -445,6 +469,13 @@ impl Driven for Session {
                         target_rad,
                     })
                     .map_err(|e| e.to_string())?;
+                if let Some(p) = &mut self.periodic[k] {
+                    let tick = ((now - t0) / dt).round().max(0.0) as u64;
+                    let u = p.before_tick(tick);
+                    self.rt
+                        .apply(Command::FeedForward { agent: k, u })
+                        .map_err(|e| e.to_string())?;
+                }
             }
         }
         Ok(())
@@ -460,6 +491,16 @@ impl Driven for Session {
         }
         let sample = self.rt.sample();
         self.history.push(sample);
+        for (k, p) in self.periodic.iter_mut().enumerate() {
+            if let Some(p) = p {
+                let (a, c) = (&sample.agents[k], &self.rt.controller().controllers[k]);
+                let error_rad = [
+                    a.setpoint[0] - (a.meas_rad[0] - c.alpha.offset_rad),
+                    a.setpoint[1] - (a.meas_rad[1] - c.beta.offset_rad),
+                ];
+                p.after_tick(error_rad, sample.t_s);
+            }
+        }
         if let Some(trace) = &mut self.peak_trace_a {
             trace.push(sample.peak_measured_a());
         }

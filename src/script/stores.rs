@@ -1,5 +1,5 @@
-//! The only files a script can write or read: warm-start integrator values and gravity
-//! offsets in the stores folder (`--state-dir`, `$EMNS_STATE_DIR`, else the user's data
+//! The only files a script can write or read: warm-start integrator values, gravity
+//! offsets and learned feed-forwards (`emns/ilc`) in the stores folder (`--state-dir`, `$EMNS_STATE_DIR`, else the user's data
 //! folder, `~/.local/share/emns/state` on Linux — see `config::paths`), with provenance
 //! (date, setup, calibration hash). A warm start recorded on another setup or calibration
 //! is refused unless forced.
@@ -57,6 +57,70 @@ pub fn load(
     calibration_hash: &str,
     force: bool,
 ) -> Result<Record, String> {
+    let (p, text) = read(kind, name)?;
+    let rec: Record = toml::from_str(&text)
+        .map_err(|e| format!("{}: not a {kind} record: {}", p.display(), e.message()))?;
+    check_provenance(&p, (&rec.setup, &rec.calibration_hash), setup, calibration_hash, force)?;
+    Ok(rec)
+}
+
+/// A learned feed-forward (`emns/ilc`): per agent and tick of the period, the values of
+/// both planes, with the provenance of every store.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LearnedRecord {
+    /// Always `ilc`.
+    pub kind: String,
+    /// When it was written (seconds since the Unix epoch).
+    pub written_unix_s: u64,
+    /// The setup it was learned on.
+    pub setup: String,
+    /// Hash of the calibration it was learned with.
+    pub calibration_hash: String,
+    /// The schedule's period (s).
+    pub period_s: f64,
+    /// The control rate it was learned at (Hz): a table is one value per tick.
+    pub rate_hz: f64,
+    /// Per agent: the α-plane and β-plane tables (units of the controller output).
+    pub agents: std::collections::BTreeMap<String, LearnedTable>,
+    /// Free-form: how it was learned (trials, RMS errors).
+    pub notes: String,
+}
+
+/// One agent's learned feed-forward.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct LearnedTable {
+    /// α plane, one value per tick.
+    pub alpha: Vec<f64>,
+    /// β plane, one value per tick.
+    pub beta: Vec<f64>,
+}
+
+/// Write a learned feed-forward.
+pub fn save_learned(name: &str, rec: &LearnedRecord) -> Result<PathBuf, String> {
+    let p = path_for("ilc", name)?;
+    if let Some(d) = p.parent() {
+        std::fs::create_dir_all(d).map_err(|e| format!("{}: cannot create: {e}", d.display()))?;
+    }
+    let text = toml::to_string(rec).map_err(|e| format!("cannot encode the ilc record: {e}"))?;
+    std::fs::write(&p, text).map_err(|e| format!("{}: cannot write: {e}", p.display()))?;
+    Ok(p)
+}
+
+/// Read a learned feed-forward and check its provenance (unless `force`).
+pub fn load_learned(
+    name: &str,
+    setup: &str,
+    calibration_hash: &str,
+    force: bool,
+) -> Result<LearnedRecord, String> {
+    let (p, text) = read("ilc", name)?;
+    let rec: LearnedRecord = toml::from_str(&text)
+        .map_err(|e| format!("{}: not an ilc record: {}", p.display(), e.message()))?;
+    check_provenance(&p, (&rec.setup, &rec.calibration_hash), setup, calibration_hash, force)?;
+    Ok(rec)
+}
+
+fn read(kind: &str, name: &str) -> Result<(PathBuf, String), String> {
     let p = path_for(kind, name)?;
     let text = std::fs::read_to_string(&p).map_err(|e| {
         format!(
@@ -64,17 +128,25 @@ pub fn load(
             p.display()
         )
     })?;
-    let rec: Record = toml::from_str(&text)
-        .map_err(|e| format!("{}: not a {kind} record: {}", p.display(), e.message()))?;
-    if !force && rec.setup != setup {
+    Ok((p, text))
+}
+
+/// A record of another setup or calibration is refused unless forced.
+fn check_provenance(
+    p: &std::path::Path,
+    (rec_setup, rec_hash): (&str, &str),
+    setup: &str,
+    calibration_hash: &str,
+    force: bool,
+) -> Result<(), String> {
+    if !force && rec_setup != setup {
         return Err(format!(
-            "{}: recorded on setup `{}`, this run is `{setup}` — record a new one, or force it",
-            p.display(),
-            rec.setup
+            "{}: recorded on setup `{rec_setup}`, this run is `{setup}` — record a new one, or force it",
+            p.display()
         ));
     }
-    if !force && rec.calibration_hash != calibration_hash {
-        return Err(format!("{}: recorded with another calibration (hash {} ≠ {calibration_hash}) — record a new one, or force it", p.display(), rec.calibration_hash));
+    if !force && rec_hash != calibration_hash {
+        return Err(format!("{}: recorded with another calibration (hash {rec_hash} ≠ {calibration_hash}) — record a new one, or force it", p.display()));
     }
-    Ok(rec)
+    Ok(())
 }

@@ -5,6 +5,7 @@
 //! and the run log are the handle's own (the script side, no round trip).
 
 pub mod agent;
+pub mod ilc;
 pub mod rig;
 pub mod sim;
 pub mod store;
@@ -108,4 +109,5 @@ pub fn register(engine: &mut Engine, session: &Shared) {
     agent::register(engine);
     sim::register(engine);
     store::register(engine, session);
+    ilc::register(engine, session);
 }
