@@ -146,15 +146,17 @@ fn load(name, force) {
 }
 
 /// Track `trajectory` with a learned feed-forward (from `learn` or `load`) on `agents`: it is
-/// in force from the first period; returns the first whole trial of each agent with it
-/// (#{ agent: trial }).
+/// in force from the first period; returns each agent's trial of the third period (the first two
+/// settle the schedule's start and the integrator with the new feed-forward) as #{ agent: trial }.
 fn replay(agents, trajectory, learned) {
     let out = #{};
     for a in agents {
         a.track_periodic(trajectory, learned.period_s);
+        let ff = #{ alpha: [], beta: [] };
         if a.name in learned.agents {
-            a.set_feedforward(learned.agents[a.name]);
+            ff = learned.agents[a.name];
         }
+        a.set_feedforward(ff, 2);
     }
     for a in agents {
         out[a.name] = a.trial();

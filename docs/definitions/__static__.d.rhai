@@ -168,6 +168,53 @@ fn hold(agent: Agent) -> ();
 /// ```
 fn hold(integrator: Integrator) -> ();
 
+/// A norm-optimal learner for the agent's periodic schedule (lifted model of the loop as it
+/// runs now: paradigm, gains, integrator, delay; see the `emns/ilc` header for the law):
+/// options `gain` (γ in (0, 2), default 1), `robustness` (ρ ≥ 0, relative to the loop's
+/// largest gain squared, default 1e-3), `q_cutoff_hz` (the zero-phase Q-filter's cut-off,
+/// default 5 Hz; `()`: none). Build it after `track_periodic` and after the integrator's
+/// mode is set. Takes about a second for a 1000-tick period.
+///
+/// Errors: `ilc_learner(`left`): gain = 2.5: the learning gain must be in (0, 2) …`; `the
+/// closed loop … does not settle … turn delay compensation on`.
+///
+/// ```rhai
+/// let l = rig().agent("left");
+/// l.release();
+/// l.track_periodic(traj_circle(#{ amplitude: deg(1.0), freq_hz: 1.0 }), 1.0);
+/// let learner = ilc_learner(l, #{ gain: 0.8 });
+/// print(learner);
+/// ```
+fn ilc_learner(agent: Agent, options: map) -> Learner;
+
+/// Load a learned feed-forward saved by `ilc_save`: `#{ period_s, agents, notes }`. One
+/// learned on another setup or calibration, or at another control rate, is refused unless
+/// `force` (the rate always: a table is one value per tick).
+///
+/// Errors: `ilc_load: …: recorded on setup `x`, this run is `y` — record a new one, or force
+/// it`; `… no stored ilc `name` … record one first`.
+///
+/// ```rhai
+/// ilc_save("doc-example", #{ period_s: 0.01, agents: #{ left: #{ alpha: [0.0, 0.0], beta: [0.0, 0.0] } } }, "");
+/// let back = ilc_load("doc-example", false);
+/// expect(back.period_s == 0.01, "the period");
+/// ```
+fn ilc_load(name: String, force: bool) -> map;
+
+/// Save a learned feed-forward `#{ period_s, agents: #{ left: #{ alpha, beta }, … } }` to the
+/// `ilc` store under `name`, keyed by the setup and the calibration hash (like the warm
+/// starts); returns the file written. Used by `emns/ilc`.
+///
+/// Errors: `` ilc_save: unknown agent `l` — setup octomag-2x3d has: `left`, `right` ``;
+/// `ilc_save: learned.agents.left.alpha: … give one per tick`.
+///
+/// ```rhai
+/// let f = ilc_save("doc-example", #{ period_s: 0.01, agents: #{ left: #{ alpha: [0.0, 0.0], beta: [0.0, 0.0] } } }, "an example");
+/// let back = ilc_load("doc-example", false);
+/// expect(back.agents.left.alpha.len() == 2, "read back");
+/// ```
+fn ilc_save(name: String, learned: map, notes: String) -> String;
+
 /// Whether the integrators are integrating.
 ///
 /// ```rhai
@@ -428,6 +475,48 @@ fn reset(integrator: Integrator) -> ();
 /// ```
 fn rig() -> Rig;
 
+/// Give the agent's periodic schedule a feed-forward `#{ alpha: [...], beta: [...] }` (one value
+/// per tick of the period, added to the controller's output of that plane; `[]`: none), in force
+/// from the next period's start; its trials count after `settle_periods` periods with it (default
+/// 0: the first; the loop's transient from the change passes in them). Returns its version (what
+/// `trial().feedforward` names).
+///
+/// Units: the controller output's: N·m in torque control, rad in field alignment; each value
+/// within the anti-windup bound.
+///
+/// Errors: `feedforward.alpha: 10 values for a period of 200 ticks — give one per tick (or [] for
+/// none)`; `tick 3: (…) is not finite or beyond the anti-windup bound ±2e-2 …`.
+///
+/// ```rhai
+/// let l = rig().agent("left");
+/// l.release();
+/// l.track_periodic(traj_hold(0.0, 0.0), 0.5);
+/// let v = l.set_feedforward(#{ alpha: [], beta: [] }, 1);
+/// expect(v == 1, "the first table");
+/// ```
+fn set_feedforward(agent: Agent, feedforward: map) -> int;
+
+/// Give the agent's periodic schedule a feed-forward `#{ alpha: [...], beta: [...] }` (one value
+/// per tick of the period, added to the controller's output of that plane; `[]`: none), in force
+/// from the next period's start; its trials count after `settle_periods` periods with it (default
+/// 0: the first; the loop's transient from the change passes in them). Returns its version (what
+/// `trial().feedforward` names).
+///
+/// Units: the controller output's: N·m in torque control, rad in field alignment; each value
+/// within the anti-windup bound.
+///
+/// Errors: `feedforward.alpha: 10 values for a period of 200 ticks — give one per tick (or [] for
+/// none)`; `tick 3: (…) is not finite or beyond the anti-windup bound ±2e-2 …`.
+///
+/// ```rhai
+/// let l = rig().agent("left");
+/// l.release();
+/// l.track_periodic(traj_hold(0.0, 0.0), 0.5);
+/// let v = l.set_feedforward(#{ alpha: [], beta: [] }, 1);
+/// expect(v == 1, "the first table");
+/// ```
+fn set_feedforward(agent: Agent, feedforward: map, settle_periods: int) -> int;
+
 /// The motion-capture frame's tilt against gravity for this agent, subtracted from every
 /// measured α, β (what `emns/gravity` calibrates and stores).
 ///
@@ -595,6 +684,16 @@ fn to_deg(radians: float) -> float;
 /// ```
 fn to_string(agent: Agent) -> String;
 
+/// `ILC `left`: 1000 ticks, γ = 1, ρ = 1e-3, Q 5 Hz, model delay 5.0 ms, σ_max = …`.
+///
+/// ```rhai
+/// let l = rig().agent("left");
+/// l.release();
+/// l.track_periodic(traj_hold(0.0, 0.0), 0.5);
+/// print(ilc_learner(l, #{}));
+/// ```
+fn to_string(learner: Learner) -> String;
+
 /// A trajectory's description (`print(t)`).
 ///
 /// ```rhai
@@ -615,6 +714,24 @@ fn to_string(trajectory: Trajectory) -> String;
 /// wait(1.0);
 /// ```
 fn track(agent: Agent, trajectory: Trajectory) -> ();
+
+/// Follow a schedule that repeats every `period_s` (its time zero now), with a learned
+/// feed-forward added to the controller's output (none until `set_feedforward`) and each
+/// whole period kept as a trial (`agent.trial()`). What `emns/ilc` runs on; `track` or
+/// `setpoint` end it (the feed-forward back to zero).
+///
+/// Units: s; the period must be a whole number of control periods (5 ms at 200 Hz).
+///
+/// Errors: `agent.track_periodic(…, 5.0013): the period must be a whole number of control
+/// periods (0.005 s) — e.g. 5.0`; `… expected a trajectory …`.
+///
+/// ```rhai
+/// let l = rig().agent("left");
+/// l.release();
+/// l.track_periodic(traj_circle(#{ amplitude: deg(1.0), freq_hz: 0.5 }), 2.0);
+/// wait(2.0);
+/// ```
+fn track_periodic(agent: Agent, trajectory: Trajectory, period_s: float) -> ();
 
 /// A circle of the tilt: α = c_α + A cos(2πft + φ), β = c_β ± A sin(2πft + φ). Keys:
 /// `amplitude` (rad, required), `freq_hz` (required), `phase` (rad), `direction` ("ccw"
@@ -694,6 +811,27 @@ fn traj_sequence(segments: array) -> Trajectory;
 /// ```
 fn traj_step(spec: map) -> Trajectory;
 
+/// The trial of the latest feed-forward given to the agent's periodic schedule — a whole
+/// period run with it from its first tick to its last — waiting until it has finished:
+/// `#{ period, feedforward, end_s, rms_alpha, rms_beta, max_alpha, max_beta, error_alpha,
+/// error_beta }` (the errors `α_SP − α`, `β_SP − β` per tick, measured angles after the
+/// gravity offset). Logs an `ilc trial:` line (the recording's learning curve: `emns plot
+/// LOG --preset ilc`).
+///
+/// Units: rad, s.
+///
+/// Errors: `the agent does not track a periodic schedule (start one with
+/// agent.track_periodic(trajectory, period_s))`.
+///
+/// ```rhai
+/// let l = rig().agent("left");
+/// l.release();
+/// l.track_periodic(traj_circle(#{ amplitude: deg(1.0), freq_hz: 1.0 }), 1.0);
+/// let t = l.trial();
+/// expect(t.error_alpha.len() == 200, "one error per tick");
+/// ```
+fn trial(agent: Agent) -> map;
+
 /// The simulator's true angles `#{ alpha, beta, phi, theta }` (rad), without noise, latency or
 /// motion-capture tilt — to judge what the controller sees against what is.
 ///
@@ -702,6 +840,21 @@ fn traj_step(spec: map) -> Trajectory;
 /// print(`true α ${to_deg(t.alpha)}°`);
 /// ```
 fn true_angles(sim: Sim, agent: Agent) -> map;
+
+/// The next feed-forward `#{ alpha, beta }` from the one in force during `trial` (`[]`: none)
+/// and the trial's errors: `f ← Q (f + γ L e)` per plane (see `emns/ilc`).
+///
+/// Errors: `learner.update: trial.error_alpha: … give one per tick`.
+///
+/// ```rhai
+/// let l = rig().agent("left");
+/// l.release();
+/// l.track_periodic(traj_circle(#{ amplitude: deg(1.0), freq_hz: 1.0 }), 1.0);
+/// let learner = ilc_learner(l, #{});
+/// let ff = learner.update(#{ alpha: [], beta: [] }, l.trial());
+/// l.set_feedforward(ff);
+/// ```
+fn update(learner: Learner, feedforward: map, trial: map) -> map;
 
 /// The integrator states `#{ alpha, beta }` in the paradigm's unit (N·m in torque control, rad
 /// in field control).

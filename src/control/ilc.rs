@@ -55,9 +55,9 @@ pub struct PlaneLoop {
     pub design: PlaneDesign,
     /// The coil drivers' bandwidth (Hz; not finite or ≤ 0: no lag).
     pub driver_bandwidth_hz: f64,
-    /// How many ticks old the state the gains act on is (frame age + command delay,
-    /// rounded; 0 when the predictor compensates it).
-    pub delay_ticks: usize,
+    /// How old the state the gains act on is (s: frame age + command delay; 0 when the
+    /// predictor compensates it).
+    pub delay_s: f64,
     /// The velocity filter coefficient in (0, 1] (1: raw finite differences).
     pub velocity_filter: f64,
     /// The integrator is enabled (it integrates the error during the trials).
@@ -71,10 +71,10 @@ pub enum IlcError {
     #[error("{0}")]
     Invalid(String),
     /// The closed loop the model describes does not settle.
-    #[error("the closed loop with the measurement {delay_ticks} tick(s) old does not settle (impulse response still {tail:.2e} of its peak after {seconds:.0} s) — reduce the delay or turn delay compensation on (rig.control(#{{ delay_compensation: true }}))")]
+    #[error("the closed loop with the measurement {:.1} ms old does not settle (impulse response still {tail:.2e} of its peak after {seconds:.0} s) — reduce the delay or turn delay compensation on (rig.control(#{{ delay_compensation: true }}))", 1e3 * delay_s)]
     Unsettled {
-        /// The delay modelled (ticks).
-        delay_ticks: usize,
+        /// The delay modelled (s).
+        delay_s: f64,
         /// The tail's size relative to the peak.
         tail: f64,
         /// How long was simulated (s).
@@ -87,32 +87,41 @@ pub enum IlcError {
 
 impl PlaneLoop {
     /// The response `g_k` of the measured actuator angle to a feed-forward impulse of one
-    /// unit at tick 0, for `ticks` ticks.
+    /// unit at tick 0, for `ticks` ticks. The measurement `L = n h + f` old is the state at
+    /// `t_k − L`, exactly under the held commands: `Φ(h − f) z_{k−n−1} + Γ(h − f) u_{k−n−1}`.
     pub fn impulse_response(&self, ticks: usize) -> Vec<f64> {
         let d = &self.design;
         let h = d.dt_s;
-        let (phi, gam) = zoh_with_driver(d, self.driver_bandwidth_hz);
+        let (phi, gam) = zoh_with_driver(d, self.driver_bandwidth_hz, h);
+        let delay = self.delay_s.max(0.0);
+        let n_whole = (delay / h + 1e-9).floor() as usize;
+        let frac = (delay - n_whole as f64 * h).max(0.0);
+        let exact = frac <= 1e-9 * h;
+        let (phi_part, gam_part) = zoh_with_driver(d, self.driver_bandwidth_hz, h - frac);
+        // the state at each tick's start and the command then, newest last
+        let depth = n_whole + 2;
+        let mut past: Vec<(SVector<f64, 5>, f64)> = vec![(SVector::zeros(), 0.0); depth];
         let mut z = SVector::<f64, 5>::zeros();
-        // the measured [α, φ] of the last `delay_ticks + 1` ticks (oldest first)
-        let mut past: Vec<[f64; 2]> = vec![[0.0; 2]; self.delay_ticks + 2];
+        let mut prev_y: Option<[f64; 2]> = None;
         let mut vel = [0.0f64; 2];
         let mut integral = 0.0;
         let mut out = Vec::with_capacity(ticks);
         for k in 0..ticks {
-            // the frame the loop sees now: the state `delay_ticks` ago
             past.rotate_left(1);
-            let last = past.len() - 1;
-            past[last] = [z[0], z[1]];
-            let y = past[last - self.delay_ticks];
-            let y_prev = if k > 0 {
-                past[last - self.delay_ticks - 1]
+            past[depth - 1] = (z, 0.0);
+            let seen = if exact {
+                past[depth - 1 - n_whole].0
             } else {
-                y
+                let (zo, uo) = past[depth - 2 - n_whole];
+                phi_part * zo + gam_part * uo
             };
+            let y = [seen[0], seen[1]];
+            let yp = prev_y.unwrap_or(y);
             for i in 0..2 {
-                let raw = (y[i] - y_prev[i]) / h;
+                let raw = (y[i] - yp[i]) / h;
                 vel[i] += self.velocity_filter * (raw - vel[i]);
             }
+            prev_y = Some(y);
             out.push(y[0]);
             let x = [y[0], y[1], vel[0], vel[1]];
             let mut u: f64 = -(0..4).map(|i| d.k[i] * x[i]).sum::<f64>();
@@ -123,6 +132,7 @@ impl PlaneLoop {
             if k == 0 {
                 u += 1.0;
             }
+            past[depth - 1].1 = u;
             z = phi * z + gam * u;
         }
         out
@@ -142,7 +152,7 @@ impl PlaneLoop {
             / peak.max(f64::MIN_POSITIVE);
         if !(tail < 1e-6) {
             return Err(IlcError::Unsettled {
-                delay_ticks: self.delay_ticks,
+                delay_s: self.delay_s,
                 tail,
                 seconds: g.len() as f64 * h,
             });
@@ -156,15 +166,19 @@ impl PlaneLoop {
     }
 }
 
-/// `(Φ, Γ)` over one period of the plane with the drivers' lag (`[x; τ_a]`); without a lag
-/// the actuator state follows the command at once.
-fn zoh_with_driver(d: &PlaneDesign, bandwidth_hz: f64) -> (SMatrix<f64, 5, 5>, SVector<f64, 5>) {
-    let h = d.dt_s;
+/// `(Φ(h), Γ(h))` over a time `h` of the plane with the drivers' lag (`[x; τ_a]`); without a
+/// lag the actuator state follows the command at once.
+fn zoh_with_driver(
+    d: &PlaneDesign,
+    bandwidth_hz: f64,
+    h: f64,
+) -> (SMatrix<f64, 5, 5>, SVector<f64, 5>) {
     if !(bandwidth_hz.is_finite() && bandwidth_hz > 0.0) {
+        let (ad, bd) = crate::plant::linear::discretize_zoh(&d.model, h);
         let mut phi = SMatrix::<f64, 5, 5>::zeros();
-        phi.fixed_view_mut::<4, 4>(0, 0).copy_from(&d.ad);
+        phi.fixed_view_mut::<4, 4>(0, 0).copy_from(&ad);
         let mut gam = SVector::<f64, 5>::zeros();
-        gam.fixed_rows_mut::<4>(0).copy_from(&d.bd);
+        gam.fixed_rows_mut::<4>(0).copy_from(&bd);
         return (phi, gam);
     }
     let w = 2.0 * std::f64::consts::PI * bandwidth_hz;
@@ -333,6 +347,10 @@ mod tests {
     use crate::plant::linear::ModelInput;
 
     fn plane(delay_ticks: usize, integrator: bool) -> PlaneLoop {
+        plane_s(delay_ticks as f64 * 0.005, integrator)
+    }
+
+    fn plane_s(delay_s: f64, integrator: bool) -> PlaneLoop {
         let agent = Agent::load(std::path::Path::new(concat!(
             env!("CARGO_MANIFEST_DIR"),
             "/calibrations/agents/octomag_pendulum.toml"
@@ -343,7 +361,7 @@ mod tests {
         PlaneLoop {
             design,
             driver_bandwidth_hz: 40.0,
-            delay_ticks,
+            delay_s,
             velocity_filter: 1.0,
             integrator,
         }
@@ -394,6 +412,24 @@ mod tests {
         assert_eq!(g[1], 0.0);
         assert_eq!(g[2], 0.0);
         assert!(g[3] > 0.0, "a positive torque on α tilts α positive: {g:?}");
+    }
+
+    #[test]
+    fn a_fractional_delay_lies_between_the_whole_ones() {
+        // the response seen 7.5 ms late lies between the 5-ms and the 10-ms ones (and is
+        // exactly theirs at the ends)
+        let g5 = plane_s(0.005, false).impulse_response(40);
+        let g10 = plane_s(0.010, false).impulse_response(40);
+        let g5b = plane_s(0.005 + 1e-13, false).impulse_response(40);
+        let g75 = plane_s(0.0075, false).impulse_response(5);
+        for k in 0..40 {
+            assert!((g5[k] - g5b[k]).abs() <= 1e-9 * g5[k].abs().max(1e-12), "tick {k}");
+        }
+        for k in 0..5 {
+            let (a, b) = (g5[k].min(g10[k]), g5[k].max(g10[k]));
+            assert!(g75[k] >= a - 1e-15 && g75[k] <= b + 1e-15, "tick {k}: {a} {} {b}", g75[k]);
+        }
+        assert!(g75[2] > 0.0 && g10[2] == 0.0, "7.5 ms: the impulse is seen at tick 2");
     }
 
     #[test]

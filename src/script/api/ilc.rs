@@ -33,7 +33,7 @@ pub struct Learner {
     ticks: usize,
     update: Arc<NormOptimal>,
     params: IlcParams,
-    delay_ticks: usize,
+    delay_s: f64,
 }
 
 type Fallible<T> = Result<T, Box<EvalAltResult>>;
@@ -148,17 +148,17 @@ fn make_learner(a: &AgentHandle, opts: &Map) -> Fallible<Learner> {
     let ls = a.s.call(Request::Read(Read::LoopState(k)))?.loop_state()?;
     // what the gains act on: the prediction (no delay left) or a frame `horizon` old; an
     // unknown horizon (no estimate yet): one frame period
-    let delay_ticks = if ls.predicting {
-        0
+    let delay_s = if ls.predicting {
+        0.0
     } else if ls.horizon_s.is_finite() {
-        (ls.horizon_s / design.dt_s).round().max(0.0) as usize
+        ls.horizon_s.max(0.0)
     } else {
-        1
+        design.dt_s
     };
     let plane = PlaneLoop {
         design,
         driver_bandwidth_hz: ls.driver_bandwidth_hz,
-        delay_ticks,
+        delay_s,
         velocity_filter: ls.velocity_filter,
         integrator: ls.integrator,
     };
@@ -169,7 +169,7 @@ fn make_learner(a: &AgentHandle, opts: &Map) -> Fallible<Learner> {
         ticks: st.ticks,
         update: Arc::new(update),
         params,
-        delay_ticks,
+        delay_s,
     })
 }
 
@@ -365,7 +365,7 @@ pub fn register(engine: &mut Engine, session: &Shared) {
         "to_string",
         &["learner: Learner", "String"],
         r#"
-            `ILC `left`: 1000 ticks, γ = 1, ρ = 1e-3, Q 5 Hz, model delay 1 tick, σ_max = …`.
+            `ILC `left`: 1000 ticks, γ = 1, ρ = 1e-3, Q 5 Hz, model delay 5.0 ms, σ_max = …`.
 
             ```rhai
             let l = rig().agent("left");
@@ -377,13 +377,13 @@ pub fn register(engine: &mut Engine, session: &Shared) {
     )
     .register_into_engine(engine, |l: &mut Learner| {
         format!(
-            "ILC `{}`: {} ticks, γ = {}, ρ = {:e}, Q {}, model delay {} tick(s), σ_max = {:.3e} rad per unit of u",
+            "ILC `{}`: {} ticks, γ = {}, ρ = {:e}, Q {}, model delay {:.1} ms, σ_max = {:.3e} rad per unit of u",
             l.agent,
             l.ticks,
             l.params.gain,
             l.params.robustness,
             if l.params.q_cutoff_hz.is_finite() { format!("{} Hz", l.params.q_cutoff_hz) } else { "none".into() },
-            l.delay_ticks,
+            1e3 * l.delay_s,
             l.update.sigma_max()
         )
     });
