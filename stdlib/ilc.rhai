@@ -36,6 +36,7 @@
 
 import "emns/util" as util;
 
+/// A trial's score for the stop rules: `√(rms_α² + rms_β²)` (rad).
 fn score(t) {
     sqrt(t.rms_alpha * t.rms_alpha + t.rms_beta * t.rms_beta)
 }

@@ -126,11 +126,9 @@ pub fn run(a: PlotArgs) -> Result<(), CliError> {
                 "--preset {p}: use currents, angles, paper, allocation, scene or ilc"
             )))
         }
-        (None, true) => {
-            return Err(CliError::input(
-                "give --preset currents|angles|paper|allocation|scene|ilc, or --channel C --field F",
-            ))
-        }
+        (None, true) => return Err(CliError::input(
+            "give --preset currents|angles|paper|allocation|scene|ilc, or --channel C --field F",
+        )),
         (None, false) => {
             if a.field.is_empty() {
                 return Err(CliError::input(

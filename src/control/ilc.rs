@@ -81,7 +81,9 @@ pub enum IlcError {
         seconds: f64,
     },
     /// The norm-optimal system could not be factored.
-    #[error("the norm-optimal update's matrix is not positive definite (robustness weight too small?)")]
+    #[error(
+        "the norm-optimal update's matrix is not positive definite (robustness weight too small?)"
+    )]
     Singular,
 }
 
@@ -146,11 +148,9 @@ impl PlaneLoop {
         let periods = ((60.0 / h) / n as f64).ceil().max(4.0) as usize;
         let g = self.impulse_response(periods * n);
         let peak = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let tail = g[g.len() - n..]
-            .iter()
-            .fold(0.0f64, |m, v| m.max(v.abs()))
+        let tail = g[g.len() - n..].iter().fold(0.0f64, |m, v| m.max(v.abs()))
             / peak.max(f64::MIN_POSITIVE);
-        if !(tail < 1e-6) {
+        if tail.is_nan() || tail >= 1e-6 {
             return Err(IlcError::Unsettled {
                 delay_s: self.delay_s,
                 tail,
@@ -321,9 +321,7 @@ pub fn q_filter(n: usize, dt_s: f64, cutoff_hz: f64) -> DMatrix<f64> {
             gains
                 .iter()
                 .enumerate()
-                .map(|(k, q)| {
-                    q * (std::f64::consts::TAU * ((k * m) % n) as f64 / n as f64).cos()
-                })
+                .map(|(k, q)| q * (std::f64::consts::TAU * ((k * m) % n) as f64 / n as f64).cos())
                 .sum::<f64>()
                 / n as f64
         })
@@ -337,6 +335,54 @@ pub fn rms(x: &[f64]) -> f64 {
         return f64::NAN;
     }
     (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt()
+}
+
+/// The prefix of a trial's run-log line.
+pub const PREFIX: &str = "ilc trial:";
+
+/// One trial as recorded.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrialPoint {
+    /// The agent's name.
+    pub agent: String,
+    /// The feed-forward's version (as `agent.set_feedforward` numbered it).
+    pub version: u64,
+    /// RMS of `α_SP − α` and `β_SP − β` over the trial (rad).
+    pub rms_rad: [f64; 2],
+}
+
+/// The run-log line of a trial (machine-readable after [`PREFIX`], readable as it is).
+pub fn trial_line(p: &TrialPoint) -> String {
+    format!(
+        "{PREFIX} agent={} feedforward={} rms_alpha_deg={:.6} rms_beta_deg={:.6}",
+        p.agent,
+        p.version,
+        p.rms_rad[0].to_degrees(),
+        p.rms_rad[1].to_degrees()
+    )
+}
+
+/// A trial from a run-log line, if it is one.
+pub fn parse_trial_line(text: &str) -> Option<TrialPoint> {
+    let rest = text.strip_prefix(PREFIX)?;
+    let mut agent = None;
+    let mut version = None;
+    let mut rms = [None, None];
+    for kv in rest.split_whitespace() {
+        let (k, v) = kv.split_once('=')?;
+        match k {
+            "agent" => agent = Some(v.to_string()),
+            "feedforward" => version = v.parse().ok(),
+            "rms_alpha_deg" => rms[0] = v.parse::<f64>().ok().map(f64::to_radians),
+            "rms_beta_deg" => rms[1] = v.parse::<f64>().ok().map(f64::to_radians),
+            _ => {}
+        }
+    }
+    Some(TrialPoint {
+        agent: agent?,
+        version: version?,
+        rms_rad: [rms[0]?, rms[1]?],
+    })
 }
 
 #[cfg(test)]
@@ -423,13 +469,23 @@ mod tests {
         let g5b = plane_s(0.005 + 1e-13, false).impulse_response(40);
         let g75 = plane_s(0.0075, false).impulse_response(5);
         for k in 0..40 {
-            assert!((g5[k] - g5b[k]).abs() <= 1e-9 * g5[k].abs().max(1e-12), "tick {k}");
+            assert!(
+                (g5[k] - g5b[k]).abs() <= 1e-9 * g5[k].abs().max(1e-12),
+                "tick {k}"
+            );
         }
         for k in 0..5 {
             let (a, b) = (g5[k].min(g10[k]), g5[k].max(g10[k]));
-            assert!(g75[k] >= a - 1e-15 && g75[k] <= b + 1e-15, "tick {k}: {a} {} {b}", g75[k]);
+            assert!(
+                g75[k] >= a - 1e-15 && g75[k] <= b + 1e-15,
+                "tick {k}: {a} {} {b}",
+                g75[k]
+            );
         }
-        assert!(g75[2] > 0.0 && g10[2] == 0.0, "7.5 ms: the impulse is seen at tick 2");
+        assert!(
+            g75[2] > 0.0 && g10[2] == 0.0,
+            "7.5 ms: the impulse is seen at tick 2"
+        );
     }
 
     #[test]
@@ -483,7 +539,10 @@ mod tests {
             f = next;
             let r = rms(&e);
             // monotone until the floor the Q-filter leaves (1e-4 of the start)
-            assert!(r < last || r < 1e-3 * rms(&e0), "trial {trial}: {r} ≥ {last}");
+            assert!(
+                r < last || r < 1e-3 * rms(&e0),
+                "trial {trial}: {r} ≥ {last}"
+            );
             last = r;
         }
         assert!(last < rms(&e0) / 20.0, "{} → {last}", rms(&e0));
@@ -525,5 +584,21 @@ mod tests {
         assert!(e.to_string().contains("gain = 2.5"), "{e}");
         let e = NormOptimal::new(&p, 1, IlcParams::default()).expect_err("refused");
         assert!(e.to_string().contains("2 to 4000 ticks"), "{e}");
+    }
+
+    #[test]
+    fn a_trial_line_reads_back() {
+        let p = TrialPoint {
+            agent: "left".into(),
+            version: 3,
+            rms_rad: [0.001, 0.0005],
+        };
+        let line = trial_line(&p);
+        let q = parse_trial_line(&line).expect("parses");
+        assert_eq!(q.agent, "left");
+        assert_eq!(q.version, 3);
+        assert!((q.rms_rad[0] - 0.001).abs() < 1e-7, "six decimals of a degree");
+        assert!(parse_trial_line("ilc trial: agent=left").is_none());
+        assert!(parse_trial_line("print: hello").is_none());
     }
 }

@@ -1,61 +1,15 @@
 //! Learning control's trials in a recording and as a figure (`emns plot LOG --preset ilc`):
-//! every trial `agent.trial()` returns is a run-log event of the form [`trial_line`] writes
-//! and [`parse_trial_line`] reads (one definition for both sides); the figure is the RMS
+//! every trial `agent.trial()` returns is a run-log event of the form
+//! [`crate::control::ilc::trial_line`] writes and [`parse_trial_line`] reads (one definition
+//! for both sides, below both); the figure is the RMS
 //! tracking error of α and β per trial, per agent, on a log scale — the learning curve.
 
 use super::draw::{err, register_font};
 use super::FigureError;
+use crate::control::ilc::{parse_trial_line, TrialPoint, PREFIX};
 use crate::record::reader::Log;
 use plotters::prelude::*;
 use std::path::Path;
-
-/// The prefix of a trial's run-log line.
-pub const PREFIX: &str = "ilc trial:";
-
-/// One trial as recorded.
-#[derive(Clone, Debug, PartialEq)]
-pub struct TrialPoint {
-    /// The agent's name.
-    pub agent: String,
-    /// The feed-forward's version (as `agent.set_feedforward` numbered it).
-    pub version: u64,
-    /// RMS of `α_SP − α` and `β_SP − β` over the trial (rad).
-    pub rms_rad: [f64; 2],
-}
-
-/// The run-log line of a trial (machine-readable after [`PREFIX`], readable as it is).
-pub fn trial_line(p: &TrialPoint) -> String {
-    format!(
-        "{PREFIX} agent={} feedforward={} rms_alpha_deg={:.6} rms_beta_deg={:.6}",
-        p.agent,
-        p.version,
-        p.rms_rad[0].to_degrees(),
-        p.rms_rad[1].to_degrees()
-    )
-}
-
-/// A trial from a run-log line, if it is one.
-pub fn parse_trial_line(text: &str) -> Option<TrialPoint> {
-    let rest = text.strip_prefix(PREFIX)?;
-    let mut agent = None;
-    let mut version = None;
-    let mut rms = [None, None];
-    for kv in rest.split_whitespace() {
-        let (k, v) = kv.split_once('=')?;
-        match k {
-            "agent" => agent = Some(v.to_string()),
-            "feedforward" => version = v.parse().ok(),
-            "rms_alpha_deg" => rms[0] = v.parse::<f64>().ok().map(f64::to_radians),
-            "rms_beta_deg" => rms[1] = v.parse::<f64>().ok().map(f64::to_radians),
-            _ => {}
-        }
-    }
-    Some(TrialPoint {
-        agent: agent?,
-        version: version?,
-        rms_rad: [rms[0]?, rms[1]?],
-    })
-}
 
 /// Every trial recorded in `log`, in order (a trial read twice counts once).
 pub fn trials(log: &Log) -> Result<Vec<TrialPoint>, FigureError> {
@@ -143,11 +97,12 @@ pub fn render(log: &Log, out: &Path, title: &str) -> Result<usize, FigureError> 
     for (i, a) in agents.iter().enumerate() {
         for (plane, name, dashed) in [(0, "α", false), (1, "β", true)] {
             let colour = Palette99::pick(i).to_rgba();
-            let first = pts.iter().find(|p| &p.agent == a).map(index).unwrap_or_default();
-            let series: Vec<(f64, f64)> = first
+            let first = pts
                 .iter()
-                .map(|(i, r)| (*i, deg(r[plane])))
-                .collect();
+                .find(|p| &p.agent == a)
+                .map(index)
+                .unwrap_or_default();
+            let series: Vec<(f64, f64)> = first.iter().map(|(i, r)| (*i, deg(r[plane]))).collect();
             let style = colour.stroke_width(if dashed { 1 } else { 2 });
             chart
                 .draw_series(LineSeries::new(series.clone(), style))
@@ -184,25 +139,4 @@ pub fn render(log: &Log, out: &Path, title: &str) -> Result<usize, FigureError> 
         .map_err(err(out))?;
     root.present().map_err(err(out))?;
     Ok(pts.len())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_trial_line_reads_back() {
-        let p = TrialPoint {
-            agent: "left".into(),
-            version: 3,
-            rms_rad: [0.001, 0.0005],
-        };
-        let line = trial_line(&p);
-        let q = parse_trial_line(&line).expect("parses");
-        assert_eq!(q.agent, "left");
-        assert_eq!(q.version, 3);
-        assert!((q.rms_rad[0] - 0.001).abs() < 1e-9);
-        assert!(parse_trial_line("ilc trial: agent=left").is_none());
-        assert!(parse_trial_line("print: hello").is_none());
-    }
 }

@@ -197,7 +197,10 @@ mod tests {
             p.before_tick(tick);
             p.after_tick([0.0; 2], 0.0);
         }
-        assert!(p.last_trial().is_none(), "a tick repeated (the clock stood still)");
+        assert!(
+            p.last_trial().is_none(),
+            "a tick repeated (the clock stood still)"
+        );
         for tick in 8..12u64 {
             p.before_tick(tick);
             p.after_tick([0.0; 2], 0.0);

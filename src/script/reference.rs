@@ -319,7 +319,10 @@ const GROUP_TITLES: [(&str, &str); 9] = [
     ("integrator", "Integrators: `agent.integrator`"),
     ("sim", "The simulated rig: `rig.sim()`"),
     ("schedules", "Schedules: trajectories for `agent.track`"),
-    ("learning", "Learning control: learners and learned feed-forwards (`emns/ilc`)"),
+    (
+        "learning",
+        "Learning control: learners and learned feed-forwards (`emns/ilc`)",
+    ),
     ("run", "The run: time, parameters, the log, units"),
     ("expectations", "Expectations and scripted tests"),
     ("stores", "Stores: warm starts and gravity offsets"),

@@ -447,7 +447,7 @@ impl Session {
         if let Some((i, v)) = table
             .iter()
             .enumerate()
-            .find(|(_, v)| v.iter().any(|x| !(x.abs() <= bound)))
+            .find(|(_, v)| v.iter().any(|x| !x.is_finite() || x.abs() > bound))
         {
             return Reply::Refused(format!(
                 "tick {i}: ({:e}, {:e}) is not finite or beyond the anti-windup bound ±{bound:e} (units of the controller output: N·m in torque control, rad in field alignment)",

@@ -60,7 +60,13 @@ pub fn load(
     let (p, text) = read(kind, name)?;
     let rec: Record = toml::from_str(&text)
         .map_err(|e| format!("{}: not a {kind} record: {}", p.display(), e.message()))?;
-    check_provenance(&p, (&rec.setup, &rec.calibration_hash), setup, calibration_hash, force)?;
+    check_provenance(
+        &p,
+        (&rec.setup, &rec.calibration_hash),
+        setup,
+        calibration_hash,
+        force,
+    )?;
     Ok(rec)
 }
 
@@ -116,7 +122,13 @@ pub fn load_learned(
     let (p, text) = read("ilc", name)?;
     let rec: LearnedRecord = toml::from_str(&text)
         .map_err(|e| format!("{}: not an ilc record: {}", p.display(), e.message()))?;
-    check_provenance(&p, (&rec.setup, &rec.calibration_hash), setup, calibration_hash, force)?;
+    check_provenance(
+        &p,
+        (&rec.setup, &rec.calibration_hash),
+        setup,
+        calibration_hash,
+        force,
+    )?;
     Ok(rec)
 }
 

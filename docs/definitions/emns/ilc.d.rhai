@@ -52,4 +52,5 @@ fn replay(agents: ?, trajectory: ?, learned: ?) -> ?;
 /// the file written.
 fn save(rec: ?, name: ?) -> ?;
 
+/// A trial's score for the stop rules: `√(rms_α² + rms_β²)` (rad).
 fn score(t: ?) -> ?;

@@ -17,8 +17,7 @@
 
 use super::agent::AgentHandle;
 use super::{doc, num, Shared};
-use crate::control::ilc::{rms, IlcParams, NormOptimal, PlaneLoop};
-use crate::figure::trials::{trial_line, TrialPoint};
+use crate::control::ilc::{rms, trial_line, IlcParams, NormOptimal, PlaneLoop, TrialPoint};
 use crate::runtime::controller::plane_design;
 use crate::script::request::{Read, Request};
 use crate::script::stores::{load_learned, model_hash, save_learned, LearnedRecord, LearnedTable};
@@ -43,7 +42,11 @@ fn floats(d: &Dynamic, what: &str, n: usize) -> Fallible<Vec<f64>> {
         .clone()
         .try_cast::<Array>()
         .ok_or_else(|| -> Box<EvalAltResult> {
-            format!("{what}: expected an array of {n} numbers, found {}", d.type_name()).into()
+            format!(
+                "{what}: expected an array of {n} numbers, found {}",
+                d.type_name()
+            )
+            .into()
         })?;
     if arr.is_empty() {
         return Ok(vec![0.0; n]); // `[]`: none yet
@@ -105,7 +108,11 @@ fn next_trial(a: &AgentHandle, here: &str) -> Fallible<Map> {
             return Err(format!("agent.trial(): no whole trial of `{name}` in {waited} ticks (the schedule was paused?)").into());
         }
         // to the end of the period being run, or through the next one if it has just ended
-        let ticks = if st.ticks_left == 0 { st.ticks } else { st.ticks_left };
+        let ticks = if st.ticks_left == 0 {
+            st.ticks
+        } else {
+            st.ticks_left
+        };
         crate::script::handle::wait_for(&a.s, ticks as f64 * period_s)?;
         waited += ticks;
     };
@@ -122,7 +129,10 @@ fn next_trial(a: &AgentHandle, here: &str) -> Fallible<Map> {
     )?;
     let mut m = Map::new();
     m.insert("period".into(), Dynamic::from_int(trial.period as i64));
-    m.insert("feedforward".into(), Dynamic::from_int(trial.version as i64));
+    m.insert(
+        "feedforward".into(),
+        Dynamic::from_int(trial.version as i64),
+    );
     m.insert("end_s".into(), Dynamic::from_float(trial.end_s));
     m.insert("rms_alpha".into(), Dynamic::from_float(rms_rad[0]));
     m.insert("rms_beta".into(), Dynamic::from_float(rms_rad[1]));
@@ -276,34 +286,52 @@ pub fn register(engine: &mut Engine, session: &Shared) {
             ```
         "#,
     )
-    .register_into_engine(engine, |ctx: NativeCallContext, a: &mut AgentHandle| -> Fallible<Map> {
-        let here = super::at(&ctx);
-        next_trial(a, &here).map_err(|e| format!("agent.trial(): {e}").into())
-    });
+    .register_into_engine(
+        engine,
+        |ctx: NativeCallContext, a: &mut AgentHandle| -> Fallible<Map> {
+            let here = super::at(&ctx);
+            next_trial(a, &here).map_err(|e| format!("agent.trial(): {e}").into())
+        },
+    );
     for with_settle in [false, true] {
         let params: &[&str] = if with_settle {
-            &["agent: Agent", "feedforward: Map", "settle_periods: int", "int"]
+            &[
+                "agent: Agent",
+                "feedforward: Map",
+                "settle_periods: int",
+                "int",
+            ]
         } else {
             &["agent: Agent", "feedforward: Map", "int"]
         };
         let f = move |a: &mut AgentHandle, m: Map, settle: i64| -> Fallible<i64> {
-            let n = state(a).map_err(|e| format!("agent.set_feedforward: {e}"))?.ticks;
+            let n = state(a)
+                .map_err(|e| format!("agent.set_feedforward: {e}"))?
+                .ticks;
             let (fa, fb) = plane_arrays(&m, "feedforward", n)?;
             if settle < 0 {
-                return Err(format!("agent.set_feedforward(…, {settle}): the settling periods must be ≥ 0").into());
+                return Err(format!(
+                    "agent.set_feedforward(…, {settle}): the settling periods must be ≥ 0"
+                )
+                .into());
             }
             let table: Vec<[f64; 2]> = fa.into_iter().zip(fb).map(|(x, y)| [x, y]).collect();
             let k = a.k;
-            let v = a
-                .s
-                .call(Request::FeedForward { agent: k, table, settle_periods: settle as usize })?
+            let v =
+                a.s.call(Request::FeedForward {
+                    agent: k,
+                    table,
+                    settle_periods: settle as usize,
+                })?
                 .count()
                 .map_err(|e| format!("agent.set_feedforward: {e}"))?;
             Ok(v as i64)
         };
         let reg = doc("set_feedforward", params, SET_FEEDFORWARD_DOC);
         if with_settle {
-            reg.register_into_engine(engine, move |a: &mut AgentHandle, m: Map, settle: i64| f(a, m, settle));
+            reg.register_into_engine(engine, move |a: &mut AgentHandle, m: Map, settle: i64| {
+                f(a, m, settle)
+            });
         } else {
             reg.register_into_engine(engine, move |a: &mut AgentHandle, m: Map| f(a, m, 0));
         }
@@ -331,7 +359,9 @@ pub fn register(engine: &mut Engine, session: &Shared) {
             ```
         "#,
     )
-    .register_into_engine(engine, |a: AgentHandle, m: Map| -> Fallible<Learner> { make_learner(&a, &m) });
+    .register_into_engine(engine, |a: AgentHandle, m: Map| -> Fallible<Learner> {
+        make_learner(&a, &m)
+    });
     doc(
         "update",
         &["learner: Learner", "feedforward: Map", "trial: Map", "Map"],
