@@ -543,6 +543,58 @@ fn the_two_agent_circles_experiment_passes_on_the_emulator_as_on_the_simulated_r
     );
 }
 
+/// Learning control in real time over the link: the learner's matrices are built and the
+/// updates computed on the script thread while the loop ticks; a new feed-forward takes
+/// effect at a period's start.
+#[test]
+fn learning_control_learns_over_the_link_while_the_loop_keeps_its_period() {
+    let _g = serial();
+    let (emu, dp, mp) = emulator("ilc", "octomag-1x3d", "");
+    let src = "// setup: octomag-1x3d\n\
+        import \"emns/ilc\" as ilc;\n\
+        import \"emns/trajectories\" as traj;\n\
+        let a = rig().agent(\"a\");\n\
+        a.release();\n\
+        wait(2.0);\n\
+        a.integrator.enable();\n\
+        wait(1.0);\n\
+        let res = ilc::learn([a], traj::circle(#{ amplitude: deg(1.0), freq_hz: 1.0 }), #{ period_s: 1.0, trials: 3 });\n\
+        let r = res.rms_alpha.a;\n\
+        let b = res.best.a;\n\
+        print(`ilc rms alpha ${to_deg(r[0])} -> ${to_deg(r[b])} (trial ${b})`);\n\
+        expect(r[b] * 3.0 <= r[0] && res.rms_beta.a[b] * 3.0 <= res.rms_beta.a[0], \"α and β errors 3× smaller\");\n\
+        expect_lt(a.stats(1.0).phi_max, deg(3.0), \"upright\");\n";
+    let r = emns_script("ilc", src, dp, mp, VM_STALE, 60);
+    drop(emu);
+    assert_eq!(r.code, 0, "{}", r.out);
+    assert!(
+        r.out.contains("expectations: 2 passed, 0 failed"),
+        "{}",
+        r.out
+    );
+    finalized(&r);
+    // the learning curve is in the recording (what `emns plot --preset ilc` draws)
+    let trials = r
+        .log()
+        .json("/script/log")
+        .expect("the run log")
+        .iter()
+        .filter(|e| {
+            e["message"]
+                .as_str()
+                .unwrap_or("")
+                .starts_with("ilc trial:")
+        })
+        .count();
+    assert!(trials >= 3, "{trials} trial lines:\n{}", r.out);
+    let line = r
+        .out
+        .lines()
+        .find(|l| l.contains("ilc rms alpha"))
+        .unwrap_or("");
+    eprintln!("MEASURED ilc over UDP: {line}");
+}
+
 #[test]
 fn a_second_run_on_the_same_driver_is_a_new_session_and_no_timeout_trips_between() {
     let _g = serial();

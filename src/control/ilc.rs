@@ -597,7 +597,10 @@ mod tests {
         let q = parse_trial_line(&line).expect("parses");
         assert_eq!(q.agent, "left");
         assert_eq!(q.version, 3);
-        assert!((q.rms_rad[0] - 0.001).abs() < 1e-7, "six decimals of a degree");
+        assert!(
+            (q.rms_rad[0] - 0.001).abs() < 1e-7,
+            "six decimals of a degree"
+        );
         assert!(parse_trial_line("ilc trial: agent=left").is_none());
         assert!(parse_trial_line("print: hello").is_none());
     }

@@ -43,6 +43,8 @@ pub struct PeriodicTrack {
     /// This tick's phase (set before the tick).
     phase: usize,
     buffer: Vec<[f64; 2]>,
+    /// The buffer the first finished period swaps with (later: the previous trial's).
+    spare: Vec<[f64; 2]>,
     last: Option<Trial>,
 }
 
@@ -59,6 +61,7 @@ impl PeriodicTrack {
             period: None,
             phase: 0,
             buffer: vec![[0.0; 2]; ticks],
+            spare: vec![[0.0; 2]; ticks],
             last: None,
         }
     }
@@ -112,7 +115,7 @@ impl PeriodicTrack {
             let (period, version) = (*period, *version);
             let mut done = match self.last.take() {
                 Some(t) => t.error_rad,
-                None => vec![[0.0; 2]; self.ticks],
+                None => std::mem::take(&mut self.spare),
             };
             std::mem::swap(&mut done, &mut self.buffer);
             self.last = Some(Trial {
