@@ -309,3 +309,83 @@ fn limits_can_only_be_tightened_and_are_enforced() {
         "clamping is reported"
     );
 }
+
+/// The 2×3D balancing for `seconds` under `true_model`; returns the runtime.
+fn two_agents_balancing(true_model: emns::magnetics::FieldModel, seconds: f64) -> Runtime {
+    let setup = find_setup("octomag-2x3d").expect("ships");
+    let mut rt = Runtime::new_sim(
+        &setup,
+        setup.system.field.clone(),
+        true_model,
+        &cfg(),
+        SimOptions::default(),
+        SafetyConfig::default(),
+    )
+    .expect("builds");
+    for _ in 0..(seconds / rt.period_s()) as usize {
+        if rt.tick() == TickStatus::Off {
+            break;
+        }
+    }
+    rt
+}
+
+#[test]
+fn normal_operation_stays_far_below_the_singular_source_bounds() {
+    use emns::sim::singular::{COIL_FIELD_BOUND_T, COIL_GRADIENT_BOUND_T_M};
+    let setup = find_setup("octomag-2x3d").expect("ships");
+    let mut rt = two_agents_balancing(setup.system.field.clone(), 6.0);
+    assert!(rt.safety().stop_reason().is_none(), "{:?}", rt.last_error());
+    let (b, g) = rt.sim_rig().expect("sim").peak_coil_field();
+    eprintln!(
+        "MEASURED the largest single-coil field at a magnet, 2×3D balancing: {b:.4} T, {g:.3} T/m"
+    );
+    assert!(b > 0.0 && b < 0.05 * COIL_FIELD_BOUND_T, "{b} T");
+    assert!(g > 0.0 && g < 0.05 * COIL_GRADIENT_BOUND_T_M, "{g} T/m");
+}
+
+#[test]
+fn a_true_model_with_a_weak_source_at_the_magnet_is_a_simulation_fault_that_ramps_down() {
+    // the true model: the calibration's own singular source (Coil_2 Src_1, b₁ = −1.6e-11)
+    // moved to 0.2 mm beside the left magnet's upright position
+    let setup = find_setup("octomag-2x3d").expect("ships");
+    let left = &setup.agents[0];
+    let magnet = emns::plant::kinematics::magnet_position(
+        &left.pivot_m,
+        left.agent.magnet_lever_m,
+        0.0,
+        0.0,
+    );
+    let mut truth = setup.system.field.clone();
+    let coil = truth
+        .coils
+        .iter_mut()
+        .find(|c| c.name == "Coil_2")
+        .expect("Coil_2");
+    let src = coil
+        .sources
+        .iter_mut()
+        .find(|s| s.coefficients[0].abs() < 1e-9)
+        .expect("the weak source");
+    src.position_m = [magnet.x + 0.0002, magnet.y, magnet.z];
+    let mut rt = two_agents_balancing(truth, 3.0);
+    let why = rt.safety().stop_reason().cloned();
+    let text = why.as_ref().map(|r| r.to_string()).unwrap_or_default();
+    let peak = rt.sim_rig().expect("sim").peak_coil_field();
+    assert!(
+        matches!(why, Some(StopReason::Backend(_))) && text.contains("simulation fault"),
+        "{why:?} (largest coil field {peak:?})"
+    );
+    for needle in [
+        "agent `left`",
+        "Coil_2 Src_1",
+        "mm from the magnet",
+        "singular",
+    ] {
+        assert!(text.contains(needle), "{needle}: {text}");
+    }
+    // ramped down to zero, and nothing non-finite on the way
+    run_until_off(&mut rt, 2.0);
+    assert_zero(&rt);
+    eprintln!("MEASURED the fault: {text}");
+}

@@ -92,6 +92,9 @@ pub enum BackendError {
     /// The driver reports a fault.
     #[error("driver fault: {0}")]
     Driver(String),
+    /// The simulated rig cannot go on (its physics left what the model can represent).
+    #[error("simulation fault: {0}")]
+    Simulation(String),
 }
 
 /// A source of measurements and a sink for coil commands, one control period at a time.
@@ -223,6 +226,9 @@ impl Backend for SimBackend {
         self.rig.time_s()
     }
     fn read(&mut self, out: &mut Measurement) -> Result<(), BackendError> {
+        if let Some(f) = self.rig.fault() {
+            return Err(BackendError::Simulation(f.to_string()));
+        }
         let t = self.rig.time_s();
         if t >= self.stale_from_s && t < self.stale_until_s {
             if let Some(f) = &self.frozen {

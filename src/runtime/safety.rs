@@ -71,6 +71,8 @@ impl std::fmt::Display for StopReason {
             StopReason::AllTripped => {
                 write!(f, "every agent tripped (angle limit or tracking lost)")
             }
+            // the simulated rig's own fault says so itself
+            StopReason::Backend(m) if m.starts_with("simulation fault") => write!(f, "{m}"),
             StopReason::Backend(m) => write!(f, "hardware: {m}"),
         }
     }

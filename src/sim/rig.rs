@@ -135,6 +135,12 @@ pub struct Rig {
     t_s: f64,
     rng: ChaCha8Rng,
     magnets: Vec<(Vector3<f64>, Vector3<f64>)>,
+    /// The true calibration's sources, checked by strength after each period.
+    guard: super::singular::SingularGuard,
+    /// The agents' names (for a fault's message).
+    names: Vec<String>,
+    /// A simulation fault (a singular source reached): the run cannot continue.
+    fault: Option<String>,
 }
 
 fn gauss(rng: &mut ChaCha8Rng) -> f64 {
@@ -194,6 +200,9 @@ impl Rig {
         let n_agents = agents.len();
         Rig {
             agents,
+            guard: super::singular::SingularGuard::new(&true_model),
+            names: setup.agents.iter().map(|a| a.name.clone()).collect(),
+            fault: None,
             field: FoldedField::new(&true_model),
             gravity: sys.gravity_m_s2,
             dt_s: dt,
@@ -384,6 +393,37 @@ impl Rig {
         for _ in 0..self.substeps {
             self.substep(e, avg);
         }
+        self.check_sources();
+    }
+
+    /// Each magnet against the calibration's singular sources (see [`super::singular`]): the
+    /// first one beyond the bound is the rig's fault.
+    fn check_sources(&mut self) {
+        if self.fault.is_some() {
+            return;
+        }
+        for k in 0..self.agents.len() {
+            let a = &self.agents[k];
+            let p = a.pivot + a.lever_m * dipole_axis(a.y[0], a.y[1]);
+            if let Some(s) = self.guard.check(&p, &self.currents_a) {
+                self.fault = Some(format!(
+                    "agent `{}` at t = {:.3} s: {s}",
+                    self.names[k], self.t_s
+                ));
+                return;
+            }
+        }
+    }
+
+    /// The simulation's fault, if one happened (a singular source of the true calibration
+    /// reached; the run must stop).
+    pub fn fault(&self) -> Option<&str> {
+        self.fault.as_deref()
+    }
+
+    /// The largest single-coil field (T) and gradient (T/m) any magnet has met so far.
+    pub fn peak_coil_field(&self) -> (f64, f64) {
+        self.guard.peak
     }
 
     /// One RK4 sub-step; the driver's current follows its command as `c + (i − c) e`, and
@@ -410,7 +450,14 @@ impl Rig {
         }
         let n_coils = self.currents_a.len();
         self.field.set_currents(&i_avg[..n_coils]);
-        for k in 0..self.agents.len() {
+        // after a fault the field is not physical: the mechanics stand still (the coils'
+        // currents still follow the ramp-down)
+        let moving = if self.fault.is_some() {
+            0
+        } else {
+            self.agents.len()
+        };
+        for k in 0..moving {
             let mut f_ext = Vector3::zeros();
             let mut tau_ext = Vector3::zeros();
             if self.opts.dipole_interaction {
