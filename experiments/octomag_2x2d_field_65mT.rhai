@@ -15,4 +15,4 @@ let sr = r.stats(5.0);
 print(`max |φ|: left ${to_deg(sl.phi_max)}°, right ${to_deg(sr.phi_max)}°; largest coil current ${sl.current_max_a} A`);
 expect_lt(sl.phi_max, deg(2.0), "left upright");
 expect_lt(sr.phi_max, deg(2.0), "right upright");
-expect(sl.current_max_a >= 15.99, "a coil is held at the 16 A limit");
+expect(sl.current_max_a >= 15.99, "a coil is held at the 16 A limit (actual: the driver reaches it)");

@@ -17,4 +17,4 @@ let sr = r.stats(10.0);
 print(`α max: left ${to_deg(sl.alpha_max)}°, right ${to_deg(sr.alpha_max)}°; largest current ${sl.current_max_a} A`);
 expect_lt(sl.phi_max, deg(2.0), "left upright");
 expect_lt(sr.phi_max, deg(2.0), "right upright");
-expect_lt(sl.current_max_a, 1.5, "|i| ≤ 1.5 A");
+expect_lt(sl.current_max_a, 1.5, "actual |i| ≤ 1.5 A (the drivers' output, what the paper reports)");

@@ -20,8 +20,15 @@ mark("tracking");
 wait(15.0);
 let sl = l.stats(10.0);
 let sr = r.stats(10.0);
-print(`α max: left ${to_deg(sl.alpha_max)}°, right ${to_deg(sr.alpha_max)}°; largest current ${max(sl.current_max_a, sr.current_max_a)} A`);
+print(`α max: left ${to_deg(sl.alpha_max)}°, right ${to_deg(sr.alpha_max)}°; largest current ${max(sl.current_max_a, sr.current_max_a)} A actual, ${max(sl.command_max_a, sr.command_max_a)} A commanded`);
 expect_lt(sl.phi_max, deg(2.0), "left upright while tracking");
 expect_lt(sr.phi_max, deg(2.0), "right upright while tracking");
 expect(sl.alpha_max > 0.3 * amp && sr.alpha_max > 0.3 * amp, "both track a circle");
-expect_lt(sl.current_max_a, 1.5, "|i| ≤ 1.5 A (paper about ±1 A)");
+// the paper reports the coils' currents: the actual ones (the drivers' output); a backend that
+// cannot read them (ROS without a measured topic) has only the commands, which lead the
+// drivers by their lag and peak higher (1.68 A commanded vs 1.17 A actual here)
+if sl.currents_measured {
+    expect_lt(max(sl.current_max_a, sr.current_max_a), 1.5, "actual |i| ≤ 1.5 A (paper about ±1 A)");
+} else {
+    expect_lt(max(sl.command_max_a, sr.command_max_a), 2.0, "commanded |i| ≤ 2.0 A (no measured currents on this backend)");
+}

@@ -12,6 +12,6 @@ mark("balancing");
 wait(param("balance_s", 10.0));
 let s = a.stats(10.0);
 print(`p98 of the largest coil current: ${s.current_p98_a} A; max |φ| ${to_deg(s.phi_max)}°`);
-expect_lt(s.current_p98_a, 0.3, "p98 of the largest coil current (A; paper 0.1–0.2 A)");
+expect_lt(s.current_p98_a, 0.3, "p98 of the largest actual coil current (A, the drivers' output; paper 0.1–0.2 A)");
 expect_lt(s.phi_max, deg(2.0), "pendulum upright (max |φ|)");
 expect_lt(s.theta_max, deg(2.0), "pendulum upright (max |θ|)");

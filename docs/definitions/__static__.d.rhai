@@ -605,8 +605,12 @@ fn skip(reason: String) -> ();
 /// Statistics over the last `window_s` seconds: `alpha_rms`, `alpha_max`, `beta_*`, `phi_*`,
 /// `theta_*` (rad; α, β the tilt, φ, θ the actuator's angles — DESIGN §2), `u_alpha_*`,
 /// `u_beta_*` (the control input: N·m in torque control, rad in field control), `norm2_rms_a`
-/// (RMS of ‖i‖₂, A), `current_max_a` and `current_p98_a` (the largest coil current and its 98th
-/// percentile, A — the currents emns commands), and for a shadow allocation
+/// (RMS of the commanded ‖i‖₂, A), `current_max_a` and `current_p98_a` (the largest *actual*
+/// coil current — the drivers' output — and its 98th percentile, A), `command_max_a` and
+/// `command_p98_a` (the same of the *commanded* currents, what the amplifiers are asked
+/// for: larger during fast transients, the drivers lag), `currents_measured` (false when
+/// the backend cannot read the drivers — ROS without a measured topic or GetActCurrents —
+/// and the commands stand in for the actual currents), and for a shadow allocation
 /// `shadow_norm2_rms_a`, `shadow_ge_fraction`.
 ///
 /// Units: s in; rad, N·m, A out.

@@ -120,6 +120,11 @@ pub trait Backend: Send {
     fn last_command(&self) -> &[f64];
     /// Coil currents as measured by the drivers (A).
     fn measured_currents_a(&self) -> &[f64];
+    /// Whether [`Backend::measured_currents_a`] are the drivers' (the simulated rig's driver
+    /// model, a board that reports them); `false`: the commands stand in for them.
+    fn currents_measured(&self) -> bool {
+        true
+    }
     /// Release agent `k` (simulation: the hand lets go; hardware: after the operator confirms).
     fn release(&mut self, k: usize);
     /// Simulation-only controls; `None` on hardware and replay.

@@ -162,6 +162,12 @@ pub struct AgentStats {
     pub max: [f64; 6],
     /// Largest coil current of any tick (A).
     pub current_max_a: f64,
+    /// Largest commanded coil current of any tick (A).
+    pub command_max_a: f64,
+    /// 98th percentile of the ticks' largest commanded coil current (A).
+    pub command_p98_a: f64,
+    /// The backend measures the drivers' currents (else the commands stand in for them).
+    pub currents_measured: bool,
     /// 98th percentile of the ticks' largest coil current (A).
     pub current_p98_a: f64,
     /// RMS of ‖i‖₂ (A).
@@ -523,7 +529,9 @@ impl Session {
             ),
             Read::Stats { agent, window_s } => {
                 let n = (window_s / self.rt.period_s()).round().max(1.0) as usize;
-                let (rms, max, current_max_a, current_p98_a) = self.history.stats(agent, n);
+                let (rms, max, [current_max_a, current_p98_a], [command_max_a, command_p98_a]) =
+                    self.history.stats(agent, n);
+                let currents_measured = self.rt.backend().currents_measured();
                 let (norm_rms_a, shadow_norm_rms_a, shadow_ge_fraction) =
                     self.history.norm_stats(n);
                 Reply::Stats(Box::new(AgentStats {
@@ -531,6 +539,9 @@ impl Session {
                     max,
                     current_max_a,
                     current_p98_a,
+                    command_max_a,
+                    command_p98_a,
+                    currents_measured,
                     norm_rms_a,
                     shadow_norm_rms_a,
                     shadow_ge_fraction,

@@ -30,6 +30,8 @@ pub struct History {
     /// per tick: n_agents × [α, β, φ, θ, u_α, u_β]
     agents: Vec<[f64; 6]>,
     imax: Vec<f64>,
+    /// per tick the largest |commanded coil current| (A)
+    cmax: Vec<f64>,
     /// per tick (‖i‖₂, shadow ‖i‖₂)
     norms: Vec<[f64; 2]>,
 }
@@ -43,6 +45,7 @@ impl History {
             n_agents,
             agents: vec![[0.0; 6]; cap * n_agents],
             imax: vec![0.0; cap],
+            cmax: vec![0.0; cap],
             norms: vec![[0.0; 2]; cap],
         }
     }
@@ -55,6 +58,9 @@ impl History {
             self.agents[h * self.n_agents + k] = [m[0], m[1], m[2], m[3], o[0], o[1]];
         }
         self.imax[h] = r.peak_measured_a();
+        self.cmax[h] = r.cmd_a[..r.n_coils]
+            .iter()
+            .fold(0.0, |m: f64, v| m.max(v.abs()));
         self.norms[h] = [r.command_norm2_a(), r.shadow_norm2_a];
         self.head = (h + 1) % self.cap;
         self.len = (self.len + 1).min(self.cap);
@@ -89,12 +95,14 @@ impl History {
         ((a / n as f64).sqrt(), shadow, frac)
     }
 
-    /// Statistics of agent `k` over the last `n` ticks: (rms[6], max|·|[6], max current, p98 current).
-    pub fn stats(&self, k: usize, n: usize) -> ([f64; 6], [f64; 6], f64, f64) {
+    /// Statistics of agent `k` over the last `n` ticks: (rms[6], max|·|[6], [max, p98] of
+    /// the largest actual (driver output) coil current, the same of the commanded one).
+    pub fn stats(&self, k: usize, n: usize) -> ([f64; 6], [f64; 6], [f64; 2], [f64; 2]) {
         let n = n.min(self.len).max(1);
         let mut sum = [0.0; 6];
         let mut mx = [0.0f64; 6];
         let mut cur = Vec::with_capacity(n);
+        let mut cmd = Vec::with_capacity(n);
         for j in 0..n {
             let idx = (self.head + self.cap - 1 - j) % self.cap;
             let v = self.agents[idx * self.n_agents + k];
@@ -103,15 +111,17 @@ impl History {
                 mx[i] = mx[i].max(v[i].abs());
             }
             cur.push(self.imax[idx]);
+            cmd.push(self.cmax[idx]);
         }
-        cur.sort_by(|a, b| a.total_cmp(b));
         let rms = sum.map(|s| (s / n as f64).sqrt());
-        (
-            rms,
-            mx,
-            *cur.last().unwrap_or(&0.0),
-            cur[((n as f64 * 0.98) as usize).min(n - 1)],
-        )
+        let peaks = |mut v: Vec<f64>| {
+            v.sort_by(|a, b| a.total_cmp(b));
+            [
+                *v.last().unwrap_or(&0.0),
+                v[((n as f64 * 0.98) as usize).min(n - 1)],
+            ]
+        };
+        (rms, mx, peaks(cur), peaks(cmd))
     }
 }
 

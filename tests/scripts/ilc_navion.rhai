@@ -38,5 +38,5 @@ fn test_learning_cuts_the_far_field_tracking_error_five_times() {
         expect(ra[i] <= ra[0] && rb[i] <= rb[0], `trial ${i} no worse than the first`);
     }
     expect_lt(a.stats(4.0).phi_max, deg(2.0), "upright while learning");
-    expect_lt(a.stats(4.0).current_max_a, 25.0, "within the Navion's 25 A");
+    expect_lt(a.stats(4.0).command_max_a, 25.0, "commanded within the Navion's 25 A (what its amplifiers are asked for)");
 }

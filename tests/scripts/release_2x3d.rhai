@@ -11,7 +11,7 @@ fn test_sequential_release_keeps_both_up() {
     wait(3.0);
     expect_lt(l.stats(3.0).phi_max, deg(2.0), "left upright");
     expect_lt(r.stats(3.0).phi_max, deg(2.0), "right upright");
-    expect_lt(l.stats(3.0).current_max_a, 1.5, "currents within 1.5 A");
+    expect_lt(l.stats(3.0).current_max_a, 1.5, "actual currents within 1.5 A");
 }
 
 fn test_warm_started_release_has_a_smaller_transient() {

@@ -414,6 +414,9 @@ impl Backend for RosBackend {
     fn measured_currents_a(&self) -> &[f64] {
         &self.measured
     }
+    fn currents_measured(&self) -> bool {
+        self.measured_slot.is_some() || self.polled_currents()
+    }
     fn release(&mut self, k: usize) {
         self.released[k] = true;
         if let Some(p) = &mut self.release_pub {
