@@ -9,7 +9,8 @@ out = sys.argv[1]
 pq = pd.read_parquet(f"{out}/results.parquet")
 csv = pd.read_csv(f"{out}/results.csv", keep_default_na=False, na_values=[""])
 fixed = ["run", "status", "exit_code", "message", "upright", "expectations_passed",
-         "expectations_failed", "expectations", "p98_current_a", "peak_current_a", "peak_i2t",
+         "expectations_failed", "expectations", "p98_current_a", "peak_current_a",
+         "p98_command_a", "peak_command_a", "peak_i2t",
          "rms_actuator_deg", "rms_pendulum_deg", "safety_events", "trips", "end_s"]
 for c in fixed + ["param.amplitude_deg", "calibration.gain_error", "seed",
                   "report.phi_max_deg", "report.big", "report.label"]:
@@ -23,6 +24,10 @@ assert str(pq["seed"].dtype) == "int64", pq["seed"].dtype
 assert str(pq["param.amplitude_deg"].dtype) == "float64", pq["param.amplitude_deg"].dtype
 assert str(pq["calibration.gain_error"].dtype) == "float64", pq["calibration.gain_error"].dtype
 assert set(pq["status"]) == {"passed"}, pq[["run", "status", "message"]]
+# the drivers lag the commands: the actual peak is never above the commanded one by more
+# than the drivers' first-order overshoot-free response allows (none), and both are set
+assert (pq["peak_command_a"] > 0).all() and (pq["peak_current_a"] > 0).all()
+assert (pq["peak_current_a"] <= pq["peak_command_a"] + 1e-9).all(), pq[["peak_current_a", "peak_command_a"]]
 assert (pq["report.big"] == (pq["param.amplitude_deg"] > 2)).all()
 assert pq["report.label"].str.startswith("circle ").all()
 for c in pq.columns:

@@ -20,7 +20,13 @@ export EMNS_BIN="$PWD/target/release/emns"
 python3 -m venv "$WORK/np2"
 "$WORK/np2/bin/pip" install $PIP maturin numpy pandas pyarrow pytest mypy pandas-stubs \
   nbclient nbformat ipykernel matplotlib tqdm types-tqdm
-"$WORK/np2/bin/maturin" build --release --quiet -m python/Cargo.toml -o "$WORK/wheels"
+# --strip false: the same code as the user's stripped wheel (python/pyproject.toml keeps
+# `strip = true`), without symbol stripping, which changes the profile of every crate and
+# so rebuilds the whole dependency graph (48 crates, 3 min here) instead of reusing what
+# `cargo test --release` built (then only pyo3, numpy, emns without the ROS features and
+# the extension compile: 1.5 min)
+grep -q '^strip = true' python/pyproject.toml
+"$WORK/np2/bin/maturin" build --release --strip false --quiet -m python/Cargo.toml -o "$WORK/wheels"
 "$WORK/np2/bin/pip" install $PIP --no-deps "$WORK"/wheels/emns-*.whl
 
 run_pytest() {

@@ -24,9 +24,10 @@ print(`α max: left ${to_deg(sl.alpha_max)}°, right ${to_deg(sr.alpha_max)}°; 
 expect_lt(sl.phi_max, deg(2.0), "left upright while tracking");
 expect_lt(sr.phi_max, deg(2.0), "right upright while tracking");
 expect(sl.alpha_max > 0.3 * amp && sr.alpha_max > 0.3 * amp, "both track a circle");
-// the paper reports the coils' currents: the actual ones (the drivers' output); a backend that
-// cannot read them (ROS without a measured topic) has only the commands, which lead the
-// drivers by their lag and peak higher (1.68 A commanded vs 1.17 A actual here)
+// the bound is on the actual currents (the drivers' output: what makes the field and heats
+// the coils; the paper's figures do not say which they show); a backend that cannot read them
+// (ROS without a measured topic or GetActCurrents) has only the commands, which lead the
+// drivers by their lag and peak higher (1.68 A commanded vs 1.17 A actual here): their own bound
 if sl.currents_measured {
     expect_lt(max(sl.current_max_a, sr.current_max_a), 1.5, "actual |i| ≤ 1.5 A (paper about ±1 A)");
 } else {

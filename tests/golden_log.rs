@@ -8,7 +8,12 @@
 //! of issue 13), and `inspect` text, `export` CSV, `replay --allocation two_step` text and
 //! CSV and `plot --preset currents` PNG were regenerated from it by the readers that had
 //! just reproduced the old goldens (the PNG came out identical). The readers must reproduce
-//! them byte for byte, and so must the windowed readers on the rows inside a window.
+//! them byte for byte, and so must the windowed readers on the rows inside a window. On
+//! 2026-12-24 (issue 26) `inspect` split its coil line into the commanded and the actual
+//! (drivers' output) current; the new line's numbers (1.382 A, p98 1.077 A) equal the largest
+//! |coil<k>.i| per row of the golden export CSV, computed with Python's csv module; the
+//! `currents` figure's axis now says "commanded coil current (A)" (its PNG was redrawn; the
+//! curves are the same samples).
 
 mod common;
 use common::emns;

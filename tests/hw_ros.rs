@@ -459,6 +459,24 @@ fn rospy_vicon_and_ecb_nodes_interoperate_with_emns() {
     // the currents arrived at the control rate, on the channel map, in mA
     let msgs = rep["ecb"].as_array().expect("ecb messages");
     let log = Log::read(&rec).expect("recording");
+    // nothing measured the currents (no measured topic, no GetActCurrents): the recording
+    // says so, and `inspect` gives the commanded peak and no actual one
+    assert_eq!(
+        log.meta("emns.end")
+            .and_then(|m| m.get("currents_measured"))
+            .map(String::as_str),
+        Some("false")
+    );
+    let inspect = Command::new(env!("CARGO_BIN_EXE_emns"))
+        .args(["inspect", rec.to_str().expect("utf8")])
+        .output()
+        .expect("inspect");
+    let inspect = String::from_utf8_lossy(&inspect.stdout).to_string();
+    assert!(
+        inspect.contains("coils, commanded: largest |i|")
+            && inspect.contains("coils, actual (drivers' output): not measured"),
+        "{inspect}"
+    );
     let cmds: Vec<Vec<f64>> = log
         .json("/coils/command")
         .expect("commands")
@@ -593,6 +611,8 @@ fn the_two_agent_circles_experiment_passes_through_a_ros_master_on_the_emulator(
             .expect("end");
         assert!(end["backend"].starts_with("ros1"), "{end:?}");
         assert!(end.contains_key("latency_p99_s"), "{end:?}");
+        // GetActCurrents measured them: /coils/measured holds the board's currents
+        assert_eq!(end["currents_measured"], "true", "{end:?}");
         return;
     }
     panic!("the machine stalled all three runs:\n{}", stalls.join("\n"));

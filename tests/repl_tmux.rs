@@ -296,7 +296,7 @@ fn with_tui_the_view_and_the_prompt_share_the_terminal() {
     // the view above, the console pane below with its prompt
     t.wait_for(20.0, "the view and the prompt", |s| {
         s.contains("safety normal")
-            && s.contains("coils (")
+            && s.contains("coils: cmd A · m actual A (")
             && s.contains(" console · ")
             && input_line(s).starts_with("emns ")
             && input_line(s).ends_with(" s>")

@@ -431,8 +431,11 @@ class Simulation:
     ``ticks``: a DataFrame with the ``--csv`` columns (``t`` s; per agent ``NAME.alpha …
     NAME.theta`` true angles rad, ``NAME.meas_*`` measured rad, ``NAME.tau_x, tau_y`` N·m
     or ``NAME.u_alpha, u_beta`` rad; per coil ``coilK.i_cmd``, ``coilK.i`` A and
-    ``coilK.sat`` 0/1). ``summary``: the text the command prints; ``outcome``: the judged
-    numbers; ``safety``: one line per safety event; ``recording``: the recording's report
+    ``coilK.sat`` 0/1; ``i_cmd`` the commanded current, ``i`` the drivers' actual output).
+    ``summary``: the text the command prints; ``outcome``: the judged numbers (per agent
+    upright, RMS and max angles; ``p98_largest_current_a``/``max_largest_current_a`` of the
+    actual currents, ``p98_largest_command_a``/``max_largest_command_a`` of the commanded
+    ones); ``safety``: one line per safety event; ``recording``: the recording's report
     (with ``record=``)."""
 
     summary: str

@@ -168,6 +168,14 @@ def test_simulate_equals_emns_simulate_csv_row_for_row(tmp_path: Path) -> None:
     assert r.upright and r.stop == "completed"
     for line in r.safety:
         assert f"safety: {line}" in out
+    # the judged current peaks over the judging window, as the ticks give them: the actual
+    # currents (coilK.i, the drivers' output) and the commanded ones (coilK.i_cmd)
+    win = r.ticks[r.ticks["t"] >= r.outcome["judge_from_s"]]
+    for col, key in (("i", "max_largest_current_a"), ("i_cmd", "max_largest_command_a")):
+        cols = [c for c in win.columns if c.startswith("coil") and c.endswith("." + col)]
+        assert float(win[cols].abs().max(axis=1).max()) == r.outcome[key], key
+    # the drivers lag the commands: the actual peak is the smaller
+    assert r.outcome["max_largest_command_a"] > r.outcome["max_largest_current_a"]
 
 
 def test_simulate_options_reach_the_run_and_bad_ones_are_the_commands_errors() -> None:

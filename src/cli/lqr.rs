@@ -234,18 +234,19 @@ fn run_study(a: &LqrArgs) -> Result<(), CliError> {
         a.study_duration,
         t0.elapsed().as_secs_f64()
     );
-    println!("| agent | setup | paradigm | rate (Hz) | q_α | R | upright | p98 ‖i‖∞ (A) | max ‖i‖∞ (A) | max α, β (°) |");
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("| agent | setup | paradigm | rate (Hz) | q_α | R | upright | p98 ‖i‖∞ actual (A) | max ‖i‖∞ actual (A) | p98 ‖i‖∞ commanded (A) | max α, β (°) |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for r in &results {
         let p = match r.case.paradigm {
             RunParadigm::Torque => "torque".to_string(),
             RunParadigm::Field(b) => format!("field {:.0} mT", b * 1e3),
         };
-        let (up, p98, max, amax) = match &r.outcome {
+        let (up, p98, max, cmd, amax) = match &r.outcome {
             Some(o) => (
                 if o.upright { "yes" } else { "NO" },
                 format!("{:.3}", o.p98_a),
                 format!("{:.3}", o.max_a),
+                format!("{:.3}", o.command_p98_a),
                 format!(
                     "{:.2}",
                     o.agents
@@ -255,11 +256,17 @@ fn run_study(a: &LqrArgs) -> Result<(), CliError> {
                         .to_degrees()
                 ),
             ),
-            None => ("design failed", "—".into(), "—".into(), "—".into()),
+            None => (
+                "design failed",
+                "—".into(),
+                "—".into(),
+                "—".into(),
+                "—".into(),
+            ),
         };
         println!(
-            "| {} | {} | {} | {} | {} | {:e} | {} | {} | {} | {} |",
-            r.case.agent, r.case.setup, p, r.case.rate_hz, r.q_alpha, r.r, up, p98, max, amax
+            "| {} | {} | {} | {} | {} | {:e} | {} | {} | {} | {} | {} |",
+            r.case.agent, r.case.setup, p, r.case.rate_hz, r.q_alpha, r.r, up, p98, max, cmd, amax
         );
     }
     for (agent, best) in choose(&results) {

@@ -56,6 +56,11 @@ pub struct RunArgs {
     /// and rigid shift of each coil's sources (per axis), applied to the true calibration.
     #[arg(long, value_name = "gain=0.03,shift_mm=1,seed=N")]
     perturb_true: Option<String>,
+    /// The simulated rig reports no measured coil currents: the commands stand in, as on a
+    /// ROS board without a measured topic or GetActCurrents (`stats().currents_measured` is
+    /// false) — rehearse a script's current checks for such a lab. Simulated rig only.
+    #[arg(long)]
+    unmeasured_currents: bool,
     #[arg(long, value_name = "SPEC", help = crate::hw::RIG_HELP)]
     rig: Option<String>,
     /// Who confirms releases on hardware: `terminal` (a prompt, Enter confirms) or `auto`
@@ -234,6 +239,13 @@ pub fn run_options(
         std::sync::Arc<std::sync::atomic::AtomicBool>,
     )>,
 ) -> Result<RunOptions, CliError> {
+    if let (true, Some(r)) = (a.unmeasured_currents, a.rig.as_deref()) {
+        if r != "sim" {
+            return Err(CliError::input(format!(
+                "--unmeasured-currents: the simulated rig's option, not --rig {r}'s (a board measures its currents or not by itself) — leave it out"
+            )));
+        }
+    }
     if !(a.max_duration.is_finite() && a.max_duration > 0.0) {
         return Err(CliError::input(format!(
             "--max-duration {}: a positive number of seconds",
@@ -243,6 +255,7 @@ pub fn run_options(
     Ok(RunOptions {
         filter: None,
         force: a.force,
+        unmeasured_currents: a.unmeasured_currents,
         true_perturbation: a
             .perturb_true
             .as_deref()
@@ -564,8 +577,8 @@ pub struct CheckArgs {
     /// The script.
     file: PathBuf,
     /// Also run the whole script in lockstep on the simulated rig of its setup and print
-    /// the predicted envelope (per coil max/p98 current, peak I²t, saturation, safety
-    /// events and trips); exit 1 when a limit would be reached.
+    /// the predicted envelope (per coil max/p98 of the commanded and the actual current,
+    /// peak I²t, saturation, safety events and trips); exit 1 when a limit would be reached.
     #[arg(long)]
     preflight: bool,
     /// Setup (default: the script's `// setup: NAME` line).

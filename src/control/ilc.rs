@@ -397,10 +397,9 @@ mod tests {
     }
 
     fn plane_s(delay_s: f64, integrator: bool) -> PlaneLoop {
-        let agent = Agent::load(std::path::Path::new(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/calibrations/agents/octomag_pendulum.toml"
-        )))
+        let agent = Agent::load(&crate::bundled::path(
+            "calibrations/agents/octomag_pendulum.toml",
+        ))
         .expect("bundled agent");
         let w = default_weights(&agent, ModelInput::Torque);
         let design = design_plane(&agent, ModelInput::Torque, 9.81, 200.0, &w).expect("design");

@@ -131,7 +131,12 @@ pub fn render(out: &Path, title: &str, panels: &[Panel]) -> Result<(), FigureErr
             let v = if v.abs() < 1e-12 { 0.0 } else { *v };
             format!("{v:.decimals$}")
         };
-        let fmt_x = |v: &f64| format!("{v:.0}");
+        // 14 x labels: a short run (1.5 s) needs decimals, or its ticks read "0 0 0 1 1"
+        let x_decimals = (-((t1 - t0) / 14.0).log10().floor()).clamp(0.0, 6.0) as usize;
+        let fmt_x = move |v: &f64| {
+            let v = if v.abs() < 1e-12 { 0.0 } else { *v };
+            format!("{v:.x_decimals$}")
+        };
         let mut mesh = chart.configure_mesh();
         mesh.y_label_formatter(&fmt_y)
             .x_label_formatter(&fmt_x)
@@ -281,6 +286,8 @@ pub fn limits(log: &Log, t: (f64, f64)) -> Vec<Series> {
     ]
 }
 
+/// Every coil's commanded current (`/coils/command`) over time, with the limit when it is
+/// in range.
 pub fn currents_panel(log: &Log) -> Result<Panel, FigureError> {
     let n = log
         .meta("emns.run")
@@ -316,7 +323,7 @@ pub fn currents_panel(log: &Log) -> Result<Panel, FigureError> {
         });
     }
     Ok(Panel {
-        y_desc: "coil current (A)".into(),
+        y_desc: "commanded coil current (A)".into(),
         series,
     })
 }
@@ -368,7 +375,7 @@ pub fn norms_panel(log: &Log) -> Result<Panel, FigureError> {
         None => {}
     }
     Ok(Panel {
-        y_desc: "current (A)".into(),
+        y_desc: "commanded current (A)".into(),
         series,
     })
 }

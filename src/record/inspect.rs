@@ -1,7 +1,10 @@
 //! What `emns inspect` reads from a recording's messages, in one streamed pass (bounded
 //! memory: one number per tick for the current percentile): the safety events, the marks,
 //! and the summary — per agent while balancing max |φ|, |θ| and RMS α, β; the largest coil
-//! current and its p98; the allocation strategies and the controlling and saturated ticks.
+//! current and its p98, commanded (`/coils/command`, what the amplifiers were told) and actual
+//! (`/coils/measured`, the drivers' output — or the commands standing in for it when the
+//! run's backend measured none, as its `emns.end` record says); the allocation strategies and
+//! the controlling and saturated ticks.
 //! The command prints the header, channels and metadata around it.
 
 use super::reader::{field, numbers, Log};
@@ -57,11 +60,35 @@ struct PendingState {
     angles_rad: [f64; 4],
 }
 
+/// Per tick the largest |current| of one coil channel, and what it is.
+struct CoilPeaks {
+    /// `commanded`, `actual (drivers' output)`, …
+    what: String,
+    /// Why there is no number (a run that measured none), instead of the numbers.
+    absent: Option<String>,
+    maxes: Vec<f64>,
+}
+
+impl CoilPeaks {
+    fn line(&mut self) -> Option<String> {
+        if let Some(why) = &self.absent {
+            return Some(format!("  coils, {}: {why}", self.what));
+        }
+        self.maxes.sort_by(|a, b| a.total_cmp(b));
+        let mx = self.maxes.last()?;
+        let p98 = self.maxes[((self.maxes.len() as f64 * 0.98) as usize).min(self.maxes.len() - 1)];
+        Some(format!(
+            "  coils, {}: largest |i| {mx:.3} A, p98 of the largest coil current {p98:.3} A",
+            self.what
+        ))
+    }
+}
+
 /// The per-agent, coil and allocation lines of `emns inspect`'s summary.
 fn summary_text(
     names: &[String],
     acc: &[AgentAcc],
-    maxes: &mut [f64],
+    coils: &mut [CoilPeaks],
     strategies: std::collections::BTreeSet<String>,
     (ctl, sat): (usize, usize),
 ) -> String {
@@ -78,13 +105,10 @@ fn summary_text(
             deg((a.sum_b2 / c).sqrt())
         );
     }
-    maxes.sort_by(|a, b| a.total_cmp(b));
-    if let Some(mx) = maxes.last() {
-        let p98 = maxes[((maxes.len() as f64 * 0.98) as usize).min(maxes.len() - 1)];
-        let _ = writeln!(
-            out,
-            "  coils: largest |i| {mx:.3} A, p98 of the largest coil current {p98:.3} A"
-        );
+    for c in coils {
+        if let Some(l) = c.line() {
+            let _ = writeln!(out, "{l}");
+        }
     }
     let _ = writeln!(
         out,
@@ -105,17 +129,41 @@ pub fn inspect_pass(log: &Log) -> Result<InspectPass, String> {
         sch::EVENTS.to_string(),
         sch::ALLOCATION.to_string(),
         sch::COILS_COMMAND.to_string(),
+        sch::COILS_MEASURED.to_string(),
     ];
     topics.extend(names.iter().map(|n| sch::agent_state(n)));
     let ids: Vec<Option<u16>> = topics.iter().map(|t| log.topic_id(t)).collect();
-    for t in &topics[2..] {
+    for t in topics[2..4].iter().chain(&topics[5..]) {
         log.require(t).map_err(e)?;
     }
     let mut safety: Option<Vec<String>> = ids[0].map(|_| Vec::new());
     let mut marks: Option<Vec<String>> = ids[1].map(|_| Vec::new());
     let (mut ctl, mut sat, mut allocs) = (0usize, 0usize, 0usize);
     let mut strategies = std::collections::BTreeSet::new();
-    let mut maxes: Vec<f64> = Vec::with_capacity(log.count_of(sch::COILS_COMMAND));
+    // the actual currents: measured, or (the run's end record says) the commands again
+    let measured = log
+        .meta("emns.end")
+        .and_then(|m| m.get("currents_measured"))
+        .map(|v| v == "true");
+    let mut coils = [
+        CoilPeaks {
+            what: "commanded".into(),
+            absent: None,
+            maxes: Vec::with_capacity(log.count_of(sch::COILS_COMMAND)),
+        },
+        CoilPeaks {
+            what: "actual (drivers' output)".into(),
+            absent: match (ids[3], measured) {
+                (None, _) => Some("not recorded (no /coils/measured channel)".into()),
+                (_, Some(false)) => Some(
+                    "not measured — the run's backend measured none (e.g. ROS without a measured topic or GetActCurrents); /coils/measured repeats the commands"
+                        .into(),
+                ),
+                _ => None,
+            },
+            maxes: Vec::with_capacity(log.count_of(sch::COILS_MEASURED)),
+        },
+    ];
     let mut acc = vec![AgentAcc::default(); names.len()];
     let mut pending: Vec<VecDeque<PendingState>> =
         (0..names.len()).map(|_| VecDeque::new()).collect();
@@ -197,13 +245,15 @@ pub fn inspect_pass(log: &Log) -> Result<InspectPass, String> {
                 }
                 allocs += 1;
             }
-            3 => {
+            3 | 4 => {
                 if let Some(a) = numbers(&v, "currents_a") {
-                    maxes.push(a.iter().map(|x| x.abs()).fold(0.0, f64::max));
+                    coils[k - 3]
+                        .maxes
+                        .push(a.iter().map(|x| x.abs()).fold(0.0, f64::max));
                 }
             }
             _ => {
-                let a = k - 4;
+                let a = k - 5;
                 let g = |p: &str| field(&v, p).unwrap_or(f64::NAN);
                 let st = PendingState {
                     balancing: v.get("released").and_then(|x| x.as_bool()) == Some(true)
@@ -235,7 +285,7 @@ pub fn inspect_pass(log: &Log) -> Result<InspectPass, String> {
         ));
         return Err(e(msg));
     }
-    let out = summary_text(&names, &acc, &mut maxes, strategies, (ctl, sat));
+    let out = summary_text(&names, &acc, &mut coils, strategies, (ctl, sat));
     Ok(InspectPass {
         safety,
         marks,

@@ -202,7 +202,8 @@ pub fn start_metadata(info: &RunInfo) -> (Meta, Attachments) {
 
 /// The `emns.end` record every run writes (`script`, `simulate`): when it ended and why,
 /// the real-time loop's timing and capture → command latency when measured, the backend and
-/// its link report. Commands add their own keys (a script's parameters and expectations).
+/// its link report, whether the backend measured the coil currents (`currents_measured`;
+/// false: `/coils/measured` repeats the commands). Commands add their own keys (a script's parameters and expectations).
 pub fn end_record(
     rt: &mut crate::runtime::engine::Runtime,
     timing: &crate::runtime::driver::LoopTiming,
@@ -242,5 +243,10 @@ pub fn end_record(
         m.insert("link".into(), r);
     }
     m.insert("backend".into(), rt.backend().describe());
+    // whether /coils/measured holds the drivers' currents or the commands standing in
+    m.insert(
+        "currents_measured".into(),
+        rt.backend().currents_measured().to_string(),
+    );
     m
 }

@@ -107,6 +107,11 @@ pub fn for_each_tick(
     let na = shape.names.len();
     let n_run = kinds.len() - table_agent_channels() * na;
     let mut next_safety = 0usize;
+    // the run's end record says whether /coils/measured holds measurements or the commands
+    let currents_measured = log
+        .meta("emns.end")
+        .and_then(|m| m.get("currents_measured"))
+        .is_none_or(|v| v == "true");
     let mut s = TickSample::default();
     log.aligned(&topics, |i, row| {
         if i >= shape.ticks {
@@ -115,6 +120,7 @@ pub fn for_each_tick(
         s = TickSample {
             n_agents: na,
             n_coils: shape.n_coils,
+            currents_measured,
             ..TickSample::default()
         };
         for (m, kind) in row[..n_run].iter().zip(&kinds) {

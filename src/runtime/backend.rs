@@ -222,7 +222,11 @@ impl Backend for SimBackend {
         true
     }
     fn describe(&self) -> String {
-        "simulated rig".into()
+        if self.rig.options().unmeasured_currents {
+            "simulated rig (no measured currents: the commands stand in)".into()
+        } else {
+            "simulated rig".into()
+        }
     }
     fn period_s(&self) -> f64 {
         self.rig.dt_s()
@@ -272,7 +276,14 @@ impl Backend for SimBackend {
         &self.last_cmd
     }
     fn measured_currents_a(&self) -> &[f64] {
-        self.rig.currents_a()
+        if self.rig.options().unmeasured_currents {
+            &self.last_cmd // the commands stand in, as on a board that measures none
+        } else {
+            self.rig.currents_a()
+        }
+    }
+    fn currents_measured(&self) -> bool {
+        !self.rig.options().unmeasured_currents
     }
     fn command_delay_s(&self) -> f64 {
         self.rig.command_delay_s()
@@ -350,6 +361,9 @@ impl Backend for SyntheticBackend {
     }
     fn measured_currents_a(&self) -> &[f64] {
         &self.last
+    }
+    fn currents_measured(&self) -> bool {
+        false // the commands stand in
     }
     fn release(&mut self, _k: usize) {}
     fn sim(&mut self) -> Option<&mut SimBackend> {

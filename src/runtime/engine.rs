@@ -340,6 +340,7 @@ impl Runtime {
         self.controller.fill_sample(s);
         let flags = self.controller.allocation().saturation_flags();
         let measured = self.backend.measured_currents_a();
+        s.currents_measured = self.backend.currents_measured();
         for c in 0..s.n_coils {
             s.cmd_a[c] = self.out[c];
             s.meas_a[c] = measured[c];

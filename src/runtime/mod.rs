@@ -8,6 +8,7 @@ pub mod command;
 pub mod controller;
 pub mod driver;
 pub mod engine;
+pub mod peaks;
 pub mod phase;
 pub mod plan;
 pub mod preflight;

@@ -118,8 +118,11 @@ pub struct TickSample {
     pub alloc_a: [f64; MAX_COILS],
     /// Command sent to the coils after the safety filter (A).
     pub cmd_a: [f64; MAX_COILS],
-    /// Currents the drivers report (A).
+    /// Currents the drivers report (A): their actual output — measured on hardware, the
+    /// driver model in simulation, the commands themselves where nothing measures them.
     pub meas_a: [f64; MAX_COILS],
+    /// The backend measures the drivers' currents (false: `meas_a` repeats the commands).
+    pub currents_measured: bool,
     /// Per coil limited by the saturation policy.
     pub saturated: [bool; MAX_COILS],
     /// Current limits the allocation used (A).
@@ -173,9 +176,16 @@ impl TickSample {
             .sqrt()
     }
 
-    /// The largest |measured coil current| this tick (A).
+    /// The largest |actual coil current| (the drivers' output, `meas_a`) this tick (A).
     pub fn peak_measured_a(&self) -> f64 {
         self.meas_a[..self.n_coils]
+            .iter()
+            .fold(0.0, |m: f64, v| m.max(v.abs()))
+    }
+
+    /// The largest |commanded coil current| (`cmd_a`, after the safety filter) this tick (A).
+    pub fn peak_command_a(&self) -> f64 {
+        self.cmd_a[..self.n_coils]
             .iter()
             .fold(0.0, |m: f64, v| m.max(v.abs()))
     }
@@ -192,6 +202,7 @@ impl Default for TickSample {
             alloc_a: [0.0; MAX_COILS],
             cmd_a: [0.0; MAX_COILS],
             meas_a: [0.0; MAX_COILS],
+            currents_measured: true,
             saturated: [false; MAX_COILS],
             limits_a: [0.0; MAX_COILS],
             controlling: false,

@@ -1,8 +1,10 @@
 //! The predicted envelope of a scripted run (`emns check FILE --preflight`): per coil the
-//! largest and p98 |actual current|, the limit, the peak I²t level, saturated ticks; the
-//! run's preflights, safety events and trips, run time. "A limit is reached" when any coil
-//! is saturated or clamped at any tick, any I²t level reaches 100 %, any agent trips, the
-//! run stops early, or a preflight of the run is infeasible.
+//! largest and p98 |commanded current| (what the amplifiers are told, after the safety
+//! filter) and |actual current| (the simulated drivers' output: what heats the coils), the
+//! limit, the peak I²t level, saturated ticks; the run's preflights, safety events and
+//! trips, run time. "A limit is reached" when any coil is saturated or clamped at any tick,
+//! its commanded or actual current reaches the limit, any I²t level reaches 100 %, any agent
+//! trips, the run stops early, or a preflight of the run is infeasible.
 
 use super::session::Session;
 use crate::runtime::safety::{SafetyEvent, StopReason};
@@ -11,9 +13,13 @@ use std::fmt::Write as _;
 /// One coil's envelope.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CoilEnvelope {
-    /// max |i| over the run (A).
+    /// max |commanded i| over the run (A).
+    pub command_max_a: f64,
+    /// p98 of |commanded i| over the run (A).
+    pub command_p98_a: f64,
+    /// max |actual i| (drivers' output) over the run (A).
     pub max_a: f64,
-    /// p98 of |i| over the run (A).
+    /// p98 of |actual i| over the run (A).
     pub p98_a: f64,
     /// The operating limit (A).
     pub limit_a: f64,
@@ -21,6 +27,25 @@ pub struct CoilEnvelope {
     pub peak_thermal: f64,
     /// Ticks where this coil was saturated (allocation) .
     pub saturated_ticks: usize,
+}
+
+impl CoilEnvelope {
+    /// Saturated at a tick, or its commanded or actual current at the limit.
+    pub fn at_limit(&self) -> bool {
+        self.saturated_ticks > 0
+            || self.command_max_a >= self.limit_a - 1e-9
+            || self.max_a >= self.limit_a - 1e-9
+    }
+}
+
+/// (p98, max) of |x| over a run (0 for none).
+fn p98_max(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    let mut v: Vec<f64> = v.map(f64::abs).collect();
+    v.sort_by(f64::total_cmp);
+    (
+        crate::runtime::peaks::percentile_sorted(&v, 0.98),
+        v.last().copied().unwrap_or(0.0),
+    )
 }
 
 /// The whole envelope.
@@ -49,14 +74,13 @@ impl Envelope {
         let limits = g.setup.system.max_currents_a();
         let coils = (0..limits.len())
             .map(|c| {
-                let mut v: Vec<f64> = rows.iter().map(|r| r.meas_a[c].abs()).collect();
-                v.sort_by(|a, b| a.total_cmp(b));
+                let (command_p98_a, command_max_a) = p98_max(rows.iter().map(|r| r.cmd_a[c]));
+                let (p98_a, max_a) = p98_max(rows.iter().map(|r| r.meas_a[c]));
                 CoilEnvelope {
-                    max_a: v.last().copied().unwrap_or(0.0),
-                    p98_a: v
-                        .get(((v.len() as f64 * 0.98) as usize).min(v.len().saturating_sub(1)))
-                        .copied()
-                        .unwrap_or(0.0),
+                    command_max_a,
+                    command_p98_a,
+                    max_a,
+                    p98_a,
                     limit_a: limits[c],
                     peak_thermal: g.peak_thermal.get(c).copied().unwrap_or(0.0),
                     saturated_ticks: rows.iter().filter(|r| r.saturated[c]).count(),
@@ -103,16 +127,24 @@ impl Envelope {
         }
     }
 
-    /// Largest coil current of the run (A).
+    /// Largest actual coil current of the run (drivers' output; A).
     pub fn peak_a(&self) -> f64 {
         self.coils.iter().map(|c| c.max_a).fold(0.0, f64::max)
+    }
+
+    /// Largest commanded coil current of the run (A).
+    pub fn peak_command_a(&self) -> f64 {
+        self.coils
+            .iter()
+            .map(|c| c.command_max_a)
+            .fold(0.0, f64::max)
     }
 
     /// Whether any limit is reached (see the module header).
     pub fn limit_reached(&self) -> bool {
         self.coils
             .iter()
-            .any(|c| c.saturated_ticks > 0 || c.max_a >= c.limit_a - 1e-9 || c.peak_thermal >= 1.0)
+            .any(|c| c.at_limit() || c.peak_thermal >= 1.0)
             || !self.trips.is_empty()
             || self.early_stop.is_some()
             || self.preflights.iter().any(|p| !p.0)
@@ -127,26 +159,35 @@ impl Envelope {
             "predicted envelope: run time {:.2} s ({} ticks)",
             self.run_time_s, self.ticks
         );
+        let _ = writeln!(s, "      commanded (A)       actual (A)");
         let _ = writeln!(
             s,
-            "coil  max |i| (A)  p98 |i| (A)  limit (A)  peak I²t  saturated ticks"
+            "coil  max |i|  p98 |i|    max |i|  p98 |i|   limit (A)  peak I²t  saturated ticks"
         );
         for (k, c) in self.coils.iter().enumerate() {
             let _ = writeln!(
                 s,
-                "{k:>4}  {:>11.3}  {:>11.3}  {:>9.2}  {:>7.1} %  {:>15}{}",
+                "{k:>4}  {:>7.3}  {:>7.3}    {:>7.3}  {:>7.3}   {:>9.2}  {:>7.1} %  {:>15}{}",
+                c.command_max_a,
+                c.command_p98_a,
                 c.max_a,
                 c.p98_a,
                 c.limit_a,
                 100.0 * c.peak_thermal,
                 c.saturated_ticks,
-                if c.saturated_ticks > 0 || c.max_a >= c.limit_a - 1e-9 {
+                if c.at_limit() {
                     "  ← at the limit"
                 } else {
                     ""
                 }
             );
         }
+        let _ = writeln!(
+            s,
+            "largest: commanded {:.3} A, actual {:.3} A (commanded: what the amplifiers are told; actual: the simulated drivers' output, which lags it)",
+            self.peak_command_a(),
+            self.peak_a()
+        );
         let _ = writeln!(s, "preflights: {}", self.preflights.len());
         for (ok, text) in &self.preflights {
             let _ = writeln!(s, "  {} {text}", if *ok { "ok  " } else { "FAIL" });

@@ -89,6 +89,9 @@ pub struct RunOptions {
     /// Model error of the simulated rig: its true model is the (true or controller)
     /// calibration perturbed per coil.
     pub true_perturbation: Option<crate::magnetics::perturb::Perturbation>,
+    /// The simulated rig reports no measured currents (the commands stand in, as on a ROS
+    /// board without a measured topic or `GetActCurrents`).
+    pub unmeasured_currents: bool,
     /// The script's path (for the recording's metadata; set by `run_script`).
     pub script_path: Option<PathBuf>,
     /// Real-time clock: the runtime ticks on its own thread at absolute deadlines.
@@ -101,7 +104,8 @@ pub struct RunOptions {
     pub auto_release: bool,
     /// The run's maximum duration (s; `None`: a day): no `wait` may run past it.
     pub max_duration_s: Option<f64>,
-    /// Keep every tick's largest coil current for the run's percentiles (`emns sweep`).
+    /// Keep every tick's largest actual and commanded coil current for the run's
+    /// percentiles (`emns sweep`).
     pub trace_peaks: bool,
     /// Real-time settings of the runtime thread (default: SCHED_FIFO 80, memory locked,
     /// 300 µs spin tail).
@@ -356,6 +360,7 @@ pub fn new_session(src: &str, path: &Path, opts: &RunOptions) -> Result<Shared, 
         opts.true_calibration.as_deref(),
         perturbation.as_ref(),
     )?;
+    plan.sim.unmeasured_currents = opts.unmeasured_currents;
     let hardware = match &opts.backend {
         Some(f) => (f.0)(&plan.setup)?,
         None => None,
@@ -373,7 +378,7 @@ pub fn new_session(src: &str, path: &Path, opts: &RunOptions) -> Result<Shared, 
         s.max_duration_s = m;
     }
     if opts.trace_peaks {
-        s.peak_trace_a = Some(Vec::new());
+        s.peak_trace = Some(crate::runtime::peaks::PeakTrace::with_capacity(0));
     }
     if let Some((a, h)) = &opts.interrupt {
         s.abort = a.clone();

@@ -58,9 +58,7 @@ impl History {
             self.agents[h * self.n_agents + k] = [m[0], m[1], m[2], m[3], o[0], o[1]];
         }
         self.imax[h] = r.peak_measured_a();
-        self.cmax[h] = r.cmd_a[..r.n_coils]
-            .iter()
-            .fold(0.0, |m: f64, v| m.max(v.abs()));
+        self.cmax[h] = r.peak_command_a();
         self.norms[h] = [r.command_norm2_a(), r.shadow_norm2_a];
         self.head = (h + 1) % self.cap;
         self.len = (self.len + 1).min(self.cap);
@@ -180,9 +178,9 @@ pub struct Session {
     pub max_duration_s: f64,
     /// The live view's board (`--tui`): snapshots, events, pause and operator flags.
     pub telemetry: Option<Arc<crate::runtime::telemetry::Telemetry>>,
-    /// Per tick the largest |actual coil current| (A), when a study wants the run's
-    /// percentiles (`emns sweep`); `None`: not kept.
-    pub peak_trace_a: Option<Vec<f64>>,
+    /// Per tick the largest |actual| and |commanded| coil current, when a study wants the
+    /// run's percentiles (`emns sweep`); `None`: not kept.
+    pub peak_trace: Option<crate::runtime::peaks::PeakTrace>,
 }
 
 /// The default maximum duration of a run (s): a day.
@@ -245,7 +243,7 @@ impl Session {
             peak_thermal: vec![0.0; setup.system.coils.len()],
             max_duration_s: DEFAULT_MAX_DURATION_S,
             telemetry: None,
-            peak_trace_a: None,
+            peak_trace: None,
         }
     }
 
@@ -511,8 +509,8 @@ impl Driven for Session {
                 p.after_tick(error_rad, sample.t_s);
             }
         }
-        if let Some(trace) = &mut self.peak_trace_a {
-            trace.push(sample.peak_measured_a());
+        if let Some(trace) = &mut self.peak_trace {
+            trace.push(sample);
         }
         if let Some(rows) = &mut self.rows {
             rows.push(*sample);

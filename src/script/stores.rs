@@ -40,6 +40,11 @@ pub struct Record {
 
 /// Write a record.
 pub fn save(kind: &str, name: &str, rec: &Record) -> Result<PathBuf, String> {
+    write_record(kind, name, rec)
+}
+
+/// Write any record as TOML into the store of `kind` (its folder made as needed).
+fn write_record(kind: &str, name: &str, rec: &impl serde::Serialize) -> Result<PathBuf, String> {
     let p = path_for(kind, name)?;
     if let Some(d) = p.parent() {
         std::fs::create_dir_all(d).map_err(|e| format!("{}: cannot create: {e}", d.display()))?;
@@ -103,13 +108,7 @@ pub struct LearnedTable {
 
 /// Write a learned feed-forward.
 pub fn save_learned(name: &str, rec: &LearnedRecord) -> Result<PathBuf, String> {
-    let p = path_for("ilc", name)?;
-    if let Some(d) = p.parent() {
-        std::fs::create_dir_all(d).map_err(|e| format!("{}: cannot create: {e}", d.display()))?;
-    }
-    let text = toml::to_string(rec).map_err(|e| format!("cannot encode the ilc record: {e}"))?;
-    std::fs::write(&p, text).map_err(|e| format!("{}: cannot write: {e}", p.display()))?;
-    Ok(p)
+    write_record("ilc", name, rec)
 }
 
 /// Read a learned feed-forward and check its provenance (unless `force`).

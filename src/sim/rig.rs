@@ -69,6 +69,10 @@ pub struct SimOptions {
     pub moves: Vec<PivotMove>,
     /// Maximum internal step (s).
     pub max_step_s: f64,
+    /// The rig reports no measured coil currents, as a ROS board without a measured topic or
+    /// `GetActCurrents`: the backend's "measured" currents are the commands (the drivers
+    /// still lag them in the physics). Rehearses a script's checks for such a lab.
+    pub unmeasured_currents: bool,
 }
 
 impl Default for SimOptions {
@@ -85,6 +89,7 @@ impl Default for SimOptions {
             pushes: Vec::new(),
             moves: Vec::new(),
             max_step_s: 1e-3,
+            unmeasured_currents: false,
         }
     }
 }
@@ -272,7 +277,12 @@ impl Rig {
         self.agents[k].released
     }
 
-    /// Actual coil currents (A).
+    /// The rig's options.
+    pub fn options(&self) -> &SimOptions {
+        &self.opts
+    }
+
+    /// The drivers' actual currents (A).
     pub fn currents_a(&self) -> &[f64] {
         &self.currents_a
     }

@@ -56,7 +56,7 @@ pub fn cells(
     }
     if sum.iter().flatten().all(|c| c.1 == 0) {
         return Err(format!(
-            "--value {value_name}: no run of {what} has it (upright, passed, p98_current_a, peak_current_a, peak_i2t, rms_actuator_deg, rms_pendulum_deg, end_s, safety_events, trips or report.NAME)"
+            "--value {value_name}: no run of {what} has it (upright, passed, p98_current_a, peak_current_a (actual), p98_command_a, peak_command_a (commanded), peak_i2t, rms_actuator_deg, rms_pendulum_deg, end_s, safety_events, trips or report.NAME)"
         ));
     }
     let share = matches!(value_name, "upright" | "passed");
@@ -91,6 +91,8 @@ fn value(r: &RunRow, what: &str) -> Option<f64> {
         "passed" => b(r.status == "passed"),
         "p98_current_a" => r.p98_current_a,
         "peak_current_a" => r.peak_current_a,
+        "p98_command_a" => r.p98_command_a,
+        "peak_command_a" => r.peak_command_a,
         "peak_i2t" => r.peak_i2t,
         "rms_actuator_deg" => r.rms_actuator_deg,
         "rms_pendulum_deg" => r.rms_pendulum_deg,
@@ -133,6 +135,8 @@ mod tests {
             reports: Default::default(),
             p98_current_a: p98,
             peak_current_a: p98,
+            p98_command_a: f64::NAN,
+            peak_command_a: f64::NAN,
             peak_i2t: 0.0,
             rms_actuator_deg: f64::NAN,
             rms_pendulum_deg: f64::NAN,

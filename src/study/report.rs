@@ -124,7 +124,7 @@ struct Scripted {
     expectations: String,
     env: Envelope,
     log: Vec<String>,
-    /// (t, currents per coil, ‖i‖₂, shadow ‖i‖₂) per tick.
+    /// (t, actual currents per coil, ‖i‖₂ of the command, shadow ‖i‖₂) per tick.
     ticks: Vec<(f64, Vec<f64>, f64, f64)>,
 }
 
@@ -203,7 +203,7 @@ fn currents_panels(ticks: &[(f64, Vec<f64>, f64, f64)], limit: f64) -> Vec<Panel
         });
     }
     vec![Panel {
-        y_desc: "coil current (A)".into(),
+        y_desc: "actual coil current (A)".into(),
         series,
     }]
 }
@@ -240,35 +240,44 @@ pub fn reproduce(
         single_agent_run(&one, RunParadigm::Torque, run_s, judge_s).map_err(ReportError)?;
     let field =
         single_agent_run(&one, RunParadigm::Field(0.025), run_s, judge_s).map_err(ReportError)?;
+    // judged on the actual currents (the drivers' output, what makes the field and heat);
+    // the commanded ones beside them (what the amplifiers are told)
     let (pt, pf) = (torque.outcome.p98_a, field.outcome.p98_a);
+    let (ct, cf) = (torque.outcome.command_p98_a, field.outcome.command_p98_a);
     r.row(
-        "1×3D OctoMag, torque + one-step: p98 of the largest coil current while balancing",
+        "1×3D OctoMag, torque + one-step: p98 of the largest coil current while balancing (actual; commanded)",
         "0.1–0.2 A",
-        format!("{pt:.3} A (upright: {})", torque.outcome.upright),
+        format!(
+            "{pt:.3} A actual; {ct:.3} A commanded (upright: {})",
+            torque.outcome.upright
+        ),
         pt <= 0.3 && torque.outcome.upright,
     );
     r.row(
-        "1×3D OctoMag, field alignment at 25 mT: p98 of the largest coil current",
+        "1×3D OctoMag, field alignment at 25 mT: p98 of the largest coil current (actual; commanded)",
         "8–14 A on the lab rig (the simulated rig's disturbances are smaller; the check is the ratio below)",
-        format!("{pf:.2} A (upright: {})", field.outcome.upright),
+        format!(
+            "{pf:.2} A actual; {cf:.2} A commanded (upright: {})",
+            field.outcome.upright
+        ),
         field.outcome.upright,
     );
     r.row(
-        "field alignment needs ≳ 30× the current of torque control (same agent, same rig)",
+        "field alignment needs ≳ 30× the current of torque control (same agent, same rig; actual; commanded)",
         "≈ 40–140×",
-        format!("{:.0}×", pf / pt),
+        format!("{:.0}× actual; {:.0}× commanded", pf / pt, cf / ct),
         pf / pt >= 30.0,
     );
     let p = r.figure(
         "fig_1x3d_currents.png",
-        "1×3D: largest coil current, torque + one-step (top) vs field alignment at 25 mT (bottom)",
+        "1×3D: largest actual coil current (drivers' output), torque + one-step (top) vs field alignment at 25 mT (bottom)",
     );
     render(
         &p,
         "1×3D OctoMag: torque control vs field alignment",
         &[
             Panel {
-                y_desc: "‖i‖∞, torque (A)".into(),
+                y_desc: "‖i‖∞ actual, torque (A)".into(),
                 series: vec![Series {
                     label: "torque + one-step".into(),
                     pts: torque.peak_a.clone(),
@@ -277,7 +286,7 @@ pub fn reproduce(
                 }],
             },
             Panel {
-                y_desc: "‖i‖∞, field (A)".into(),
+                y_desc: "‖i‖∞ actual, field (A)".into(),
                 series: vec![Series {
                     label: "field alignment 25 mT".into(),
                     pts: field.peak_a.clone(),
@@ -518,7 +527,7 @@ pub fn reproduce(
     );
     let p = r.figure(
         "fig_2x2d_65mT_currents.png",
-        "2×2D field alignment at 65 mT: coil currents (limit dashed)",
+        "2×2D field alignment at 65 mT: actual coil currents, the drivers' output (limit dashed)",
     );
     render(
         &p,
@@ -533,17 +542,20 @@ pub fn reproduce(
         ),
     ] {
         let e = run_experiment(file)?;
-        let peak = e.env.peak_a();
+        let (peak, commanded) = (e.env.peak_a(), e.env.peak_command_a());
         r.row(
-            &format!("{what}: largest |coil current|, tracking"),
+            &format!("{what}: largest |coil current|, tracking (actual; commanded)"),
             "currents within about ±1 A",
-            format!("{peak:.2} A; {}", e.expectations),
+            format!(
+                "{peak:.2} A actual; {commanded:.2} A commanded; {}",
+                e.expectations
+            ),
             peak <= 1.5 && e.passed,
         );
         if file.contains("async") {
             let p = r.figure(
                 "fig_2x3d_async_currents.png",
-                "2×3D, 2:1 asynchronous circles: coil currents",
+                "2×3D, 2:1 asynchronous circles: actual coil currents, the drivers' output",
             );
             render(
                 &p,

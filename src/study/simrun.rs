@@ -12,6 +12,9 @@ use crate::runtime::plan::RunPlan;
 use crate::runtime::safety::StopReason;
 use crate::runtime::sample::TickSample;
 
+pub use crate::runtime::peaks::percentile_sorted;
+use crate::runtime::peaks::{CurrentPeaks, PeakTrace};
+
 /// What to run: a run plan on the simulated rig, how long, and from when it is judged.
 #[derive(Clone, Debug)]
 pub struct SimRun {
@@ -48,10 +51,14 @@ pub struct SimOutcome {
     pub agents: Vec<AgentOutcome>,
     /// Every agent upright and the run completed.
     pub upright: bool,
-    /// p98 over the window of the largest |actual coil current| (A).
+    /// p98 over the window of the largest |actual coil current| (drivers' output; A).
     pub p98_a: f64,
     /// Max over the window of the largest |actual coil current| (A).
     pub max_a: f64,
+    /// p98 over the window of the largest |commanded coil current| (A).
+    pub command_p98_a: f64,
+    /// Max over the window of the largest |commanded coil current| (A).
+    pub command_max_a: f64,
     /// Per coil max |actual current| over the whole run (A).
     pub coil_max_a: Vec<f64>,
     /// Ticks with a saturated coil (whole run).
@@ -71,15 +78,16 @@ pub struct SimOutcome {
 
 /// The running judgement of a run, tick by tick (what `emns simulate` prints and a study
 /// measures): sums and maxima of the true angles in the judging window, whether an agent
-/// ever fell past 1 rad (or lost its angles), the largest coil current per tick in the
-/// window, per coil maxima, saturated ticks. Memory: one number per judged tick.
+/// ever fell past 1 rad (or lost its angles), the largest actual and commanded coil current
+/// per tick in the window, per coil maxima, saturated ticks. Memory: two numbers per judged
+/// tick.
 #[derive(Clone, Debug)]
 pub struct Judgement {
     judge_from_s: f64,
     sum2: Vec<[f64; 4]>,
     maxa: Vec<[f64; 4]>,
     fell: Vec<bool>,
-    peaks: Vec<f64>,
+    peaks: PeakTrace,
     coil_max: Vec<f64>,
     saturated_ticks: usize,
     saturated_judged: usize,
@@ -97,7 +105,7 @@ impl Judgement {
             sum2: vec![[0.0f64; 4]; n_agents],
             maxa: vec![[0.0f64; 4]; n_agents],
             fell: vec![false; n_agents],
-            peaks: Vec::with_capacity(capacity),
+            peaks: PeakTrace::with_capacity(capacity),
             coil_max: vec![0.0f64; n_coils],
             saturated_ticks: 0,
             saturated_judged: 0,
@@ -138,7 +146,7 @@ impl Judgement {
                     self.maxa[k][j] = self.maxa[k][j].max(v.abs());
                 }
             }
-            self.peaks.push(r.peak_measured_a());
+            self.peaks.push(r);
         }
     }
 
@@ -180,14 +188,9 @@ impl Judgement {
             .collect()
     }
 
-    /// (p98, max) over the window of the largest |actual coil current| (A).
-    pub fn peak_currents_a(&self) -> (f64, f64) {
-        let mut p = self.peaks.clone();
-        p.sort_by(|a, b| a.total_cmp(b));
-        (
-            percentile_sorted(&p, 0.98),
-            p.last().copied().unwrap_or(0.0),
-        )
+    /// p98 and max over the window of the largest |actual| and |commanded| coil current.
+    pub fn peak_currents(&self) -> CurrentPeaks {
+        self.peaks.peaks()
     }
 
     /// `emns simulate`'s summary: ticks, the window, per agent upright, RMS and max angles
@@ -216,11 +219,16 @@ impl Judgement {
             let max = o.max_rad.map(f64::to_degrees);
             let _ = writeln!(s, "agent {}: upright {} · RMS α {:.3}° β {:.3}° φ {:.3}° θ {:.3}° · max |φ| {:.3}° |θ| {:.3}°", a.name, if o.upright { "yes" } else { "NO" }, rms[0], rms[1], rms[2], rms[3], max[2], max[3]);
         }
-        let (p98, pmax) = self.peak_currents_a();
+        let p = self.peak_currents();
         let _ = writeln!(
             s,
-            "largest coil current: p98 {p98:.4} A · max {pmax:.4} A · ticks with saturation: {}",
-            self.saturated_judged
+            "largest coil current, actual (drivers' output): p98 {:.4} A · max {:.4} A · ticks with saturation: {}",
+            p.actual_p98_a, p.actual_max_a, self.saturated_judged
+        );
+        let _ = writeln!(
+            s,
+            "largest coil current, commanded: p98 {:.4} A · max {:.4} A",
+            p.command_p98_a, p.command_max_a
         );
         let all_up = outcomes.iter().all(|o| o.upright);
         let _ = writeln!(s, "upright: {}", if all_up { "yes" } else { "NO" });
@@ -292,12 +300,14 @@ pub fn run_sim(run: &SimRun, mut keep: impl FnMut(&TickSample)) -> Result<SimOut
         })
         .count();
     let agents = judgement.agents();
-    let (p98, max_a) = judgement.peak_currents_a();
+    let peaks = judgement.peak_currents();
     Ok(SimOutcome {
         upright: !stopped_early && agents.iter().all(|a| a.upright),
         agents,
-        p98_a: p98,
-        max_a,
+        p98_a: peaks.actual_p98_a,
+        max_a: peaks.actual_max_a,
+        command_p98_a: peaks.command_p98_a,
+        command_max_a: peaks.command_max_a,
         coil_max_a: judgement.coil_max.clone(),
         saturated_ticks: judgement.saturated_ticks,
         stop,
@@ -306,15 +316,6 @@ pub fn run_sim(run: &SimRun, mut keep: impl FnMut(&TickSample)) -> Result<SimOut
         safety_events: notable_safety_events(&rt.safety().events),
         trips,
     })
-}
-
-/// The `q` quantile of sorted values (nearest rank below), 0 for none.
-pub fn percentile_sorted(v: &[f64], q: f64) -> f64 {
-    if v.is_empty() {
-        return 0.0;
-    }
-    let i = ((v.len() as f64 * q) as usize).min(v.len() - 1);
-    v[i]
 }
 
 /// Safety events other than the normal end of a run (its `Stop { Completed }` and `Off`).

@@ -86,7 +86,8 @@ pub struct Simulated {
     /// Every agent upright in the judging window.
     pub upright: bool,
     /// The judged numbers (JSON: per agent upright, RMS and max true angles in degrees;
-    /// p98 and max of the largest coil current in A; ticks; the judging window's start).
+    /// p98 and max of the largest actual coil current — `*_current_a` — and of the largest
+    /// commanded one — `*_command_a` — in A; ticks; the judging window's start).
     pub outcome: serde_json::Value,
     /// One line per safety event.
     pub safety: Vec<String>,
@@ -260,7 +261,7 @@ fn judged(
     recording: Option<WriteSummary>,
 ) -> Simulated {
     let agents = judgement.agents();
-    let (p98_a, max_a) = judgement.peak_currents_a();
+    let peaks = judgement.peak_currents();
     let outcome = serde_json::json!({
         "agents": setup.agents.iter().zip(&agents).map(|(g, o)| serde_json::json!({
             "name": g.name,
@@ -269,8 +270,10 @@ fn judged(
             "max_deg": o.max_rad.map(f64::to_degrees),
         })).collect::<Vec<_>>(),
         "angles": ANGLE_ORDER,
-        "p98_largest_current_a": p98_a,
-        "max_largest_current_a": max_a,
+        "p98_largest_current_a": peaks.actual_p98_a,
+        "max_largest_current_a": peaks.actual_max_a,
+        "p98_largest_command_a": peaks.command_p98_a,
+        "max_largest_command_a": peaks.command_max_a,
         "judge_from_s": plan.judge_from_s,
         "ticks": judgement.ticks(),
         "saturated_ticks_judged": judgement.saturated_ticks_judged(),

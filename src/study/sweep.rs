@@ -9,6 +9,7 @@
 
 use super::plan::{Level, Plan};
 use crate::runtime::controller::{LoopConfig, RunParadigm};
+use crate::runtime::peaks::PeakTrace;
 use crate::runtime::plan::RunPlan;
 use crate::sim::rig::SimOptions;
 use serde_json::{json, Value};
@@ -35,10 +36,14 @@ pub struct RunRow {
     pub expectations: Vec<(String, bool, String)>,
     /// `report(#{ … })` values of a script.
     pub reports: BTreeMap<String, Value>,
-    /// p98 over the run of the largest |coil current| (A).
+    /// p98 over the run of the largest |actual coil current| (drivers' output; A).
     pub p98_current_a: f64,
-    /// Max over the run of the largest |coil current| (A).
+    /// Max over the run of the largest |actual coil current| (A).
     pub peak_current_a: f64,
+    /// p98 over the run of the largest |commanded coil current| (A).
+    pub p98_command_a: f64,
+    /// Max over the run of the largest |commanded coil current| (A).
+    pub peak_command_a: f64,
     /// Highest coil I²t level (fraction of the budget).
     pub peak_i2t: f64,
     /// Simulate runs: RMS of the actuator angles α, β of every agent over the judging
@@ -71,6 +76,8 @@ pub fn run_one(plan: &Plan, i: usize, record: Option<&Path>) -> RunRow {
         reports: BTreeMap::new(),
         p98_current_a: f64::NAN,
         peak_current_a: f64::NAN,
+        p98_command_a: f64::NAN,
+        peak_command_a: f64::NAN,
         peak_i2t: f64::NAN,
         rms_actuator_deg: f64::NAN,
         rms_pendulum_deg: f64::NAN,
@@ -246,14 +253,9 @@ fn run_simulate(plan: &Plan, params: &[(String, Level)], row: &mut RunRow) -> Re
         duration_s: spec.duration_s,
         judge_from_s: spec.judge_from_s.unwrap_or(spec.release_s + 4.5),
     };
-    let mut peaks: Vec<f64> = Vec::with_capacity((spec.duration_s / period_s) as usize + 1);
-    let out = super::simrun::run_sim(&run, |r| {
-        peaks.push(r.peak_measured_a());
-    })
-    .map_err(|e| e.to_string())?;
-    peaks.sort_by(f64::total_cmp);
-    row.p98_current_a = super::simrun::percentile_sorted(&peaks, 0.98);
-    row.peak_current_a = peaks.last().copied().unwrap_or(0.0);
+    let mut trace = PeakTrace::with_capacity((spec.duration_s / period_s) as usize + 1);
+    let out = super::simrun::run_sim(&run, |r| trace.push(r)).map_err(|e| e.to_string())?;
+    row.set_peaks(&trace);
     row.peak_i2t = out.peak_i2t;
     // RMS over agents and both planes: √(mean of the squared per-axis RMS values)
     let rms = |i: usize, j: usize| {
@@ -339,10 +341,9 @@ fn run_script(
             .map(|e| (e.at.clone(), e.passed, e.message.clone()))
             .collect();
         row.reports = ledger.reports.clone();
-        let mut peaks = g.peak_trace_a.take().unwrap_or_default();
-        peaks.sort_by(f64::total_cmp);
-        row.p98_current_a = super::simrun::percentile_sorted(&peaks, 0.98);
-        row.peak_current_a = peaks.last().copied().unwrap_or(0.0);
+        if let Some(trace) = g.peak_trace.take() {
+            row.set_peaks(&trace);
+        }
         row.peak_i2t = g.peak_thermal.iter().fold(0.0, |m: f64, l| m.max(*l));
         row.safety_events = super::simrun::notable_safety_events(&g.rt.safety().events);
         row.trips = g.rt.safety().tripped().iter().filter(|t| **t).count();
@@ -363,6 +364,16 @@ fn run_script(
 }
 
 impl RunRow {
+    /// The run's current columns from its trace: actual (`*_current_a`) and commanded
+    /// (`*_command_a`).
+    fn set_peaks(&mut self, trace: &PeakTrace) {
+        let p = trace.peaks();
+        self.p98_current_a = p.actual_p98_a;
+        self.peak_current_a = p.actual_max_a;
+        self.p98_command_a = p.command_p98_a;
+        self.peak_command_a = p.command_max_a;
+    }
+
     /// The run file's JSON.
     pub fn to_json(&self) -> Value {
         // [key, value] pairs: the plan's axis order survives the file
@@ -389,6 +400,8 @@ impl RunRow {
             "reports": self.reports,
             "p98_current_a": f(self.p98_current_a),
             "peak_current_a": f(self.peak_current_a),
+            "p98_command_a": f(self.p98_command_a),
+            "peak_command_a": f(self.peak_command_a),
             "peak_i2t": f(self.peak_i2t),
             "rms_actuator_deg": f(self.rms_actuator_deg),
             "rms_pendulum_deg": f(self.rms_pendulum_deg),
@@ -453,6 +466,8 @@ impl RunRow {
             reports,
             p98_current_a: n("p98_current_a"),
             peak_current_a: n("peak_current_a"),
+            p98_command_a: n("p98_command_a"),
+            peak_command_a: n("peak_command_a"),
             peak_i2t: n("peak_i2t"),
             rms_actuator_deg: n("rms_actuator_deg"),
             rms_pendulum_deg: n("rms_pendulum_deg"),

@@ -2,8 +2,9 @@
 //! `pandas.read_parquet` and polars read directly) and CSV beside it. Columns, in order:
 //! `run`; one per axis key (as written in the plan; numbers as doubles, text as strings);
 //! `status`, `exit_code`, `message`, `upright`, `expectations_passed`,
-//! `expectations_failed`, `expectations` (JSON list), `p98_current_a`, `peak_current_a`,
-//! `peak_i2t`, `rms_actuator_deg`, `rms_pendulum_deg` (simulate runs), `safety_events`,
+//! `expectations_failed`, `expectations` (JSON list), `p98_current_a`, `peak_current_a`
+//! (the largest *actual* coil current, the drivers' output), `p98_command_a`,
+//! `peak_command_a` (the largest *commanded* one, what the amplifiers are told), `peak_i2t`, `rms_actuator_deg`, `rms_pendulum_deg` (simulate runs), `safety_events`,
 //! `trips`, `end_s`; then `report.NAME` for every name any run
 //! reported (null where a run did not). Nulls: Parquet nulls, empty CSV cells. The wall
 //! time is not in the table (it belongs to the machine; the run files keep it), so a table
@@ -120,6 +121,8 @@ pub fn table(rows: &[RunRow]) -> Table {
     ));
     columns.push(("p98_current_a".into(), num(&|r| r.p98_current_a)));
     columns.push(("peak_current_a".into(), num(&|r| r.peak_current_a)));
+    columns.push(("p98_command_a".into(), num(&|r| r.p98_command_a)));
+    columns.push(("peak_command_a".into(), num(&|r| r.peak_command_a)));
     columns.push(("peak_i2t".into(), num(&|r| r.peak_i2t)));
     columns.push(("rms_actuator_deg".into(), num(&|r| r.rms_actuator_deg)));
     columns.push(("rms_pendulum_deg".into(), num(&|r| r.rms_pendulum_deg)));
@@ -295,6 +298,8 @@ mod tests {
             reports,
             p98_current_a: 1.5,
             peak_current_a: f64::NAN,
+            p98_command_a: 1.9,
+            peak_command_a: f64::NAN,
             peak_i2t: 0.01,
             rms_actuator_deg: f64::NAN,
             rms_pendulum_deg: f64::NAN,
@@ -321,7 +326,7 @@ mod tests {
         assert_eq!(lines.len(), 3);
         assert!(lines[1].starts_with("0,0.0,passed,0,\"a, \"\"quoted\"\" message\",true,1,0,"));
         // a NaN is a null: an empty cell
-        assert!(lines[1].contains(",1.5,,0.01,"), "{}", lines[1]);
+        assert!(lines[1].contains(",1.5,,1.9,,0.01,"), "{}", lines[1]);
         assert!(lines[2].ends_with(",10.0,"), "{}", lines[2]);
     }
 

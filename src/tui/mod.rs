@@ -118,6 +118,21 @@ mod tests {
     }
 
     #[test]
+    fn the_coils_say_which_current_is_which_and_show_none_where_none_is_measured() {
+        let mut m = fixture();
+        let s = render(&m, 80, 24);
+        assert!(s.contains("coils: cmd A · m actual A"), "{s}");
+        assert!(s.contains(" m+"), "{s}");
+        let mut t = m.tick.expect("fixture tick");
+        t.sample.currents_measured = false;
+        t.seq += 1;
+        m.ingest_tick(&t);
+        let s = render(&m, 160, 48);
+        assert!(s.contains("coils: cmd A · m not measured"), "{s}");
+        assert!(s.contains(" m    — ") && !s.contains(" m+"), "{s}");
+    }
+
+    #[test]
     fn sparklines_follow_the_last_ten_seconds() {
         let m = fixture();
         let (bars, lo, hi) = super::panels::spark(&m, 0, 2, 40);

@@ -367,8 +367,10 @@ pub fn agent_detail(f: &mut Frame, r: Rect, m: &ViewModel, k: usize) {
 }
 
 /// Coil bars (ratatui's horizontal `BarChart`): |commanded| against the limit — the bar's
-/// full length is the limit, marked `│` — with the signed command, the measured current
-/// and the I²t level beside it, saturation in red; then the allocation's norms and strategy.
+/// full length is the limit, marked `│` — with the signed command, the actual current (the
+/// drivers' output, `m…`; `m —` where the backend measures none and the commands would only
+/// repeat) and the I²t level beside it, saturation in red; then the allocation's norms and
+/// strategy. The title says which number is which.
 pub fn coils(f: &mut Frame, r: Rect, m: &ViewModel) {
     let lim = m
         .sample()
@@ -379,7 +381,11 @@ pub fn coils(f: &mut Frame, r: Rect, m: &ViewModel) {
                 .fold(0.0, f64::max)
         })
         .unwrap_or(0.0);
-    let block = title(&format!("coils (│ = limit {lim:.0} A)"));
+    let measured = m.sample().is_none_or(|s| s.currents_measured);
+    let block = title(&format!(
+        "coils: cmd A · m {} (│ = limit {lim:.0} A)",
+        if measured { "actual A" } else { "not measured" }
+    ));
     let inner = block.inner(r);
     f.render_widget(block, r);
     let Some(s) = m.sample() else { return };
@@ -428,7 +434,14 @@ pub fn coils(f: &mut Frame, r: Rect, m: &ViewModel) {
             let thermal = t.map_or(0.0, |t| t.thermal[c]);
             Line::from(vec![
                 Span::styled(format!("{:+6.2} A", s.cmd_a[c]), coil_style(sat, ratio)),
-                Span::styled(format!(" m{:+6.2}", s.meas_a[c]), DIM),
+                Span::styled(
+                    if s.currents_measured {
+                        format!(" m{:+6.2}", s.meas_a[c])
+                    } else {
+                        " m    — ".to_string()
+                    },
+                    DIM,
+                ),
                 Span::raw(if thermal.is_finite() {
                     format!(" I²t{:3.0}%", 100.0 * thermal)
                 } else {
