@@ -62,16 +62,39 @@ pub fn load(
     calibration_hash: &str,
     force: bool,
 ) -> Result<Record, String> {
-    let (p, text) = read(kind, name)?;
-    let rec: Record = toml::from_str(&text)
-        .map_err(|e| format!("{}: not a {kind} record: {}", p.display(), e.message()))?;
-    check_provenance(
-        &p,
-        (&rec.setup, &rec.calibration_hash),
-        setup,
-        calibration_hash,
+    read_record(
+        kind,
+        name,
+        (setup, calibration_hash),
         force,
-    )?;
+        |r: &Record| (r.setup.clone(), r.calibration_hash.clone()),
+    )
+}
+
+/// Read any record of `kind` and check its provenance — `(setup, calibration hash)` as
+/// `provenance` reads them from it — against `expected` (unless `force`).
+fn read_record<T: serde::de::DeserializeOwned>(
+    kind: &str,
+    name: &str,
+    expected: (&str, &str),
+    force: bool,
+    provenance: impl Fn(&T) -> (String, String),
+) -> Result<T, String> {
+    let (p, text) = read(kind, name)?;
+    let article = if kind.starts_with(['a', 'e', 'i', 'o', 'u']) {
+        "an"
+    } else {
+        "a"
+    };
+    let rec: T = toml::from_str(&text).map_err(|e| {
+        format!(
+            "{}: not {article} {kind} record: {}",
+            p.display(),
+            e.message()
+        )
+    })?;
+    let (setup, hash) = provenance(&rec);
+    check_provenance(&p, (&setup, &hash), expected.0, expected.1, force)?;
     Ok(rec)
 }
 
@@ -118,17 +141,13 @@ pub fn load_learned(
     calibration_hash: &str,
     force: bool,
 ) -> Result<LearnedRecord, String> {
-    let (p, text) = read("ilc", name)?;
-    let rec: LearnedRecord = toml::from_str(&text)
-        .map_err(|e| format!("{}: not an ilc record: {}", p.display(), e.message()))?;
-    check_provenance(
-        &p,
-        (&rec.setup, &rec.calibration_hash),
-        setup,
-        calibration_hash,
+    read_record(
+        "ilc",
+        name,
+        (setup, calibration_hash),
         force,
-    )?;
-    Ok(rec)
+        |r: &LearnedRecord| (r.setup.clone(), r.calibration_hash.clone()),
+    )
 }
 
 fn read(kind: &str, name: &str) -> Result<(PathBuf, String), String> {
